@@ -1,0 +1,178 @@
+//! The robot model: a serial chain described by a Denavit-Hartenberg table and per-link
+//! inertial parameters, loaded from TOML and validated.
+//!
+//! Two layers:
+//! - [`table`] is the document as written (spanned, in the table's angle unit);
+//! - [`Robot`] is the validated model every algorithm uses: SI units, radians, each joint
+//!   written as `T(i-1, i) = before * joint(q) * after` so that standard and modified D-H (and,
+//!   later, general joint frames) share one code path.
+//!
+//! Conventions (`shared/design/conventions.md`): `theta_i = q_i + offset_i` for revolute joints,
+//! `d_i = q_i + offset_i` for prismatic ones; link i is attached to frame i, its centre of mass is
+//! given in frame i and its inertia tensor about the centre of mass, in axes parallel to frame i.
+
+mod table;
+mod validate;
+
+pub use table::{AngleUnit, Convention, JointKind};
+pub use validate::{Finding, Item, Location, TableError, ValidationError, ValidationErrorKind, ValidationErrors};
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use std::path::Path;
+
+/// A rigid transform: `p_parent = rotation * p_child + translation`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub rotation: Matrix3<f64>,
+    pub translation: Vector3<f64>,
+}
+
+impl Transform {
+    pub fn identity() -> Self {
+        Self { rotation: Matrix3::identity(), translation: Vector3::zeros() }
+    }
+    pub fn rot_x(angle: f64) -> Self {
+        Self { rotation: *Rotation3::from_axis_angle(&Vector3::x_axis(), angle).matrix(), translation: Vector3::zeros() }
+    }
+    pub fn rot_z(angle: f64) -> Self {
+        Self { rotation: *Rotation3::from_axis_angle(&Vector3::z_axis(), angle).matrix(), translation: Vector3::zeros() }
+    }
+    pub fn trans(x: f64, y: f64, z: f64) -> Self {
+        Self { rotation: Matrix3::identity(), translation: Vector3::new(x, y, z) }
+    }
+    /// Roll-pitch-yaw about fixed x, y, z axes (URDF's `rpy`): `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        let r = Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+        Self { rotation: *r.matrix(), translation: Vector3::from(xyz) }
+    }
+    /// `self * other`: first `other`, then `self` (frames compose left to right).
+    pub fn compose(&self, other: &Transform) -> Transform {
+        Transform {
+            rotation: self.rotation * other.rotation,
+            translation: self.rotation * other.translation + self.translation,
+        }
+    }
+    pub fn inverse(&self) -> Transform {
+        let rt = self.rotation.transpose();
+        Transform { rotation: rt, translation: -(rt * self.translation) }
+    }
+    pub fn is_identity(&self) -> bool {
+        self.rotation == Matrix3::identity() && self.translation == Vector3::zeros()
+    }
+}
+
+/// Limits of one joint, in SI units (rad, rad/s, N m for revolute; m, m/s, N for prismatic).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Limits {
+    pub position: Option<[f64; 2]>,
+    pub velocity: Option<f64>,
+    /// Torque (N m) for a revolute joint, force (N) for a prismatic one.
+    pub torque: Option<f64>,
+}
+
+/// One joint of the chain.
+///
+/// The D-H numbers are kept for reports and export; the algorithms use `before` and `after`:
+/// `T(i-1, i) = before * joint(q_i + offset) * after`, where `joint` is a rotation about (or a
+/// translation along) the local z axis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    pub kind: JointKind,
+    /// D-H numbers in SI units and radians. For a revolute joint `theta` is 0 (the joint
+    /// variable plus `offset`); for a prismatic one `d` is 0 likewise.
+    pub alpha: f64,
+    pub a: f64,
+    pub d: f64,
+    pub theta: f64,
+    pub offset: f64,
+    pub limits: Limits,
+    /// Rotor (armature) inertia `Jm` on the motor side, kg m^2.
+    pub rotor_inertia: Option<f64>,
+    /// Gear ratio `G` (motor turns per joint turn; sign allowed). Defaults to 1 when a rotor
+    /// inertia is given without it.
+    pub gear_ratio: Option<f64>,
+    pub before: Transform,
+    pub after: Transform,
+}
+
+impl Joint {
+    /// The inertia the rotor adds to `A[i][i]`: `G^2 Jm`.
+    pub fn armature(&self) -> f64 {
+        let g = self.gear_ratio.unwrap_or(1.0);
+        self.rotor_inertia.map_or(0.0, |jm| g * g * jm)
+    }
+}
+
+/// Inertial parameters of one link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Link {
+    pub mass: f64,
+    /// Centre of mass in the link's frame, m.
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, axes parallel to the link's frame, kg m^2.
+    pub inertia: Matrix3<f64>,
+}
+
+/// A validated serial-chain robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robot {
+    pub name: String,
+    pub convention: Convention,
+    /// Gravity in the base frame, m/s^2.
+    pub gravity: Vector3<f64>,
+    pub joints: Vec<Joint>,
+    pub links: Vec<Link>,
+    /// End effector in frame n.
+    pub tool: Transform,
+}
+
+/// A loaded table: the robot and the plausibility findings that are not errors.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    pub robot: Robot,
+    pub warnings: Vec<Finding>,
+}
+
+impl Robot {
+    /// Reads, parses and validates a table file.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Loaded, TableError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| TableError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        Self::from_toml_str(&text).map_err(|e| e.with_path(path))
+    }
+
+    /// Parses and validates a table given as TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Loaded, TableError> {
+        table::load(text)
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Sum of the link masses, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.links.iter().map(|l| l.mass).sum()
+    }
+
+    /// Checks a robot built in code (no source locations) with the same rules as a table.
+    pub fn validate(&self) -> Result<Vec<Finding>, ValidationErrors> {
+        validate::validate(self, &|_, _| None)
+    }
+
+    /// A generous bound on the arm's reach: the sum of all D-H lengths and the tool offset.
+    pub fn reach(&self) -> f64 {
+        let joints: f64 = self
+            .joints
+            .iter()
+            .map(|j| j.a.abs() + j.d.abs() + if j.kind == JointKind::Prismatic {
+                j.limits.position.map_or(0.0, |p| p[0].abs().max(p[1].abs())) + j.offset.abs()
+            } else {
+                0.0
+            })
+            .sum();
+        joints + self.tool.translation.norm()
+    }
+}

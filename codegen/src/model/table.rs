@@ -1,0 +1,306 @@
+//! The table as written in TOML: spanned raw values in the table's own angle unit.
+
+use super::validate::{self, Item, Location, TableError, ValidationError, ValidationErrorKind, ValidationErrors};
+use super::{Joint, Limits, Link, Loaded, Robot, Transform};
+use nalgebra::{Matrix3, Vector3};
+use serde::Deserialize;
+use std::collections::HashMap;
+use std::fmt;
+use toml::Spanned;
+
+/// Denavit-Hartenberg convention of a table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Convention {
+    /// Distal: `T(i-1, i) = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)`.
+    Standard,
+    /// Proximal (Craig): `T(i-1, i) = Rx(alpha_(i-1)) Tx(a_(i-1)) Rz(theta_i) Tz(d_i)`.
+    Modified,
+}
+
+impl fmt::Display for Convention {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Convention::Standard => "standard",
+            Convention::Modified => "modified",
+        })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+impl fmt::Display for JointKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        })
+    }
+}
+
+/// The unit of every angle in a table (alpha, theta, offset, revolute limits, tool rpy).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+pub enum AngleUnit {
+    #[serde(rename = "deg")]
+    Degree,
+    #[serde(rename = "rad")]
+    Radian,
+}
+
+impl AngleUnit {
+    fn to_rad(self, v: f64) -> f64 {
+        match self {
+            AngleUnit::Degree => v.to_radians(),
+            AngleUnit::Radian => v,
+        }
+    }
+}
+
+type S<T> = Spanned<T>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTable {
+    name: String,
+    convention: Convention,
+    angle_unit: AngleUnit,
+    gravity: Option<S<[f64; 3]>>,
+    joints: S<Vec<S<RawJoint>>>,
+    links: S<Vec<S<RawLink>>>,
+    tool: Option<S<RawTool>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJoint {
+    kind: JointKind,
+    alpha: S<f64>,
+    a: S<f64>,
+    d: Option<S<f64>>,
+    theta: Option<S<f64>>,
+    offset: Option<S<f64>>,
+    limits: Option<RawLimits>,
+    #[serde(alias = "Jm")]
+    rotor_inertia: Option<S<f64>>,
+    #[serde(alias = "G")]
+    gear_ratio: Option<S<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLimits {
+    position: Option<S<[f64; 2]>>,
+    velocity: Option<S<f64>>,
+    torque: Option<S<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLink {
+    mass: S<f64>,
+    com: S<[f64; 3]>,
+    inertia: S<RawInertia>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInertia {
+    xx: f64,
+    yy: f64,
+    zz: f64,
+    #[serde(default)]
+    xy: f64,
+    #[serde(default)]
+    xz: f64,
+    #[serde(default)]
+    yz: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTool {
+    #[serde(default)]
+    translation: [f64; 3],
+    /// Roll, pitch, yaw about fixed x, y, z (URDF's rpy), in the table's angle unit.
+    #[serde(default)]
+    rpy: [f64; 3],
+}
+
+/// Source positions of fields, for messages.
+struct Spans<'t> {
+    text: &'t str,
+    at: HashMap<(Item, String), usize>,
+}
+
+impl Spans<'_> {
+    fn put<T>(&mut self, item: Item, field: &str, s: &S<T>) {
+        self.at.insert((item, field.to_string()), s.span().start);
+    }
+    fn locate(&self, item: Item, field: &str) -> Option<Location> {
+        self.at.get(&(item, field.to_string())).map(|&o| Location::of_offset(self.text, o))
+    }
+}
+
+pub(super) fn load(text: &str) -> Result<Loaded, TableError> {
+    let raw: RawTable = toml::from_str(text).map_err(|e| TableError::Parse {
+        path: None,
+        location: e.span().map(|s| Location::of_offset(text, s.start)),
+        message: e.message().to_string(),
+    })?;
+    let mut spans = Spans { text, at: HashMap::new() };
+    let unit = raw.angle_unit;
+    let mut errors = Vec::new();
+
+    let gravity = match &raw.gravity {
+        Some(g) => {
+            spans.put(Item::Robot, "gravity", g);
+            Vector3::from(*g.get_ref())
+        }
+        None => Vector3::new(0.0, 0.0, -9.81),
+    };
+    spans.put(Item::Robot, "joints", &raw.joints);
+    // A count mismatch points at the first unmatched entry.
+    let (nj, nl) = (raw.joints.get_ref().len(), raw.links.get_ref().len());
+    match nl.cmp(&nj) {
+        std::cmp::Ordering::Greater => spans.put(Item::Robot, "links", &raw.links.get_ref()[nj]),
+        std::cmp::Ordering::Less if nl > 0 => spans.put(Item::Robot, "links", &raw.links.get_ref()[nl - 1]),
+        _ => spans.put(Item::Robot, "links", &raw.links),
+    }
+
+    let mut joints = Vec::with_capacity(nj);
+    for (i, sj) in raw.joints.get_ref().iter().enumerate() {
+        let it = Item::Joint(i);
+        let j = sj.get_ref();
+        let mut get = |name: &str, v: &Option<S<f64>>| {
+            v.as_ref().map_or(0.0, |s| {
+                spans.put(it, name, s);
+                *s.get_ref()
+            })
+        };
+        let alpha = unit.to_rad(get("alpha", &Some(j.alpha.clone())));
+        let a = get("a", &Some(j.a.clone()));
+        let d = get("d", &j.d);
+        let theta = unit.to_rad(get("theta", &j.theta));
+        let offset_raw = get("offset", &j.offset);
+        let rotor_inertia = j.rotor_inertia.as_ref().map(|s| {
+            spans.put(it, "rotor_inertia", s);
+            *s.get_ref()
+        });
+        let gear_ratio = j.gear_ratio.as_ref().map(|s| {
+            spans.put(it, "gear_ratio", s);
+            *s.get_ref()
+        });
+        let (variable_given, offset) = match j.kind {
+            JointKind::Revolute => (j.theta.is_some(), unit.to_rad(offset_raw)),
+            JointKind::Prismatic => (j.d.is_some(), offset_raw),
+        };
+        if variable_given {
+            let field = if j.kind == JointKind::Revolute { "theta" } else { "d" };
+            errors.push(ValidationError {
+                item: it,
+                field: field.into(),
+                location: spans.locate(it, field),
+                kind: ValidationErrorKind::JointVariableGiven { kind: j.kind },
+            });
+        }
+        // A revolute joint's limits are angles; a prismatic joint's are lengths.
+        let linear = |v: f64| if j.kind == JointKind::Revolute { unit.to_rad(v) } else { v };
+        let mut limits = Limits::default();
+        if let Some(l) = &j.limits {
+            if let Some(p) = &l.position {
+                spans.put(it, "limits.position", p);
+                limits.position = Some(p.get_ref().map(linear));
+            }
+            if let Some(v) = &l.velocity {
+                spans.put(it, "limits.velocity", v);
+                limits.velocity = Some(linear(*v.get_ref()));
+            }
+            if let Some(t) = &l.torque {
+                spans.put(it, "limits.torque", t);
+                limits.torque = Some(*t.get_ref());
+            }
+        }
+        let (theta, d) = match j.kind {
+            JointKind::Revolute => (0.0, d),
+            JointKind::Prismatic => (theta, 0.0),
+        };
+        joints.push(Joint::from_dh(raw.convention, j.kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio));
+    }
+
+    let mut links = Vec::with_capacity(nl);
+    for (i, sl) in raw.links.get_ref().iter().enumerate() {
+        let it = Item::Link(i);
+        let l = sl.get_ref();
+        spans.put(it, "mass", &l.mass);
+        spans.put(it, "com", &l.com);
+        spans.put(it, "inertia", &l.inertia);
+        let t = l.inertia.get_ref();
+        links.push(Link {
+            mass: *l.mass.get_ref(),
+            com: Vector3::from(*l.com.get_ref()),
+            inertia: Matrix3::new(t.xx, t.xy, t.xz, t.xy, t.yy, t.yz, t.xz, t.yz, t.zz),
+        });
+    }
+
+    let tool = match &raw.tool {
+        Some(t) => {
+            spans.put(Item::Tool, "translation", t);
+            spans.put(Item::Tool, "rpy", t);
+            let tt = t.get_ref();
+            Transform::from_xyz_rpy(tt.translation, tt.rpy.map(|v| unit.to_rad(v)))
+        }
+        None => Transform::identity(),
+    };
+
+    let robot = Robot { name: raw.name, convention: raw.convention, gravity, joints, links, tool };
+    let locate = |item: Item, field: &str| spans.locate(item, field);
+    let checked = validate::validate(&robot, &locate);
+    match checked {
+        Ok(warnings) if errors.is_empty() => Ok(Loaded { robot, warnings }),
+        Ok(_) => Err(TableError::Invalid { path: None, errors: ValidationErrors(errors) }),
+        Err(ValidationErrors(more)) => {
+            errors.extend(more);
+            Err(TableError::Invalid { path: None, errors: ValidationErrors(errors) })
+        }
+    }
+}
+
+impl Joint {
+    /// A joint from its D-H numbers (SI, radians; the joint variable's own field is 0 and its
+    /// constant part is `offset`).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_dh(
+        convention: Convention,
+        kind: JointKind,
+        alpha: f64,
+        a: f64,
+        d: f64,
+        theta: f64,
+        offset: f64,
+        limits: Limits,
+        rotor_inertia: Option<f64>,
+        gear_ratio: Option<f64>,
+    ) -> Joint {
+        // Rz(theta) and Tz(d) commute, so the joint's motion can be pulled to the side of the
+        // transform that touches the joint axis: the left for standard D-H, the right for modified.
+        let constant = match kind {
+            JointKind::Revolute => Transform::rot_z(offset).compose(&Transform::trans(0.0, 0.0, d)),
+            JointKind::Prismatic => Transform::rot_z(theta).compose(&Transform::trans(0.0, 0.0, offset)),
+        };
+        let (before, after) = match convention {
+            Convention::Standard => (
+                Transform::identity(),
+                constant.compose(&Transform::trans(a, 0.0, 0.0)).compose(&Transform::rot_x(alpha)),
+            ),
+            Convention::Modified => {
+                (Transform::rot_x(alpha).compose(&Transform::trans(a, 0.0, 0.0)).compose(&constant), Transform::identity())
+            }
+        };
+        Joint { kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio, before, after }
+    }
+}

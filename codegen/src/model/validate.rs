@@ -1,0 +1,331 @@
+//! Validation rules and the errors that name the item, the field and the table line.
+
+use super::{JointKind, Robot};
+use nalgebra::SymmetricEigen;
+use std::fmt;
+
+/// Which part of the table a message is about (numbered from 1, as in the paper).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Item {
+    Robot,
+    Joint(usize),
+    Link(usize),
+    Tool,
+}
+
+impl fmt::Display for Item {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Item::Robot => write!(f, "robot"),
+            Item::Joint(i) => write!(f, "joint {}", i + 1),
+            Item::Link(i) => write!(f, "link {}", i + 1),
+            Item::Tool => write!(f, "tool"),
+        }
+    }
+}
+
+/// A 1-based line and column in the table's text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Location {
+    pub line: usize,
+    pub column: usize,
+}
+
+impl Location {
+    /// The location of a byte offset in `text`.
+    pub fn of_offset(text: &str, offset: usize) -> Location {
+        let before = &text[..offset.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Location { line, column }
+    }
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "line {}, column {}", self.line, self.column)
+    }
+}
+
+/// What is wrong with a field.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ValidationErrorKind {
+    NonFinite { value: f64 },
+    NegativeMass { value: f64 },
+    NegativeRotorInertia { value: f64 },
+    InertiaNotPositiveSemidefinite { min_eigenvalue: f64 },
+    TriangleInequality { principal: [f64; 3] },
+    CountMismatch { joints: usize, links: usize },
+    NoJoints,
+    /// `theta` on a revolute joint or `d` on a prismatic one: that is the joint variable.
+    JointVariableGiven { kind: JointKind },
+    LimitOrder { lower: f64, upper: f64 },
+    NonPositiveLimit { value: f64 },
+    ZeroGearRatio,
+}
+
+/// One rule broken by one field.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidationError {
+    pub item: Item,
+    pub field: String,
+    pub location: Option<Location>,
+    pub kind: ValidationErrorKind,
+}
+
+impl fmt::Display for ValidationError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}, field `{}`", self.item, self.field)?;
+        if let Some(loc) = self.location {
+            write!(f, " ({loc})")?;
+        }
+        use ValidationErrorKind::*;
+        match &self.kind {
+            NonFinite { value } => write!(f, ": {value} is not a finite number; write a finite value"),
+            NegativeMass { value } => write!(f, ": mass {value} kg is negative; a mass must be >= 0"),
+            NegativeRotorInertia { value } => {
+                write!(f, ": rotor inertia {value} kg m^2 is negative; it must be >= 0")
+            }
+            InertiaNotPositiveSemidefinite { min_eigenvalue } => write!(
+                f,
+                ": the inertia tensor is not positive semi-definite (smallest eigenvalue {min_eigenvalue:.6e}); \
+                 check the signs of the products of inertia (xy, xz, yz)"
+            ),
+            TriangleInequality { principal: [a, b, c] } => write!(
+                f,
+                ": the principal moments ({a:.6e}, {b:.6e}, {c:.6e}) violate the triangle inequality \
+                 (each must be <= the sum of the other two), so no mass distribution has this tensor; \
+                 check that it is about the centre of mass and in kg m^2"
+            ),
+            CountMismatch { joints, links } => write!(
+                f,
+                ": the table has {joints} joints but {links} links; give one [[links]] entry per [[joints]] entry"
+            ),
+            NoJoints => write!(f, ": the table has no joints; add at least one [[joints]] entry"),
+            JointVariableGiven { kind } => {
+                let (field, var) = match kind {
+                    JointKind::Revolute => ("theta", "angle"),
+                    JointKind::Prismatic => ("d", "length"),
+                };
+                write!(
+                    f,
+                    ": `{field}` is the joint variable of a {kind} joint; put a constant {var} in `offset` instead"
+                )
+            }
+            LimitOrder { lower, upper } => {
+                write!(f, ": lower limit {lower} is above upper limit {upper}; write [lower, upper]")
+            }
+            NonPositiveLimit { value } => write!(f, ": limit {value} must be > 0"),
+            ZeroGearRatio => write!(f, ": a gear ratio of 0 disconnects the motor; omit it for a direct drive (G = 1)"),
+        }
+    }
+}
+
+/// Every rule a robot breaks, in table order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidationErrors(pub Vec<ValidationError>);
+
+impl fmt::Display for ValidationErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, e) in self.0.iter().enumerate() {
+            if k > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for ValidationErrors {}
+
+/// A plausibility finding: legal, but probably not what the author meant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Finding {
+    pub item: Item,
+    pub field: String,
+    pub location: Option<Location>,
+    pub message: String,
+}
+
+impl fmt::Display for Finding {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}, field `{}`", self.item, self.field)?;
+        if let Some(loc) = self.location {
+            write!(f, " ({loc})")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+/// Any failure to load a table.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TableError {
+    Io { path: String, message: String },
+    /// The TOML does not parse or does not fit the table's shape (unknown field, unknown
+    /// convention or kind, wrong type, missing field).
+    Parse { path: Option<String>, location: Option<Location>, message: String },
+    Invalid { path: Option<String>, errors: ValidationErrors },
+}
+
+impl TableError {
+    pub(crate) fn with_path(self, p: &std::path::Path) -> Self {
+        let path = Some(p.display().to_string());
+        match self {
+            TableError::Parse { location, message, .. } => TableError::Parse { path, location, message },
+            TableError::Invalid { errors, .. } => TableError::Invalid { path, errors },
+            io => io,
+        }
+    }
+}
+
+impl fmt::Display for TableError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TableError::Io { path, message } => write!(f, "cannot read table {path}: {message}"),
+            TableError::Parse { path, location, message } => {
+                write!(f, "table")?;
+                if let Some(p) = path {
+                    write!(f, " {p}")?;
+                }
+                if let Some(loc) = location {
+                    write!(f, " ({loc})")?;
+                }
+                write!(f, ": {message}")
+            }
+            TableError::Invalid { path, errors } => {
+                write!(f, "invalid table")?;
+                if let Some(p) = path {
+                    write!(f, " {p}")?;
+                }
+                write!(f, ":\n{errors}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TableError {}
+
+/// Where a field was written, if known.
+pub(crate) type Locator<'a> = dyn Fn(Item, &str) -> Option<Location> + 'a;
+
+struct Checker<'a> {
+    locate: &'a Locator<'a>,
+    errors: Vec<ValidationError>,
+    findings: Vec<Finding>,
+}
+
+impl Checker<'_> {
+    fn error(&mut self, item: Item, field: &str, kind: ValidationErrorKind) {
+        let location = (self.locate)(item, field);
+        self.errors.push(ValidationError { item, field: field.to_string(), location, kind });
+    }
+    fn warn(&mut self, item: Item, field: &str, message: String) {
+        let location = (self.locate)(item, field);
+        self.findings.push(Finding { item, field: field.to_string(), location, message });
+    }
+    /// Reports the first non-finite value of a field; true when all are finite.
+    fn finite(&mut self, item: Item, field: &str, values: &[f64]) -> bool {
+        match values.iter().find(|v| !v.is_finite()) {
+            Some(&value) => {
+                self.error(item, field, ValidationErrorKind::NonFinite { value });
+                false
+            }
+            None => true,
+        }
+    }
+}
+
+/// Relative tolerance for the inertia checks: tables are typed with a few digits.
+const INERTIA_TOLERANCE: f64 = 1e-9;
+
+pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>) -> Result<Vec<Finding>, ValidationErrors> {
+    use ValidationErrorKind::*;
+    let mut c = Checker { locate, errors: Vec::new(), findings: Vec::new() };
+    c.finite(Item::Robot, "gravity", robot.gravity.as_slice());
+    if robot.joints.is_empty() {
+        c.error(Item::Robot, "joints", NoJoints);
+    }
+    if robot.joints.len() != robot.links.len() {
+        let kind = CountMismatch { joints: robot.joints.len(), links: robot.links.len() };
+        c.error(Item::Robot, "links", kind);
+    }
+    for (i, j) in robot.joints.iter().enumerate() {
+        let it = Item::Joint(i);
+        for (name, v) in [("alpha", j.alpha), ("a", j.a), ("d", j.d), ("theta", j.theta), ("offset", j.offset)] {
+            c.finite(it, name, &[v]);
+        }
+        if let Some(p) = j.limits.position
+            && c.finite(it, "limits.position", &p)
+            && p[0] > p[1]
+        {
+            c.error(it, "limits.position", LimitOrder { lower: p[0], upper: p[1] });
+        }
+        for (name, v) in [("limits.velocity", j.limits.velocity), ("limits.torque", j.limits.torque)] {
+            if let Some(v) = v
+                && c.finite(it, name, &[v])
+                && v <= 0.0
+            {
+                c.error(it, name, NonPositiveLimit { value: v });
+            }
+        }
+        if let Some(jm) = j.rotor_inertia
+            && c.finite(it, "rotor_inertia", &[jm])
+            && jm < 0.0
+        {
+            c.error(it, "rotor_inertia", NegativeRotorInertia { value: jm });
+        }
+        if let Some(g) = j.gear_ratio
+            && c.finite(it, "gear_ratio", &[g])
+            && g == 0.0
+        {
+            c.error(it, "gear_ratio", ZeroGearRatio);
+        }
+        if j.gear_ratio.is_some() && j.rotor_inertia.is_none() {
+            c.warn(it, "gear_ratio", "a gear ratio without `rotor_inertia` has no effect on the dynamics".into());
+        }
+    }
+    let reach = robot.reach();
+    for (i, l) in robot.links.iter().enumerate() {
+        let it = Item::Link(i);
+        if c.finite(it, "mass", &[l.mass]) && l.mass < 0.0 {
+            c.error(it, "mass", NegativeMass { value: l.mass });
+        }
+        let com_ok = c.finite(it, "com", l.com.as_slice());
+        if !c.finite(it, "inertia", l.inertia.as_slice()) {
+            continue;
+        }
+        let scale = l.inertia.abs().max();
+        let tol = INERTIA_TOLERANCE * scale;
+        let mut principal: [f64; 3] = SymmetricEigen::new(l.inertia).eigenvalues.into();
+        principal.sort_by(f64::total_cmp);
+        if principal[0] < -tol {
+            c.error(it, "inertia", InertiaNotPositiveSemidefinite { min_eigenvalue: principal[0] });
+        } else if principal[2] > principal[0] + principal[1] + tol {
+            c.error(it, "inertia", TriangleInequality { principal });
+        }
+        if l.mass > 0.0 {
+            let gyration = (principal[2] / l.mass).sqrt();
+            if gyration > reach {
+                c.warn(
+                    it,
+                    "inertia",
+                    format!(
+                        "radius of gyration {gyration:.3} m exceeds the arm's reach {reach:.3} m: \
+                         is the mass too small or the inertia in the wrong unit?"
+                    ),
+                );
+            }
+        }
+        if com_ok && l.com.norm() > reach {
+            c.warn(
+                it,
+                "com",
+                format!("centre of mass {:.3} m from its frame exceeds the arm's reach {reach:.3} m", l.com.norm()),
+            );
+        }
+    }
+    c.finite(Item::Tool, "translation", robot.tool.translation.as_slice());
+    c.finite(Item::Tool, "rpy", robot.tool.rotation.as_slice());
+    if c.errors.is_empty() { Ok(c.findings) } else { Err(ValidationErrors(c.errors)) }
+}

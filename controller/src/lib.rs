@@ -1,0 +1,1 @@
+//! Operational-space control. Built in later issues.

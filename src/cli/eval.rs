@@ -1,0 +1,78 @@
+//! `js10 eval`: the dynamics and kinematics at one state, as JSON.
+
+use clap::Args;
+use codegen::model::Robot;
+use codegen::numeric::{Model, Vector};
+use nalgebra::{Dim, Matrix, RawStorage};
+use serde_json::{Value, json};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct EvalArgs {
+    /// Evaluate the numeric reference on this table.
+    #[arg(long)]
+    table: PathBuf,
+    /// Joint positions, comma-separated (rad; m for prismatic joints).
+    #[arg(long, allow_hyphen_values = true)]
+    q: String,
+    /// Joint velocities, comma-separated (rad/s; m/s for prismatic joints).
+    #[arg(long, allow_hyphen_values = true)]
+    qd: String,
+    /// Print one JSON object (the only output format for now; kept for scripts' clarity).
+    #[arg(long)]
+    json: bool,
+}
+
+/// Parses a comma-separated vector of `n` finite numbers.
+pub fn parse_vector(name: &str, text: &str, n: usize) -> Result<Vec<f64>, String> {
+    let values: Vec<f64> = text
+        .split(',')
+        .enumerate()
+        .map(|(i, s)| {
+            let v: f64 = s.trim().parse().map_err(|_| format!("--{name}: element {} `{}` is not a number", i + 1, s.trim()))?;
+            if v.is_finite() { Ok(v) } else { Err(format!("--{name}: element {} is not finite", i + 1)) }
+        })
+        .collect::<Result<_, _>>()?;
+    if values.len() != n {
+        return Err(format!("--{name}: the robot has {n} joints but {} values were given", values.len()));
+    }
+    Ok(values)
+}
+
+/// A matrix as row-major nested arrays.
+pub fn rows<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) -> Value {
+    Value::from((0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>())
+}
+
+fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64]) -> Result<Value, String> {
+    let model = Model::<N>::new(robot).map_err(|e| e.to_string())?;
+    let q = Vector::<N>::from_column_slice(q);
+    let qd = Vector::<N>::from_column_slice(qd);
+    let ee = model.end_effector(&q);
+    let b_mat = model.coriolis_matrix(&q);
+    let b_rows: Vec<Vec<f64>> = (0..N).map(|i| b_mat.row(i).collect()).collect();
+    Ok(json!({
+        "A": rows(&model.mass_matrix(&q)),
+        "B": b_rows,
+        "C": rows(&model.centrifugal_matrix(&q)),
+        "g": model.gravity_torques(&q).as_slice(),
+        "b": model.bias(&q, &qd).as_slice(),
+        "J": rows(&model.jacobian(&q)),
+        "position": ee.translation.as_slice(),
+        "rotation": rows(&ee.rotation),
+        "jdot_qdot": model.jdot_qdot(&q, &qd).as_slice(),
+    }))
+}
+
+pub fn run(args: &EvalArgs) -> Result<(), String> {
+    let robot = Robot::from_path(&args.table).map_err(|e| e.to_string())?.robot;
+    let n = robot.dof();
+    let q = parse_vector("q", &args.q, n)?;
+    let qd = parse_vector("qd", &args.qd, n)?;
+    let value = codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd)?, _ => {
+        return Err(format!("{n} joints: the numeric reference handles up to {}", codegen::numeric::MAX_DOF));
+    });
+    let _ = args.json;
+    println!("{}", serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?);
+    Ok(())
+}
