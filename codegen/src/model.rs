@@ -159,7 +159,7 @@ impl Robot {
 
     /// Checks a robot built in code (no source locations) with the same rules as a table.
     pub fn validate(&self) -> Result<Vec<Finding>, ValidationErrors> {
-        validate::validate(self, &|_, _| None)
+        validate::validate(self, &|_, _| None, AngleUnit::Radian)
     }
 
     /// A generous bound on the arm's reach: the sum of all D-H lengths and the tool offset.

@@ -53,10 +53,23 @@ pub enum AngleUnit {
 }
 
 impl AngleUnit {
-    fn to_rad(self, v: f64) -> f64 {
+    pub fn to_rad(self, v: f64) -> f64 {
         match self {
             AngleUnit::Degree => v.to_radians(),
             AngleUnit::Radian => v,
+        }
+    }
+    /// An angle in radians written in this unit, for messages.
+    pub fn from_rad(self, v: f64) -> f64 {
+        match self {
+            AngleUnit::Degree => v.to_degrees(),
+            AngleUnit::Radian => v,
+        }
+    }
+    pub fn symbol(self) -> &'static str {
+        match self {
+            AngleUnit::Degree => "deg",
+            AngleUnit::Radian => "rad",
         }
     }
 }
@@ -124,11 +137,9 @@ struct RawInertia {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawTool {
-    #[serde(default)]
-    translation: [f64; 3],
+    translation: Option<S<[f64; 3]>>,
     /// Roll, pitch, yaw about fixed x, y, z (URDF's rpy), in the table's angle unit.
-    #[serde(default)]
-    rpy: [f64; 3],
+    rpy: Option<S<[f64; 3]>>,
 }
 
 /// Source positions of fields, for messages.
@@ -249,17 +260,29 @@ pub(super) fn load(text: &str) -> Result<Loaded, TableError> {
 
     let tool = match &raw.tool {
         Some(t) => {
-            spans.put(Item::Tool, "translation", t);
-            spans.put(Item::Tool, "rpy", t);
-            let tt = t.get_ref();
-            Transform::from_xyz_rpy(tt.translation, tt.rpy.map(|v| unit.to_rad(v)))
+            let t = t.get_ref();
+            let translation = t.translation.as_ref().map_or([0.0; 3], |s| {
+                spans.put(Item::Tool, "translation", s);
+                *s.get_ref()
+            });
+            let mut rpy = t.rpy.as_ref().map_or([0.0; 3], |s| {
+                spans.put(Item::Tool, "rpy", s);
+                *s.get_ref()
+            });
+            // Checked here, as written: the rotation built from a non-finite angle is all NaN.
+            if let Some(&value) = rpy.iter().find(|v| !v.is_finite()) {
+                let kind = ValidationErrorKind::NonFinite { value };
+                errors.push(ValidationError { item: Item::Tool, field: "rpy".into(), location: spans.locate(Item::Tool, "rpy"), kind });
+                rpy = [0.0; 3];
+            }
+            Transform::from_xyz_rpy(translation, rpy.map(|v| unit.to_rad(v)))
         }
         None => Transform::identity(),
     };
 
     let robot = Robot { name: raw.name, convention: raw.convention, gravity, joints, links, tool };
     let locate = |item: Item, field: &str| spans.locate(item, field);
-    let checked = validate::validate(&robot, &locate);
+    let checked = validate::validate(&robot, &locate, unit);
     match checked {
         Ok(warnings) if errors.is_empty() => Ok(Loaded { robot, warnings }),
         Ok(_) => Err(TableError::Invalid { path: None, errors: ValidationErrors(errors) }),

@@ -1,6 +1,6 @@
 //! Validation rules and the errors that name the item, the field and the table line.
 
-use super::{JointKind, Robot};
+use super::{AngleUnit, JointKind, Robot};
 use nalgebra::SymmetricEigen;
 use std::fmt;
 
@@ -239,7 +239,8 @@ impl Checker<'_> {
 /// Relative tolerance for the inertia checks: tables are typed with a few digits.
 const INERTIA_TOLERANCE: f64 = 1e-9;
 
-pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>) -> Result<Vec<Finding>, ValidationErrors> {
+/// Checks every rule. `unit` is the table's angle unit, so that limits in messages read as written.
+pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> Result<Vec<Finding>, ValidationErrors> {
     use ValidationErrorKind::*;
     let mut c = Checker { locate, errors: Vec::new(), findings: Vec::new() };
     c.finite(Item::Robot, "gravity", robot.gravity.as_slice());
@@ -252,6 +253,8 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>) -> Result<Vec<Findin
     }
     for (i, j) in robot.joints.iter().enumerate() {
         let it = Item::Joint(i);
+        // Revolute limits are angles: report them in the table's unit.
+        let shown = |v: f64| if j.kind == JointKind::Revolute { unit.from_rad(v) } else { v };
         for (name, v) in [("alpha", j.alpha), ("a", j.a), ("d", j.d), ("theta", j.theta), ("offset", j.offset)] {
             c.finite(it, name, &[v]);
         }
@@ -259,9 +262,10 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>) -> Result<Vec<Findin
             && c.finite(it, "limits.position", &p)
             && p[0] > p[1]
         {
-            c.error(it, "limits.position", LimitOrder { lower: p[0], upper: p[1] });
+            c.error(it, "limits.position", LimitOrder { lower: shown(p[0]), upper: shown(p[1]) });
         }
-        for (name, v) in [("limits.velocity", j.limits.velocity), ("limits.torque", j.limits.torque)] {
+        let velocity = j.limits.velocity.map(shown);
+        for (name, v) in [("limits.velocity", velocity), ("limits.torque", j.limits.torque)] {
             if let Some(v) = v
                 && c.finite(it, name, &[v])
                 && v <= 0.0
@@ -326,6 +330,7 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>) -> Result<Vec<Findin
         }
     }
     c.finite(Item::Tool, "translation", robot.tool.translation.as_slice());
-    c.finite(Item::Tool, "rpy", robot.tool.rotation.as_slice());
+    // A table's rpy is checked as written when it is read; a robot built in code has a matrix.
+    c.finite(Item::Tool, "rotation", robot.tool.rotation.as_slice());
     if c.errors.is_empty() { Ok(c.findings) } else { Err(ValidationErrors(c.errors)) }
 }

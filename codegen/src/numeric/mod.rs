@@ -49,16 +49,17 @@ pub struct Model<const N: usize> {
     gravity: Vector3<f64>,
 }
 
-/// The table's joint count does not match the model's `N`.
+/// The robot's joint or link count does not match the model's `N`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct DofMismatch {
-    pub table: usize,
+    pub joints: usize,
+    pub links: usize,
     pub model: usize,
 }
 
 impl fmt::Display for DofMismatch {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "the table has {} joints but the model was built for {}", self.table, self.model)
+        write!(f, "the robot has {} joints and {} links but the model was built for {}", self.joints, self.links, self.model)
     }
 }
 impl std::error::Error for DofMismatch {}
@@ -66,7 +67,7 @@ impl std::error::Error for DofMismatch {}
 impl<const N: usize> Model<N> {
     pub fn new(robot: &Robot) -> Result<Self, DofMismatch> {
         if robot.dof() != N || robot.links.len() != N {
-            return Err(DofMismatch { table: robot.dof(), model: N });
+            return Err(DofMismatch { joints: robot.dof(), links: robot.links.len(), model: N });
         }
         let j = &robot.joints;
         let tree = std::array::from_fn(|i| {
