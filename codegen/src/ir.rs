@@ -1,0 +1,306 @@
+//! The expression graph that generated code is built from.
+//!
+//! Every node is hash-consed, so an expression built twice is one node (common-subexpression
+//! elimination by construction), and the constructors fold constants and propagate zeros and
+//! ones, so that structure known at generation time (a zero D-H length, a right-angle twist, a
+//! vanishing inertia constant) costs nothing at run time. Nodes are created after their operands,
+//! so the node list is already in evaluation order.
+
+use std::collections::HashMap;
+
+/// Index of a node in its [`Graph`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Id(pub u32);
+
+/// A run-time input of a generated function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Input {
+    /// Joint position `q[i]` (used directly by prismatic joints).
+    Q(usize),
+    /// Joint velocity `qd[i]`.
+    Qd(usize),
+    /// `sin(q[i])`, `cos(q[i])`, evaluated once per call.
+    Sin(usize),
+    Cos(usize),
+    /// A field of the generated `Constants` struct, by index into the constant table.
+    Constant(usize),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// A literal, stored by its bits so that nodes can be hashed.
+    Lit(u64),
+    Input(Input),
+    Add(Id, Id),
+    Sub(Id, Id),
+    Mul(Id, Id),
+    Neg(Id),
+}
+
+/// Operation counts of a set of outputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct OpCount {
+    pub multiplications: usize,
+    /// Additions, subtractions and negations.
+    pub additions: usize,
+    pub divisions: usize,
+    /// sin/cos evaluations (a `sin_cos` pair counts as two).
+    pub trig: usize,
+}
+
+impl OpCount {
+    /// Arithmetic operations (multiplications, additions, divisions), as AKB count them.
+    pub fn arithmetic(&self) -> usize {
+        self.multiplications + self.additions + self.divisions
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Graph {
+    nodes: Vec<Node>,
+    memo: HashMap<Node, Id>,
+}
+
+impl Graph {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn node(&self, id: Id) -> Node {
+        self.nodes[id.0 as usize]
+    }
+
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    fn intern(&mut self, n: Node) -> Id {
+        if let Some(&id) = self.memo.get(&n) {
+            return id;
+        }
+        let id = Id(self.nodes.len() as u32);
+        self.nodes.push(n);
+        self.memo.insert(n, id);
+        id
+    }
+
+    /// The literal value of a node, if it is one.
+    pub fn literal(&self, id: Id) -> Option<f64> {
+        match self.node(id) {
+            Node::Lit(bits) => Some(f64::from_bits(bits)),
+            _ => None,
+        }
+    }
+
+    pub fn lit(&mut self, v: f64) -> Id {
+        // One zero: -0.0 and 0.0 are the same for generated arithmetic.
+        let v = if v == 0.0 { 0.0 } else { v };
+        self.intern(Node::Lit(v.to_bits()))
+    }
+
+    pub fn zero(&mut self) -> Id {
+        self.lit(0.0)
+    }
+
+    pub fn one(&mut self) -> Id {
+        self.lit(1.0)
+    }
+
+    pub fn input(&mut self, i: Input) -> Id {
+        self.intern(Node::Input(i))
+    }
+
+    pub fn is_zero(&self, id: Id) -> bool {
+        self.literal(id) == Some(0.0)
+    }
+
+    pub fn add(&mut self, a: Id, b: Id) -> Id {
+        match (self.literal(a), self.literal(b)) {
+            (Some(x), Some(y)) => return self.lit(x + y),
+            (Some(x), _) if x == 0.0 => return b,
+            (_, Some(y)) if y == 0.0 => return a,
+            _ => {}
+        }
+        // (-a) + (-b) = -(a + b); a + (-b) = a - b; (-a) + b = b - a. Negations stay outside,
+        // where a later product or sum absorbs them.
+        if let (Node::Neg(na), Node::Neg(nb)) = (self.node(a), self.node(b)) {
+            let s = self.add(na, nb);
+            return self.neg(s);
+        }
+        if let Node::Neg(nb) = self.node(b) {
+            return self.sub(a, nb);
+        }
+        if let Node::Neg(na) = self.node(a) {
+            return self.sub(b, na);
+        }
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.intern(Node::Add(a, b))
+    }
+
+    pub fn sub(&mut self, a: Id, b: Id) -> Id {
+        match (self.literal(a), self.literal(b)) {
+            (Some(x), Some(y)) => return self.lit(x - y),
+            (_, Some(y)) if y == 0.0 => return a,
+            (Some(x), _) if x == 0.0 => return self.neg(b),
+            _ => {}
+        }
+        if a == b {
+            return self.zero();
+        }
+        if let Node::Neg(nb) = self.node(b) {
+            return self.add(a, nb);
+        }
+        // (-a) - b = -(a + b)
+        if let Node::Neg(na) = self.node(a) {
+            let s = self.add(na, b);
+            return self.neg(s);
+        }
+        self.intern(Node::Sub(a, b))
+    }
+
+    pub fn neg(&mut self, a: Id) -> Id {
+        match self.node(a) {
+            Node::Lit(bits) => self.lit(-f64::from_bits(bits)),
+            Node::Neg(x) => x,
+            Node::Sub(x, y) => self.sub(y, x),
+            _ => self.intern(Node::Neg(a)),
+        }
+    }
+
+    pub fn mul(&mut self, a: Id, b: Id) -> Id {
+        match (self.literal(a), self.literal(b)) {
+            (Some(x), Some(y)) => return self.lit(x * y),
+            (Some(x), _) | (_, Some(x)) if x == 0.0 => return self.zero(),
+            (Some(x), _) if x == 1.0 => return b,
+            (_, Some(y)) if y == 1.0 => return a,
+            (Some(x), _) if x == -1.0 => return self.neg(b),
+            (_, Some(y)) if y == -1.0 => return self.neg(a),
+            _ => {}
+        }
+        // Pull negations out so that (-a) b and a (-b) share the node a b.
+        match (self.node(a), self.node(b)) {
+            (Node::Neg(x), Node::Neg(y)) => return self.mul(x, y),
+            (Node::Neg(x), _) => {
+                let p = self.mul(x, b);
+                return self.neg(p);
+            }
+            (_, Node::Neg(y)) => {
+                let p = self.mul(a, y);
+                return self.neg(p);
+            }
+            _ => {}
+        }
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        self.intern(Node::Mul(a, b))
+    }
+
+    /// `sum_k terms[k]`, zeros dropped.
+    pub fn sum(&mut self, terms: impl IntoIterator<Item = Id>) -> Id {
+        let mut acc = self.zero();
+        for t in terms {
+            acc = self.add(acc, t);
+        }
+        acc
+    }
+
+    /// `sum_k a[k] * b[k]`.
+    pub fn dot(&mut self, a: &[Id], b: &[Id]) -> Id {
+        let mut acc = self.zero();
+        for (&x, &y) in a.iter().zip(b) {
+            let p = self.mul(x, y);
+            acc = self.add(acc, p);
+        }
+        acc
+    }
+
+    /// The nodes that `outputs` depend on, in evaluation order.
+    pub fn reachable(&self, outputs: &[Id]) -> Vec<Id> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<Id> = outputs.to_vec();
+        while let Some(id) = stack.pop() {
+            let k = id.0 as usize;
+            if seen[k] {
+                continue;
+            }
+            seen[k] = true;
+            match self.nodes[k] {
+                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => stack.extend([a, b]),
+                Node::Neg(a) => stack.push(a),
+                Node::Lit(_) | Node::Input(_) => {}
+            }
+        }
+        (0..self.nodes.len()).filter(|&k| seen[k]).map(|k| Id(k as u32)).collect()
+    }
+
+    /// Operation counts of everything `outputs` need (each shared node once). Trig inputs count
+    /// one evaluation each.
+    pub fn count(&self, outputs: &[Id]) -> OpCount {
+        let mut c = OpCount::default();
+        for id in self.reachable(outputs) {
+            match self.node(id) {
+                Node::Mul(..) => c.multiplications += 1,
+                Node::Add(..) | Node::Sub(..) | Node::Neg(..) => c.additions += 1,
+                Node::Input(Input::Sin(_) | Input::Cos(_)) => c.trig += 1,
+                _ => {}
+            }
+        }
+        c
+    }
+
+    /// Evaluates `outputs` with the inputs given by `value` (for tests and checks).
+    pub fn eval(&self, outputs: &[Id], value: &dyn Fn(Input) -> f64) -> Vec<f64> {
+        let mut v = vec![0.0; self.nodes.len()];
+        for id in self.reachable(outputs) {
+            let k = id.0 as usize;
+            v[k] = match self.nodes[k] {
+                Node::Lit(bits) => f64::from_bits(bits),
+                Node::Input(i) => value(i),
+                Node::Add(a, b) => v[a.0 as usize] + v[b.0 as usize],
+                Node::Sub(a, b) => v[a.0 as usize] - v[b.0 as usize],
+                Node::Mul(a, b) => v[a.0 as usize] * v[b.0 as usize],
+                Node::Neg(a) => -v[a.0 as usize],
+            };
+        }
+        outputs.iter().map(|o| v[o.0 as usize]).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn folding_and_sharing() {
+        let mut g = Graph::new();
+        let x = g.input(Input::Q(0));
+        let y = g.input(Input::Q(1));
+        let zero = g.zero();
+        let one = g.one();
+        assert_eq!(g.mul(x, zero), zero);
+        assert_eq!(g.mul(one, x), x);
+        assert_eq!(g.add(x, zero), x);
+        let xy = g.mul(x, y);
+        assert_eq!(g.mul(y, x), xy, "commutative operands share a node");
+        let nx = g.neg(x);
+        let nxy = g.mul(nx, y);
+        assert_eq!(g.neg(nxy), xy, "negation is pulled out of products");
+        assert_eq!(g.sub(xy, xy), zero);
+        let two = g.lit(2.0);
+        let three = g.lit(3.0);
+        let six = g.mul(two, three);
+        assert_eq!(g.literal(six), Some(6.0));
+        let e = g.add(xy, nx);
+        assert_eq!(g.node(e), Node::Sub(xy, x));
+        assert_eq!(g.count(&[e]), OpCount { multiplications: 1, additions: 1, divisions: 0, trig: 0 });
+        let val = g.eval(&[e], &|i| match i {
+            Input::Q(0) => 2.0,
+            Input::Q(1) => 5.0,
+            _ => 0.0,
+        });
+        assert_eq!(val, vec![8.0]);
+    }
+}
