@@ -1,1 +1,44 @@
-fn main() {}
+//! Generates the test fleet: every table in `robots/` becomes a module of `js10::fleet`, so that
+//! the tests and the CLI can evaluate each robot's generated code.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+fn main() {
+    println!("cargo:rerun-if-changed=robots");
+    let mut tables: Vec<PathBuf> = std::fs::read_dir("robots")
+        .expect("robots/ holds the fleet's tables")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    tables.sort();
+    let builder = tables.iter().fold(codegen::Builder::new(), |b, t| b.table(t));
+    let outputs = match builder.generate() {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
+    };
+    let mut fleet = String::from("// The fleet's generated modules (written by build.rs).\n");
+    for (t, o) in tables.iter().zip(&outputs) {
+        writeln!(fleet, "#[doc = \"Generated from `{}`.\"]", t.display()).unwrap();
+        writeln!(fleet, "pub mod {} {{ include!(concat!(env!(\"OUT_DIR\"), \"/{}.rs\")); }}", o.module, o.module).unwrap();
+    }
+    // A dispatcher from a robot's name (`js10` or a table's file stem) to its module.
+    fleet.push_str(
+        "/// Runs `$body` with `$m` naming the generated module of robot `$name`, or `$otherwise`.\n\
+         #[macro_export]\nmacro_rules! with_generated_robot {\n    ($name:expr, $m:ident => $body:expr, _ => $otherwise:expr) => {\n        match $name {\n            \"js10\" => { use ::js10_dynamics as $m; $body }\n",
+    );
+    for (t, o) in tables.iter().zip(&outputs) {
+        let stem = t.file_stem().unwrap().to_string_lossy();
+        writeln!(fleet, "            \"{stem}\" => {{ use $crate::fleet::{} as $m; $body }}", o.module).unwrap();
+    }
+    fleet.push_str("            _ => $otherwise,\n        }\n    };\n}\n");
+    let names: Vec<String> = std::iter::once("\"js10\"".to_string())
+        .chain(tables.iter().map(|t| format!("{:?}", t.file_stem().unwrap().to_string_lossy())))
+        .collect();
+    writeln!(fleet, "/// Every robot with generated code: `js10` and the fleet's table stems.\npub const ROBOTS: &[&str] = &[{}];", names.join(", ")).unwrap();
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap()).join("fleet.rs");
+    std::fs::write(out, fleet).unwrap();
+}

@@ -1,5 +1,5 @@
-//! `js10`: validate robot tables, evaluate their dynamics, and (later) generate code and run the
-//! paper's scenarios.
+//! `js10`: validate robot tables, evaluate their numeric and generated dynamics, generate code,
+//! and (later) run the paper's scenarios.
 
 mod cli;
 

@@ -5,6 +5,28 @@
 //!   the joint or link, the field and the line.
 //! - [`numeric`]: recursive reference algorithms (RNEA, CRBA, kinematics, B and C, forward
 //!   dynamics), allocation-free and generic over the number of joints.
+//! - [`ir`]: the hash-consed expression graph generated code is built from.
+//! - [`symexec`]: the recursive algorithms executed symbolically on that graph (fused dynamics,
+//!   kinematics).
 
+//! - with feature `symbolic`: [`derive`] (Symbolica), [`constants`] (combined inertia constants),
+//!   [`emit`] (quote / syn / prettyplease), [`generate`] and the build-script [`Builder`].
+
+pub mod ir;
 pub mod model;
 pub mod numeric;
+pub mod symexec;
+
+#[cfg(feature = "symbolic")]
+pub mod builder;
+#[cfg(feature = "symbolic")]
+pub mod constants;
+#[cfg(feature = "symbolic")]
+pub mod derive;
+#[cfg(feature = "symbolic")]
+pub mod emit;
+#[cfg(feature = "symbolic")]
+pub mod generate;
+
+#[cfg(feature = "symbolic")]
+pub use builder::Builder;

@@ -1,4 +1,20 @@
+//! Generated dynamics of the Kawasaki JS-10 (Ahn & Nguyen 2012), from `js10.toml`.
+//!
+//! Everything here is written by `codegen` at build time (see `build.rs`): the inertia matrix
+//! A(q), the Coriolis matrix B(q) (DOF x PAIRS, pairs in the order of eq. 16), the centrifugal
+//! matrix C(q), the gravity torques g(q) in the Armstrong-Khatib-Burdick form with combined inertia
+//! constants, and the fused per-cycle `dynamics` (A, b and g together, by a customized recursive
+//! formulation). Matrices are fixed-size arrays, row-major: `a[i][j]` is row i, column j.
+//! No allocation, no panics, no `unsafe`; only `libm` for sin and cos.
+//!
+//! ```
+//! use js10_dynamics::{Constants, DOF, dynamics};
+//! let q = [0.1, -0.4, 0.7, 0.2, -0.5, 0.3];
+//! let qd = [0.3, -0.2, 0.5, -0.1, 0.4, -0.6];
+//! let d = dynamics(&Constants::TABLE, &q, &qd);
+//! assert!(d.mass_matrix[0][0] > 0.0 && d.gravity.len() == DOF);
+//! ```
 #![no_std]
-//! Generated dynamics of the Kawasaki JS-10. The generator arrives with the codegen issue;
-//! for now the crate holds the table `js10.toml`.
+#![forbid(unsafe_code)]
 
+include!(concat!(env!("OUT_DIR"), "/js10.rs"));

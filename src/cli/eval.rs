@@ -8,10 +8,14 @@ use serde_json::{Value, json};
 use std::path::PathBuf;
 
 #[derive(Args)]
+#[command(group = clap::ArgGroup::new("source").required(true).args(["table", "robot"]))]
 pub struct EvalArgs {
     /// Evaluate the numeric reference on this table.
     #[arg(long)]
-    table: PathBuf,
+    table: Option<PathBuf>,
+    /// Evaluate the generated code of this robot: `js10` or a fleet table's name (e.g. `puma560-akb`).
+    #[arg(long)]
+    robot: Option<String>,
     /// Joint positions, comma-separated (rad; m for prismatic joints).
     #[arg(long, allow_hyphen_values = true)]
     q: String,
@@ -64,14 +68,44 @@ fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64]) -> Result<Value
     }))
 }
 
+/// The generated code's values, with the same keys as the numeric reference's.
+fn generated(name: &str, q: &str, qd: &str) -> Result<Value, String> {
+    js10::with_generated_robot!(name, m => {
+        let to_array = |name: &str, text: &str| -> Result<[f64; m::DOF], String> {
+            let v = parse_vector(name, text, m::DOF)?;
+            Ok(std::array::from_fn(|i| v[i]))
+        };
+        let (q, qd) = (to_array("q", q)?, to_array("qd", qd)?);
+        let k = m::Constants::TABLE;
+        let kin = m::kinematics(&q, &qd);
+        Ok(json!({
+            "A": m::mass_matrix(&k, &q),
+            "B": m::coriolis_matrix(&k, &q),
+            "C": m::centrifugal_matrix(&k, &q),
+            "g": m::gravity(&k, &q),
+            "b": m::bias(&k, &q, &qd),
+            "J": kin.jacobian,
+            "position": kin.position,
+            "rotation": kin.rotation,
+            "jdot_qdot": kin.jdot_qdot,
+        }))
+    }, _ => Err(format!("unknown robot `{name}`; the generated robots are: {}", js10::fleet::ROBOTS.join(", "))))
+}
+
 pub fn run(args: &EvalArgs) -> Result<(), String> {
-    let robot = Robot::from_path(&args.table).map_err(|e| e.to_string())?.robot;
-    let n = robot.dof();
-    let q = parse_vector("q", &args.q, n)?;
-    let qd = parse_vector("qd", &args.qd, n)?;
-    let value = codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd)?, _ => {
-        return Err(format!("{n} joints: the numeric reference handles up to {}", codegen::numeric::MAX_DOF));
-    });
+    let value = match (&args.table, &args.robot) {
+        (Some(table), _) => {
+            let robot = Robot::from_path(table).map_err(|e| e.to_string())?.robot;
+            let n = robot.dof();
+            let q = parse_vector("q", &args.q, n)?;
+            let qd = parse_vector("qd", &args.qd, n)?;
+            codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd)?, _ => {
+                return Err(format!("{n} joints: the numeric reference handles up to {}", codegen::numeric::MAX_DOF));
+            })
+        }
+        (None, Some(name)) => generated(name, &args.q, &args.qd)?,
+        (None, None) => unreachable!("clap requires --table or --robot"),
+    };
     let _ = args.json;
     println!("{}", serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?);
     Ok(())

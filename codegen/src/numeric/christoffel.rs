@@ -33,7 +33,12 @@ impl<const N: usize> Coriolis<N> {
 
 /// Joint pairs j < k in the order of eq. (16).
 pub fn pairs<const N: usize>() -> impl Iterator<Item = (usize, usize)> {
-    (0..N).flat_map(|j| (j + 1..N).map(move |k| (j, k)))
+    pairs_dyn(N)
+}
+
+/// [`pairs`] for a joint count known at run time.
+pub fn pairs_dyn(n: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..n).flat_map(move |j| (j + 1..n).map(move |k| (j, k)))
 }
 
 fn unit<const N: usize>(j: usize) -> Vector<N> {

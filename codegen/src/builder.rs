@@ -1,0 +1,141 @@
+//! Build-script entry point, in the style of `prost-build`.
+//!
+//! ```no_run
+//! // build.rs
+//! fn main() {
+//!     if let Err(e) = codegen::Builder::new().table("js10.toml").generate() {
+//!         eprintln!("{e}");
+//!         std::process::exit(1);
+//!     }
+//! }
+//! // src/lib.rs: include!(concat!(env!("OUT_DIR"), "/js10.rs"));
+//! ```
+
+use crate::generate::{Report, generate};
+use crate::model::{Robot, TableError};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Configures and runs code generation for one or more tables.
+#[derive(Clone, Debug)]
+pub struct Builder {
+    tables: Vec<PathBuf>,
+    out_dir: Option<PathBuf>,
+    cargo_metadata: bool,
+}
+
+/// What one table produced.
+#[derive(Clone, Debug)]
+pub struct Output {
+    /// The module name: the table's file stem as a Rust identifier (`puma560-akb` -> `puma560_akb`).
+    pub module: String,
+    pub code: PathBuf,
+    pub report_path: PathBuf,
+    pub report: Report,
+}
+
+#[derive(Debug)]
+pub enum Error {
+    Table(TableError),
+    /// Neither `out_dir` nor the `OUT_DIR` environment variable (set by cargo for build scripts).
+    NoOutDir,
+    Io { path: PathBuf, source: std::io::Error },
+    /// The emitted tokens did not parse as Rust: a generator bug.
+    Emit { table: PathBuf, source: syn::Error },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Table(e) => write!(f, "{e}"),
+            Error::NoOutDir => write!(f, "no output directory: call Builder::out_dir or run from a build script (OUT_DIR)"),
+            Error::Io { path, source } => write!(f, "cannot write {}: {source}", path.display()),
+            Error::Emit { table, source } => {
+                write!(f, "internal error: code generated for {} is not valid Rust: {source}", table.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl From<TableError> for Error {
+    fn from(e: TableError) -> Self {
+        Error::Table(e)
+    }
+}
+
+/// The module name of a table file.
+pub fn module_name(path: &Path) -> String {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let mut name: String =
+        stem.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+    if name.is_empty() || name.starts_with(|c: char| c.is_ascii_digit()) {
+        name.insert(0, 'r');
+    }
+    name
+}
+
+impl Default for Builder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Builder {
+    pub fn new() -> Self {
+        Builder { tables: Vec::new(), out_dir: None, cargo_metadata: true }
+    }
+
+    /// Adds a table (TOML).
+    pub fn table(mut self, path: impl AsRef<Path>) -> Self {
+        self.tables.push(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// Where the code and reports go; defaults to `OUT_DIR`.
+    pub fn out_dir(mut self, dir: impl AsRef<Path>) -> Self {
+        self.out_dir = Some(dir.as_ref().to_path_buf());
+        self
+    }
+
+    /// Whether to print `cargo:rerun-if-changed` for each table (default true).
+    pub fn cargo_metadata(mut self, on: bool) -> Self {
+        self.cargo_metadata = on;
+        self
+    }
+
+    /// Validates every table, derives and emits `<module>.rs` and `<module>.report.json`.
+    pub fn generate(self) -> Result<Vec<Output>, Error> {
+        let out_dir = match self.out_dir.clone().or_else(|| std::env::var_os("OUT_DIR").map(PathBuf::from)) {
+            Some(d) => d,
+            None => return Err(Error::NoOutDir),
+        };
+        std::fs::create_dir_all(&out_dir).map_err(|source| Error::Io { path: out_dir.clone(), source })?;
+        let mut outputs = Vec::new();
+        for table in &self.tables {
+            if self.cargo_metadata {
+                println!("cargo:rerun-if-changed={}", table.display());
+            }
+            let robot = Robot::from_path(table)?.robot;
+            let source = table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+            let generated = generate(&robot, &source).map_err(|source| Error::Emit { table: table.clone(), source })?;
+            let module = module_name(table);
+            let code = out_dir.join(format!("{module}.rs"));
+            let report_path = out_dir.join(format!("{module}.report.json"));
+            write_if_changed(&code, generated.code.as_bytes())?;
+            let json = serde_json::to_string_pretty(&generated.report).expect("reports serialize");
+            std::fs::write(&report_path, json).map_err(|source| Error::Io { path: report_path.clone(), source })?;
+            outputs.push(Output { module, code, report_path, report: generated.report });
+        }
+        Ok(outputs)
+    }
+}
+
+/// Leaves an identical file untouched so that its dependents are not rebuilt.
+fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    if std::fs::read(path).ok().as_deref() == Some(bytes) {
+        return Ok(());
+    }
+    std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}

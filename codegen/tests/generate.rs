@@ -1,0 +1,102 @@
+//! The generator as a library: golden output, determinism, table edits, the builder's errors,
+//! and the operation-count targets (counts, not timings).
+
+use codegen::generate::{AKB_TOTAL, Generated, generate};
+use codegen::model::Robot;
+use codegen::numeric::{Model, Vector};
+
+fn root(path: &str) -> String {
+    format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn generate_table(path: &str) -> Generated {
+    let robot = Robot::from_path(root(path)).unwrap().robot;
+    let source = std::path::Path::new(path).file_name().unwrap().to_string_lossy().into_owned();
+    generate(&robot, &source).unwrap()
+}
+
+/// prost-build's fixture style: the planar 2R's generated module is committed; a change to the
+/// generator that changes it shows up in review. `UPDATE_GOLDEN=1 cargo test` rewrites it.
+#[test]
+fn planar_2r_matches_golden_file() {
+    let golden = format!("{}/tests/golden/planar_2r.rs", env!("CARGO_MANIFEST_DIR"));
+    let code = generate_table("robots/planar-2r.toml").code;
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::write(&golden, &code).unwrap();
+    }
+    let expected = std::fs::read_to_string(&golden).expect("golden file; run with UPDATE_GOLDEN=1 to create it");
+    assert!(code == expected, "generated planar 2R differs from {golden}; review and rerun with UPDATE_GOLDEN=1");
+}
+
+#[test]
+fn generation_is_deterministic() {
+    for t in ["js10-dynamics/js10.toml", "robots/lbr7.toml"] {
+        assert_eq!(generate_table(t).code, generate_table(t).code, "{t}");
+    }
+}
+
+#[test]
+fn generated_code_is_allocation_and_panic_free_text() {
+    let code = generate_table("js10-dynamics/js10.toml").code;
+    for banned in ["unsafe", "Vec", "Box", "alloc", "panic!", "unwrap", "expect(", "std::", "String"] {
+        assert!(!code.contains(banned), "generated code contains `{banned}`");
+    }
+    assert!(code.contains("pub fn dynamics(") && code.contains("pub fn mass_matrix("));
+}
+
+/// Editing the table changes the generated code and the values it computes.
+#[test]
+fn a_table_edit_changes_code_and_values() {
+    let text = std::fs::read_to_string(root("js10-dynamics/js10.toml")).unwrap();
+    let edited = text.replacen("mass = 0.3512", "mass = 3.512", 1);
+    assert_ne!(text, edited, "the edit must hit the table");
+    let (before, after) = (Robot::from_toml_str(&text).unwrap().robot, Robot::from_toml_str(&edited).unwrap().robot);
+    let (gb, ga) = (generate(&before, "js10.toml").unwrap(), generate(&after, "js10.toml").unwrap());
+    assert_ne!(gb.code, ga.code);
+    // The derived A of the edited table is the numeric A of the edited table, not the old one.
+    let d = codegen::derive::derive(&after);
+    let params: Vec<f64> = d.parameters.iter().map(|r| r.to_f64()).collect();
+    let q = [0.3, -0.7, 1.1, 0.4, -0.9, 0.2];
+    let vars: Vec<f64> = (0..6)
+        .flat_map(|i| {
+            let phi: f64 = d.angles[i].iter().map(|&j| q[j]).sum();
+            [phi.sin(), phi.cos()]
+        })
+        .collect();
+    let qv = Vector::<6>::from_column_slice(&q);
+    let (a_new, a_old) = (Model::<6>::new(&after).unwrap().mass_matrix(&qv), Model::<6>::new(&before).unwrap().mass_matrix(&qv));
+    let a12 = d.mass_matrix[1][1].eval(&vars, &params);
+    assert!((a12 - a_new[(1, 1)]).abs() < 1e-12, "{a12} vs {}", a_new[(1, 1)]);
+    assert!((a12 - a_old[(1, 1)]).abs() > 1e-3);
+}
+
+#[test]
+fn builder_writes_module_and_report_and_rejects_bad_tables() {
+    let dir = std::env::temp_dir().join(format!("codegen-builder-test-{}", std::process::id()));
+    let out = codegen::Builder::new().table(root("robots/planar-2r.toml")).out_dir(&dir).cargo_metadata(false).generate().unwrap();
+    assert_eq!(out[0].module, "planar_2r");
+    assert!(std::fs::read_to_string(&out[0].code).unwrap().contains("pub const DOF: usize = 2"));
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out[0].report_path).unwrap()).unwrap();
+    assert!(report["functions"].as_array().unwrap().iter().any(|f| f["name"] == "mass_matrix"));
+
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(root("robots/planar-2r.toml")).unwrap().replacen("mass = 1.5", "mass = -1.5", 1);
+    std::fs::write(&bad, &text).unwrap();
+    let line = text.lines().position(|l| l.contains("mass = -1.5")).unwrap() + 1;
+    let err = codegen::Builder::new().table(&bad).out_dir(&dir).cargo_metadata(false).generate().unwrap_err().to_string();
+    assert!(err.contains("link 2") && err.contains("`mass`") && err.contains(&format!("line {line}")), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The operation-count targets, read from the report (counts are deterministic).
+#[test]
+fn operation_counts_meet_the_targets() {
+    let puma = generate_table("robots/puma560-akb.toml").report;
+    let total = puma.function(AKB_TOTAL).unwrap().operations;
+    assert!(total <= 700, "PUMA 560: A, B, C, g take {total} operations (target 700, AKB 1165)");
+    let js10 = generate_table("js10-dynamics/js10.toml").report;
+    let total = js10.function(AKB_TOTAL).unwrap().operations;
+    assert!(total <= 3000, "JS-10: A, B, C, g take {total} operations (target 3000)");
+    let fused = js10.function("dynamics").unwrap().operations;
+    assert!(fused <= 1500, "JS-10: dynamics() takes {fused} operations (target 1500)");
+}

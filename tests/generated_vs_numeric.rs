@@ -1,0 +1,209 @@
+//! The generated code of every robot (the JS-10 and the fleet in `robots/`) against the numeric
+//! reference (RNEA, CRBA, recursive kinematics) at many random states.
+
+use codegen::model::{JointKind, Robot};
+use codegen::numeric::{Model, Vector};
+use js10::fleet::ROBOTS;
+use js10::with_generated_robot;
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+
+const STATES: usize = 10_000;
+const TOLERANCE: f64 = 1e-12;
+
+fn table_path(name: &str) -> String {
+    let root = env!("CARGO_MANIFEST_DIR");
+    if name == "js10" { format!("{root}/js10-dynamics/js10.toml") } else { format!("{root}/robots/{name}.toml") }
+}
+
+fn load(name: &str) -> Robot {
+    Robot::from_path(table_path(name)).unwrap_or_else(|e| panic!("{name}: {e}")).robot
+}
+
+/// A random state within the joint limits (revolute: [-pi, pi] without limits).
+fn random_state(robot: &Robot, rng: &mut SmallRng) -> (Vec<f64>, Vec<f64>) {
+    let q = robot
+        .joints
+        .iter()
+        .map(|j| match (j.kind, j.limits.position) {
+            (_, Some([lo, hi])) => rng.gen_range(lo..=hi),
+            (JointKind::Revolute, None) => rng.gen_range(-std::f64::consts::PI..std::f64::consts::PI),
+            (JointKind::Prismatic, None) => rng.gen_range(0.0..0.3),
+        })
+        .collect();
+    let qd = (0..robot.dof()).map(|_| rng.gen_range(-2.0..2.0)).collect();
+    (q, qd)
+}
+
+/// Tracks max |generated - reference| / max(1, |reference|) per quantity.
+#[derive(Default)]
+struct Worst(Vec<(String, f64)>);
+
+impl Worst {
+    fn check(&mut self, what: &str, generated: f64, reference: f64) {
+        let e = (generated - reference).abs() / reference.abs().max(1.0);
+        assert!(generated.is_finite(), "{what}: generated value is not finite");
+        match self.0.iter_mut().find(|(w, _)| w == what) {
+            Some((_, m)) => *m = m.max(e),
+            None => self.0.push((what.to_string(), e)),
+        }
+    }
+    fn assert_within(&self, robot: &str, tol: f64, quantities: usize) {
+        for (what, e) in &self.0 {
+            assert!(*e <= tol, "{robot}: {what} differs from the numeric reference by {e:e} (> {tol:e})");
+        }
+        assert_eq!(self.0.len(), quantities, "{robot}: quantities compared: {:?}", self.0);
+    }
+}
+
+#[test]
+fn generated_matches_numeric_for_every_robot() {
+    assert!(ROBOTS.contains(&"js10") && ROBOTS.len() >= 5, "fleet: {ROBOTS:?}");
+    for &name in ROBOTS {
+        let robot = load(name);
+        let mut rng = SmallRng::seed_from_u64(0x4a53_3130);
+        let mut worst = Worst::default();
+        with_generated_robot!(name, m => {
+            const N: usize = m::DOF;
+            let model = Model::<N>::new(&robot).unwrap();
+            let k = m::Constants::TABLE;
+            for _ in 0..STATES {
+                let (qv, qdv) = random_state(&robot, &mut rng);
+                let q: [f64; N] = std::array::from_fn(|i| qv[i]);
+                let qd: [f64; N] = std::array::from_fn(|i| qdv[i]);
+                let (qn, qdn) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
+                let a_ref = model.mass_matrix(&qn);
+                let c_ref = model.centrifugal_matrix(&qn);
+                let b_ref = model.coriolis_matrix(&qn);
+                let g_ref = model.gravity_torques(&qn);
+                let bias_ref = model.bias(&qn, &qdn);
+                let (a, b, c, g, bias) = (m::mass_matrix(&k, &q), m::coriolis_matrix(&k, &q), m::centrifugal_matrix(&k, &q), m::gravity(&k, &q), m::bias(&k, &q, &qd));
+                let fused = m::dynamics(&k, &q, &qd);
+                for i in 0..N {
+                    for j in 0..N {
+                        worst.check("A", a[i][j], a_ref[(i, j)]);
+                        worst.check("C", c[i][j], c_ref[(i, j)]);
+                        worst.check("dynamics().mass_matrix", fused.mass_matrix[i][j], a_ref[(i, j)]);
+                    }
+                    for (p, reference) in b_ref.row(i).enumerate() {
+                        worst.check("B", b[i][p], reference);
+                    }
+                    worst.check("g", g[i], g_ref[i]);
+                    worst.check("bias", bias[i], bias_ref[i]);
+                    worst.check("dynamics().bias", fused.bias[i], bias_ref[i]);
+                    worst.check("dynamics().gravity", fused.gravity[i], g_ref[i]);
+                }
+                let kin = m::kinematics(&q, &qd);
+                let ee = model.end_effector(&qn);
+                let jac = model.jacobian(&qn);
+                let jdq = model.jdot_qdot(&qn, &qdn);
+                for r in 0..3 {
+                    worst.check("position", kin.position[r], ee.translation[r]);
+                    for c in 0..3 {
+                        worst.check("rotation", kin.rotation[r][c], ee.rotation[(r, c)]);
+                    }
+                }
+                for r in 0..6 {
+                    for c in 0..N {
+                        worst.check("J", kin.jacobian[r][c], jac[(r, c)]);
+                    }
+                    worst.check("Jdot qd", kin.jdot_qdot[r], jdq[r]);
+                }
+            }
+        }, _ => panic!("{name} has no generated module"));
+        worst.assert_within(name, TOLERANCE, 12);
+    }
+}
+
+#[test]
+fn constants_from_table_parameters_are_the_table_constants() {
+    for &name in ROBOTS {
+        with_generated_robot!(name, m => {
+            let recomputed = m::Constants::from_parameters(&m::Parameters::TABLE);
+            let (a, b) = (format!("{recomputed:?}"), format!("{:?}", m::Constants::TABLE));
+            // Compare field by field through Debug's numbers.
+            let nums = |s: &str| -> Vec<f64> {
+                s.split(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'e'))
+                    .filter_map(|t| t.parse::<f64>().ok())
+                    .collect()
+            };
+            let (x, y) = (nums(&a), nums(&b));
+            assert_eq!(x.len(), y.len(), "{name}");
+            for (u, v) in x.iter().zip(&y) {
+                assert!((u - v).abs() <= 1e-12 * v.abs().max(1.0), "{name}: from_parameters gives {u}, TABLE has {v}");
+            }
+        }, _ => unreachable!());
+    }
+}
+
+/// Identification updates: new masses and centres of mass through `try_from_parameters` give
+/// the dynamics of the correspondingly edited table, without regeneration.
+#[test]
+fn constants_from_perturbed_parameters_match_the_perturbed_table() {
+    for &name in ROBOTS {
+        let mut robot = load(name);
+        let mut rng = SmallRng::seed_from_u64(7);
+        with_generated_robot!(name, m => {
+            const N: usize = m::DOF;
+            let mut p = m::Parameters::TABLE;
+            for (i, l) in p.links.iter_mut().enumerate() {
+                // Scale what is non-zero, so no zero parameter of the table is touched; the
+                // inertia about the COM keeps its shape, so symmetric links stay symmetric.
+                l.mass *= 1.0 + rng.gen_range(-0.3..0.3);
+                for c in &mut l.com { *c *= 1.0 + rng.gen_range(-0.2..0.2); }
+                l.rotor_inertia *= 1.5;
+                let link = &mut robot.links[i];
+                link.mass = l.mass;
+                link.com = nalgebra::Vector3::from(l.com);
+                if let Some(jm) = robot.joints[i].rotor_inertia.as_mut() { *jm = l.rotor_inertia; }
+            }
+            let k = m::Constants::try_from_parameters(&p).unwrap_or_else(|e| panic!("{name}: {e:?}"));
+            assert_ne!(k, m::Constants::TABLE, "{name}: the perturbation must change the constants");
+            let model = Model::<N>::new(&robot).unwrap();
+            let mut worst = Worst::default();
+            for _ in 0..500 {
+                let (qv, qdv) = random_state(&robot, &mut rng);
+                let q: [f64; N] = std::array::from_fn(|i| qv[i]);
+                let qd: [f64; N] = std::array::from_fn(|i| qdv[i]);
+                let (qn, qdn) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
+                let (a, g, d) = (m::mass_matrix(&k, &q), m::gravity(&k, &q), m::dynamics(&k, &q, &qd));
+                let (c, b) = (m::centrifugal_matrix(&k, &q), m::coriolis_matrix(&k, &q));
+                let (a_ref, g_ref, b_ref) = (model.mass_matrix(&qn), model.gravity_torques(&qn), model.bias(&qn, &qdn));
+                let (c_ref, cb_ref) = (model.centrifugal_matrix(&qn), model.coriolis_matrix(&qn));
+                for i in 0..N {
+                    for j in 0..N {
+                        worst.check("A", a[i][j], a_ref[(i, j)]);
+                        worst.check("C", c[i][j], c_ref[(i, j)]);
+                        worst.check("dynamics A", d.mass_matrix[i][j], a_ref[(i, j)]);
+                    }
+                    for (pi, r) in cb_ref.row(i).enumerate() { worst.check("B", b[i][pi], r); }
+                    worst.check("g", g[i], g_ref[i]);
+                    worst.check("dynamics b", d.bias[i], b_ref[i]);
+                    worst.check("dynamics g", d.gravity[i], g_ref[i]);
+                }
+            }
+            worst.assert_within(name, TOLERANCE, 7);
+        }, _ => unreachable!());
+    }
+}
+
+/// A change that breaks a structural zero of the table is reported, not silently ignored: the
+/// illustrative LBR table has `ixy3 = ixz4` exactly, so the generator dropped `ixy3 - ixz4`.
+#[test]
+fn a_change_of_structure_is_reported() {
+    use js10::fleet::lbr7 as m;
+    let mut p = m::Parameters::TABLE;
+    p.links[2].inertia[3] *= 1.1;
+    let err = m::Constants::try_from_parameters(&p).unwrap_err();
+    assert!(err.combination.contains("ixy3"), "{err:?}");
+    // A symmetric link made asymmetric.
+    let mut p = m::Parameters::TABLE;
+    p.links[6].inertia[0] *= 1.2;
+    let err = m::Constants::try_from_parameters(&p).unwrap_err();
+    assert!(err.combination.contains("ixx7") && err.combination.contains("iyy7"), "{err:?}");
+    // A zero parameter made non-zero (the JS-10's link 1 has its COM on the z axis).
+    let mut p = js10_dynamics::Parameters::TABLE;
+    p.links[0].com[0] = 0.01;
+    assert!(js10_dynamics::Constants::try_from_parameters(&p).is_err());
+    assert!(js10_dynamics::Constants::try_from_parameters(&js10_dynamics::Parameters::TABLE).is_ok());
+}
