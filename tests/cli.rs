@@ -1,0 +1,134 @@
+//! The `js10` binary as a user drives it.
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn js10(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_js10")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const Q: &str = "0.1,-0.4,0.7,0.2,-0.5,0.3";
+const QD: &str = "0.3,-0.2,0.5,-0.1,0.4,-0.6";
+const KEYS: [&str; 9] = ["A", "B", "C", "g", "b", "J", "position", "rotation", "jdot_qdot"];
+
+fn json(o: &Output) -> Value {
+    assert!(o.status.success(), "{}", stderr(o));
+    serde_json::from_slice(&o.stdout).expect("stdout is one JSON object")
+}
+
+fn flatten(v: &Value, out: &mut Vec<f64>) {
+    match v {
+        Value::Array(a) => a.iter().for_each(|x| flatten(x, out)),
+        Value::Number(n) => out.push(n.as_f64().unwrap()),
+        other => panic!("unexpected {other}"),
+    }
+}
+
+#[test]
+fn check_accepts_every_table() {
+    let mut tables = vec!["js10-dynamics/js10.toml".to_string()];
+    for e in std::fs::read_dir(format!("{}/robots", env!("CARGO_MANIFEST_DIR"))).unwrap() {
+        tables.push(format!("robots/{}", e.unwrap().file_name().to_string_lossy()));
+    }
+    for t in &tables {
+        let o = js10(&["check", t]);
+        assert!(o.status.success(), "{t}: {}", stderr(&o));
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(out.contains("joints") && out.contains("total mass"), "{t}: {out}");
+    }
+    let out = String::from_utf8_lossy(&js10(&["check", "js10-dynamics/js10.toml"]).stdout).into_owned();
+    assert!(out.contains("6 joints") && out.contains("standard D-H") && out.contains("warning: link 3"), "{out}");
+}
+
+#[test]
+fn check_rejects_malformed_tables_naming_field_and_line() {
+    let good = std::fs::read_to_string(format!("{}/robots/planar-2r.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let dir = std::env::temp_dir().join(format!("js10-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cases = [
+        ("mass = 1.5", "mass = -1.5", "mass"),
+        ("mass = 1.5", "mas = 1.5", "mas"),
+        ("convention = \"standard\"", "convention = \"distal\"", "distal"),
+        ("a = 0.8", "a = nan", "`a`"),
+        ("inertia = { xx = 0.01, yy = 0.08, zz = 0.08 }", "inertia = { xx = 0.01, yy = 0.08, zz = 0.2 }", "inertia"),
+    ];
+    for (from, to, field) in cases {
+        let text = good.replacen(from, to, 1);
+        assert_ne!(text, good, "{from}");
+        let line = text.lines().position(|l| l.contains(to)).unwrap() + 1;
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, &text).unwrap();
+        let o = js10(&["check", path.to_str().unwrap()]);
+        assert!(!o.status.success(), "{to} was accepted");
+        let err = stderr(&o);
+        assert!(err.contains(field) && err.contains(&format!("line {line}")), "{to}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn eval_prints_exactly_the_documented_keys() {
+    let v = json(&js10(&["eval", "--table", "js10-dynamics/js10.toml", "--q", Q, "--qd", QD, "--json"]));
+    let mut keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    keys.sort();
+    let mut expected = KEYS.to_vec();
+    expected.sort();
+    assert_eq!(keys, expected);
+    let shape = |k: &str| (v[k].as_array().unwrap().len(), v[k][0].as_array().map_or(0, |r| r.len()));
+    assert_eq!(shape("A"), (6, 6));
+    assert_eq!(shape("B"), (6, 15));
+    assert_eq!(shape("J"), (6, 6));
+    assert_eq!(shape("rotation"), (3, 3));
+    assert_eq!(shape("jdot_qdot"), (6, 0));
+}
+
+/// The generated code through the CLI agrees with the numeric reference through the CLI.
+#[test]
+fn eval_robot_matches_eval_table() {
+    for (robot, table, q, qd) in [
+        ("js10", "js10-dynamics/js10.toml", Q, QD),
+        ("puma560-akb", "robots/puma560-akb.toml", Q, QD),
+        ("scara", "robots/scara.toml", "0.3,-0.5,0.12,1.0", "0.2,0.4,-0.1,0.8"),
+    ] {
+        let generated = json(&js10(&["eval", "--robot", robot, "--q", q, "--qd", qd, "--json"]));
+        let numeric = json(&js10(&["eval", "--table", table, "--q", q, "--qd", qd, "--json"]));
+        for k in KEYS {
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            flatten(&generated[k], &mut a);
+            flatten(&numeric[k], &mut b);
+            assert_eq!(a.len(), b.len(), "{robot} {k}");
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-12 * y.abs().max(1.0), "{robot} {k}: {x} vs {y}");
+            }
+        }
+    }
+}
+
+#[test]
+fn eval_reports_bad_input() {
+    let o = js10(&["eval", "--robot", "nope", "--q", Q, "--qd", QD]);
+    assert!(!o.status.success() && stderr(&o).contains("puma560-akb"), "{}", stderr(&o));
+    let o = js10(&["eval", "--robot", "js10", "--q", "0.1,0.2", "--qd", QD]);
+    assert!(!o.status.success() && stderr(&o).contains("6 joints"), "{}", stderr(&o));
+    let o = js10(&["eval", "--robot", "js10", "--q", "0.1,0.2,nan,0,0,0", "--qd", QD]);
+    assert!(!o.status.success() && stderr(&o).contains("element 3"), "{}", stderr(&o));
+}
+
+#[test]
+fn generate_writes_code_and_report_to_files_not_stdout() {
+    let dir = std::env::temp_dir().join(format!("js10-gen-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (code, report) = (dir.join("puma.rs"), dir.join("puma.json"));
+    let o = js10(&["generate", "robots/puma560-akb.toml", "-o", code.to_str().unwrap(), "--report", report.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&code).unwrap();
+    assert!(text.contains("pub fn mass_matrix(") && text.contains("pub const DOF: usize = 6;"));
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("pub fn"), "generated code leaked to stdout");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(r["constants"].as_array().unwrap().len() > 10 && r["derivation_seconds"].as_f64().unwrap() > 0.0);
+    std::fs::remove_dir_all(&dir).ok();
+}
