@@ -94,6 +94,13 @@ fn generated_matches_numeric_for_every_robot() {
                     worst.check("dynamics().gravity", fused.gravity[i], g_ref[i]);
                 }
                 let kin = m::kinematics(&q, &qd);
+                let all = m::all(&k, &q, &qd);
+                // The fused and the separate functions compute the same numbers.
+                assert_eq!(all.kinematics, kin, "{name}: all() vs kinematics()");
+                assert_eq!(all.dynamics, fused, "{name}: all() vs dynamics()");
+                assert_eq!(m::pose(&q), m::Pose { position: kin.position, rotation: kin.rotation });
+                assert_eq!(m::jacobian(&q), kin.jacobian);
+                assert_eq!(m::jdot_qdot(&q, &qd), kin.jdot_qdot);
                 let ee = model.end_effector(&qn);
                 let jac = model.jacobian(&qn);
                 let jdq = model.jdot_qdot(&qn, &qdn);

@@ -306,12 +306,61 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
         fused: true,
     });
 
+    // Kinematics: outputs in the order position (3), rotation (9, row-major), J (6 x n,
+    // row-major), Jdot qd (6).
+    let kinematic_outputs = |kin: &symexec::Kinematics| -> Vec<Id> {
+        let mut outs: Vec<Id> = kin.position.to_vec();
+        outs.extend(kin.rotation.iter().flatten());
+        outs.extend((0..6).flat_map(|r| kin.jacobian.iter().map(move |col| col[r])));
+        outs.extend(kin.jdot_qdot);
+        outs
+    };
+    let nkin = 12 + 6 * n + 6;
+    let kinematics_value = move |o: &[TokenStream]| {
+        let p = &o[..3];
+        let r = matrix_shape(3, 3)(&o[3..12]);
+        let j = matrix_shape(6, n)(&o[12..12 + 6 * n]);
+        let jd = &o[12 + 6 * n..];
+        quote!(Kinematics { position: [#(#p),*], rotation: #r, jacobian: #j, jdot_qdot: [#(#jd),*] })
+    };
     let mut g = Graph::new();
     let kin = symexec::kinematics(robot, &mut g);
-    let mut outs: Vec<Id> = kin.position.to_vec();
-    outs.extend(kin.rotation.iter().flatten());
-    outs.extend((0..6).flat_map(|r| kin.jacobian.iter().map(move |col| col[r])));
-    outs.extend(kin.jdot_qdot);
+    let outs = kinematic_outputs(&kin);
+    let q_only = quote!(q: &[f64; DOF]);
+    functions.push(Function {
+        name: "pose",
+        doc: "The end-effector pose (tool included) in the base frame.".into(),
+        args: q_only.clone(),
+        ret: quote!(Pose),
+        graph: g.clone(),
+        outputs: outs[..12].to_vec(),
+        build: Box::new(|o: &[TokenStream]| {
+            let p = &o[..3];
+            let r = matrix_shape(3, 3)(&o[3..12]);
+            quote!(Pose { position: [#(#p),*], rotation: #r })
+        }),
+        fused: true,
+    });
+    functions.push(Function {
+        name: "jacobian",
+        doc: "The 6 x DOF geometric Jacobian of the end effector: rows (v; w) in base axes.".into(),
+        args: q_only,
+        ret: quote!([[f64; DOF]; 6]),
+        graph: g.clone(),
+        outputs: outs[12..12 + 6 * n].to_vec(),
+        build: matrix_shape(6, n),
+        fused: true,
+    });
+    functions.push(Function {
+        name: "jdot_qdot",
+        doc: "`Jdot qd`: the end effector's classical (linear; angular) acceleration when `qdd = 0`.".into(),
+        args: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
+        ret: quote!([f64; 6]),
+        graph: g.clone(),
+        outputs: outs[12 + 6 * n..].to_vec(),
+        build: vector_shape(),
+        fused: true,
+    });
     functions.push(Function {
         name: "kinematics",
         doc: "The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd.".into(),
@@ -319,12 +368,30 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
         ret: quote!(Kinematics),
         graph: g,
         outputs: outs,
+        build: Box::new(kinematics_value),
+        fused: true,
+    });
+    // Everything a 1 kHz+ operational-space controller needs per cycle, in one graph.
+    let mut g = Graph::new();
+    let d = fused(&mut g);
+    let kin = symexec::kinematics(robot, &mut g);
+    let mut outs: Vec<Id> = d.mass_matrix.iter().flatten().copied().collect();
+    outs.extend(&d.bias);
+    outs.extend(&d.gravity);
+    outs.extend(kinematic_outputs(&kin));
+    functions.push(Function {
+        name: "all",
+        doc: "A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.".into(),
+        args: qqd_arg.clone(),
+        ret: quote!(All),
+        graph: g,
+        outputs: outs,
         build: Box::new(move |o: &[TokenStream]| {
-            let p = &o[..3];
-            let r = matrix_shape(3, 3)(&o[3..12]);
-            let j = matrix_shape(6, n)(&o[12..12 + 6 * n]);
-            let jd = &o[12 + 6 * n..];
-            quote!(Kinematics { position: [#(#p),*], rotation: #r, jacobian: #j, jdot_qdot: [#(#jd),*] })
+            let a = matrix_shape(n, n)(&o[..nn]);
+            let b = &o[nn..nn + n];
+            let gr = &o[nn + n..nn + 2 * n];
+            let k = kinematics_value(&o[nn + 2 * n..nn + 2 * n + nkin]);
+            quote!(All { dynamics: Dynamics { mass_matrix: #a, bias: [#(#b),*], gravity: [#(#gr),*] }, kinematics: #k })
         }),
         fused: true,
     });
@@ -388,6 +455,22 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
             pub mass_matrix: [[f64; DOF]; DOF],
             pub bias: [f64; DOF],
             pub gravity: [f64; DOF],
+        }
+
+        /// The end-effector pose of one call to [`pose`].
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Pose {
+            /// Position of the end effector in the base frame, m.
+            pub position: [f64; 3],
+            /// Orientation of the end effector in the base frame (columns: its axes).
+            pub rotation: [[f64; 3]; 3],
+        }
+
+        /// Everything [`all`] computes.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct All {
+            pub dynamics: Dynamics,
+            pub kinematics: Kinematics,
         }
 
         /// End-effector kinematics of one call to [`kinematics`].

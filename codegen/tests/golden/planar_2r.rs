@@ -11,6 +11,20 @@ pub struct Dynamics {
     pub bias: [f64; DOF],
     pub gravity: [f64; DOF],
 }
+/// The end-effector pose of one call to [`pose`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Position of the end effector in the base frame, m.
+    pub position: [f64; 3],
+    /// Orientation of the end effector in the base frame (columns: its axes).
+    pub rotation: [[f64; 3]; 3],
+}
+/// Everything [`all`] computes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct All {
+    pub dynamics: Dynamics,
+    pub kinematics: Kinematics,
+}
 /// End-effector kinematics of one call to [`kinematics`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Kinematics {
@@ -346,6 +360,49 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         gravity: [t56 - t39 * (k.m2 + t20 + t54), t56 - t39 * t54],
     }
 }
+/** The end-effector pose (tool included) in the base frame.
+
+ Generated: 6 multiplications, 5 additions, 4 trigonometric evaluations.*/
+#[allow(unused_variables, clippy::all)]
+#[inline]
+pub fn pose(q: &[f64; DOF]) -> Pose {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t17 = c1 * c2 - s1 * s2;
+    let t18 = c1 * s2 + s1 * c2;
+    Pose {
+        position: [c1 + 0.8 * t17, s1 + 0.8 * t18, 0.0],
+        rotation: [[t17, -t18, 0.0], [t18, t17, 0.0], [0.0, 0.0, 1.0]],
+    }
+}
+/** The 6 x DOF geometric Jacobian of the end effector: rows (v; w) in base axes.
+
+ Generated: 6 multiplications, 7 additions, 4 trigonometric evaluations.*/
+#[allow(unused_variables, clippy::all)]
+#[inline]
+pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t22 = c1 + 0.8 * (c1 * c2 - s1 * s2);
+    let t23 = s1 + 0.8 * (c1 * s2 + s1 * c2);
+    [[-t23, s1 - t23], [t22, t22 - c1], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]]
+}
+/** `Jdot qd`: the end effector's classical (linear; angular) acceleration when `qdd = 0`.
+
+ Generated: 13 multiplications, 7 additions, 4 trigonometric evaluations.*/
+#[allow(unused_variables, clippy::all)]
+#[inline]
+pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t17 = c1 * c2 - s1 * s2;
+    let t18 = c1 * s2 + s1 * c2;
+    let t28 = qd[0] * qd[0];
+    let t30 = qd[0] + qd[1];
+    let t33 = s2 * t28;
+    let t39 = c2 * t28 + 0.8 * (t30 * t30);
+    [-(t17 * t39 + t18 * t33), t17 * t33 - t18 * t39, 0.0, 0.0, 0.0, 0.0]
+}
 /** The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd.
 
  Generated: 15 multiplications, 13 additions, 4 trigonometric evaluations.*/
@@ -374,5 +431,61 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
             [1.0, 1.0],
         ],
         jdot_qdot: [-(t17 * t39 + t18 * t33), t17 * t33 - t18 * t39, 0.0, 0.0, 0.0, 0.0],
+    }
+}
+/** A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
+
+ Generated: 28 multiplications, 28 additions, 4 trigonometric evaluations.*/
+#[allow(unused_variables, clippy::all)]
+#[inline]
+pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t20 = k.m1 + k.hx1;
+    let t25 = k.hx2 + k.m2 * 0.8;
+    let t29 = k.izz2 + 0.8 * (k.hx2 + t25);
+    let t39 = c1 * -9.81;
+    let t54 = c2 * t25;
+    let t56 = s1 * -9.81 * (s2 * t25);
+    let t60 = t29 + t54;
+    let t71 = qd[0] * qd[0];
+    let t73 = qd[0] + qd[1];
+    let t76 = s2 * t71;
+    let t78 = t73 * t73;
+    let t82 = t25 * t76;
+    let t99 = c1 * c2 - s1 * s2;
+    let t100 = c1 * s2 + s1 * c2;
+    let t104 = c1 + 0.8 * t99;
+    let t105 = s1 + 0.8 * t100;
+    let t112 = c2 * t71 + 0.8 * t78;
+    All {
+        dynamics: Dynamics {
+            mass_matrix: [
+                [k.m2 + (k.izz1 + (k.hx1 + t20)) + (t29 + t54 * 2.0), t60],
+                [t60, t29],
+            ],
+            bias: [t82 - s2 * (t25 * t78), t82],
+            gravity: [t56 - t39 * (k.m2 + t20 + t54), t56 - t39 * t54],
+        },
+        kinematics: Kinematics {
+            position: [t104, t105, 0.0],
+            rotation: [[t99, -t100, 0.0], [t100, t99, 0.0], [0.0, 0.0, 1.0]],
+            jacobian: [
+                [-t105, s1 - t105],
+                [t104, t104 - c1],
+                [0.0, 0.0],
+                [0.0, 0.0],
+                [0.0, 0.0],
+                [1.0, 1.0],
+            ],
+            jdot_qdot: [
+                -(t99 * t112 + t76 * t100),
+                t76 * t99 - t100 * t112,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ],
+        },
     }
 }
