@@ -161,18 +161,17 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
     let var = |v: usize| emit::monomial_variable(v, &prismatic);
     // Scaled variants `|scale| * K` of the constants, discovered while the AKB graphs are built:
     // slots nk.. of the Constants struct.
-    let variants = std::cell::RefCell::new(Vec::<(usize, f64)>::new());
+    let mut variants = Vec::<(usize, f64)>::new();
     let mut coefficient = |t: &Term| -> (Input, bool) {
         let (scale, negative) = (t.scale.abs(), t.scale < 0.0);
         if scale == 1.0 {
             return (Input::Constant(t.constant), negative);
         }
-        let mut v = variants.borrow_mut();
-        let idx = match v.iter().position(|&(c, s)| c == t.constant && s == scale) {
+        let idx = match variants.iter().position(|&(c, s)| c == t.constant && s == scale) {
             Some(i) => i,
             None => {
-                v.push((t.constant, scale));
-                v.len() - 1
+                variants.push((t.constant, scale));
+                variants.len() - 1
             }
         };
         (Input::Constant(nk + idx), negative)
@@ -250,7 +249,6 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
         all_outs.push(horner(&mut all, e, &mut coefficient, &var));
     }
     let akb_total = all.count(&all_outs);
-    let variants = variants.into_inner();
     let nv = variants.len();
     // Standard parameters that are non-zero in the table are run-time inputs of the fused path,
     // after the constants and their variants.
