@@ -1,1 +1,13 @@
-//! Operational-space control. Built in later issues.
+//! Operational-space unified motion and force control (Khatib 1987) for the JS-10 and any robot
+//! with generated or numeric dynamics.
+//!
+//! - [`model`]: the per-cycle robot state ([`model::CycleState`]) and the [`model::RobotDynamics`]
+//!   trait, implemented for the generated code ([`model::Js10`], [`generated_robot!`] for any
+//!   other generated module) and the numeric reference ([`model::Numeric`]).
+
+pub mod model;
+
+/// Re-exported for [`generated_robot!`] and for callers that name the state's types.
+pub use nalgebra;
+
+pub use model::{CycleState, Js10, Numeric, RobotDynamics};
