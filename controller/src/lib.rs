@@ -4,10 +4,17 @@
 //! - [`model`]: the per-cycle robot state ([`model::CycleState`]) and the [`model::RobotDynamics`]
 //!   trait, implemented for the generated code ([`model::Js10`], [`generated_robot!`] for any
 //!   other generated module) and the numeric reference ([`model::Numeric`]).
+//! - [`task`]: which rows of the 6-D end-effector task are controlled.
+//! - [`operational_space`]: Lambda, mu and p (paper eqs. 9-11), with singularity handling.
 
+mod linalg;
 pub mod model;
+pub mod operational_space;
+pub mod task;
 
 /// Re-exported for [`generated_robot!`] and for callers that name the state's types.
 pub use nalgebra;
 
 pub use model::{CycleState, Js10, Numeric, RobotDynamics};
+pub use operational_space::{Conditioning, Error, Regularization, TaskDynamics};
+pub use task::TaskRows;

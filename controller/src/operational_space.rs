@@ -1,0 +1,384 @@
+//! The operational-space (task-space) dynamics of Khatib 1987, paper eqs. 9-11:
+//!
+//! ```text
+//! Lambda = (J A^-1 J^T)^-1
+//! Jbar^T = Lambda J A^-1
+//! mu     = Jbar^T b - Lambda Jdot qd
+//! p      = Jbar^T g
+//! ```
+//!
+//! for an M-row task Jacobian J (the full 6-D task or a selection of its rows, see
+//! [`TaskRows`]). Fixed-size, on the stack, no heap allocation. A is factored once by Cholesky,
+//! `A = L L^T`; with `Y = L^-1 J^T`, `J A^-1 J^T = Y^T Y` (symmetric positive semidefinite by
+//! construction) and `J A^-1 x = Y^T L^-1 x`. A is never inverted explicitly.
+//!
+//! # Singularities
+//! At a kinematic singularity `J A^-1 J^T` loses rank and Lambda does not exist. Its conditioning
+//! is measured by the 1-norm condition number `kappa = |S|_1 |S^-1|_1` of `S = J A^-1 J^T` (exact
+//! from the inverse the computation forms anyway; for symmetric S it bounds the 2-norm condition
+//! number: `cond_2 <= kappa <= M cond_2`). Up to [`Regularization::condition_threshold`] the
+//! result is exact ([`Conditioning::Regular`]). Beyond it, Lambda is replaced by the damped
+//! `(S + d I)^-1` with `d = (1 - (threshold / kappa)^2) |S|_1 / threshold`: zero at the threshold
+//! (so the torques stay continuous as the arm enters the damped region) and growing to
+//! `|S|_1 / threshold` at the singularity, where it bounds the damped matrix's condition number
+//! by `threshold + 1` and its norm by `threshold / |S|_1`. This is the adaptive damped least
+//! squares of Chiaverini (1997) with the smallest eigenvalue of S estimated by `|S|_1 / kappa`.
+//! The state is reported as a [`Conditioning`] value, never logged.
+//!
+//! For the 6-D task, S mixes linear (m) and angular (rad) rows; kappa is measured in SI units,
+//! which for a metre-sized arm weighs the two about equally.
+
+use crate::linalg::{self, Cholesky};
+use crate::model::CycleState;
+use crate::task::TaskRows;
+use nalgebra::{SMatrix, SVector};
+use std::fmt;
+
+/// When the task-space inertia is damped instead of inverted exactly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Regularization {
+    condition_threshold: f64,
+}
+
+impl Regularization {
+    /// Damping starts when the 1-norm condition number of `J A^-1 J^T` exceeds 1e5. For the
+    /// JS-10's 6-D task the condition number is at least ~200 and grows as 8-23 / q5^2 near the
+    /// wrist singularity (at the zero pose and at the benchmark pose), so damping starts 0.5-0.9
+    /// degrees from `q5 = 0`, where the exact Lambda is already 100-600 times its size at a
+    /// regular pose; from there on the damping holds it at about that size (at most
+    /// `threshold / |S|_1`) down to the singularity. About 90 % of uniformly random JS-10
+    /// configurations stay exact. The exact inverse loses about log10(condition) digits: 5 at
+    /// the threshold.
+    pub const DEFAULT: Self = Regularization { condition_threshold: 1e5 };
+
+    /// A threshold in `[1, 1e12]`: below 1 no matrix is regular, above 1e12 the exact inverse is
+    /// dominated by rounding before damping starts.
+    pub fn new(condition_threshold: f64) -> Option<Self> {
+        (1.0..=1e12).contains(&condition_threshold).then_some(Regularization { condition_threshold })
+    }
+
+    pub fn condition_threshold(&self) -> f64 {
+        self.condition_threshold
+    }
+}
+
+impl Default for Regularization {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// How well the task is conditioned at this state, and what the computation did about it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Conditioning {
+    /// `J A^-1 J^T` is well conditioned: Lambda, mu and p are exact.
+    Regular {
+        /// 1-norm condition number of `J A^-1 J^T`.
+        condition: f64,
+    },
+    /// Ill-conditioned, still invertible: Lambda is the damped `(J A^-1 J^T + damping I)^-1`.
+    Damped { condition: f64, damping: f64 },
+    /// Numerically singular (its Cholesky factorization failed or its inverse overflowed): Lambda
+    /// is damped with the largest damping. A task Jacobian that is exactly zero gives
+    /// `damping = 0` and Lambda, mu, p all zero (the task cannot be actuated).
+    Singular { damping: f64 },
+}
+
+impl Conditioning {
+    pub fn is_regular(&self) -> bool {
+        matches!(self, Conditioning::Regular { .. })
+    }
+}
+
+impl fmt::Display for Conditioning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Conditioning::Regular { condition } => write!(f, "regular (condition number {condition:.3e})"),
+            Conditioning::Damped { condition, damping } => {
+                write!(f, "ill-conditioned: J A^-1 J^T has condition number {condition:.3e}; Lambda damped by {damping:.3e}")
+            }
+            Conditioning::Singular { damping } => write!(f, "singular: J A^-1 J^T is not invertible; Lambda damped by {damping:.3e}"),
+        }
+    }
+}
+
+/// An input of the computation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    MassMatrix,
+    Bias,
+    Gravity,
+    Jacobian,
+    JdotQdot,
+}
+
+impl fmt::Display for Input {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Input::MassMatrix => "the mass matrix A",
+            Input::Bias => "the bias torques b",
+            Input::Gravity => "the gravity torques g",
+            Input::Jacobian => "the Jacobian J",
+            Input::JdotQdot => "Jdot qd",
+        })
+    }
+}
+
+/// Why no task-space dynamics could be computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Error {
+    /// An input holds NaN or an infinity.
+    NonFinite(Input),
+    /// A is not (numerically) positive definite: its Cholesky factorization fails or a pivot is
+    /// below `N * EPSILON` times A's largest diagonal element.
+    MassMatrixNotPositiveDefinite,
+    /// A result overflowed (finite inputs near `f64::MAX`).
+    Overflow,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::NonFinite(input) => write!(f, "{input} is not finite"),
+            Error::MassMatrixNotPositiveDefinite => f.write_str("the mass matrix A is not positive definite"),
+            Error::Overflow => f.write_str("the task-space dynamics overflowed"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// The task-space dynamics of an M-row task of an N-joint robot (paper eqs. 9-11).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskDynamics<const M: usize, const N: usize> {
+    /// Lambda: the task-space inertia (possibly damped, see `conditioning`).
+    pub lambda: SMatrix<f64, M, M>,
+    /// mu: the task-space Coriolis and centrifugal forces.
+    pub mu: SVector<f64, M>,
+    /// p: the task-space gravity forces.
+    pub p: SVector<f64, M>,
+    pub conditioning: Conditioning,
+    /// A's factor and `Y = L^-1 J^T`, kept for [`TaskDynamics::jbar_t`].
+    factor: Cholesky<N>,
+    y: [[f64; M]; N],
+}
+
+impl<const M: usize, const N: usize> TaskDynamics<M, N> {
+    /// The task-space dynamics of the `rows` of the end-effector task at one cycle's state.
+    pub fn from_cycle(state: &CycleState<N>, rows: &TaskRows<M>, regularization: &Regularization) -> Result<Self, Error> {
+        let (j, jdot_qdot) = rows.select(state);
+        Self::compute(&state.mass_matrix, &state.bias, &state.gravity, &j, &jdot_qdot, regularization)
+    }
+
+    /// The task-space dynamics from A (symmetric; only its lower triangle is read), b, g, the
+    /// M x N task Jacobian and its `Jdot qd`. Finite inputs give finite outputs or an error.
+    pub fn compute(
+        a: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+        g: &SVector<f64, N>,
+        j: &SMatrix<f64, M, N>,
+        jdot_qdot: &SVector<f64, M>,
+        regularization: &Regularization,
+    ) -> Result<Self, Error> {
+        finite(a.as_slice(), Input::MassMatrix)?;
+        finite(b.as_slice(), Input::Bias)?;
+        finite(g.as_slice(), Input::Gravity)?;
+        finite(j.as_slice(), Input::Jacobian)?;
+        finite(jdot_qdot.as_slice(), Input::JdotQdot)?;
+
+        let factor = Cholesky::new(|r, c| a[(r, c)]).ok_or(Error::MassMatrixNotPositiveDefinite)?;
+        // Pivots this small mean A is singular to working precision; everything below would be
+        // rounding noise.
+        let largest = (0..N).map(|i| a[(i, i)]).fold(0.0, f64::max);
+        if factor.smallest_pivot() <= N as f64 * f64::EPSILON * largest {
+            return Err(Error::MassMatrixNotPositiveDefinite);
+        }
+        // With Y = L^-1 J^T and z = L^-1 x: J A^-1 J^T = Y^T Y and J A^-1 x = Y^T z, so
+        // mu = Lambda (Y^T L^-1 b - Jdot qd) and p = Lambda Y^T L^-1 g, without forming Jbar^T.
+        let mut y: [[f64; M]; N] = core::array::from_fn(|i| core::array::from_fn(|r| j[(r, i)]));
+        factor.solve_lower(&mut y);
+        let (mut zb, mut zg) = (b.data.0[0], g.data.0[0]);
+        factor.solve_lower_vector(&mut zb);
+        factor.solve_lower_vector(&mut zg);
+        let (lambda, conditioning) = task_inertia(&linalg::gram(&y), regularization).ok_or(Error::Overflow)?;
+
+        let mut drift = linalg::transpose_times(&y, &zb);
+        for (d, jdq) in drift.iter_mut().zip(jdot_qdot.iter()) {
+            *d -= jdq;
+        }
+        let mu = linalg::times(&lambda, &drift);
+        let p = linalg::times(&lambda, &linalg::transpose_times(&y, &zg));
+        if !all_finite(lambda.iter().flatten().chain(&mu).chain(&p)) {
+            return Err(Error::Overflow);
+        }
+        Ok(TaskDynamics {
+            lambda: SMatrix::from_fn(|r, c| lambda[r][c]),
+            mu: SVector::from(mu),
+            p: SVector::from(p),
+            conditioning,
+            factor,
+            y,
+        })
+    }
+
+    /// `Jbar^T = Lambda J A^-1`, the transposed dynamically consistent generalized inverse of J
+    /// (with the same Lambda, damped or not): maps joint torques to task forces, and
+    /// `I - J^T Jbar^T` projects torques into the task's null space. Computed on demand from the
+    /// stored factors (`J A^-1 = (L^-T Y)^T`), since a torque-level controller rarely needs it.
+    pub fn jbar_t(&self) -> SMatrix<f64, M, N> {
+        let mut a_inv_jt = self.y;
+        self.factor.solve_upper(&mut a_inv_jt);
+        SMatrix::from_fn(|r, c| (0..M).map(|k| self.lambda[(r, k)] * a_inv_jt[c][k]).sum())
+    }
+}
+
+/// Lambda from `S = J A^-1 J^T` (symmetric positive semidefinite), exact or damped; `None` if S
+/// overflowed, or if the damped matrix cannot be factored either, which finite S never causes.
+fn task_inertia<const M: usize>(s: &[[f64; M]; M], regularization: &Regularization) -> Option<([[f64; M]; M], Conditioning)> {
+    if !all_finite(s.iter().flatten()) {
+        return None;
+    }
+    let norm = linalg::one_norm_symmetric(s);
+    if norm == 0.0 {
+        return Some(([[0.0; M]; M], Conditioning::Singular { damping: 0.0 }));
+    }
+    let threshold = regularization.condition_threshold;
+    let exact = Cholesky::new(|r, c| s[r][c]).map(|f| f.inverse());
+    // An inverse that overflowed counts as infinitely ill-conditioned.
+    let condition = match &exact {
+        Some(inverse) if all_finite(inverse.iter().flatten()) => norm * linalg::one_norm_symmetric(inverse),
+        _ => f64::INFINITY,
+    };
+    if let Some(inverse) = exact
+        && condition <= threshold
+    {
+        return Some((inverse, Conditioning::Regular { condition }));
+    }
+    let ratio = threshold / condition;
+    let damping = (1.0 - ratio * ratio) * norm / threshold;
+    let damped = Cholesky::new(|r, c| if r == c { s[r][c] + damping } else { s[r][c] })?.inverse();
+    let conditioning = if condition.is_finite() { Conditioning::Damped { condition, damping } } else { Conditioning::Singular { damping } };
+    Some((damped, conditioning))
+}
+
+/// Whether every value is finite. Without short-circuiting the check vectorizes: a quarter of
+/// the time of `iter().all(..)` for a 6 x 6 matrix.
+#[inline]
+fn all_finite<'a>(values: impl IntoIterator<Item = &'a f64>) -> bool {
+    values.into_iter().fold(true, |ok, x| ok & x.is_finite())
+}
+
+/// `Err(NonFinite(input))` if any of `values` is NaN or infinite.
+#[inline]
+fn finite(values: &[f64], input: Input) -> Result<(), Error> {
+    if all_finite(values) { Ok(()) } else { Err(Error::NonFinite(input)) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix2, Matrix3, SymmetricEigen, Vector2, Vector3};
+
+    const REG: Regularization = Regularization::DEFAULT;
+
+    /// A, b, g, J and Jdot qd.
+    type System = (Matrix3<f64>, Vector3<f64>, Vector3<f64>, Matrix3<f64>, Vector3<f64>);
+
+    /// A well-conditioned 3-joint system with a square, invertible J: Lambda = J^-T A J^-1.
+    fn system() -> System {
+        let a = Matrix3::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
+        let j = Matrix3::new(1.0, 0.2, 0.0, 0.1, 1.5, 0.3, -0.2, 0.0, 0.8);
+        (a, Vector3::new(0.3, -0.1, 0.7), Vector3::new(1.0, 2.0, -0.5), j, Vector3::new(0.05, 0.2, -0.1))
+    }
+
+    #[test]
+    fn square_jacobian_gives_the_inverse_transpose_formulas() {
+        let (a, b, g, j, jdq) = system();
+        let t = TaskDynamics::compute(&a, &b, &g, &j, &jdq, &REG).unwrap();
+        let j_inv = j.try_inverse().unwrap();
+        let lambda = j_inv.transpose() * a * j_inv;
+        assert!((t.lambda - lambda).norm() <= 1e-12 * lambda.norm());
+        assert!((t.jbar_t() - j_inv.transpose()).norm() <= 1e-12 * j_inv.norm());
+        let mu = j_inv.transpose() * b - lambda * jdq;
+        assert!((t.mu - mu).norm() <= 1e-12 * mu.norm());
+        assert!((t.p - j_inv.transpose() * g).norm() <= 1e-12 * g.norm());
+        assert!(t.conditioning.is_regular());
+    }
+
+    #[test]
+    fn non_finite_input_is_reported_per_input() {
+        let (a, b, g, j, jdq) = system();
+        let mut bad = a;
+        bad[(1, 0)] = f64::NAN;
+        assert_eq!(TaskDynamics::compute(&bad, &b, &g, &j, &jdq, &REG), Err(Error::NonFinite(Input::MassMatrix)));
+        let inf = Vector3::new(0.0, f64::INFINITY, 0.0);
+        assert_eq!(TaskDynamics::compute(&a, &inf, &g, &j, &jdq, &REG), Err(Error::NonFinite(Input::Bias)));
+        assert_eq!(TaskDynamics::compute(&a, &b, &inf, &j, &jdq, &REG), Err(Error::NonFinite(Input::Gravity)));
+        let mut bad = j;
+        bad[(2, 2)] = f64::NEG_INFINITY;
+        assert_eq!(TaskDynamics::compute(&a, &b, &g, &bad, &jdq, &REG), Err(Error::NonFinite(Input::Jacobian)));
+        assert_eq!(TaskDynamics::compute(&a, &b, &g, &j, &inf, &REG), Err(Error::NonFinite(Input::JdotQdot)));
+    }
+
+    #[test]
+    fn indefinite_or_singular_mass_matrix_is_an_error() {
+        let (_, b, g, j, jdq) = system();
+        let indefinite = Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert_eq!(TaskDynamics::compute(&indefinite, &b, &g, &j, &jdq, &REG), Err(Error::MassMatrixNotPositiveDefinite));
+        let singular = Matrix3::new(1.0, 1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert_eq!(TaskDynamics::compute(&singular, &b, &g, &j, &jdq, &REG), Err(Error::MassMatrixNotPositiveDefinite));
+        assert_eq!(TaskDynamics::compute(&Matrix3::zeros(), &b, &g, &j, &jdq, &REG), Err(Error::MassMatrixNotPositiveDefinite));
+    }
+
+    /// J = diag(1, e): S = diag(1, e^2), condition 1/e^2, across the threshold and beyond.
+    fn diagonal(e: f64) -> TaskDynamics<2, 2> {
+        let j = Matrix2::new(1.0, 0.0, 0.0, e);
+        TaskDynamics::compute(&Matrix2::identity(), &Vector2::zeros(), &Vector2::new(1.0, 1.0), &j, &Vector2::zeros(), &REG).unwrap()
+    }
+
+    #[test]
+    fn damping_starts_at_the_threshold_and_bounds_lambda() {
+        let threshold = REG.condition_threshold();
+        let at = threshold.sqrt().recip();
+        assert!(diagonal(at * 1.001).conditioning.is_regular());
+        // Continuous across the threshold: the damping starts from zero.
+        let (inside, outside) = (diagonal(at * 1.000001), diagonal(at * 0.999999));
+        assert!(matches!(outside.conditioning, Conditioning::Damped { damping, .. } if damping < 1e-5 / threshold));
+        assert!((inside.lambda - outside.lambda).norm() <= 1e-4 * inside.lambda.norm());
+        // Damped down to and at the singularity, with Lambda bounded by threshold / |S|_1.
+        for e in [at * 0.5, at * 1e-3, 1e-30, 0.0] {
+            let t = diagonal(e);
+            assert!(!t.conditioning.is_regular(), "{e}: {:?}", t.conditioning);
+            let largest = SymmetricEigen::new(t.lambda).eigenvalues.max();
+            assert!(largest.is_finite() && largest <= threshold * 1.0001, "{e}: {largest}");
+            assert!(t.mu.iter().chain(t.p.iter()).all(|x| x.is_finite()));
+        }
+        assert!(matches!(diagonal(0.0).conditioning, Conditioning::Singular { .. }));
+        // The well-conditioned direction is barely affected.
+        assert!((diagonal(0.0).lambda[(0, 0)] - 1.0).abs() <= 2.0 / threshold);
+    }
+
+    #[test]
+    fn zero_jacobian_gives_zero_task_dynamics() {
+        let (a, b, g, _, jdq) = system();
+        let t = TaskDynamics::compute(&a, &b, &g, &Matrix3::zeros(), &jdq, &REG).unwrap();
+        assert_eq!(t.conditioning, Conditioning::Singular { damping: 0.0 });
+        assert_eq!((t.lambda, t.mu, t.p), (Matrix3::zeros(), Vector3::zeros(), Vector3::zeros()));
+    }
+
+    #[test]
+    fn huge_finite_input_overflows_into_an_error_not_infinity() {
+        let (a, b, g, j, jdq) = system();
+        let r = TaskDynamics::compute(&a, &(b * 1e308), &g, &(j * 1e-3), &jdq, &REG);
+        assert_eq!(r, Err(Error::Overflow));
+        // J A^-1 J^T itself overflows.
+        let r = TaskDynamics::compute(&a, &b, &g, &(j * 1e160), &jdq, &REG);
+        assert_eq!(r, Err(Error::Overflow));
+    }
+
+    #[test]
+    fn threshold_range_is_checked() {
+        assert!(Regularization::new(0.5).is_none() && Regularization::new(f64::NAN).is_none() && Regularization::new(1e13).is_none());
+        assert_eq!(Regularization::new(1e5), Some(Regularization::DEFAULT));
+    }
+}
