@@ -132,3 +132,33 @@ fn generate_writes_code_and_report_to_files_not_stdout() {
     assert!(r["constants"].as_array().unwrap().len() > 10 && r["derivation_seconds"].as_f64().unwrap() > 0.0);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `eval --robot` adds the 6-D task's Lambda, mu, p and status; Lambda inverts J A^-1 J^T built
+/// from the printed A and J; at the JS-10's wrist singularity they are null and status says why.
+#[test]
+fn eval_robot_prints_operational_space() {
+    use nalgebra::DMatrix;
+    let v = json(&js10(&["eval", "--robot", "js10", "--q", Q, "--qd", QD, "--json"]));
+    assert!(v["status"].as_str().unwrap().starts_with("regular"), "{}", v["status"]);
+    let matrix = |k: &str, r: usize, c: usize| {
+        let mut x = Vec::new();
+        flatten(&v[k], &mut x);
+        assert_eq!(x.len(), r * c, "{k}");
+        DMatrix::from_row_slice(r, c, &x)
+    };
+    let (a, j, lambda) = (matrix("A", 6, 6), matrix("J", 6, 6), matrix("Lambda", 6, 6));
+    let product = &lambda * (&j * a.try_inverse().unwrap() * j.transpose());
+    assert!((product - DMatrix::<f64>::identity(6, 6)).amax() < 1e-9);
+    assert_eq!((matrix("mu", 6, 1).len(), matrix("p", 6, 1).len()), (6, 6));
+
+    let o = js10(&["eval", "--robot", "js10", "--q", "0,0,0,0,0,0", "--qd", QD, "--json"]);
+    let v = json(&o);
+    for k in ["Lambda", "mu", "p"] {
+        assert!(v[k].is_null(), "{k} at q = 0: {}", v[k]);
+    }
+    let status = v["status"].as_str().unwrap();
+    assert!(status.starts_with("singular") || status.starts_with("ill-conditioned"), "{status}");
+    // A 2-joint arm has no 6-D task at any state.
+    let v = json(&js10(&["eval", "--robot", "planar-2r", "--q", "0.3,0.4", "--qd", "0,0", "--json"]));
+    assert!(v["Lambda"].is_null() && !v["status"].as_str().unwrap().starts_with("regular"), "{}", v["status"]);
+}

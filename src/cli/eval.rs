@@ -1,8 +1,10 @@
-//! `js10 eval`: the dynamics and kinematics at one state, as JSON.
+//! `js10 eval`: the dynamics and kinematics at one state, as JSON; for generated code also the
+//! operational-space dynamics of the full 6-D task.
 
 use clap::Args;
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
+use controller::{CycleState, Regularization, TaskDynamics, TaskRows};
 use nalgebra::{Dim, Matrix, RawStorage};
 use serde_json::{Value, json};
 use std::path::PathBuf;
@@ -14,6 +16,7 @@ pub struct EvalArgs {
     #[arg(long)]
     table: Option<PathBuf>,
     /// Evaluate the generated code of this robot: `js10` or a fleet table's name (e.g. `puma560-akb`).
+    /// Also prints the 6-D task's Lambda, mu and p (null unless regular) and their `status`.
     #[arg(long)]
     robot: Option<String>,
     /// Joint positions, comma-separated (rad; m for prismatic joints).
@@ -68,7 +71,36 @@ fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64]) -> Result<Value
     }))
 }
 
-/// The generated code's values, with the same keys as the numeric reference's.
+/// Lambda, mu and p of the full 6-D task as JSON, `null` unless the task is regular, and the
+/// conditioning (or the reason for `null`) as `status`.
+struct OperationalSpace {
+    lambda: Value,
+    mu: Value,
+    p: Value,
+    status: String,
+}
+
+fn operational_space<const N: usize>(state: &CycleState<N>) -> OperationalSpace {
+    match TaskDynamics::from_cycle(state, &TaskRows::FULL, &Regularization::DEFAULT) {
+        // Damped values are a controller's fallback, not the model's Lambda: report only why.
+        Ok(t) if t.conditioning.is_regular() => OperationalSpace {
+            lambda: rows(&t.lambda),
+            mu: t.mu.as_slice().into(),
+            p: t.p.as_slice().into(),
+            status: t.conditioning.to_string(),
+        },
+        Ok(t) => OperationalSpace {
+            lambda: Value::Null,
+            mu: Value::Null,
+            p: Value::Null,
+            status: format!("{} (the exact Lambda does not exist here: Lambda, mu and p omitted)", t.conditioning),
+        },
+        Err(e) => OperationalSpace { lambda: Value::Null, mu: Value::Null, p: Value::Null, status: format!("error: {e}") },
+    }
+}
+
+/// The generated code's values, with the same keys as the numeric reference's, and the 6-D
+/// task's operational-space dynamics (paper eqs. 9-11).
 fn generated(name: &str, q: &str, qd: &str) -> Result<Value, String> {
     js10::with_generated_robot!(name, m => {
         let to_array = |name: &str, text: &str| -> Result<[f64; m::DOF], String> {
@@ -77,17 +109,24 @@ fn generated(name: &str, q: &str, qd: &str) -> Result<Value, String> {
         };
         let (q, qd) = (to_array("q", q)?, to_array("qd", qd)?);
         let k = m::Constants::TABLE;
-        let kin = m::kinematics(&q, &qd);
+        let all = m::all(&k, &q, &qd);
+        let (d, x) = (&all.dynamics, &all.kinematics);
+        let state = CycleState::from_arrays(&d.mass_matrix, &d.bias, &d.gravity, &x.position, &x.rotation, &x.jacobian, &x.jdot_qdot);
+        let task = operational_space(&state);
         Ok(json!({
             "A": m::mass_matrix(&k, &q),
             "B": m::coriolis_matrix(&k, &q),
             "C": m::centrifugal_matrix(&k, &q),
             "g": m::gravity(&k, &q),
             "b": m::bias(&k, &q, &qd),
-            "J": kin.jacobian,
-            "position": kin.position,
-            "rotation": kin.rotation,
-            "jdot_qdot": kin.jdot_qdot,
+            "J": x.jacobian,
+            "position": x.position,
+            "rotation": x.rotation,
+            "jdot_qdot": x.jdot_qdot,
+            "Lambda": task.lambda,
+            "mu": task.mu,
+            "p": task.p,
+            "status": task.status,
         }))
     }, _ => Err(format!("unknown robot `{name}`; the generated robots are: {}", js10::fleet::ROBOTS.join(", "))))
 }
