@@ -38,7 +38,12 @@ fn main() {
     let names: Vec<String> = std::iter::once("\"js10\"".to_string())
         .chain(tables.iter().map(|t| format!("{:?}", t.file_stem().unwrap().to_string_lossy())))
         .collect();
-    writeln!(fleet, "/// Every robot with generated code: `js10` and the fleet's table stems.\npub const ROBOTS: &[&str] = &[{}];", names.join(", ")).unwrap();
+    writeln!(
+        fleet,
+        "/// Every robot with generated code: `js10` and the fleet's table stems.\npub const ROBOTS: &[&str] = &[{}];",
+        names.join(", ")
+    )
+    .unwrap();
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap()).join("fleet.rs");
     std::fs::write(out, fleet).unwrap();
 }

@@ -39,9 +39,15 @@ pub enum Error {
     Table(TableError),
     /// Neither `out_dir` nor the `OUT_DIR` environment variable (set by cargo for build scripts).
     NoOutDir,
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     /// The emitted tokens did not parse as Rust: a generator bug.
-    Emit { table: PathBuf, source: syn::Error },
+    Emit {
+        table: PathBuf,
+        source: syn::Error,
+    },
 }
 
 impl fmt::Display for Error {
@@ -68,8 +74,7 @@ impl From<TableError> for Error {
 /// The module name of a table file.
 pub fn module_name(path: &Path) -> String {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let mut name: String =
-        stem.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+    let mut name: String = stem.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
     if name.is_empty() || name.starts_with(|c: char| c.is_ascii_digit()) {
         name.insert(0, 'r');
     }

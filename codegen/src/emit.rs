@@ -25,12 +25,7 @@ pub fn monomial_variable(var: usize, prismatic: &[bool]) -> Input {
 ///
 /// `coefficient` maps a term to the constant input that holds `|scale| * K` and whether the term
 /// is negative, so that scale factors are folded into constants instead of multiplied at run time.
-pub fn horner(
-    g: &mut Graph,
-    terms: &[Term],
-    coefficient: &mut dyn FnMut(&Term) -> (Input, bool),
-    var: &dyn Fn(usize) -> Input,
-) -> Id {
+pub fn horner(g: &mut Graph, terms: &[Term], coefficient: &mut dyn FnMut(&Term) -> (Input, bool), var: &dyn Fn(usize) -> Input) -> Id {
     let items: Vec<(Vec<u8>, Id)> = terms
         .iter()
         .map(|t| {
@@ -45,9 +40,7 @@ pub fn horner(
 fn horner_items(g: &mut Graph, items: Vec<(Vec<u8>, Id)>, var: &dyn Fn(usize) -> Input) -> Id {
     let Some(first) = items.first() else { return g.zero() };
     let nvars = first.0.len();
-    let best = (0..nvars)
-        .map(|v| (items.iter().filter(|(m, _)| m[v] > 0).count(), v))
-        .max_by(|a, b| a.0.cmp(&b.0).then(b.1.cmp(&a.1)));
+    let best = (0..nvars).map(|v| (items.iter().filter(|(m, _)| m[v] > 0).count(), v)).max_by(|a, b| a.0.cmp(&b.0).then(b.1.cmp(&a.1)));
     match best {
         Some((count, v)) if count > 0 => {
             let (mut with, without): (Vec<_>, Vec<_>) = items.into_iter().partition(|(m, _)| m[v] > 0);

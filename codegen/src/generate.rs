@@ -125,8 +125,7 @@ fn vector_shape() -> Box<dyn Fn(&[TokenStream]) -> TokenStream> {
 /// Runs on the Symbolica thread (see [`derive::worker`]), so it may be called from any thread.
 pub fn generate(robot: &Robot, source: &str) -> Result<Generated, syn::Error> {
     let (robot, source) = (robot.clone(), source.to_string());
-    derive::worker::on_symbolica_thread(move || generate_here(&robot, &source))
-        .expect("the Symbolica thread stopped (a generator bug)")
+    derive::worker::on_symbolica_thread(move || generate_here(&robot, &source)).expect("the Symbolica thread stopped (a generator bug)")
 }
 
 fn generate_here(robot: &Robot, source: &str) -> Result<Generated, syn::Error> {
@@ -191,39 +190,28 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
     let q_arg = quote!(k: &Constants, q: &[f64; DOF]);
     let qqd_arg = quote!(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]);
     let mut functions = Vec::new();
-    let (g, outs) = akb_matrix(&akb.a, n);
-    functions.push(Function {
-        name: "mass_matrix",
-        doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.".into(),
-        args: q_arg.clone(),
-        ret: quote!([[f64; DOF]; DOF]),
-        graph: g,
-        outputs: outs,
-        build: matrix_shape(n, n),
-        fused: false,
-    });
-    let (g, outs) = akb_matrix(&akb.b, pairs);
-    functions.push(Function {
-        name: "coriolis_matrix",
-        doc: "The Coriolis matrix B(q), DOF x PAIRS, columns in the order (1,2), (1,3), ..., (DOF-1,DOF) of eq. (16).".into(),
-        args: q_arg.clone(),
-        ret: quote!([[f64; PAIRS]; DOF]),
-        graph: g,
-        outputs: outs,
-        build: matrix_shape(n, pairs),
-        fused: false,
-    });
-    let (g, outs) = akb_matrix(&akb.c, n);
-    functions.push(Function {
-        name: "centrifugal_matrix",
-        doc: "The centrifugal matrix C(q), DOF x DOF (eq. 17).".into(),
-        args: q_arg.clone(),
-        ret: quote!([[f64; DOF]; DOF]),
-        graph: g,
-        outputs: outs,
-        build: matrix_shape(n, n),
-        fused: false,
-    });
+    let matrices = [
+        (
+            "mass_matrix",
+            "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
+            &akb.a,
+            n,
+            quote!([[f64; DOF]; DOF]),
+        ),
+        (
+            "coriolis_matrix",
+            "The Coriolis matrix B(q), DOF x PAIRS, columns in the order (1,2), (1,3), ..., (DOF-1,DOF) of eq. (16).",
+            &akb.b,
+            pairs,
+            quote!([[f64; PAIRS]; DOF]),
+        ),
+        ("centrifugal_matrix", "The centrifugal matrix C(q), DOF x DOF (eq. 17).", &akb.c, n, quote!([[f64; DOF]; DOF])),
+    ];
+    for (name, doc, m, cols, ret) in matrices {
+        let (graph, outputs) = akb_matrix(m, cols);
+        let build = matrix_shape(n, cols);
+        functions.push(Function { name, doc: doc.into(), args: q_arg.clone(), ret, graph, outputs, build, fused: false });
+    }
     let mut g = Graph::new();
     let outs: Vec<Id> = akb.g.iter().map(|e| horner(&mut g, e, &mut coefficient, &var)).collect();
     functions.push(Function {
@@ -253,10 +241,8 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
     // Standard parameters that are non-zero in the table are run-time inputs of the fused path,
     // after the constants and their variants.
     let per = LinkParameter::ALL.len();
-    let standard: Vec<(usize, f64)> = (0..n * per)
-        .map(|k| (k, parameter_value(robot, k / per, LinkParameter::ALL[k % per])))
-        .filter(|&(_, v)| v != 0.0)
-        .collect();
+    let standard: Vec<(usize, f64)> =
+        (0..n * per).map(|k| (k, parameter_value(robot, k / per, LinkParameter::ALL[k % per]))).filter(|&(_, v)| v != 0.0).collect();
     let std_slot = |k: usize| standard.iter().position(|&(s, _)| s == k).map(|p| nk + nv + p);
 
     // The fused path: the recursive algorithms executed symbolically.
@@ -361,7 +347,8 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
     });
     functions.push(Function {
         name: "kinematics",
-        doc: "The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd.".into(),
+        doc: "The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd."
+            .into(),
         args: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
         ret: quote!(Kinematics),
         graph: g,
@@ -435,10 +422,7 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
     reports.push(FunctionReport { name: AKB_TOTAL.to_string(), operations: akb_total.arithmetic(), counts: akb_total });
     let constants_tokens = constants_items(robot, &akb.combined, &variants, &standard, &field_names);
     let (dof, pairs) = (proc_macro2::Literal::usize_unsuffixed(n), proc_macro2::Literal::usize_unsuffixed(pairs));
-    let header = format!(
-        " Generated by `codegen` from `{source}` ({}): do not edit; edit the table and rebuild.",
-        robot.name
-    );
+    let header = format!(" Generated by `codegen` from `{source}` ({}): do not edit; edit the table and rebuild.", robot.name);
     let tokens = quote! {
         #[doc = #header]
         pub const ROBOT: &str = #source;
@@ -526,10 +510,7 @@ fn variant_names(variants: &[(usize, f64)]) -> Vec<proc_macro2::Ident> {
 }
 
 fn count_terms(m: &[Vec<Vec<Term>>], symmetric: bool) -> usize {
-    m.iter()
-        .enumerate()
-        .flat_map(|(i, row)| row.iter().enumerate().filter(move |(j, _)| !symmetric || *j >= i).map(|(_, e)| e.len()))
-        .sum()
+    m.iter().enumerate().flat_map(|(i, row)| row.iter().enumerate().filter(move |(j, _)| !symmetric || *j >= i).map(|(_, e)| e.len())).sum()
 }
 
 /// The `LinkParameters`, `Parameters` and `Constants` items.

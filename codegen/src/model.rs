@@ -47,10 +47,7 @@ impl Transform {
     }
     /// `self * other`: first `other`, then `self` (frames compose left to right).
     pub fn compose(&self, other: &Transform) -> Transform {
-        Transform {
-            rotation: self.rotation * other.rotation,
-            translation: self.rotation * other.translation + self.translation,
-        }
+        Transform { rotation: self.rotation * other.rotation, translation: self.rotation * other.translation + self.translation }
     }
     pub fn inverse(&self) -> Transform {
         let rt = self.rotation.transpose();
@@ -137,8 +134,8 @@ impl Robot {
     /// Reads, parses and validates a table file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Loaded, TableError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| TableError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| TableError::Io { path: path.display().to_string(), message: e.to_string() })?;
         Self::from_toml_str(&text).map_err(|e| e.with_path(path))
     }
 
@@ -167,10 +164,14 @@ impl Robot {
         let joints: f64 = self
             .joints
             .iter()
-            .map(|j| j.a.abs() + j.d.abs() + if j.kind == JointKind::Prismatic {
-                j.limits.position.map_or(0.0, |p| p[0].abs().max(p[1].abs())) + j.offset.abs()
-            } else {
-                0.0
+            .map(|j| {
+                j.a.abs()
+                    + j.d.abs()
+                    + if j.kind == JointKind::Prismatic {
+                        j.limits.position.map_or(0.0, |p| p[0].abs().max(p[1].abs())) + j.offset.abs()
+                    } else {
+                        0.0
+                    }
             })
             .sum();
         joints + self.tool.translation.norm()

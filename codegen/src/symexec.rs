@@ -146,9 +146,7 @@ pub fn table_parameters(robot: &Robot, g: &mut Graph, propagate_zeros: bool) -> 
 /// The input values for [`Graph::eval`] at state `(q, qd)`: joint values, their sines and
 /// cosines, and the parameters of `robot` for `Input::Constant(constant_index(..))`.
 pub fn input_values(robot: &Robot, q: &[f64], qd: &[f64]) -> impl Fn(Input) -> f64 + use<> {
-    let params: Vec<f64> = (0..robot.links.len())
-        .flat_map(|link| LinkParameter::ALL.map(|p| parameter_value(robot, link, p)))
-        .collect();
+    let params: Vec<f64> = (0..robot.links.len()).flat_map(|link| LinkParameter::ALL.map(|p| parameter_value(robot, link, p))).collect();
     let (q, qd) = (q.to_vec(), qd.to_vec());
     move |input| match input {
         Input::Q(i) => q[i],
@@ -646,8 +644,7 @@ impl Inertia {
 /// invariant part of link j moves to link j-1 (through the constant `tree_j`, as the invariant
 /// part is the same in `J_j` and `K_j`); that of link 1 rides on the base and drops out.
 fn link_inertias(g: &mut Graph, chain: &Chain, params: &[[Id; 11]], group: bool) -> Vec<Inertia> {
-    let mut links: Vec<Inertia> =
-        params.iter().zip(&chain.after).map(|(p, after)| Inertia::from_params(p).to_parent(g, after)).collect();
+    let mut links: Vec<Inertia> = params.iter().zip(&chain.after).map(|(p, after)| Inertia::from_params(p).to_parent(g, after)).collect();
     if group {
         for j in (0..chain.len()).rev() {
             let (moving, fixed) = links[j].split(g, &chain.joints[j].motion);
@@ -671,12 +668,7 @@ pub fn dynamics(robot: &Robot, g: &mut Graph, param: &mut dyn FnMut(usize, LinkP
     dynamics_with(robot, g, param, true)
 }
 
-fn dynamics_with(
-    robot: &Robot,
-    g: &mut Graph,
-    param: &mut dyn FnMut(usize, LinkParameter) -> Id,
-    group: bool,
-) -> Dynamics {
+fn dynamics_with(robot: &Robot, g: &mut Graph, param: &mut dyn FnMut(usize, LinkParameter) -> Id, group: bool) -> Dynamics {
     let chain = Chain::new(robot, g);
     let params: Vec<[Id; 11]> = (0..chain.len()).map(|i| LinkParameter::ALL.map(|p| param(i, p))).collect();
     let armature: Vec<Id> = params.iter().map(|p| p[LinkParameter::Armature.index()]).collect();
@@ -937,10 +929,7 @@ mod tests {
             .collect();
         paths.sort();
         paths.push(root.join("js10-dynamics/js10.toml"));
-        paths
-            .iter()
-            .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), Robot::from_path(p).unwrap().robot))
-            .collect()
+        paths.iter().map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), Robot::from_path(p).unwrap().robot)).collect()
     }
 
     #[test]

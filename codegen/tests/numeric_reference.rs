@@ -100,10 +100,7 @@ fn unit<const N: usize>(i: usize) -> Vector<N> {
 fn assert_close(what: &str, actual: &[f64], expected: &[f64], tol: f64, scale: f64) {
     assert_eq!(actual.len(), expected.len(), "{what}: lengths differ");
     let err = actual.iter().zip(expected).map(|(a, e)| (a - e).abs()).fold(0.0, f64::max);
-    assert!(
-        err <= tol * scale,
-        "{what}: error {err:.3e} exceeds {tol:.0e} x {scale:.3e}\n  actual   {actual:?}\n  expected {expected:?}"
-    );
+    assert!(err <= tol * scale, "{what}: error {err:.3e} exceeds {tol:.0e} x {scale:.3e}\n  actual   {actual:?}\n  expected {expected:?}");
 }
 
 /// The axial vector of the skew-symmetric part of `w` (`w = [v]x` gives `v`).
@@ -197,11 +194,7 @@ fn link_kinetic_energy(robot: &Robot, q: &[f64], qd: &[f64]) -> f64 {
 
 /// `V = -sum m_i g . c_i` from the independent kinematics.
 fn link_potential_energy(robot: &Robot, q: &[f64]) -> f64 {
-    dh_frames(robot, q)
-        .iter()
-        .zip(&robot.links)
-        .map(|(t, l)| -l.mass * robot.gravity.dot(&(rotation(t) * l.com + origin(t))))
-        .sum()
+    dh_frames(robot, q).iter().zip(&robot.links).map(|(t, l)| -l.mass * robot.gravity.dot(&(rotation(t) * l.com + origin(t)))).sum()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -230,13 +223,7 @@ fn check_mass_matrix_against_link_energy<const N: usize>(name: &str, robot: &Rob
         let (q, qd, _) = random_state::<N>(robot, &mut rng);
         let t = m.kinetic_energy(&q, &qd);
         let expected = link_kinetic_energy(robot, q.as_slice(), qd.as_slice());
-        assert_close(
-            &format!("{name}: kinetic energy at q = {q:?}, qd = {qd:?}"),
-            &[t],
-            &[expected],
-            1e-7,
-            expected.max(1e-3),
-        );
+        assert_close(&format!("{name}: kinetic energy at q = {q:?}, qd = {qd:?}"), &[t], &[expected], 1e-7, expected.max(1e-3));
         let v = m.potential_energy(&q);
         let expected = link_potential_energy(robot, q.as_slice());
         let scale = robot.total_mass() * robot.gravity.norm() * robot.reach();
@@ -257,13 +244,7 @@ fn check_rnea_decomposition<const N: usize>(name: &str, robot: &Robot) {
         assert_close(&what, tau.as_slice(), (a_qdd + b + g).as_slice(), 1e-10, scale);
         // Passing the table's gravity explicitly changes nothing; zero gravity removes g.
         let explicit = m.rnea_with_gravity(&q, &qd, &qdd, &robot.gravity);
-        assert_close(
-            &format!("{name}: rnea_with_gravity(table gravity)"),
-            explicit.as_slice(),
-            tau.as_slice(),
-            1e-14,
-            scale,
-        );
+        assert_close(&format!("{name}: rnea_with_gravity(table gravity)"), explicit.as_slice(), tau.as_slice(), 1e-14, scale);
         let free = m.rnea_with_gravity(&q, &qd, &qdd, &Vector3::zeros());
         assert_close(&format!("{name}: rnea without gravity"), free.as_slice(), (a_qdd + b).as_slice(), 1e-10, scale);
     }
@@ -284,13 +265,7 @@ fn check_coriolis_centrifugal<const N: usize>(name: &str, robot: &Robot) {
         let qdqd: Vec<f64> = pairs.iter().map(|&(j, k)| qd[j] * qd[k]).collect();
         let from_rows = Vector::<N>::from_fn(|i, _| bm.row(i).zip(&qdqd).map(|(bij, p)| bij * p).sum::<f64>());
         let expected = from_rows + c * qd.component_mul(&qd);
-        assert_close(
-            &format!("{name}: b vs B[qd qd] + C[qd^2] {at}"),
-            b.as_slice(),
-            expected.as_slice(),
-            1e-10,
-            b.amax().max(1e-3),
-        );
+        assert_close(&format!("{name}: b vs B[qd qd] + C[qd^2] {at}"), b.as_slice(), expected.as_slice(), 1e-10, b.amax().max(1e-3));
         assert_close(
             &format!("{name}: B.apply vs rows {at}"),
             bm.apply(&qd).as_slice(),
@@ -300,9 +275,8 @@ fn check_coriolis_centrifugal<const N: usize>(name: &str, robot: &Robot) {
         );
 
         // dA/dq_k by central differences.
-        let da: Vec<Matrix<N>> = (0..N)
-            .map(|k| (m.mass_matrix(&(q + unit::<N>(k) * H)) - m.mass_matrix(&(q - unit::<N>(k) * H))) / (2.0 * H))
-            .collect();
+        let da: Vec<Matrix<N>> =
+            (0..N).map(|k| (m.mass_matrix(&(q + unit::<N>(k) * H)) - m.mass_matrix(&(q - unit::<N>(k) * H))) / (2.0 * H)).collect();
         let scale = c.amax().max(1.0);
         for i in 0..N {
             // A_ii does not depend on q_i (a joint's own motion does not change the composite
@@ -330,22 +304,10 @@ fn check_forward_kinematics<const N: usize>(name: &str, robot: &Robot) {
         let q = random_q::<N>(robot, &mut rng);
         let expected = dh_frames(robot, q.as_slice());
         for (i, (f, e)) in m.frames(&q).iter().zip(&expected).enumerate() {
-            assert_close(
-                &format!("{name}: frame {} at q = {q:?}", i + 1),
-                homogeneous(f).as_slice(),
-                e.as_slice(),
-                1e-12,
-                1.0,
-            );
+            assert_close(&format!("{name}: frame {} at q = {q:?}", i + 1), homogeneous(f).as_slice(), e.as_slice(), 1e-12, 1.0);
         }
         let ee = expected[N - 1] * homogeneous(&robot.tool);
-        assert_close(
-            &format!("{name}: end effector at q = {q:?}"),
-            homogeneous(&m.end_effector(&q)).as_slice(),
-            ee.as_slice(),
-            1e-12,
-            1.0,
-        );
+        assert_close(&format!("{name}: end effector at q = {q:?}"), homogeneous(&m.end_effector(&q)).as_slice(), ee.as_slice(), 1e-12, 1.0);
     }
 }
 
@@ -365,13 +327,7 @@ fn check_jacobian<const N: usize>(name: &str, robot: &Robot) {
                 angular_velocity(&before.rotation, &now, &after.rotation, H)[row - 3]
             }
         });
-        assert_close(
-            &format!("{name}: J at q = {q:?}"),
-            jac.as_slice(),
-            expected.as_slice(),
-            1e-6,
-            expected.amax().max(1.0),
-        );
+        assert_close(&format!("{name}: J at q = {q:?}"), jac.as_slice(), expected.as_slice(), 1e-6, expected.amax().max(1.0));
     }
 }
 
@@ -398,13 +354,7 @@ fn check_gravity_is_potential_gradient<const N: usize>(name: &str, robot: &Robot
             (m.potential_energy(&(q + unit::<N>(i) * H)) - m.potential_energy(&(q - unit::<N>(i) * H))) / (2.0 * H)
         });
         let g = m.gravity_torques(&q);
-        assert_close(
-            &format!("{name}: g vs dV/dq at q = {q:?}"),
-            g.as_slice(),
-            expected.as_slice(),
-            1e-6,
-            expected.amax().max(1.0),
-        );
+        assert_close(&format!("{name}: g vs dV/dq at q = {q:?}"), g.as_slice(), expected.as_slice(), 1e-6, expected.amax().max(1.0));
     }
 }
 
@@ -440,13 +390,7 @@ fn check_forward_dynamics_inverts_rnea<const N: usize>(name: &str, robot: &Robot
         let qdd = m.forward_dynamics(&q, &qd, &tau).unwrap_or_else(|e| panic!("{name}: {e} at q = {q:?}"));
         let back = m.rnea(&q, &qd, &qdd);
         let scale = tau.amax() + (m.mass_matrix(&q) * qdd).amax();
-        assert_close(
-            &format!("{name}: rnea(fd(tau)) at q = {q:?}, qd = {qd:?}"),
-            back.as_slice(),
-            tau.as_slice(),
-            1e-10,
-            scale,
-        );
+        assert_close(&format!("{name}: rnea(fd(tau)) at q = {q:?}, qd = {qd:?}"), back.as_slice(), tau.as_slice(), 1e-10, scale);
     }
 }
 
@@ -518,12 +462,8 @@ fn planar_2r_matches_closed_form() {
         let at = format!("at q = {q:?}, qd = {qd:?}");
 
         let a12 = i2 + m2 * (lc2 * lc2 + l1 * lc2 * c2);
-        let a = Matrix::<2>::new(
-            i1 + i2 + m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2),
-            a12,
-            a12,
-            i2 + m2 * lc2 * lc2,
-        );
+        let a =
+            Matrix::<2>::new(i1 + i2 + m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2), a12, a12, i2 + m2 * lc2 * lc2);
         assert_close(&format!("A {at}"), m.mass_matrix(&q).as_slice(), a.as_slice(), 1e-12, a.amax());
 
         let h = m2 * l1 * lc2 * s2;
@@ -539,13 +479,7 @@ fn planar_2r_matches_closed_form() {
         assert_close(&format!("g {at}"), m.gravity_torques(&q).as_slice(), g.as_slice(), 1e-12, g.amax().max(1.0));
 
         let tau = a * qdd + b + g;
-        assert_close(
-            &format!("rnea {at}"),
-            m.rnea(&q, &qd, &qdd).as_slice(),
-            tau.as_slice(),
-            1e-12,
-            tau.amax().max(1.0),
-        );
+        assert_close(&format!("rnea {at}"), m.rnea(&q, &qd, &qdd).as_slice(), tau.as_slice(), 1e-12, tau.amax().max(1.0));
 
         let tip = Vector3::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12, 0.0);
         assert_close(&format!("end point {at}"), m.end_effector(&q).translation.as_slice(), tip.as_slice(), 1e-12, 1.0);
@@ -586,8 +520,7 @@ fn lbr7_tool_transform() {
 #[test]
 fn puma560_rotor_inertia() {
     // (G, Jm) as written in robots/puma560-akb.toml.
-    let rotors =
-        [(-62.6111, 291e-6), (107.815, 409e-6), (-53.7063, 299e-6), (76.0364, 35e-6), (71.923, 35e-6), (76.686, 35e-6)];
+    let rotors = [(-62.6111, 291e-6), (107.815, 409e-6), (-53.7063, 299e-6), (76.0364, 35e-6), (71.923, 35e-6), (76.686, 35e-6)];
     let robot = table("puma560-akb.toml");
     let mut bare = robot.clone();
     for j in &mut bare.joints {
@@ -600,13 +533,7 @@ fn puma560_rotor_inertia() {
     for _ in 0..STATES {
         let (q, qd, qdd) = random_state::<6>(&robot, &mut rng);
         let (a, a_bare) = (with.mass_matrix(&q), without.mass_matrix(&q));
-        assert_close(
-            &format!("A - A(no rotors) at q = {q:?}"),
-            (a - a_bare).as_slice(),
-            armature.as_slice(),
-            1e-12,
-            a.amax(),
-        );
+        assert_close(&format!("A - A(no rotors) at q = {q:?}"), (a - a_bare).as_slice(), armature.as_slice(), 1e-12, a.amax());
         let (tau, tau_bare) = (with.rnea(&q, &qd, &qdd), without.rnea(&q, &qd, &qdd));
         let what = format!("rnea - rnea(no rotors) at q = {q:?}, qd = {qd:?}, qdd = {qdd:?}");
         assert_close(&what, (tau - tau_bare).as_slice(), (armature * qdd).as_slice(), 1e-10, tau.amax());

@@ -140,12 +140,7 @@ fn non_finite_numbers() {
     let cases = [
         ("mass = 2.5", "mass = nan", "link 2", "mass"),
         ("com = [0.0, 0.0, 0.03]", "com = [0.0, nan, 0.03]", "link 3", "com"),
-        (
-            "inertia = { xx = 0.05, yy = 0.06, zz = 0.03 }",
-            "inertia = { xx = inf, yy = 0.06, zz = 0.03 }",
-            "link 1",
-            "inertia",
-        ),
+        ("inertia = { xx = 0.05, yy = 0.06, zz = 0.03 }", "inertia = { xx = inf, yy = 0.06, zz = 0.03 }", "link 1", "inertia"),
         ("a = 0.1", "a = inf", "joint 1", "a"),
         ("alpha = 90", "alpha = -inf", "joint 3", "alpha"),
         ("d = 0.15", "d = nan", "joint 3", "d"),
@@ -195,18 +190,15 @@ fn negative_mass() {
 #[test]
 fn inertia_not_positive_semidefinite() {
     // [[0.04, 0.05], [0.05, 0.04]] has the eigenvalue -0.01.
-    let e = replace(
-        "inertia = { xx = 0.04, yy = 0.04, zz = 0.002, xy = 0.001 }",
-        "inertia = { xx = 0.04, yy = 0.04, zz = 0.002, xy = 0.05 }",
-    );
+    let e =
+        replace("inertia = { xx = 0.04, yy = 0.04, zz = 0.002, xy = 0.001 }", "inertia = { xx = 0.04, yy = 0.04, zz = 0.002, xy = 0.05 }");
     assert_names(&invalid(&e.text), "link 2", "inertia", e.line, "not positive semi-definite");
 }
 
 #[test]
 fn inertia_triangle_inequality() {
     // Positive definite, but zz = 0.05 > xx + yy = 0.02.
-    let e =
-        replace("inertia = { xx = 0.002, yy = 0.002, zz = 0.001 }", "inertia = { xx = 0.01, yy = 0.01, zz = 0.05 }");
+    let e = replace("inertia = { xx = 0.002, yy = 0.002, zz = 0.001 }", "inertia = { xx = 0.01, yy = 0.01, zz = 0.05 }");
     assert_names(&invalid(&e.text), "link 3", "inertia", e.line, "triangle inequality");
 }
 
@@ -214,12 +206,8 @@ fn inertia_triangle_inequality() {
 fn fewer_links_than_joints() {
     // Drop the last [[links]] entry (its header and three lines).
     let cut = nth_line_starting(VALID, "[[links]]", 2);
-    let text: String = VALID
-        .lines()
-        .enumerate()
-        .filter(|(i, _)| !(cut - 1..cut + 3).contains(i))
-        .map(|(_, l)| l.to_owned() + "\n")
-        .collect();
+    let text: String =
+        VALID.lines().enumerate().filter(|(i, _)| !(cut - 1..cut + 3).contains(i)).map(|(_, l)| l.to_owned() + "\n").collect();
     let message = invalid(&text);
     assert!(message.contains("robot, field `links`"), "{message}");
     assert!(message.contains("3 joints but 2 links"), "{message}");
@@ -320,10 +308,7 @@ fn unknown_fields() {
         insert_after("gear_ratio = 100", "ratio = 100"),
         insert_after("mass = 0.8", "colour = \"red\""),
         insert_after("rpy = [0.0, 0.0, 30.0]", "scale = 2.0"),
-        replace(
-            "inertia = { xx = 0.05, yy = 0.06, zz = 0.03 }",
-            "inertia = { xx = 0.05, yy = 0.06, zz = 0.03, ixx = 1.0 }",
-        ),
+        replace("inertia = { xx = 0.05, yy = 0.06, zz = 0.03 }", "inertia = { xx = 0.05, yy = 0.06, zz = 0.03, ixx = 1.0 }"),
         replace(
             "limits = { position = [-170, 170], velocity = 90, torque = 50 }",
             "limits = { position = [-170, 170], velocity = 90, acceleration = 50 }",
@@ -355,9 +340,7 @@ fn every_error_is_reported() {
 #[test]
 fn massless_link_with_zero_inertia_is_valid() {
     let e = replace("mass = 0.8", "mass = 0.0");
-    let text = e
-        .text
-        .replace("inertia = { xx = 0.002, yy = 0.002, zz = 0.001 }", "inertia = { xx = 0.0, yy = 0.0, zz = 0.0 }");
+    let text = e.text.replace("inertia = { xx = 0.002, yy = 0.002, zz = 0.001 }", "inertia = { xx = 0.0, yy = 0.0, zz = 0.0 }");
     let loaded = Robot::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(loaded.robot.links[2].mass, 0.0);
     assert_eq!(loaded.robot.links[2].inertia, nalgebra::Matrix3::zeros());
@@ -423,11 +406,8 @@ fn missing_file_is_an_io_error_naming_the_path() {
 #[test]
 fn every_table_in_the_repository_loads() {
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots"));
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
+    let mut paths: Vec<PathBuf> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
     assert!(!paths.is_empty(), "no tables in {}", dir.display());
     paths.push(js10_path());
     for path in paths {

@@ -30,13 +30,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         std::fs::write(path, json).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     let r = &generated.report;
-    eprintln!(
-        "{}: {} constants, derivation {:.3} s; wrote {}",
-        r.robot,
-        r.constants.len(),
-        r.derivation_seconds,
-        args.output.display()
-    );
+    eprintln!("{}: {} constants, derivation {:.3} s; wrote {}", r.robot, r.constants.len(), r.derivation_seconds, args.output.display());
     for f in &r.functions {
         eprintln!("  {:<60} {:>6} operations", f.name, f.operations);
     }

@@ -316,10 +316,9 @@ impl Joint {
             JointKind::Prismatic => Transform::rot_z(theta).compose(&Transform::trans(0.0, 0.0, offset)),
         };
         let (before, after) = match convention {
-            Convention::Standard => (
-                Transform::identity(),
-                constant.compose(&Transform::trans(a, 0.0, 0.0)).compose(&Transform::rot_x(alpha)),
-            ),
+            Convention::Standard => {
+                (Transform::identity(), constant.compose(&Transform::trans(a, 0.0, 0.0)).compose(&Transform::rot_x(alpha)))
+            }
             Convention::Modified => {
                 (Transform::rot_x(alpha).compose(&Transform::trans(a, 0.0, 0.0)).compose(&constant), Transform::identity())
             }

@@ -50,17 +50,37 @@ impl fmt::Display for Location {
 /// What is wrong with a field.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ValidationErrorKind {
-    NonFinite { value: f64 },
-    NegativeMass { value: f64 },
-    NegativeRotorInertia { value: f64 },
-    InertiaNotPositiveSemidefinite { min_eigenvalue: f64 },
-    TriangleInequality { principal: [f64; 3] },
-    CountMismatch { joints: usize, links: usize },
+    NonFinite {
+        value: f64,
+    },
+    NegativeMass {
+        value: f64,
+    },
+    NegativeRotorInertia {
+        value: f64,
+    },
+    InertiaNotPositiveSemidefinite {
+        min_eigenvalue: f64,
+    },
+    TriangleInequality {
+        principal: [f64; 3],
+    },
+    CountMismatch {
+        joints: usize,
+        links: usize,
+    },
     NoJoints,
     /// `theta` on a revolute joint or `d` on a prismatic one: that is the joint variable.
-    JointVariableGiven { kind: JointKind },
-    LimitOrder { lower: f64, upper: f64 },
-    NonPositiveLimit { value: f64 },
+    JointVariableGiven {
+        kind: JointKind,
+    },
+    LimitOrder {
+        lower: f64,
+        upper: f64,
+    },
+    NonPositiveLimit {
+        value: f64,
+    },
     ZeroGearRatio,
 }
 
@@ -97,20 +117,16 @@ impl fmt::Display for ValidationError {
                  (each must be <= the sum of the other two), so no mass distribution has this tensor; \
                  check that it is about the centre of mass and in kg m^2"
             ),
-            CountMismatch { joints, links } => write!(
-                f,
-                ": the table has {joints} joints but {links} links; give one [[links]] entry per [[joints]] entry"
-            ),
+            CountMismatch { joints, links } => {
+                write!(f, ": the table has {joints} joints but {links} links; give one [[links]] entry per [[joints]] entry")
+            }
             NoJoints => write!(f, ": the table has no joints; add at least one [[joints]] entry"),
             JointVariableGiven { kind } => {
                 let (field, var) = match kind {
                     JointKind::Revolute => ("theta", "angle"),
                     JointKind::Prismatic => ("d", "length"),
                 };
-                write!(
-                    f,
-                    ": `{field}` is the joint variable of a {kind} joint; put a constant {var} in `offset` instead"
-                )
+                write!(f, ": `{field}` is the joint variable of a {kind} joint; put a constant {var} in `offset` instead")
             }
             LimitOrder { lower, upper } => {
                 write!(f, ": lower limit {lower} is above upper limit {upper}; write [lower, upper]")
@@ -161,11 +177,21 @@ impl fmt::Display for Finding {
 /// Any failure to load a table.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TableError {
-    Io { path: String, message: String },
+    Io {
+        path: String,
+        message: String,
+    },
     /// The TOML does not parse or does not fit the table's shape (unknown field, unknown
     /// convention or kind, wrong type, missing field).
-    Parse { path: Option<String>, location: Option<Location>, message: String },
-    Invalid { path: Option<String>, errors: ValidationErrors },
+    Parse {
+        path: Option<String>,
+        location: Option<Location>,
+        message: String,
+    },
+    Invalid {
+        path: Option<String>,
+        errors: ValidationErrors,
+    },
 }
 
 impl TableError {
@@ -322,11 +348,7 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> 
             }
         }
         if com_ok && l.com.norm() > reach {
-            c.warn(
-                it,
-                "com",
-                format!("centre of mass {:.3} m from its frame exceeds the arm's reach {reach:.3} m", l.com.norm()),
-            );
+            c.warn(it, "com", format!("centre of mass {:.3} m from its frame exceeds the arm's reach {reach:.3} m", l.com.norm()));
         }
     }
     c.finite(Item::Tool, "translation", robot.tool.translation.as_slice());

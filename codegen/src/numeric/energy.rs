@@ -10,10 +10,6 @@ impl<const N: usize> Model<N> {
 
     /// `V = -sum_i m_i g . c_i` with the centres of mass in the base frame.
     pub fn potential_energy(&self, q: &Vector<N>) -> f64 {
-        self.joint_frames(q)
-            .iter()
-            .zip(&self.inertia)
-            .map(|(f, i)| -self.gravity.dot(&(f.rotation * i.h + f.translation * i.mass)))
-            .sum()
+        self.joint_frames(q).iter().zip(&self.inertia).map(|(f, i)| -self.gravity.dot(&(f.rotation * i.h + f.translation * i.mass))).sum()
     }
 }

@@ -10,8 +10,11 @@ pub struct ForwardDynamicsError;
 
 impl fmt::Display for ForwardDynamicsError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "the inertia matrix A(q) is not positive definite here: give every joint some inertia \
-                   (a link mass/inertia beyond it or a rotor inertia)")
+        write!(
+            f,
+            "the inertia matrix A(q) is not positive definite here: give every joint some inertia \
+                   (a link mass/inertia beyond it or a rotor inertia)"
+        )
     }
 }
 impl std::error::Error for ForwardDynamicsError {}

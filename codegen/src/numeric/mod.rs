@@ -70,9 +70,7 @@ impl<const N: usize> Model<N> {
             return Err(DofMismatch { joints: robot.dof(), links: robot.links.len(), model: N });
         }
         let j = &robot.joints;
-        let tree = std::array::from_fn(|i| {
-            if i == 0 { j[0].before } else { j[i - 1].after.compose(&j[i].before) }
-        });
+        let tree = std::array::from_fn(|i| if i == 0 { j[0].before } else { j[i - 1].after.compose(&j[i].before) });
         let inertia = std::array::from_fn(|i| {
             let l = &robot.links[i];
             RigidInertia::from_com(l.mass, l.com, l.inertia).to_parent(&j[i].after)

@@ -24,17 +24,11 @@ impl Motion {
 
     /// `self x m` (Featherstone's crm).
     pub fn cross_motion(&self, m: &Motion) -> Motion {
-        Motion {
-            angular: self.angular.cross(&m.angular),
-            linear: self.angular.cross(&m.linear) + self.linear.cross(&m.angular),
-        }
+        Motion { angular: self.angular.cross(&m.angular), linear: self.angular.cross(&m.linear) + self.linear.cross(&m.angular) }
     }
     /// `self x* f` (Featherstone's crf).
     pub fn cross_force(&self, f: &Force) -> Force {
-        Force {
-            moment: self.angular.cross(&f.moment) + self.linear.cross(&f.force),
-            force: self.angular.cross(&f.force),
-        }
+        Force { moment: self.angular.cross(&f.moment) + self.linear.cross(&f.force), force: self.angular.cross(&f.force) }
     }
     /// Power pairing `m . f`.
     pub fn dot(&self, f: &Force) -> f64 {
@@ -85,10 +79,7 @@ pub trait PluckerExt {
 impl PluckerExt for Transform {
     fn motion_to_child(&self, m: &Motion) -> Motion {
         let rt = self.rotation.transpose();
-        Motion {
-            angular: rt * m.angular,
-            linear: rt * (m.linear + m.angular.cross(&self.translation)),
-        }
+        Motion { angular: rt * m.angular, linear: rt * (m.linear + m.angular.cross(&self.translation)) }
     }
     fn force_to_parent(&self, f: &Force) -> Force {
         let force = self.rotation * f.force;
@@ -121,10 +112,7 @@ impl RigidInertia {
 
     /// `I m`: momentum of the body moving with `m`.
     pub fn apply(&self, m: &Motion) -> Force {
-        Force {
-            moment: self.i * m.angular + self.h.cross(&m.linear),
-            force: m.linear * self.mass - self.h.cross(&m.angular),
-        }
+        Force { moment: self.i * m.angular + self.h.cross(&m.linear), force: m.linear * self.mass - self.h.cross(&m.angular) }
     }
 
     /// The same inertia expressed in the parent frame of `x` (`X^T I X`).
@@ -159,11 +147,8 @@ mod tests {
     fn inertia_transform_preserves_kinetic_energy() {
         // A body's kinetic energy does not depend on the frame it is written in.
         let x = pose();
-        let child = RigidInertia::from_com(
-            2.5,
-            Vector3::new(0.1, -0.05, 0.2),
-            Matrix3::new(0.3, 0.01, -0.02, 0.01, 0.25, 0.03, -0.02, 0.03, 0.2),
-        );
+        let child =
+            RigidInertia::from_com(2.5, Vector3::new(0.1, -0.05, 0.2), Matrix3::new(0.3, 0.01, -0.02, 0.01, 0.25, 0.03, -0.02, 0.03, 0.2));
         let parent = child.to_parent(&x);
         let v_parent = Motion { angular: Vector3::new(0.3, -1.2, 0.7), linear: Vector3::new(-0.4, 0.9, 0.2) };
         let v_child = x.motion_to_child(&v_parent);
