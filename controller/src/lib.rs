@@ -6,11 +6,14 @@
 //!   other generated module) and the numeric reference ([`model::Numeric`]).
 //! - [`task`]: which rows of the 6-D end-effector task are controlled.
 //! - [`operational_space`]: Lambda, mu and p (paper eqs. 9-11), with singularity handling.
+//! - [`trajectory`]: linear segments with parabolic blends (Craig ch. 7) for straight lines and
+//!   circles in operational space, and the paper's section 4.1 path.
 
 mod linalg;
 pub mod model;
 pub mod operational_space;
 pub mod task;
+pub mod trajectory;
 
 /// Re-exported for [`generated_robot!`] and for callers that name the state's types.
 pub use nalgebra;
