@@ -513,6 +513,25 @@ fn count_terms(m: &[Vec<Vec<Term>>], symmetric: bool) -> usize {
     m.iter().enumerate().flat_map(|(i, row)| row.iter().enumerate().filter(move |(j, _)| !symmetric || *j >= i).map(|(_, e)| e.len())).sum()
 }
 
+/// The terms `c * s[p]` of a linear form over the standard parameters `s`, with unit
+/// coefficients written as `s[p]` and `-s[p]`.
+fn form_terms(form: &crate::derive::trig::LinearForm) -> Vec<TokenStream> {
+    form.0
+        .iter()
+        .map(|(&p, c)| {
+            let (c, p) = (c.to_f64(), index(p));
+            match c {
+                1.0 => quote!(s[#p]),
+                -1.0 => quote!(-s[#p]),
+                _ => {
+                    let c = f64_tokens(c);
+                    quote!(#c * s[#p])
+                }
+            }
+        })
+        .collect()
+}
+
 /// The `LinkParameters`, `Parameters` and `Constants` items.
 fn constants_items(
     robot: &Robot,
@@ -560,11 +579,8 @@ fn constants_items(
     for k in 0..nk {
         docs.push(format!(" `{}`", combined.formula(k)));
         values.push(f64_tokens(combined.constants[k].value));
-        let terms = combined.constants[k].form.0.iter().map(|(&p, c)| {
-            let (c, p) = (f64_tokens(c.to_f64()), index(p));
-            quote!(#c * s[#p])
-        });
-        formulas.push(quote!(0.0 #(+ #terms)*));
+        let terms = form_terms(&combined.constants[k].form);
+        formulas.push(quote!(#(#terms)+*));
     }
     for &(base, scale) in variants {
         docs.push(format!(" `{scale} * k{base}`: a scaled use of k{base}, folded so it costs no multiplication."));
@@ -583,10 +599,7 @@ fn constants_items(
     let mut checks = Vec::new();
     for form in &combined.vanished_forms {
         let formula = form_formula(form);
-        let terms = form.0.iter().map(|(&p, c)| {
-            let (c, p) = (f64_tokens(c.to_f64()), index(p));
-            quote!(#c * s[#p])
-        });
+        let terms = form_terms(form);
         checks.push(quote!(structure_holds(&[#(#terms),*], #formula)?;));
     }
     for p in (0..n * per).filter(|p| !standard.iter().any(|&(s, _)| s == *p)) {

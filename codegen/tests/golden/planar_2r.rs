@@ -213,13 +213,13 @@ impl Constants {
     /// [`Constants::try_from_parameters`] reports a change that breaks one.
     pub fn from_parameters(p: &Parameters) -> Constants {
         let s = p.standard();
-        let k0 = 0.0 + 1.0 * s[0] + 2.0 * s[1] + 1.0 * s[6] + 1.0 * s[10]
-            + 1.6400000000000001 * s[11] + 1.6 * s[12] + 1.0 * s[17];
-        let k1 = 0.0 + 1.0 * s[11] + 1.25 * s[12];
-        let k2 = 0.0 + 1.0 * s[11] + 2.5 * s[12] + 1.5624999999999998 * s[17];
-        let k3 = 0.0 + 1.0 * s[11] + 2.5 * s[12] + 1.5624999999999998 * s[17]
+        let k0 = s[0] + 2.0 * s[1] + s[6] + s[10] + 1.6400000000000001 * s[11]
+            + 1.6 * s[12] + s[17];
+        let k1 = s[11] + 1.25 * s[12];
+        let k2 = s[11] + 2.5 * s[12] + 1.5624999999999998 * s[17];
+        let k3 = s[11] + 2.5 * s[12] + 1.5624999999999998 * s[17]
             + 1.5624999999999998 * s[21];
-        let k4 = 0.0 + 1.0 * s[0] + 1.0 * s[1] + 1.0 * s[11];
+        let k4 = s[0] + s[1] + s[11];
         let k1_1 = 1.6 * k1;
         let k2_1 = 0.6400000000000001 * k2;
         let k1_2 = 0.8 * k1;
@@ -264,8 +264,8 @@ impl Constants {
     /// table's structural zeros; otherwise the combination that became non-zero.
     pub fn try_from_parameters(p: &Parameters) -> Result<Constants, StructureChange> {
         let s = p.standard();
-        structure_holds(&[1.0 * s[13]], "hy2")?;
-        structure_holds(&[1.0 * s[2]], "hy1")?;
+        structure_holds(&[s[13]], "hy2")?;
+        structure_holds(&[s[2]], "hy1")?;
         structure_holds(&[s[2]], "hy1")?;
         structure_holds(&[s[3]], "hz1")?;
         structure_holds(&[s[7]], "ixy1")?;
