@@ -25,6 +25,21 @@ fn main() {
         writeln!(fleet, "#[doc = \"Generated from `{}`.\"]", t.display()).unwrap();
         writeln!(fleet, "pub mod {} {{ include!(concat!(env!(\"OUT_DIR\"), \"/{}.rs\")); }}", o.module, o.module).unwrap();
     }
+    // One controller model type per robot (`Puma560Akb`, ...), evaluated by its fused `all()`.
+    for (t, o) in tables.iter().zip(&outputs) {
+        let camel: String = o
+            .module
+            .split('_')
+            .map(|w| w[..1].to_ascii_uppercase() + &w[1..])
+            .collect();
+        writeln!(
+            fleet,
+            "controller::generated_robot!(\n    #[doc = \"The controller's model of `{}`: its generated code with its combined constants.\"]\n    pub struct {camel} for crate::fleet::{}\n);",
+            t.display(),
+            o.module
+        )
+        .unwrap();
+    }
     // A dispatcher from a robot's name (`js10` or a table's file stem) to its module.
     fleet.push_str(
         "/// Runs `$body` with `$m` naming the generated module of robot `$name`, or `$otherwise`.\n\

@@ -214,3 +214,17 @@ fn a_change_of_structure_is_reported() {
     assert!(js10_dynamics::Constants::try_from_parameters(&p).is_err());
     assert!(js10_dynamics::Constants::try_from_parameters(&js10_dynamics::Parameters::TABLE).is_ok());
 }
+
+/// Each fleet robot has a controller model type that evaluates its fused `all()`.
+#[test]
+fn fleet_robots_have_controller_models() {
+    use controller::RobotDynamics;
+    let q = [0.3, -0.4, 0.2, 0.5, -0.6, 0.1, 0.7];
+    let qd = [0.2, 0.1, -0.3, 0.4, 0.5, -0.2, 0.3];
+    let state = js10::fleet::Lbr7::default().cycle(&q.into(), &qd.into());
+    let all = js10::fleet::lbr7::all(&js10::fleet::lbr7::Constants::TABLE, &q, &qd);
+    assert_eq!(state.mass_matrix[(2, 5)], all.dynamics.mass_matrix[2][5]);
+    assert_eq!(state.jacobian[(4, 6)], all.kinematics.jacobian[4][6]);
+    let puma = js10::fleet::Puma560Akb::default().cycle(&[0.1; 6].into(), &[0.0; 6].into());
+    assert!(puma.mass_matrix[(0, 0)] > 1.0, "PUMA's A[0][0] includes the rotor inertia G^2 Jm = 1.14");
+}
