@@ -268,25 +268,31 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
         build: vector_shape(),
         fused: true,
     });
+    // Dynamics: outputs in the order A (n x n, row-major), b (n), g (n).
+    let dynamics_outputs = |d: &symexec::Dynamics| -> Vec<Id> {
+        let mut outs: Vec<Id> = d.mass_matrix.iter().flatten().copied().collect();
+        outs.extend(&d.bias);
+        outs.extend(&d.gravity);
+        outs
+    };
+    let nn = n * n;
+    let ndyn = nn + 2 * n;
+    let dynamics_value = move |o: &[TokenStream]| {
+        let a = matrix_shape(n, n)(&o[..nn]);
+        let b = &o[nn..nn + n];
+        let gr = &o[nn + n..ndyn];
+        quote!(Dynamics { mass_matrix: #a, bias: [#(#b),*], gravity: [#(#gr),*] })
+    };
     let mut g = Graph::new();
     let d = fused(&mut g);
-    let mut outs: Vec<Id> = d.mass_matrix.iter().flatten().copied().collect();
-    outs.extend(&d.bias);
-    outs.extend(&d.gravity);
-    let nn = n * n;
     functions.push(Function {
         name: "dynamics",
         doc: "A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.".into(),
         args: qqd_arg.clone(),
         ret: quote!(Dynamics),
         graph: g,
-        outputs: outs,
-        build: Box::new(move |o: &[TokenStream]| {
-            let a = matrix_shape(n, n)(&o[..nn]);
-            let b = &o[nn..nn + n];
-            let gr = &o[nn + n..];
-            quote!(Dynamics { mass_matrix: #a, bias: [#(#b),*], gravity: [#(#gr),*] })
-        }),
+        outputs: dynamics_outputs(&d),
+        build: Box::new(dynamics_value),
         fused: true,
     });
 
@@ -360,9 +366,7 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
     let mut g = Graph::new();
     let d = fused(&mut g);
     let kin = symexec::kinematics(robot, &mut g);
-    let mut outs: Vec<Id> = d.mass_matrix.iter().flatten().copied().collect();
-    outs.extend(&d.bias);
-    outs.extend(&d.gravity);
+    let mut outs = dynamics_outputs(&d);
     outs.extend(kinematic_outputs(&kin));
     functions.push(Function {
         name: "all",
@@ -372,11 +376,9 @@ fn generate_with(robot: &Robot, source: &str, angles: Vec<Vec<usize>>, start: In
         graph: g,
         outputs: outs,
         build: Box::new(move |o: &[TokenStream]| {
-            let a = matrix_shape(n, n)(&o[..nn]);
-            let b = &o[nn..nn + n];
-            let gr = &o[nn + n..nn + 2 * n];
-            let k = kinematics_value(&o[nn + 2 * n..nn + 2 * n + nkin]);
-            quote!(All { dynamics: Dynamics { mass_matrix: #a, bias: [#(#b),*], gravity: [#(#gr),*] }, kinematics: #k })
+            let d = dynamics_value(&o[..ndyn]);
+            let k = kinematics_value(&o[ndyn..ndyn + nkin]);
+            quote!(All { dynamics: #d, kinematics: #k })
         }),
         fused: true,
     });
