@@ -6,18 +6,27 @@
 //!   other generated module) and the numeric reference ([`model::Numeric`]).
 //! - [`task`]: which rows of the 6-D end-effector task are controlled.
 //! - [`operational_space`]: Lambda, mu and p (paper eqs. 9-11), with singularity handling.
+//! - [`selection`]: Omega and Omega-bar in a task frame of any orientation.
+//! - [`unified`]: the unified motion and force control law (eqs. 5-7, 12-14, 18).
+//! - [`rotation`]: the orientation error as a rotation vector.
 //! - [`trajectory`]: linear segments with parabolic blends (Craig ch. 7) for straight lines and
 //!   circles in operational space, and the paper's section 4.1 path.
 
 mod linalg;
 pub mod model;
 pub mod operational_space;
+pub mod rotation;
+pub mod selection;
+pub mod sim;
 pub mod task;
 pub mod trajectory;
+pub mod unified;
 
 /// Re-exported for [`generated_robot!`] and for callers that name the state's types.
 pub use nalgebra;
 
-pub use model::{CycleState, Js10, Numeric, RobotDynamics};
+pub use model::{CycleState, Js10, Numeric, RobotDynamics, Scaled};
 pub use operational_space::{Conditioning, Error, Regularization, TaskDynamics};
+pub use selection::Selection;
 pub use task::TaskRows;
+pub use unified::{Command, Config, ForceFeedforward, ForceGains, Measurement, MotionGains, Setpoint, UnifiedController};

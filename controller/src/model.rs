@@ -144,6 +144,37 @@ impl<const N: usize> RobotDynamics<N> for Numeric<N> {
     }
 }
 
+/// A model whose A, b and g are those of `inner` times `factor`: the controller's estimate with a
+/// relative error `factor - 1` (paper Table 4: `A^, mu^, p^` off by -10, -20, -30 %). Lambda, mu
+/// and p scale by the same factor, since they are linear in A, b, g jointly. Kinematics are exact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scaled<R> {
+    pub inner: R,
+    factor: f64,
+}
+
+impl<R> Scaled<R> {
+    /// `None` unless `factor` is finite and positive (a non-positive mass matrix is no model).
+    pub fn new(inner: R, factor: f64) -> Option<Self> {
+        (factor.is_finite() && factor > 0.0).then_some(Scaled { inner, factor })
+    }
+
+    pub fn factor(&self) -> f64 {
+        self.factor
+    }
+}
+
+impl<R: RobotDynamics<N>, const N: usize> RobotDynamics<N> for Scaled<R> {
+    #[inline]
+    fn cycle(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> CycleState<N> {
+        let mut state = self.inner.cycle(q, qd);
+        state.mass_matrix *= self.factor;
+        state.bias *= self.factor;
+        state.gravity *= self.factor;
+        state
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,6 +203,17 @@ mod tests {
         close("rotation", g.rotation.as_slice(), n.rotation.as_slice());
         close("J", g.jacobian.as_slice(), n.jacobian.as_slice());
         close("Jdot qd", g.jdot_qdot.as_slice(), n.jdot_qdot.as_slice());
+    }
+
+    #[test]
+    fn scaled_scales_dynamics_not_kinematics() {
+        let q = Vector::<6>::from([0.1, -0.4, 0.7, 0.2, -0.5, 0.3]);
+        let qd = Vector::<6>::from([0.3, -0.2, 0.5, -0.1, 0.4, -0.6]);
+        let (exact, scaled) = (Js10::default().cycle(&q, &qd), Scaled::new(Js10::default(), 0.7).unwrap().cycle(&q, &qd));
+        assert_eq!(scaled.mass_matrix, exact.mass_matrix * 0.7);
+        assert_eq!((scaled.bias, scaled.gravity), (exact.bias * 0.7, exact.gravity * 0.7));
+        assert_eq!((scaled.jacobian, scaled.position), (exact.jacobian, exact.position));
+        assert!(Scaled::new(Js10::default(), 0.0).is_none() && Scaled::new(Js10::default(), f64::NAN).is_none());
     }
 
     #[test]

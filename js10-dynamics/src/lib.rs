@@ -18,3 +18,7 @@
 #![forbid(unsafe_code)]
 
 include!(concat!(env!("OUT_DIR"), "/js10.rs"));
+
+/// The table this code was generated from (`js10.toml`), for the numeric reference and the
+/// torque limits: the same numbers, without a path to find at run time.
+pub const TABLE_TOML: &str = include_str!("../js10.toml");

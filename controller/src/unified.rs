@@ -1,0 +1,711 @@
+//! The unified motion and force controller (paper eqs. 4-7, 12-14; Khatib 1987):
+//!
+//! ```text
+//! F        = F_motion + F_force
+//! F_motion = Lambda^ Omega F*_motion + mu^ + p^
+//! F_force  = Lambda^ Omega-bar F*_force + Omega-bar F_sensor
+//! Gamma    = J^T F
+//! ```
+//!
+//! with, per task axis (in the [`Selection`]'s task frame),
+//!
+//! ```text
+//! F*_motion = [xdd_d] + Kp (x_d - x) + Kv (xd_d - xd)                 eq. 18 (eq. 12 with xdd_d)
+//! F*_force  = Kp_f (F_d - F_s) + Ki_f int (F_d - F_s) dt - Kv_f xd     eq. 13 plus damping
+//! ```
+//!
+//! `F*` are accelerations (m/s^2, rad/s^2): Lambda^ turns them into forces, so a gain means the
+//! same on every axis and every robot. The hats are the controller's model: any
+//! [`RobotDynamics`], e.g. the generated code with other constants or [`Scaled`](crate::Scaled)
+//! for a model mismatch. Forces are the wrench the end effector exerts on the environment
+//! (`F_contact` of eq. 4), at the end-effector point, base axes: a desired force pushes into a
+//! surface.
+//!
+//! The orientation error is the rotation vector of `R_d R^T` ([`rotation_error`]).
+//!
+//! [`UnifiedController::step`] uses only fixed-size values on the stack. It never returns a
+//! non-finite torque: a non-finite measurement or setpoint, or a model that fails, gives the
+//! last good gravity compensation (and [`Fault`] says why); singular configurations are damped
+//! (see [`TaskDynamics`]) and reported in [`Status::conditioning`].
+
+use crate::model::{CycleState, RobotDynamics};
+use crate::operational_space::{self, Conditioning, Regularization, TaskDynamics};
+use crate::rotation::rotation_error;
+use crate::selection::Selection;
+use crate::task::TaskRows;
+use codegen::model::Robot;
+use nalgebra::{Matrix3, SVector, Vector3, Vector6};
+use std::fmt;
+
+/// Motion gains, per task axis (linear x, y, z in 1/s^2 and 1/s; angular likewise).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionGains {
+    pub kp: Vector6<f64>,
+    pub kv: Vector6<f64>,
+    /// Add the desired acceleration (eq. 12) or not (eq. 18, the paper's section 4.1).
+    pub acceleration_feedforward: bool,
+}
+
+impl MotionGains {
+    /// The paper's section 4.1 gains: `Kp = 5.0e4`, `Kv = 1.0e3` on every axis, eq. 18 (no
+    /// acceleration feedforward).
+    pub const PAPER: MotionGains = MotionGains::uniform(5.0e4, 1.0e3, false);
+
+    pub const fn uniform(kp: f64, kv: f64, acceleration_feedforward: bool) -> Self {
+        MotionGains { kp: Vector6::new(kp, kp, kp, kp, kp, kp), kv: Vector6::new(kv, kv, kv, kv, kv, kv), acceleration_feedforward }
+    }
+}
+
+/// Force gains, per task axis. Units: `kp` (m/s^2)/N, `ki` (m/s^2)/(N s), `kv` 1/s; on the
+/// rotational axes N becomes N m and m/s^2 rad/s^2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceGains {
+    pub kp: Vector6<f64>,
+    pub ki: Vector6<f64>,
+    /// Velocity damping in the force-controlled directions: dissipates the impact.
+    pub kv: Vector6<f64>,
+    /// Anti-windup: the integral of the force error is held within `+-integral_limit` (N s).
+    pub integral_limit: Vector6<f64>,
+}
+
+impl ForceGains {
+    pub const fn uniform(kp: f64, ki: f64, kv: f64, integral_limit: f64) -> Self {
+        ForceGains { kp: Vector6::new(kp, kp, kp, kp, kp, kp), ki: Vector6::new(ki, ki, ki, ki, ki, ki), kv: Vector6::new(kv, kv, kv, kv, kv, kv), integral_limit: Vector6::new(integral_limit, integral_limit, integral_limit, integral_limit, integral_limit, integral_limit) }
+    }
+}
+
+impl Default for ForceGains {
+    /// No force control: a selection with force axes then only damps them.
+    fn default() -> Self {
+        ForceGains::uniform(0.0, 0.0, 0.0, 0.0)
+    }
+}
+
+/// What is added in the force-controlled directions besides `Lambda^ Omega-bar F*_force`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ForceFeedforward {
+    /// `Omega-bar F_sensor`: the measured contact force (the paper's eq. 7). It cancels the
+    /// contact force in the closed loop, leaving the force error dynamics to `F*_force`.
+    #[default]
+    Sensor,
+    /// `Omega-bar F_d`: the desired force (Khatib 1987).
+    Desired,
+    /// Nothing: the PI law alone.
+    None,
+}
+
+/// Everything the controller is configured with. Build it with [`Config::new`] and adjust the
+/// public fields; [`UnifiedController::new`] validates it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Config<const N: usize> {
+    pub motion: MotionGains,
+    pub force: ForceGains,
+    pub force_feedforward: ForceFeedforward,
+    /// Joint torque limits (N m, or N for a prismatic joint); `f64::INFINITY` for none. The
+    /// command is clamped to them and [`Status::saturated`] says which joints were.
+    pub torque_limits: SVector<f64, N>,
+    /// When Lambda is damped near a singularity.
+    pub regularization: Regularization,
+    /// Joint damping (N m s/rad) applied in the null space of the task, for redundant robots
+    /// (N > 6): without it the self-motion is undamped. Ignored for N <= 6.
+    pub null_space_damping: f64,
+    /// The control period (s): the force integral's time step.
+    pub period: f64,
+}
+
+impl<const N: usize> Config<N> {
+    /// Pure motion control with the paper's gains at `1 / period` Hz, no force gains, no torque
+    /// limits, default regularization.
+    pub fn new(period: f64) -> Self {
+        Config {
+            motion: MotionGains::PAPER,
+            force: ForceGains::default(),
+            force_feedforward: ForceFeedforward::default(),
+            torque_limits: SVector::repeat(f64::INFINITY),
+            regularization: Regularization::DEFAULT,
+            null_space_damping: 0.0,
+            period,
+        }
+    }
+
+    /// The torque limits of a table: each joint's `limits.torque`, or no limit where it has none.
+    pub fn with_table_limits(mut self, robot: &Robot) -> Result<Self, ConfigError> {
+        if robot.joints.len() != N {
+            return Err(ConfigError { field: "torque_limits".into(), problem: format!("the table has {} joints, the controller {N}", robot.joints.len()) });
+        }
+        for (i, joint) in robot.joints.iter().enumerate() {
+            self.torque_limits[i] = joint.limits.torque.unwrap_or(f64::INFINITY);
+        }
+        Ok(self)
+    }
+
+    /// Every field checked: gains finite and non-negative, limits positive, period positive.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let gains: [(&str, &Vector6<f64>); 6] = [
+            ("motion.kp", &self.motion.kp),
+            ("motion.kv", &self.motion.kv),
+            ("force.kp", &self.force.kp),
+            ("force.ki", &self.force.ki),
+            ("force.kv", &self.force.kv),
+            ("force.integral_limit", &self.force.integral_limit),
+        ];
+        for (name, values) in gains {
+            if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v >= 0.0)) {
+                return Err(ConfigError { field: format!("{name}[{i}]"), problem: format!("is {v}; gains are finite and >= 0") });
+            }
+        }
+        if let Some((i, v)) = self.torque_limits.iter().enumerate().find(|(_, v)| !(**v > 0.0)) {
+            return Err(ConfigError {
+                field: format!("torque_limits[{i}]"),
+                problem: format!("is {v}; a limit is > 0 (f64::INFINITY for none)"),
+            });
+        }
+        if !(self.null_space_damping.is_finite() && self.null_space_damping >= 0.0) {
+            return Err(ConfigError { field: "null_space_damping".into(), problem: format!("is {}; it is finite and >= 0", self.null_space_damping) });
+        }
+        if !(self.period.is_finite() && self.period > 0.0) {
+            return Err(ConfigError { field: "period".into(), problem: format!("is {} s; the control period is finite and > 0 (0.001 for 1 kHz)", self.period) });
+        }
+        Ok(())
+    }
+}
+
+/// A configuration field that is out of range.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ConfigError {
+    pub field: String,
+    pub problem: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "controller configuration: {} {}", self.field, self.problem)
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// The reference at one cycle: the motion (base frame) and the desired contact wrench.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setpoint {
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    pub acceleration: Vector3<f64>,
+    pub orientation: Matrix3<f64>,
+    pub angular_velocity: Vector3<f64>,
+    pub angular_acceleration: Vector3<f64>,
+    /// The wrench (N; N m) the end effector should exert, base axes. Only its force-controlled
+    /// components act.
+    pub wrench: Vector6<f64>,
+}
+
+impl Setpoint {
+    /// At rest at `position` with `orientation`, no force.
+    pub fn hold(position: Vector3<f64>, orientation: Matrix3<f64>) -> Self {
+        Setpoint {
+            position,
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+            orientation,
+            angular_velocity: Vector3::zeros(),
+            angular_acceleration: Vector3::zeros(),
+            wrench: Vector6::zeros(),
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        [self.position, self.velocity, self.acceleration, self.angular_velocity, self.angular_acceleration]
+            .iter()
+            .flat_map(|v| v.iter())
+            .chain(self.orientation.iter())
+            .chain(self.wrench.iter())
+            .all(|x| x.is_finite())
+    }
+}
+
+/// What the controller measures at one cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement<const N: usize> {
+    pub q: SVector<f64, N>,
+    pub qd: SVector<f64, N>,
+    /// The wrist sensor's contact wrench (exerted by the end effector, at its point, base axes);
+    /// zero without a sensor.
+    pub wrench: Vector6<f64>,
+}
+
+/// Why a cycle's command is the fallback (gravity compensation) or ignored an input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// q or qd holds NaN or an infinity: the last good gravity compensation is held.
+    NonFiniteJointState,
+    /// The setpoint holds NaN or an infinity: gravity compensation at the measured q.
+    NonFiniteSetpoint,
+    /// The force sensor's wrench is not finite: it is treated as zero and the integral held.
+    /// The command is otherwise normal.
+    NonFiniteSensor,
+    /// The controller's model gave non-finite values or Lambda could not be formed.
+    Model(operational_space::Error),
+    /// The computed torque was not finite (overflow): gravity compensation instead.
+    NonFiniteTorque,
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Fault::NonFiniteJointState => f.write_str("the joint state is not finite; holding the last gravity compensation"),
+            Fault::NonFiniteSetpoint => f.write_str("the setpoint is not finite; gravity compensation only"),
+            Fault::NonFiniteSensor => f.write_str("the force sensor reading is not finite; ignored"),
+            Fault::Model(e) => write!(f, "the controller's model failed ({e}); gravity compensation only"),
+            Fault::NonFiniteTorque => f.write_str("the command overflowed; gravity compensation only"),
+        }
+    }
+}
+
+/// How a cycle went.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Status<const N: usize> {
+    /// The task's conditioning (None when the model failed before Lambda was formed).
+    pub conditioning: Option<Conditioning>,
+    /// Which joints were clamped to their torque limit.
+    pub saturated: [bool; N],
+    pub fault: Option<Fault>,
+}
+
+impl<const N: usize> Status<N> {
+    /// The full law was applied, unclamped, at a regular configuration.
+    pub fn is_nominal(&self) -> bool {
+        self.fault.is_none() && !self.is_saturated() && self.conditioning.is_some_and(|c| c.is_regular())
+    }
+
+    pub fn is_saturated(&self) -> bool {
+        self.saturated.iter().any(|&s| s)
+    }
+}
+
+/// One cycle's output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command<const N: usize> {
+    /// The joint torques to apply (after clamping): always finite.
+    pub torque: SVector<f64, N>,
+    /// The operational-space force F (base axes) before clamping; zero in a fallback.
+    pub task_force: Vector6<f64>,
+    /// `(x_d - x; rotation error)`, base axes; zero when it could not be computed.
+    pub motion_error: Vector6<f64>,
+    pub status: Status<N>,
+}
+
+/// The unified motion and force controller for an `N`-joint robot and the full 6-D task.
+#[derive(Clone, Debug)]
+pub struct UnifiedController<R, const N: usize> {
+    model: R,
+    config: Config<N>,
+    selection: Selection,
+    /// The force error's integral, task-frame axes.
+    integral: Vector6<f64>,
+    /// The last finite gravity compensation, for a blind cycle.
+    fallback: SVector<f64, N>,
+    saturated_last: bool,
+}
+
+impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
+    /// A controller in pure motion control, or the configuration's first invalid field.
+    pub fn new(model: R, config: Config<N>) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(UnifiedController {
+            model,
+            config,
+            selection: Selection::MOTION,
+            integral: Vector6::zeros(),
+            fallback: SVector::zeros(),
+            saturated_last: false,
+        })
+    }
+
+    pub fn config(&self) -> &Config<N> {
+        &self.config
+    }
+
+    pub fn model(&self) -> &R {
+        &self.model
+    }
+
+    pub fn selection(&self) -> &Selection {
+        &self.selection
+    }
+
+    /// Switches which directions are force-controlled (e.g. at an impact). The force integral
+    /// restarts from zero.
+    pub fn set_selection(&mut self, selection: Selection) {
+        self.selection = selection;
+        self.integral = Vector6::zeros();
+    }
+
+    /// The force error's integral (N s), task-frame axes.
+    pub fn force_integral(&self) -> &Vector6<f64> {
+        &self.integral
+    }
+
+    /// One control cycle: the joint torques for `setpoint` at `measurement`.
+    pub fn step(&mut self, setpoint: &Setpoint, measurement: &Measurement<N>) -> Command<N> {
+        let (q, qd) = (&measurement.q, &measurement.qd);
+        if !q.iter().chain(qd.iter()).all(|x| x.is_finite()) {
+            return self.fallback_command(None, Fault::NonFiniteJointState);
+        }
+        let state = self.model.cycle(q, qd);
+        let task = match TaskDynamics::from_cycle(&state, &TaskRows::FULL, &self.config.regularization) {
+            Ok(task) => task,
+            Err(e) => return self.fallback_command(None, Fault::Model(e)),
+        };
+        if !state.position.iter().chain(state.rotation.iter()).all(|x| x.is_finite()) {
+            return self.fallback_command(None, Fault::Model(operational_space::Error::Overflow));
+        }
+        // Gravity was checked finite by TaskDynamics.
+        self.fallback = state.gravity;
+        if !setpoint.is_finite() {
+            return self.fallback_command(Some(task.conditioning), Fault::NonFiniteSetpoint);
+        }
+        let (sensor, fault) =
+            if measurement.wrench.iter().all(|x| x.is_finite()) { (measurement.wrench, None) } else { (Vector6::zeros(), Some(Fault::NonFiniteSensor)) };
+
+        let velocity = state.jacobian * qd;
+        let motion_error = motion_error(setpoint, &state);
+        let star = self.acceleration_command(setpoint, &motion_error, &velocity, &sensor, fault.is_none());
+
+        let s = &self.selection;
+        let force_feedforward = match self.config.force_feedforward {
+            ForceFeedforward::Sensor => project_force_axes(s, &sensor),
+            ForceFeedforward::Desired => project_force_axes(s, &setpoint.wrench),
+            ForceFeedforward::None => Vector6::zeros(),
+        };
+        let task_force = task.lambda * star + task.mu + task.p + force_feedforward;
+        let mut torque = state.jacobian.transpose() * task_force;
+        if N > 6 && self.config.null_space_damping > 0.0 {
+            // (I - J^T Jbar^T) (-k qd): damps the self-motion without disturbing the task.
+            let damping = -self.config.null_space_damping * qd;
+            torque += damping - state.jacobian.transpose() * (task.jbar_t() * damping);
+        }
+        if !torque.iter().all(|x| x.is_finite()) {
+            return self.fallback_command(Some(task.conditioning), Fault::NonFiniteTorque);
+        }
+        let saturated = clamp(&mut torque, &self.config.torque_limits);
+        self.saturated_last = saturated.iter().any(|&s| s);
+        Command { torque, task_force, motion_error, status: Status { conditioning: Some(task.conditioning), saturated, fault } }
+    }
+
+    /// `Omega F*_motion + Omega-bar F*_force` (base axes), and the force integral's update.
+    fn acceleration_command(
+        &mut self,
+        setpoint: &Setpoint,
+        error: &Vector6<f64>,
+        velocity: &Vector6<f64>,
+        sensor: &Vector6<f64>,
+        integrate: bool,
+    ) -> Vector6<f64> {
+        let (s, motion, force) = (&self.selection, &self.config.motion, &self.config.force);
+        let desired_velocity = stack(&setpoint.velocity, &setpoint.angular_velocity);
+        let (e, ed, v) = (s.to_task(error), s.to_task(&(desired_velocity - velocity)), s.to_task(velocity));
+        let feedforward = if motion.acceleration_feedforward {
+            s.to_task(&stack(&setpoint.acceleration, &setpoint.angular_acceleration))
+        } else {
+            Vector6::zeros()
+        };
+        let force_error = s.to_task(&(setpoint.wrench - sensor));
+        // Conditional integration: not while the last command was clamped, nor on a bad reading.
+        let integrate = integrate && !self.saturated_last;
+        let mut star = Vector6::zeros();
+        for i in 0..6 {
+            if s.motion()[i] {
+                star[i] = feedforward[i] + motion.kp[i] * e[i] + motion.kv[i] * ed[i];
+            } else {
+                if integrate {
+                    let limit = force.integral_limit[i];
+                    self.integral[i] = (self.integral[i] + force_error[i] * self.config.period).clamp(-limit, limit);
+                }
+                star[i] = force.kp[i] * force_error[i] + force.ki[i] * self.integral[i] - force.kv[i] * v[i];
+            }
+        }
+        s.to_base(&star)
+    }
+
+    fn fallback_command(&mut self, conditioning: Option<Conditioning>, fault: Fault) -> Command<N> {
+        let mut torque = self.fallback;
+        let saturated = clamp(&mut torque, &self.config.torque_limits);
+        Command {
+            torque,
+            task_force: Vector6::zeros(),
+            motion_error: Vector6::zeros(),
+            status: Status { conditioning, saturated, fault: Some(fault) },
+        }
+    }
+}
+
+/// `(x_d - x; rotation error of R_d R^T)`.
+fn motion_error<const N: usize>(setpoint: &Setpoint, state: &CycleState<N>) -> Vector6<f64> {
+    stack(&(setpoint.position - state.position), &rotation_error(&setpoint.orientation, &state.rotation))
+}
+
+/// `Omega-bar x`.
+fn project_force_axes(selection: &Selection, x: &Vector6<f64>) -> Vector6<f64> {
+    let mut t = selection.to_task(x);
+    for (ti, &motion) in t.iter_mut().zip(selection.motion()) {
+        if motion {
+            *ti = 0.0;
+        }
+    }
+    selection.to_base(&t)
+}
+
+fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}
+
+/// Clamps each joint to `+-limit` and says which were.
+fn clamp<const N: usize>(torque: &mut SVector<f64, N>, limits: &SVector<f64, N>) -> [bool; N] {
+    let mut saturated = [false; N];
+    for i in 0..N {
+        if torque[i].abs() > limits[i] {
+            torque[i] = torque[i].clamp(-limits[i], limits[i]);
+            saturated[i] = true;
+        }
+    }
+    saturated
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Js10, Numeric};
+    use crate::Scaled;
+    use codegen::numeric::Model;
+    use nalgebra::SMatrix;
+
+    /// The documented non-singular home of the scenarios.
+    const HOME_DEG: [f64; 6] = [0.0, -100.0, -150.0, 0.0, 70.0, 0.0];
+
+    fn home() -> SVector<f64, 6> {
+        SVector::from(HOME_DEG.map(f64::to_radians))
+    }
+
+    fn measurement(q: SVector<f64, 6>, qd: SVector<f64, 6>) -> Measurement<6> {
+        Measurement { q, qd, wrench: Vector6::zeros() }
+    }
+
+    fn controller() -> UnifiedController<Js10, 6> {
+        UnifiedController::new(Js10::default(), Config::new(1e-3)).unwrap()
+    }
+
+    fn qd() -> SVector<f64, 6> {
+        SVector::from([0.3, -0.2, 0.5, -0.1, 0.4, -0.6])
+    }
+
+    /// Omega = I: the torque is exactly `J^T (Lambda F*_motion + mu + p)`.
+    #[test]
+    fn omega_identity_is_pure_motion_control() {
+        let mut c = controller();
+        let m = measurement(home(), qd());
+        let state = Js10::default().cycle(&m.q, &m.qd);
+        let mut setpoint = Setpoint::hold(state.position + Vector3::new(0.01, -0.02, 0.005), state.rotation);
+        setpoint.velocity = Vector3::new(0.1, 0.0, -0.1);
+        setpoint.wrench = Vector6::new(100.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut m = m;
+        m.wrench = Vector6::new(5.0, 1.0, -2.0, 0.1, 0.0, 0.0);
+        let command = c.step(&setpoint, &m);
+        let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &Regularization::DEFAULT).unwrap();
+        let v = state.jacobian * m.qd;
+        let e = Vector6::new(0.01, -0.02, 0.005, 0.0, 0.0, 0.0);
+        let ed = Vector6::new(0.1, 0.0, -0.1, 0.0, 0.0, 0.0) - v;
+        let star = 5e4 * e + 1e3 * ed;
+        let expected: SVector<f64, 6> = state.jacobian.transpose() * (task.lambda * star + task.mu + task.p);
+        assert!((command.torque - expected).norm() <= 1e-9 * expected.norm(), "{} vs {}", command.torque, expected);
+        assert!(command.status.is_nominal());
+    }
+
+    /// Omega = 0: the torque is `J^T (Lambda F*_force + mu + p + F_sensor)`, no motion terms.
+    #[test]
+    fn omega_zero_is_pure_force_control() {
+        let mut config = Config::new(1e-3);
+        config.force = ForceGains::uniform(0.02, 0.5, 30.0, 100.0);
+        let mut c = UnifiedController::new(Js10::default(), config).unwrap();
+        c.set_selection(Selection::FORCE);
+        let mut m = measurement(home(), qd());
+        m.wrench = Vector6::new(3.0, -1.0, 2.0, 0.1, 0.2, -0.3);
+        let state = Js10::default().cycle(&m.q, &m.qd);
+        // A setpoint far away: it must not matter.
+        let mut setpoint = Setpoint::hold(Vector3::new(9.0, 9.0, 9.0), Matrix3::identity());
+        setpoint.wrench = Vector6::new(5.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+        let command = c.step(&setpoint, &m);
+        let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &Regularization::DEFAULT).unwrap();
+        let error = setpoint.wrench - m.wrench;
+        let star = 0.02 * error + 0.5 * (error * 1e-3) - 30.0 * (state.jacobian * m.qd);
+        let expected: SVector<f64, 6> = state.jacobian.transpose() * (task.lambda * star + task.mu + task.p + m.wrench);
+        assert!((command.torque - expected).norm() <= 1e-9 * expected.norm(), "{} vs {}", command.torque, expected);
+        assert!((c.force_integral() - error * 1e-3).norm() < 1e-15);
+    }
+
+    /// In a rotated task frame, the force axis acts only along its normal and motion elsewhere.
+    #[test]
+    fn mixed_selection_splits_along_the_task_frame() {
+        let mut config = Config::new(1e-3);
+        config.force = ForceGains::uniform(0.02, 0.0, 0.0, 0.0);
+        config.force_feedforward = ForceFeedforward::None;
+        let normal = Vector3::new(-0.8, 0.6, 0.0);
+        let mut c = UnifiedController::new(Js10::default(), config).unwrap();
+        c.set_selection(Selection::force_along(&normal).unwrap());
+        let m = measurement(home(), SVector::zeros());
+        let state = Js10::default().cycle(&m.q, &m.qd);
+        // A position error along the normal only: no motion force; a force error: along it.
+        let mut setpoint = Setpoint::hold(state.position + 0.01 * normal, state.rotation);
+        setpoint.wrench = Vector6::new(-8.0, 6.0, 0.0, 0.0, 0.0, 0.0);
+        let command = c.step(&setpoint, &m);
+        let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &Regularization::DEFAULT).unwrap();
+        let star = 0.02 * Vector6::new(-8.0, 6.0, 0.0, 0.0, 0.0, 0.0);
+        let expected: Vector6<f64> = task.lambda * star + task.mu + task.p;
+        assert!((command.task_force - expected).norm() <= 1e-9 * expected.norm());
+    }
+
+    #[test]
+    fn integral_is_clamped_and_frozen_while_saturated() {
+        let mut config = Config::new(1e-3);
+        config.force = ForceGains::uniform(0.0, 1.0, 0.0, 0.004);
+        let mut c = UnifiedController::new(Js10::default(), config).unwrap();
+        c.set_selection(Selection::FORCE);
+        let m = measurement(home(), SVector::zeros());
+        let mut setpoint = Setpoint::hold(Vector3::zeros(), Matrix3::identity());
+        setpoint.wrench = Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for _ in 0..10 {
+            c.step(&setpoint, &m);
+        }
+        assert!((c.force_integral()[0] - 0.004).abs() < 1e-15, "{}", c.force_integral());
+
+        // Saturated: the integral holds.
+        config.torque_limits = SVector::repeat(1e-6);
+        let mut c = UnifiedController::new(Js10::default(), config).unwrap();
+        c.set_selection(Selection::FORCE);
+        let first = c.step(&setpoint, &m);
+        assert!(first.status.is_saturated() && first.torque.iter().all(|t| t.abs() <= 1e-6));
+        let held = *c.force_integral();
+        c.step(&setpoint, &m);
+        assert_eq!(*c.force_integral(), held);
+        c.set_selection(Selection::FORCE);
+        assert_eq!(*c.force_integral(), Vector6::zeros());
+    }
+
+    #[test]
+    fn non_finite_inputs_give_finite_fallbacks() {
+        let mut c = controller();
+        let good = measurement(home(), SVector::zeros());
+        let state = Js10::default().cycle(&good.q, &good.qd);
+        let setpoint = Setpoint::hold(state.position, state.rotation);
+        c.step(&setpoint, &good);
+
+        let mut bad = good;
+        bad.q[2] = f64::NAN;
+        let command = c.step(&setpoint, &bad);
+        assert_eq!(command.status.fault, Some(Fault::NonFiniteJointState));
+        assert!((command.torque - state.gravity).norm() < 1e-12);
+
+        let mut bad_setpoint = setpoint;
+        bad_setpoint.position.x = f64::INFINITY;
+        let command = c.step(&bad_setpoint, &good);
+        assert_eq!(command.status.fault, Some(Fault::NonFiniteSetpoint));
+        assert!((command.torque - state.gravity).norm() < 1e-12);
+
+        let mut noisy = good;
+        noisy.wrench[0] = f64::NAN;
+        let command = c.step(&setpoint, &noisy);
+        assert_eq!(command.status.fault, Some(Fault::NonFiniteSensor));
+        assert!(command.torque.iter().all(|t| t.is_finite()));
+
+        // A model that returns NaN.
+        struct Broken;
+        impl RobotDynamics<6> for Broken {
+            fn cycle(&self, q: &SVector<f64, 6>, qd: &SVector<f64, 6>) -> CycleState<6> {
+                let mut state = Js10::default().cycle(q, qd);
+                state.mass_matrix[(2, 3)] = f64::NAN;
+                state
+            }
+        }
+        let mut c = UnifiedController::new(Broken, Config::new(1e-3)).unwrap();
+        let command = c.step(&setpoint, &good);
+        assert!(matches!(command.status.fault, Some(Fault::Model(_))), "{:?}", command.status);
+        assert_eq!(command.torque, SVector::<f64, 6>::zeros());
+    }
+
+    #[test]
+    fn singular_configuration_gives_finite_bounded_torque() {
+        let mut c = controller();
+        let m = measurement(SVector::zeros(), SVector::zeros());
+        let state = Js10::default().cycle(&m.q, &m.qd);
+        let setpoint = Setpoint::hold(state.position + Vector3::new(0.0, 0.01, 0.0), state.rotation);
+        let command = c.step(&setpoint, &m);
+        assert!(command.torque.iter().all(|t| t.is_finite()) && command.torque.norm() < 1e4, "{}", command.torque);
+        assert!(!command.status.conditioning.unwrap().is_regular());
+    }
+
+    #[test]
+    fn torque_limits_come_from_the_table_and_clamp() {
+        let robot = Robot::from_toml_str(js10_dynamics::TABLE_TOML).unwrap().robot;
+        let config = Config::<6>::new(1e-3).with_table_limits(&robot).unwrap();
+        for (i, joint) in robot.joints.iter().enumerate() {
+            assert_eq!(Some(config.torque_limits[i]), joint.limits.torque, "joint {}", i + 1);
+        }
+        let mut c = UnifiedController::new(Js10::default(), config).unwrap();
+        let m = measurement(home(), SVector::zeros());
+        let state = Js10::default().cycle(&m.q, &m.qd);
+        let far = Setpoint::hold(state.position + Vector3::new(0.3, 0.0, 0.0), state.rotation);
+        let command = c.step(&far, &m);
+        assert!(command.status.is_saturated());
+        for i in 0..6 {
+            assert!(command.torque[i].abs() <= config.torque_limits[i]);
+        }
+    }
+
+    #[test]
+    fn invalid_configuration_names_the_field() {
+        let mut config = Config::<6>::new(1e-3);
+        config.motion.kv[4] = -1.0;
+        assert_eq!(UnifiedController::new(Js10::default(), config).unwrap_err().field, "motion.kv[4]");
+        let mut config = Config::<6>::new(0.0);
+        assert_eq!(config.validate().unwrap_err().field, "period");
+        config.period = 1e-3;
+        config.torque_limits[1] = 0.0;
+        let e = config.validate().unwrap_err();
+        assert_eq!(e.field, "torque_limits[1]");
+        assert!(e.to_string().contains("INFINITY"), "{e}");
+    }
+
+    /// A model scaled by (1 + e) scales Lambda, mu and p, so the torque at rest scales too.
+    #[test]
+    fn scaled_model_scales_the_command() {
+        let m = measurement(home(), qd());
+        let state = Js10::default().cycle(&m.q, &m.qd);
+        let setpoint = Setpoint::hold(state.position, state.rotation);
+        let mut exact = controller();
+        let mut scaled = UnifiedController::new(Scaled::new(Js10::default(), 0.8).unwrap(), Config::new(1e-3)).unwrap();
+        let (a, b) = (exact.step(&setpoint, &m), scaled.step(&setpoint, &m));
+        assert!((b.torque - 0.8 * a.torque).norm() <= 1e-9 * a.torque.norm());
+    }
+
+    /// The redundant case: null-space damping adds no task force.
+    #[test]
+    fn null_space_damping_leaves_the_task_force() {
+        let robot = Robot::from_toml_str(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/lbr7.toml")).unwrap())
+            .unwrap()
+            .robot;
+        let model = Numeric::<7> { model: Model::new(&robot).unwrap() };
+        let q = SVector::<f64, 7>::from([0.3, 0.5, -0.2, -1.2, 0.4, 0.8, 0.1]);
+        let qd = SVector::<f64, 7>::from([0.2, -0.1, 0.3, 0.1, -0.2, 0.4, 0.3]);
+        let state = model.cycle(&q, &qd);
+        let setpoint = Setpoint::hold(state.position, state.rotation);
+        let m = Measurement { q, qd, wrench: Vector6::zeros() };
+        let mut config = Config::<7>::new(1e-3);
+        let mut plain = UnifiedController::new(model.clone(), config).unwrap();
+        config.null_space_damping = 5.0;
+        let mut damped = UnifiedController::new(model, config).unwrap();
+        let (a, b) = (plain.step(&setpoint, &m), damped.step(&setpoint, &m));
+        assert!((a.torque - b.torque).norm() > 0.1);
+        let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &Regularization::DEFAULT).unwrap();
+        let jbar_t: SMatrix<f64, 6, 7> = task.jbar_t();
+        assert!((jbar_t * (b.torque - a.torque)).norm() < 1e-9, "{}", jbar_t * (b.torque - a.torque));
+    }
+}
