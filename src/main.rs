@@ -1,5 +1,5 @@
 //! `js10`: validate robot tables, evaluate their numeric and generated dynamics, generate code,
-//! and (later) run the paper's scenarios.
+//! and run the paper's scenarios (the default).
 
 mod cli;
 

@@ -162,3 +162,71 @@ fn eval_robot_prints_operational_space() {
     let v = json(&js10(&["eval", "--robot", "planar-2r", "--q", "0.3,0.4", "--qd", "0,0", "--json"]));
     assert!(v["Lambda"].is_null() && !v["status"].as_str().unwrap().starts_with("regular"), "{}", v["status"]);
 }
+
+/// A fresh, empty directory for one test.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("js10-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A PNG of at least `height` pixels and the CLI's width.
+fn assert_png(path: &std::path::Path, height: u32) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    let (w, h) = (u32::from_be_bytes(bytes[16..20].try_into().unwrap()), u32::from_be_bytes(bytes[20..24].try_into().unwrap()));
+    assert!(w == 1200 && h >= height, "{}: {w} x {h}", path.display());
+}
+
+/// `js10` with no arguments is the main job: every scenario, its report, CSVs, plots and a
+/// summary, into `results/` of the working directory.
+#[test]
+fn no_arguments_runs_every_scenario() {
+    let dir = scratch("main");
+    let o = Command::new(env!("CARGO_BIN_EXE_js10")).current_dir(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for needle in ["section 4.1", "Table 4", "3.2886e-4", "section 4.2", "impact detected", "steady-state force error"] {
+        assert!(out.contains(needle), "`{needle}` missing from:\n{out}");
+    }
+    let results = dir.join("results");
+    for png in ["motion.png", "robustness.png", "force.png"] {
+        assert_png(&results.join(png), 380);
+    }
+    assert_png(&results.join("robustness-table.png"), 500);
+    let motion = std::fs::read_to_string(results.join("motion.csv")).unwrap();
+    assert!(motion.starts_with("t,x_d,y_d,z_d,x,y,z,") && motion.lines().count() == 3251);
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["motion"]["max_error_m"].as_f64().unwrap() <= 1e-3);
+    assert_eq!(summary["robustness"].as_array().unwrap().len(), 4);
+    assert!(summary["force"]["steady_state_error_n"].as_f64().unwrap().abs() < 0.25);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--realtime` paces the loop to the wall clock and reports step-time percentiles and misses.
+#[test]
+fn simulate_realtime_reports_step_times() {
+    let dir = scratch("realtime");
+    let started = std::time::Instant::now();
+    let o = js10(&["simulate", "motion", "--realtime", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // 3.25 s of simulated time cannot take less wall-clock time when paced.
+    assert!(started.elapsed().as_secs_f64() >= 3.2, "{:?}", started.elapsed());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("p99") && out.contains("deadline misses"), "{out}");
+    assert!(dir.join("motion.csv").exists() && !dir.join("force.csv").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_rejects_unknown_scenarios_and_unwritable_outputs() {
+    let o = js10(&["simulate", "walk"]);
+    assert!(!o.status.success() && stderr(&o).contains("motion"), "{}", stderr(&o));
+    let dir = scratch("unwritable");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "").unwrap();
+    let o = js10(&["simulate", "force", "--out", file.to_str().unwrap()]);
+    assert!(!o.status.success() && stderr(&o).contains("a-file"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}

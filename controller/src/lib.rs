@@ -15,7 +15,10 @@
 mod linalg;
 pub mod model;
 pub mod operational_space;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod rotation;
+pub mod scenario;
 pub mod selection;
 pub mod sim;
 pub mod task;
@@ -26,6 +29,7 @@ pub mod unified;
 pub use nalgebra;
 
 pub use model::{CycleState, Js10, Numeric, RobotDynamics, Scaled};
+pub use scenario::Log;
 pub use operational_space::{Conditioning, Error, Regularization, TaskDynamics};
 pub use selection::Selection;
 pub use task::TaskRows;

@@ -3,12 +3,18 @@
 mod check;
 mod eval;
 mod generate;
+mod simulate;
 
-use clap::{CommandFactory, Parser, Subcommand};
+use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser)]
-#[command(name = "js10", version, about = "Robot tables, generated dynamics and operational-space control")]
+#[command(
+    name = "js10",
+    version,
+    about = "Robot tables, generated dynamics and operational-space control",
+    long_about = "Robot tables, generated dynamics and operational-space control.\n\nWithout a command, runs every experiment of the paper (js10 simulate all) into results/."
+)]
 pub struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -25,6 +31,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Generate a robot's dynamics module (Rust) and its report from a table.
     Generate(generate::GenerateArgs),
+    /// Run a paper experiment in closed loop: report, CSV logs and PNG plots.
+    Simulate(simulate::SimulateArgs),
 }
 
 pub fn run(cli: Cli) -> Result<(), String> {
@@ -32,7 +40,8 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Some(Command::Check { table }) => check::run(&table),
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::Generate(args)) => generate::run(&args),
-        // The paper's scenarios become the default job once they exist (issue 5).
-        None => Cli::command().print_help().map_err(|e| e.to_string()),
+        Some(Command::Simulate(args)) => simulate::run(&args),
+        // The main job: every experiment of the paper, into results/.
+        None => simulate::run(&simulate::SimulateArgs::all()),
     }
 }

@@ -1,0 +1,162 @@
+//! The paper's experiments (section 4) as runnable closed-loop scenarios on the JS-10: the
+//! generated dynamics in the controller, the numeric reference as the plant.
+//!
+//! - [`motion`]: section 4.1, the line and circle with `Kp = 5e4`, `Kv = 1e3` (eq. 18).
+//! - [`robustness`]: Table 4, the same run with the controller's model scaled by `1 + e`.
+//! - [`force`]: section 4.2, an approach to a wall the controller does not know, impact
+//!   detection by the wrist sensor, then force control along the wall's normal.
+//!
+//! Every scenario returns its numbers and a [`Log`] of every signal (written as CSV by the CLI,
+//! which also plots it). With [`RunOptions::realtime`] the loop is paced to the wall clock at the
+//! control rate, and [`Timing`] reports the controller's step times and missed deadlines.
+
+pub mod force;
+pub mod motion;
+pub mod robustness;
+
+mod log;
+mod timing;
+
+pub use log::Log;
+pub use timing::Timing;
+
+use crate::model::RobotDynamics;
+use crate::sim::{SimError, Simulator};
+use crate::unified::{Command, ConfigError, Measurement, Setpoint, UnifiedController};
+use codegen::model::Robot;
+use codegen::numeric::{Model, Vector};
+use std::fmt;
+use std::time::{Duration, Instant};
+
+/// The documented non-singular home of every scenario, degrees: the tool (flange z axis) points
+/// straight down at (0.551, 0, 0.309) m; the 6 x 6 Jacobian's condition number is 5 there and
+/// stays below 13 along the whole section 4.1 path (q5 between 70 and 99 degrees, far from the
+/// wrist singularity q5 = 0 of the zero pose).
+pub const HOME_DEG: [f64; 6] = [0.0, -100.0, -150.0, 0.0, 70.0, 0.0];
+
+/// The home in radians.
+pub fn home() -> Vector<6> {
+    Vector::<6>::from(HOME_DEG.map(f64::to_radians))
+}
+
+/// How a scenario runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    /// The control period (s): 1 kHz by default.
+    pub control_period: f64,
+    /// The plant's integration step (s): 0.1 ms by default, ten RK4 steps per control period.
+    pub physics_step: f64,
+    /// Pace the loop to the wall clock at the control rate.
+    pub realtime: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { control_period: 1e-3, physics_step: 1e-4, realtime: false }
+    }
+}
+
+/// Why a scenario could not run.
+#[derive(Debug)]
+pub enum ScenarioError {
+    Table(String),
+    Config(ConfigError),
+    Simulation(SimError),
+    /// A scenario's own parameter (trajectory, wall, sensor) is invalid.
+    Parameter(String),
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ScenarioError::Table(e) => write!(f, "the JS-10 table: {e}"),
+            ScenarioError::Config(e) => write!(f, "{e}"),
+            ScenarioError::Simulation(e) => write!(f, "simulation: {e}"),
+            ScenarioError::Parameter(e) => write!(f, "scenario parameter: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl From<SimError> for ScenarioError {
+    fn from(e: SimError) -> Self {
+        ScenarioError::Simulation(e)
+    }
+}
+
+impl From<ConfigError> for ScenarioError {
+    fn from(e: ConfigError) -> Self {
+        ScenarioError::Config(e)
+    }
+}
+
+/// The JS-10 table the generated code was built from.
+pub fn js10_table() -> Result<Robot, ScenarioError> {
+    Robot::from_toml_str(js10_dynamics::TABLE_TOML).map(|l| l.robot).map_err(|e| ScenarioError::Table(e.to_string()))
+}
+
+/// The plant: the numeric reference of the JS-10 table, at rest at the home.
+pub fn js10_plant(options: &RunOptions) -> Result<Simulator<6>, ScenarioError> {
+    let model = Model::new(&js10_table()?).map_err(|e| ScenarioError::Table(format!("{e:?}")))?;
+    Ok(Simulator::new(model, home(), options.physics_step)?)
+}
+
+/// What a scenario's loop asks of it every control cycle.
+pub(crate) trait Supervisor<R> {
+    /// The setpoint for the cycle at `time`; may switch the controller's selection.
+    fn setpoint(&mut self, time: f64, measurement: &Measurement<6>, controller: &mut UnifiedController<R, 6>) -> Setpoint;
+    /// Records the cycle.
+    fn record(&mut self, time: f64, setpoint: &Setpoint, measurement: &Measurement<6>, command: &Command<6>, sim: &Simulator<6>);
+}
+
+/// Runs the closed loop for `duration` s: measure, supervise, control, hold the torque for one
+/// period. Returns the step timing.
+pub(crate) fn run_loop<R: RobotDynamics<6>>(
+    sim: &mut Simulator<6>,
+    controller: &mut UnifiedController<R, 6>,
+    duration: f64,
+    options: &RunOptions,
+    supervisor: &mut impl Supervisor<R>,
+) -> Result<Timing, ScenarioError> {
+    let period = options.control_period;
+    if !(period.is_finite() && period > 0.0) {
+        return Err(ScenarioError::Parameter(format!("control period {period} s: it must be finite and > 0")));
+    }
+    let cycles = (duration / period).round() as usize;
+    let mut timing = Timing::with_capacity(cycles);
+    let start = Instant::now();
+    for k in 0..cycles {
+        let time = k as f64 * period;
+        let measurement = sim.measure(period);
+        let setpoint = supervisor.setpoint(time, &measurement, controller);
+        let before = Instant::now();
+        let command = controller.step(&setpoint, &measurement);
+        timing.record_step(before.elapsed());
+        supervisor.record(time, &setpoint, &measurement, &command, sim);
+        sim.advance(&command.torque, period)?;
+        if options.realtime {
+            let deadline = start + Duration::from_secs_f64((k + 1) as f64 * period);
+            timing.record_deadline(pace_until(deadline));
+        }
+    }
+    timing.finish(start.elapsed(), cycles as f64 * period);
+    Ok(timing)
+}
+
+/// Waits for `deadline`: sleeps to within 200 us of it, then spins (sleep alone overshoots by up
+/// to a scheduler tick). Returns whether the deadline was already missed.
+fn pace_until(deadline: Instant) -> bool {
+    let now = Instant::now();
+    if now > deadline {
+        return true;
+    }
+    let margin = Duration::from_micros(200);
+    if deadline - now > margin {
+        std::thread::sleep(deadline - now - margin);
+    }
+    while Instant::now() < deadline {
+        std::hint::spin_loop();
+    }
+    false
+}
