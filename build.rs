@@ -27,11 +27,7 @@ fn main() {
     }
     // One controller model type per robot (`Puma560Akb`, ...), evaluated by its fused `all()`.
     for (t, o) in tables.iter().zip(&outputs) {
-        let camel: String = o
-            .module
-            .split('_')
-            .map(|w| w[..1].to_ascii_uppercase() + &w[1..])
-            .collect();
+        let camel: String = o.module.split('_').map(|w| w[..1].to_ascii_uppercase() + &w[1..]).collect();
         writeln!(
             fleet,
             "controller::generated_robot!(\n    #[doc = \"The controller's model of `{}`: its generated code with its combined constants.\"]\n    pub struct {camel} for crate::fleet::{}\n);",

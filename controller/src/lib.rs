@@ -29,8 +29,8 @@ pub mod unified;
 pub use nalgebra;
 
 pub use model::{CycleState, Js10, Numeric, RobotDynamics, Scaled};
-pub use scenario::Log;
 pub use operational_space::{Conditioning, Error, Regularization, TaskDynamics};
+pub use scenario::Log;
 pub use selection::Selection;
 pub use task::TaskRows;
 pub use unified::{Command, Config, ForceFeedforward, ForceGains, Measurement, MotionGains, Setpoint, UnifiedController};

@@ -5,20 +5,18 @@
 //! Glyphs are placed by a thin backend wrapper (`Canvas`) because plotters 0.3.7's own ab_glyph
 //! text path drops each glyph's left side bearing, giving visibly uneven letter spacing.
 //!
-//! Needs `assets/DejaVuSans.ttf` (and its license) at the crate root and these dependencies
-//! (`ab_glyph` and `plotters-backend` are already built as part of plotters, so they add no compile time):
-//! ```toml
-//! ab_glyph = "0.2.12"
-//! plotters = { version = "0.3.7", default-features = false, features = ["bitmap_backend", "bitmap_encoder", "line_series", "ab_glyph"] }
-//! plotters-backend = "0.3.7"
-//! ```
+//! PNG encoding uses `png` directly instead of plotters' `bitmap_encoder` feature, which pulls in
+//! the whole `image` crate (more than half of the build time on 2 cores).
+//!
+//! Behind the crate's `plot` feature (which the `js10` CLI enables), so that a controller built
+//! into a real-time system does not compile plotters. The font and its license are in `assets/`.
 //!
 //! Policies, chosen so that a broken run is loud rather than a plausible-looking wrong picture:
 //! - NaN/infinite values are an error naming the chart and series (never dropped);
 //! - on a log axis every value (points, reference lines, bars) must be > 0, else an error;
 //! - a chart with no data at all still renders (default range, "no data" note), so an empty
 //!   result stays visible in the report instead of aborting the whole figure;
-//! - all input is checked before the output file is touched, and a failed render removes it;
+//! - all input is checked before drawing, and the file is only written once the image is complete;
 //! - sizes are validated, so plotters never sees an area too small for its axes.
 
 use std::fmt;
@@ -114,7 +112,7 @@ pub enum PlotErrorKind {
     NoCharts,
     /// Requested image size outside `MIN_*` / `MAX_*` (height is the total image height).
     BadSize { width: u32, height: u64 },
-    /// The encoder picks the format from the extension, so only `*.png` is accepted.
+    /// Only `*.png` file names are accepted, so a file's name matches its content.
     NotPng,
     /// A NaN or infinite value. `item` is e.g. `series "force"`, `at` e.g. `point 3 (x = 0.1, y = NaN)`.
     NonFinite { chart: String, item: String, at: String },
@@ -422,21 +420,30 @@ fn draw_err(e: impl fmt::Display) -> PlotErrorKind {
     PlotErrorKind::Render(e.to_string())
 }
 
-/// Creates the file first to get a clean io::Error (plotters only reports a Debug-formatted one at the end),
-/// and removes it again if drawing fails so no half-drawn PNG is left behind.
+/// Draws into memory and encodes with `png` directly: plotters' file output (`bitmap_encoder`) pulls in the
+/// `image` crate, over half the build time, and reports io errors only as Debug text. The file is written
+/// in one go at the end, so a failed render never leaves a half-drawn PNG.
 fn render(path: &Path, size: (u32, u32), draw: impl FnOnce(&Area) -> Result<(), PlotErrorKind>) -> Result<(), PlotErrorKind> {
     let font = font()?;
-    std::fs::File::create(path).map_err(PlotErrorKind::Io)?;
-    let result = (|| {
-        let root = Canvas { inner: BitMapBackend::new(path, size), font }.into_drawing_area();
+    let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let inner = BitMapBackend::with_buffer_and_format(&mut pixels, size).map_err(draw_err)?;
+        let root = Canvas { inner, font }.into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
         draw(&root)?;
-        root.present().map_err(draw_err)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(path);
+        root.present().map_err(draw_err)?;
     }
-    result
+    let mut bytes = Vec::new();
+    let mut encoder = png::Encoder::new(&mut bytes, size.0, size.1);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header().map_err(draw_err)?;
+    writer.write_image_data(&pixels).map_err(draw_err)?;
+    writer.finish().map_err(draw_err)?;
+    std::fs::write(path, &bytes).map_err(|e| {
+        let _ = std::fs::remove_file(path);
+        PlotErrorKind::Io(e)
+    })
 }
 
 /// `BitMapBackend` with its own text rendering; all other drawing is delegated unchanged.

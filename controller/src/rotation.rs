@@ -33,7 +33,7 @@ pub fn rotation_error(desired: &Matrix3<f64>, actual: &Matrix3<f64>) -> Vector3<
     let k = (0..3).max_by(|&i, &j| s[(i, i)].total_cmp(&s[(j, j)])).unwrap_or(0);
     let mut axis = s.column(k).into_owned();
     let n = axis.norm();
-    if !(n > 0.0) {
+    if n.is_nan() || n <= 0.0 {
         return Vector3::repeat(f64::NAN);
     }
     axis /= n;

@@ -70,7 +70,12 @@ pub struct ForceGains {
 
 impl ForceGains {
     pub const fn uniform(kp: f64, ki: f64, kv: f64, integral_limit: f64) -> Self {
-        ForceGains { kp: Vector6::new(kp, kp, kp, kp, kp, kp), ki: Vector6::new(ki, ki, ki, ki, ki, ki), kv: Vector6::new(kv, kv, kv, kv, kv, kv), integral_limit: Vector6::new(integral_limit, integral_limit, integral_limit, integral_limit, integral_limit, integral_limit) }
+        ForceGains {
+            kp: Vector6::new(kp, kp, kp, kp, kp, kp),
+            ki: Vector6::new(ki, ki, ki, ki, ki, ki),
+            kv: Vector6::new(kv, kv, kv, kv, kv, kv),
+            integral_limit: Vector6::new(integral_limit, integral_limit, integral_limit, integral_limit, integral_limit, integral_limit),
+        }
     }
 }
 
@@ -131,7 +136,10 @@ impl<const N: usize> Config<N> {
     /// The torque limits of a table: each joint's `limits.torque`, or no limit where it has none.
     pub fn with_table_limits(mut self, robot: &Robot) -> Result<Self, ConfigError> {
         if robot.joints.len() != N {
-            return Err(ConfigError { field: "torque_limits".into(), problem: format!("the table has {} joints, the controller {N}", robot.joints.len()) });
+            return Err(ConfigError {
+                field: "torque_limits".into(),
+                problem: format!("the table has {} joints, the controller {N}", robot.joints.len()),
+            });
         }
         for (i, joint) in robot.joints.iter().enumerate() {
             self.torque_limits[i] = joint.limits.torque.unwrap_or(f64::INFINITY);
@@ -154,17 +162,23 @@ impl<const N: usize> Config<N> {
                 return Err(ConfigError { field: format!("{name}[{i}]"), problem: format!("is {v}; gains are finite and >= 0") });
             }
         }
-        if let Some((i, v)) = self.torque_limits.iter().enumerate().find(|(_, v)| !(**v > 0.0)) {
+        if let Some((i, v)) = self.torque_limits.iter().enumerate().find(|(_, v)| v.is_nan() || **v <= 0.0) {
             return Err(ConfigError {
                 field: format!("torque_limits[{i}]"),
                 problem: format!("is {v}; a limit is > 0 (f64::INFINITY for none)"),
             });
         }
         if !(self.null_space_damping.is_finite() && self.null_space_damping >= 0.0) {
-            return Err(ConfigError { field: "null_space_damping".into(), problem: format!("is {}; it is finite and >= 0", self.null_space_damping) });
+            return Err(ConfigError {
+                field: "null_space_damping".into(),
+                problem: format!("is {}; it is finite and >= 0", self.null_space_damping),
+            });
         }
         if !(self.period.is_finite() && self.period > 0.0) {
-            return Err(ConfigError { field: "period".into(), problem: format!("is {} s; the control period is finite and > 0 (0.001 for 1 kHz)", self.period) });
+            return Err(ConfigError {
+                field: "period".into(),
+                problem: format!("is {} s; the control period is finite and > 0 (0.001 for 1 kHz)", self.period),
+            });
         }
         Ok(())
     }
@@ -364,8 +378,11 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
         if !setpoint.is_finite() {
             return self.fallback_command(Some(task.conditioning), Fault::NonFiniteSetpoint);
         }
-        let (sensor, fault) =
-            if measurement.wrench.iter().all(|x| x.is_finite()) { (measurement.wrench, None) } else { (Vector6::zeros(), Some(Fault::NonFiniteSensor)) };
+        let (sensor, fault) = if measurement.wrench.iter().all(|x| x.is_finite()) {
+            (measurement.wrench, None)
+        } else {
+            (Vector6::zeros(), Some(Fault::NonFiniteSensor))
+        };
 
         let velocity = state.jacobian * qd;
         let motion_error = motion_error(setpoint, &state);
@@ -474,8 +491,8 @@ fn clamp<const N: usize>(torque: &mut SVector<f64, N>, limits: &SVector<f64, N>)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Js10, Numeric};
     use crate::Scaled;
+    use crate::model::{Js10, Numeric};
     use codegen::numeric::Model;
     use nalgebra::SMatrix;
 

@@ -2,12 +2,12 @@
 //! and a report. Without arguments, `js10` runs them all into `results/`.
 
 use clap::{Args, ValueEnum};
+use controller::Log;
 use controller::plot::{BarChart, Chart, Reference, Series, write_bar_png, write_png};
 use controller::scenario::force::{self, ForceRun, ForceScenario};
 use controller::scenario::motion::{self, MotionRun, MotionScenario};
 use controller::scenario::robustness::{self, PAPER_ERRORS, Robustness};
 use controller::scenario::{HOME_DEG, RunOptions, Timing};
-use controller::Log;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -82,7 +82,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
 
 fn report_motion(run: &MotionRun) {
     println!("motion (paper section 4.1): to (0.4, 0.3, 0.4) m in 1 s, circle r = 0.2 m in 2 s, Kp = 5e4, Kv = 1e3 (eq. 18)");
-    println!("  position error: max {:.4e} m, RMS {:.4e} m; orientation error max {:.3e} rad", run.max_error, run.rms_error, run.max_orientation_error);
+    println!(
+        "  position error: max {:.4e} m, RMS {:.4e} m; orientation error max {:.3e} rad",
+        run.max_error, run.rms_error, run.max_orientation_error
+    );
     let peaks = run.peak_torque.map(|t| format!("{t:.3}")).join(", ");
     println!("  peak joint torques ({peaks}) N m; saturated cycles {}, faults {}", run.saturated_cycles, run.fault_cycles);
     println!("  {}\n", run.timing);
@@ -106,7 +109,12 @@ fn report_force(run: &ForceRun) {
         ),
         None => println!("  no impact: the arm never reached the wall"),
     }
-    println!("  peak impact force {:.3} N; after the transient (from t = {}) max {:.3} N", run.peak_force, optional(run.transient_end, "s"), run.max_force_after_transient);
+    println!(
+        "  peak impact force {:.3} N; after the transient (from t = {}) max {:.3} N",
+        run.peak_force,
+        optional(run.transient_end, "s"),
+        run.max_force_after_transient
+    );
     println!(
         "  settles within 5 % in {}; steady-state force error {:+.4} N ({:+.2} %)",
         optional(run.settle_time, "s"),
@@ -171,7 +179,15 @@ fn series(log: &Log, label: &str, column: &str, scale: f64) -> Series {
 }
 
 fn chart(title: &str, y_label: &str, series: Vec<Series>) -> Chart {
-    Chart { title: title.into(), x_label: "t (s)".into(), y_label: y_label.into(), series, references: vec![], markers: vec![], log_y: false }
+    Chart {
+        title: title.into(),
+        x_label: "t (s)".into(),
+        y_label: y_label.into(),
+        series,
+        references: vec![],
+        markers: vec![],
+        log_y: false,
+    }
 }
 
 fn torques(log: &Log) -> Chart {
@@ -243,7 +259,10 @@ fn write_force(out: &Path, run: &ForceRun) -> Result<(), String> {
     let (log, s) = (&run.log, &run.scenario);
     let markers: Vec<(String, f64)> = run.impact.iter().map(|i| ("impact detected".to_string(), i.time)).collect();
     let mut force = chart(
-        &format!("contact force along the wall's normal (peak {:.2} N, steady-state error {:+.3} N)", run.peak_force, run.steady_state_error),
+        &format!(
+            "contact force along the wall's normal (peak {:.2} N, steady-state error {:+.3} N)",
+            run.peak_force, run.steady_state_error
+        ),
         "N",
         vec![series(log, "true", "f_n", 1.0), series(log, "sensor (filtered)", "f_meas", 1.0), series(log, "setpoint", "f_d", 1.0)],
     );
@@ -255,6 +274,12 @@ fn write_force(out: &Path, run: &ForceRun) -> Result<(), String> {
         vec![series(log, "penetration", "penetration", 1e3), series(log, "drift along the wall", "drift", 1e3)],
     );
     contact.markers = markers;
-    let position = chart("end-effector position", "m", vec![series(log, "x", "x", 1.0), series(log, "y", "y", 1.0), series(log, "z", "z", 1.0)]);
-    png(out, "force.png", "JS-10 unified motion and force control, paper section 4.2 (cf. Fig. 4)", &[force, contact, position, torques(log)])
+    let position =
+        chart("end-effector position", "m", vec![series(log, "x", "x", 1.0), series(log, "y", "y", 1.0), series(log, "z", "z", 1.0)]);
+    png(
+        out,
+        "force.png",
+        "JS-10 unified motion and force control, paper section 4.2 (cf. Fig. 4)",
+        &[force, contact, position, torques(log)],
+    )
 }

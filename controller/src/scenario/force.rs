@@ -117,8 +117,26 @@ impl ForceRun {
 /// sensor's reading along the estimated normal (0 before the impact), `phase` 0 approach, 1 force
 /// control.
 pub const COLUMNS: [&str; 20] = [
-    "t", "phase", "x", "y", "z", "x_d", "y_d", "z_d", "f_n", "f_meas", "f_d", "penetration", "drift", "tau1", "tau2", "tau3", "tau4", "tau5",
-    "tau6", "saturated",
+    "t",
+    "phase",
+    "x",
+    "y",
+    "z",
+    "x_d",
+    "y_d",
+    "z_d",
+    "f_n",
+    "f_meas",
+    "f_d",
+    "penetration",
+    "drift",
+    "tau1",
+    "tau2",
+    "tau3",
+    "tau4",
+    "tau5",
+    "tau6",
+    "saturated",
 ];
 
 pub fn run(scenario: &ForceScenario, options: &RunOptions) -> Result<ForceRun, ScenarioError> {
@@ -138,7 +156,8 @@ pub fn run(scenario: &ForceScenario, options: &RunOptions) -> Result<ForceRun, S
             scenario.force_setpoint, scenario.force_limit
         )));
     }
-    let approach = LinearMove::new(home, home + scenario.approach, scenario.approach_time, 0.2 * scenario.approach_time).map_err(|e| parameter(&e))?;
+    let approach =
+        LinearMove::new(home, home + scenario.approach, scenario.approach_time, 0.2 * scenario.approach_time).map_err(|e| parameter(&e))?;
     let mut sim = sim.with_wall(wall).with_sensor(sensor);
 
     let mut config = Config::new(options.control_period).with_table_limits(&js10_table()?)?;
@@ -168,7 +187,17 @@ impl Contact {
     fn new(scenario: &ForceScenario, approach: LinearMove, orientation: Matrix3<f64>, detector: ImpactDetector, wall: Wall) -> Self {
         let mut log = Log::new(COLUMNS);
         log.reserve((scenario.duration * 1e3) as usize);
-        Contact { approach, orientation, detector, wall, force_setpoint: scenario.force_setpoint, contact: None, saturated: 0, faults: 0, log }
+        Contact {
+            approach,
+            orientation,
+            detector,
+            wall,
+            force_setpoint: scenario.force_setpoint,
+            contact: None,
+            saturated: 0,
+            faults: 0,
+            log,
+        }
     }
 
     fn finish(self, scenario: &ForceScenario, timing: Timing) -> ForceRun {

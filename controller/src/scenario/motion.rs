@@ -97,8 +97,27 @@ struct Tracker {
 
 /// The motion log's columns.
 pub const COLUMNS: [&str; 21] = [
-    "t", "x_d", "y_d", "z_d", "x", "y", "z", "e_x", "e_y", "e_z", "e", "e_rot", "tau1", "tau2", "tau3", "tau4", "tau5", "tau6", "saturated",
-    "condition", "fault",
+    "t",
+    "x_d",
+    "y_d",
+    "z_d",
+    "x",
+    "y",
+    "z",
+    "e_x",
+    "e_y",
+    "e_z",
+    "e",
+    "e_rot",
+    "tau1",
+    "tau2",
+    "tau3",
+    "tau4",
+    "tau5",
+    "tau6",
+    "saturated",
+    "condition",
+    "fault",
 ];
 
 impl Tracker {
@@ -106,7 +125,16 @@ impl Tracker {
         let rows = ((trajectory.duration() + HOLD_AFTER) * 1e3) as usize;
         let mut log = Log::new(COLUMNS);
         log.reserve(rows);
-        Tracker { trajectory, orientation, errors: Vec::with_capacity(rows), max_orientation_error: 0.0, peak_torque: [0.0; 6], saturated: 0, faults: 0, log }
+        Tracker {
+            trajectory,
+            orientation,
+            errors: Vec::with_capacity(rows),
+            max_orientation_error: 0.0,
+            peak_torque: [0.0; 6],
+            saturated: 0,
+            faults: 0,
+            log,
+        }
     }
 }
 

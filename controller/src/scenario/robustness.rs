@@ -38,7 +38,14 @@ impl fmt::Display for Robustness {
         writeln!(f, "{:-<24}-+-{:-<16}-+-{:-<16}-+-{:-<18}", "", "", "", "")?;
         for (run, paper) in self.runs.iter().zip(PAPER_ERRORS) {
             let paper = paper.map_or("-".to_string(), |p| format!("{p:.4e}"));
-            writeln!(f, "{:>24} | {:>16.4e} | {:>16.4e} | {:>18}", format!("{:+.0}", run.scenario.mismatch * 100.0), run.max_error, run.rms_error, paper)?;
+            writeln!(
+                f,
+                "{:>24} | {:>16.4e} | {:>16.4e} | {:>18}",
+                format!("{:+.0}", run.scenario.mismatch * 100.0),
+                run.max_error,
+                run.rms_error,
+                paper
+            )?;
         }
         Ok(())
     }

@@ -74,7 +74,7 @@ impl Wall {
     /// only while touching, and the force never pulls, so the wall releases cleanly.
     pub fn contact(&self, position: &Vector3<f64>, velocity: &Vector3<f64>) -> Contact {
         let depth = (self.point - position).dot(&self.normal);
-        if !(depth > 0.0) {
+        if depth.is_nan() || depth <= 0.0 {
             return Contact::default();
         }
         let rate = -velocity.dot(&self.normal);

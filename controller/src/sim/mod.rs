@@ -34,7 +34,9 @@ impl fmt::Display for SimError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SimError::NonFiniteTorque => f.write_str("the applied joint torque is not finite"),
-            SimError::Diverged { time } => write!(f, "the simulation diverged at t = {time:.6} s (non-finite state or singular mass matrix)"),
+            SimError::Diverged { time } => {
+                write!(f, "the simulation diverged at t = {time:.6} s (non-finite state or singular mass matrix)")
+            }
             SimError::Step(dt) => write!(f, "time step {dt} s: it must be finite and > 0"),
         }
     }
@@ -68,7 +70,16 @@ impl<const N: usize> Simulator<N> {
         if !q0.iter().all(|x| x.is_finite()) {
             return Err(SimError::Diverged { time: 0.0 });
         }
-        Ok(Simulator { model, q: q0, qd: Vector::zeros(), time: 0.0, physics_step, wall: None, sensor: WristSensor::ideal(), contact: Contact::default() })
+        Ok(Simulator {
+            model,
+            q: q0,
+            qd: Vector::zeros(),
+            time: 0.0,
+            physics_step,
+            wall: None,
+            sensor: WristSensor::ideal(),
+            contact: Contact::default(),
+        })
     }
 
     pub fn with_wall(mut self, wall: Wall) -> Self {
@@ -230,7 +241,10 @@ mod tests {
     #[test]
     fn wall_pushes_back_at_the_end_effector() {
         let model = js10();
-        let (p, _) = { let t = model.end_effector(&home()); (t.translation, t.rotation) };
+        let (p, _) = {
+            let t = model.end_effector(&home());
+            (t.translation, t.rotation)
+        };
         // The wall 1 mm below the end effector, normal up; push down with 5 N through J^T.
         let wall = Wall::new(p - Vector3::new(0.0, 0.0, 0.001), Vector3::z(), 2e4, 200.0).unwrap();
         let push = model.jacobian(&home()).fixed_rows::<3>(0).transpose() * Vector3::new(0.0, 0.0, -25.0);
