@@ -257,7 +257,8 @@ pub enum Fault {
     /// The force sensor's wrench is not finite: it is treated as zero and the integral held.
     /// The command is otherwise normal.
     NonFiniteSensor,
-    /// The controller's model gave non-finite values or Lambda could not be formed.
+    /// The controller's model gave non-finite values or Lambda could not be formed: the last
+    /// good gravity compensation is held (zero before the first good cycle).
     Model(operational_space::Error),
     /// The computed torque was not finite (overflow): gravity compensation instead.
     NonFiniteTorque,
@@ -269,7 +270,7 @@ impl fmt::Display for Fault {
             Fault::NonFiniteJointState => f.write_str("the joint state is not finite; holding the last gravity compensation"),
             Fault::NonFiniteSetpoint => f.write_str("the setpoint is not finite; gravity compensation only"),
             Fault::NonFiniteSensor => f.write_str("the force sensor reading is not finite; ignored"),
-            Fault::Model(e) => write!(f, "the controller's model failed ({e}); gravity compensation only"),
+            Fault::Model(e) => write!(f, "the controller's model failed ({e}); holding the last gravity compensation"),
             Fault::NonFiniteTorque => f.write_str("the command overflowed; gravity compensation only"),
         }
     }
