@@ -9,7 +9,7 @@ fn main() {
     let mut tables: Vec<PathBuf> = std::fs::read_dir("robots")
         .expect("robots/ holds the fleet's tables")
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
         .collect();
     tables.sort();
     let builder = tables.iter().fold(codegen::Builder::new(), |b, t| b.table(t));

@@ -13,7 +13,12 @@ const TOLERANCE: f64 = 1e-12;
 
 fn table_path(name: &str) -> String {
     let root = env!("CARGO_MANIFEST_DIR");
-    if name == "js10" { format!("{root}/js10-dynamics/js10.toml") } else { format!("{root}/robots/{name}.toml") }
+    if name == "js10" {
+        return format!("{root}/js10-dynamics/js10.toml");
+    }
+    // A fleet robot is a TOML table or a URDF.
+    let toml = format!("{root}/robots/{name}.toml");
+    if std::path::Path::new(&toml).exists() { toml } else { format!("{root}/robots/{name}.urdf") }
 }
 
 fn load(name: &str) -> Robot {

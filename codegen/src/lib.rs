@@ -8,11 +8,15 @@
 //! - [`ir`]: the hash-consed expression graph generated code is built from.
 //! - [`symexec`]: the recursive algorithms executed symbolically on that graph (fused dynamics,
 //!   kinematics).
+//! - with feature `mesh` (default): [`mesh`], a link's mass properties from a closed triangle
+//!   mesh (STL, OBJ), which a table may give instead of numbers.
 
 //! - with feature `symbolic`: [`derive`] (Symbolica), [`constants`] (combined inertia constants),
 //!   [`emit`] (quote / syn / prettyplease), [`generate`] and the build-script [`Builder`].
 
 pub mod ir;
+#[cfg(feature = "mesh")]
+pub mod mesh;
 pub mod model;
 pub mod numeric;
 pub mod symexec;

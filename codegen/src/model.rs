@@ -12,7 +12,10 @@
 //! given in frame i and its inertia tensor about the centre of mass, in axes parallel to frame i.
 
 mod table;
+mod urdf;
 mod validate;
+
+pub use urdf::to_urdf;
 
 pub use table::{AngleUnit, Convention, JointKind};
 pub use validate::{Finding, Item, Location, TableError, ValidationError, ValidationErrorKind, ValidationErrors};
@@ -90,6 +93,18 @@ pub struct Joint {
     pub gear_ratio: Option<f64>,
     pub before: Transform,
     pub after: Transform,
+    /// For a joint given by a fixed transform and an axis (`convention = "frames"`, URDF), as
+    /// given (the axis normalized); `None` for a D-H joint.
+    pub frame: Option<JointFrame>,
+}
+
+/// A joint's geometry as URDF writes it: `T(i-1, i) = origin * motion(axis, q + offset)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointFrame {
+    /// The joint's frame at `q = 0` in the previous joint's (link's) frame.
+    pub origin: Transform,
+    /// The direction of rotation or translation in the joint's frame.
+    pub axis: Vector3<f64>,
 }
 
 impl Joint {
@@ -132,11 +147,21 @@ pub struct Loaded {
 
 impl Robot {
     /// Reads, parses and validates a table file.
+    /// Reads, parses and validates a table file: TOML, or URDF for a `.urdf` file (its whole
+    /// chain; see [`Robot::from_urdf_str`]).
     pub fn from_path(path: impl AsRef<Path>) -> Result<Loaded, TableError> {
         let path = path.as_ref();
         let text =
             std::fs::read_to_string(path).map_err(|e| TableError::Io { path: path.display().to_string(), message: e.to_string() })?;
-        Self::from_toml_str(&text).map_err(|e| e.with_path(path))
+        let urdf = path.extension().is_some_and(|x| x.eq_ignore_ascii_case("urdf"));
+        let loaded = if urdf { Self::from_urdf_str(&text, None) } else { Self::from_toml_str(&text) };
+        loaded.map_err(|e| e.with_path(path))
+    }
+
+    /// Reads a URDF's serial chain from its root link to `tip` (the chain's last link if
+    /// `None`) as a robot with general joint frames. See the `urdf` module for the rules.
+    pub fn from_urdf_str(text: &str, tip: Option<&str>) -> Result<Loaded, TableError> {
+        urdf::load(text, tip)
     }
 
     /// Parses and validates a table given as TOML text.
@@ -159,7 +184,8 @@ impl Robot {
         validate::validate(self, &|_, _| None, AngleUnit::Radian)
     }
 
-    /// A generous bound on the arm's reach: the sum of all D-H lengths and the tool offset.
+    /// A generous bound on the arm's reach: the sum of all D-H lengths (or joint origins) and the
+    /// tool offset.
     pub fn reach(&self) -> f64 {
         let joints: f64 = self
             .joints
@@ -167,6 +193,7 @@ impl Robot {
             .map(|j| {
                 j.a.abs()
                     + j.d.abs()
+                    + j.frame.map_or(0.0, |f| f.origin.translation.norm())
                     + if j.kind == JointKind::Prismatic {
                         j.limits.position.map_or(0.0, |p| p[0].abs().max(p[1].abs())) + j.offset.abs()
                     } else {

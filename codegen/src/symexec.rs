@@ -925,7 +925,7 @@ mod tests {
         let mut paths: Vec<PathBuf> = std::fs::read_dir(root.join("robots"))
             .unwrap()
             .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
             .collect();
         paths.sort();
         paths.push(root.join("js10-dynamics/js10.toml"));

@@ -100,3 +100,20 @@ fn operation_counts_meet_the_targets() {
     let fused = js10.function("dynamics").unwrap().operations;
     assert!(fused <= 1500, "JS-10: dynamics() takes {fused} operations (target 1500)");
 }
+
+/// An arm written as URDF (general joint frames) generates code as compact as the same arm in
+/// D-H: the JS-10 and the PUMA 560 exported to URDF and imported back, and the UR5, whose URDF
+/// writes its right angles with nine decimals.
+#[test]
+fn urdf_defined_arms_generate_code_as_compact_as_dh() {
+    for table in ["js10-dynamics/js10.toml", "robots/puma560-akb.toml"] {
+        let dh = Robot::from_path(root(table)).unwrap().robot;
+        let urdf = Robot::from_urdf_str(&codegen::model::to_urdf(&dh), None).unwrap().robot;
+        let (a, b) = (generate(&dh, table).unwrap().report, generate(&urdf, table).unwrap().report);
+        for function in [AKB_TOTAL, "dynamics", "all"] {
+            let (ops_dh, ops_urdf) = (a.function(function).unwrap().operations, b.function(function).unwrap().operations);
+            eprintln!("{table} {function}: D-H {ops_dh}, URDF {ops_urdf}");
+            assert!(ops_urdf as f64 <= 1.05 * ops_dh as f64, "{table} {function}: {ops_urdf} operations from URDF, {ops_dh} from D-H");
+        }
+    }
+}

@@ -35,7 +35,7 @@ fn tables() -> Vec<(String, Robot)> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(robots_dir())
         .expect("robots/ is listable")
         .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
         .collect();
     paths.sort();
     assert!(!paths.is_empty(), "no tables found in {}", robots_dir().display());
@@ -161,6 +161,22 @@ fn dh_frames(robot: &Robot, q: &[f64]) -> Vec<Matrix4<f64>> {
             t *= match robot.convention {
                 Convention::Standard => rot_z(theta) * trans(0.0, 0.0, d) * trans(j.a, 0.0, 0.0) * rot_x(j.alpha),
                 Convention::Modified => rot_x(j.alpha) * trans(j.a, 0.0, 0.0) * rot_z(theta) * trans(0.0, 0.0, d),
+                // origin * (rotation about / translation along the axis), by Rodrigues.
+                Convention::Frames => {
+                    let f = j.frame.expect("a frames joint has its frame");
+                    let mut origin = Matrix4::identity();
+                    origin.fixed_view_mut::<3, 3>(0, 0).copy_from(&f.origin.rotation);
+                    origin.fixed_view_mut::<3, 1>(0, 3).copy_from(&f.origin.translation);
+                    let mut motion = Matrix4::identity();
+                    match j.kind {
+                        JointKind::Revolute => {
+                            let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(f.axis), qi + j.offset);
+                            motion.fixed_view_mut::<3, 3>(0, 0).copy_from(r.matrix());
+                        }
+                        JointKind::Prismatic => motion.fixed_view_mut::<3, 1>(0, 3).copy_from(&(f.axis * (qi + j.offset))),
+                    }
+                    origin * motion
+                }
             };
             t
         })

@@ -21,7 +21,7 @@ fn tables() -> Vec<(String, Robot)> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(root.join("robots"))
         .expect("robots/ is listable")
         .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
         .collect();
     paths.sort();
     assert!(!paths.is_empty());

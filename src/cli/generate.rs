@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct GenerateArgs {
-    /// The table (TOML).
+    /// The table (TOML, or URDF with a `.urdf` extension).
     table: PathBuf,
     /// Where to write the generated Rust module (never stdout: Symbolica prints its banner there).
     #[arg(short, long)]

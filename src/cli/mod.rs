@@ -2,6 +2,7 @@
 
 mod check;
 mod eval;
+mod export;
 mod generate;
 mod simulate;
 
@@ -24,13 +25,15 @@ pub struct Cli {
 enum Command {
     /// Validate a robot table and print a summary and its warnings.
     Check {
-        /// The table (TOML).
+        /// The table (TOML, or URDF with a `.urdf` extension).
         table: PathBuf,
     },
     /// Evaluate A, B, C, g, b, J, the end-effector pose and Jdot qd at one state.
     Eval(eval::EvalArgs),
     /// Generate a robot's dynamics module (Rust) and its report from a table.
     Generate(generate::GenerateArgs),
+    /// Write a table as URDF (for viewers and simulators); importing it back gives the same dynamics.
+    ExportUrdf(export::ExportArgs),
     /// Run a paper experiment in closed loop: report, CSV logs and PNG plots.
     Simulate(simulate::SimulateArgs),
 }
@@ -40,6 +43,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Some(Command::Check { table }) => check::run(&table),
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::Generate(args)) => generate::run(&args),
+        Some(Command::ExportUrdf(args)) => export::run(&args),
         Some(Command::Simulate(args)) => simulate::run(&args),
         // The main job: every experiment of the paper, into results/.
         None => simulate::run(&simulate::SimulateArgs::all()),

@@ -1,7 +1,7 @@
 //! The table as written in TOML: spanned raw values in the table's own angle unit.
 
 use super::validate::{self, Item, Location, TableError, ValidationError, ValidationErrorKind, ValidationErrors};
-use super::{Joint, Limits, Link, Loaded, Robot, Transform};
+use super::{Joint, JointFrame, Limits, Link, Loaded, Robot, Transform};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -16,6 +16,9 @@ pub enum Convention {
     Standard,
     /// Proximal (Craig): `T(i-1, i) = Rx(alpha_(i-1)) Tx(a_(i-1)) Rz(theta_i) Tz(d_i)`.
     Modified,
+    /// General joint frames (URDF style): `T(i-1, i) = origin_i * motion(axis_i, q_i)`, with
+    /// `origin` a fixed transform (xyz, rpy) and `axis` any direction in the joint's frame.
+    Frames,
 }
 
 impl fmt::Display for Convention {
@@ -23,6 +26,7 @@ impl fmt::Display for Convention {
         f.write_str(match self {
             Convention::Standard => "standard",
             Convention::Modified => "modified",
+            Convention::Frames => "frames",
         })
     }
 }
@@ -92,8 +96,12 @@ struct RawTable {
 #[serde(deny_unknown_fields)]
 struct RawJoint {
     kind: JointKind,
-    alpha: S<f64>,
-    a: S<f64>,
+    alpha: Option<S<f64>>,
+    a: Option<S<f64>>,
+    /// `convention = "frames"`: the fixed transform from the previous joint's frame.
+    origin: Option<S<RawOrigin>>,
+    /// `convention = "frames"`: the joint axis in the joint's frame (normalized when read).
+    axis: Option<S<[f64; 3]>>,
     d: Option<S<f64>>,
     theta: Option<S<f64>>,
     offset: Option<S<f64>>,
@@ -102,6 +110,16 @@ struct RawJoint {
     rotor_inertia: Option<S<f64>>,
     #[serde(alias = "G")]
     gear_ratio: Option<S<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOrigin {
+    #[serde(default)]
+    xyz: [f64; 3],
+    /// Roll, pitch, yaw about fixed x, y, z (URDF's rpy), in the table's angle unit.
+    #[serde(default)]
+    rpy: [f64; 3],
 }
 
 #[derive(Deserialize)]
@@ -193,8 +211,8 @@ pub(super) fn load(text: &str) -> Result<Loaded, TableError> {
                 *s.get_ref()
             })
         };
-        let alpha = unit.to_rad(get("alpha", &Some(j.alpha.clone())));
-        let a = get("a", &Some(j.a.clone()));
+        let alpha = unit.to_rad(get("alpha", &j.alpha));
+        let a = get("a", &j.a);
         let d = get("d", &j.d);
         let theta = unit.to_rad(get("theta", &j.theta));
         let offset_raw = get("offset", &j.offset);
@@ -236,11 +254,54 @@ pub(super) fn load(text: &str) -> Result<Loaded, TableError> {
                 limits.torque = Some(*t.get_ref());
             }
         }
-        let (theta, d) = match j.kind {
-            JointKind::Revolute => (0.0, d),
-            JointKind::Prismatic => (theta, 0.0),
+        // Which fields describe the joint's geometry depends on the convention.
+        let frames = raw.convention == Convention::Frames;
+        if let Some(o) = &j.origin {
+            spans.put(it, "origin", o);
+        }
+        if let Some(x) = &j.axis {
+            spans.put(it, "axis", x);
+        }
+        // The length (angle) that is not the joint variable is a D-H number too.
+        let (other, other_given) = match j.kind {
+            JointKind::Revolute => ("d", j.d.is_some()),
+            JointKind::Prismatic => ("theta", j.theta.is_some()),
         };
-        joints.push(Joint::from_dh(raw.convention, j.kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio));
+        let geometry = [
+            ("alpha", j.alpha.is_some(), !frames),
+            ("a", j.a.is_some(), !frames),
+            (other, other_given, !frames),
+            ("origin", j.origin.is_some(), frames),
+            ("axis", j.axis.is_some(), frames),
+        ];
+        for (field, given, belongs) in geometry {
+            let kind = if given && !belongs {
+                ValidationErrorKind::NotInConvention { convention: raw.convention }
+            } else if !given && belongs && matches!(field, "alpha" | "a" | "axis") {
+                // `d`/`theta` default to 0 and a frames joint's `origin` to the identity.
+                spans.put(it, field, sj);
+                ValidationErrorKind::MissingField { convention: raw.convention }
+            } else {
+                continue;
+            };
+            errors.push(ValidationError { item: it, field: field.into(), location: spans.locate(it, field), kind });
+        }
+        let joint = if raw.convention == Convention::Frames {
+            let origin = j.origin.as_ref().map_or_else(Transform::identity, |o| {
+                let o = o.get_ref();
+                Transform::from_xyz_rpy(o.xyz, o.rpy.map(|v| unit.to_rad(v)))
+            });
+            let axis = j.axis.as_ref().map_or([0.0, 0.0, 1.0], |x| *x.get_ref());
+            let frame = JointFrame { origin, axis: Vector3::from(axis) };
+            Joint::from_frame(j.kind, frame, offset, limits, rotor_inertia, gear_ratio)
+        } else {
+            let (theta, d) = match j.kind {
+                JointKind::Revolute => (0.0, d),
+                JointKind::Prismatic => (theta, 0.0),
+            };
+            Joint::from_dh(raw.convention, j.kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio)
+        };
+        joints.push(joint);
     }
 
     let mut links = Vec::with_capacity(nl);
@@ -322,7 +383,76 @@ impl Joint {
             Convention::Modified => {
                 (Transform::rot_x(alpha).compose(&Transform::trans(a, 0.0, 0.0)).compose(&constant), Transform::identity())
             }
+            // Not reached from a table (frames joints use `from_frame`); as written, no twist or
+            // length: the joint's frame is its parent's.
+            Convention::Frames => (constant, Transform::identity()),
         };
-        Joint { kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio, before, after }
+        Joint { kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio, before, after, frame: None }
+    }
+
+    /// A joint given by a fixed transform and an axis: `T(i-1, i) = origin * motion(axis,
+    /// q + offset)`, a rotation about or a translation along `axis` (any non-zero length; it is
+    /// normalized). With `R` a rotation that takes z to the axis, `motion(axis, q) = R
+    /// joint_z(q) R^T`, so `before = origin R joint_z(offset)` and `after = R^T`: the algorithms
+    /// keep their single code path. For the axes along +-x, +-y, +-z, `R` is an exact signed
+    /// permutation, so the generated code is as compact as for D-H.
+    pub fn from_frame(
+        kind: JointKind,
+        frame: JointFrame,
+        offset: f64,
+        limits: Limits,
+        rotor_inertia: Option<f64>,
+        gear_ratio: Option<f64>,
+    ) -> Joint {
+        let norm = frame.axis.norm();
+        let axis = if norm > 0.0 && norm.is_finite() { frame.axis / norm } else { frame.axis };
+        let r = Transform { rotation: z_to(&axis), translation: Vector3::zeros() };
+        let motion = match kind {
+            JointKind::Revolute => Transform::rot_z(offset),
+            JointKind::Prismatic => Transform::trans(0.0, 0.0, offset),
+        };
+        let before = frame.origin.compose(&r).compose(&motion);
+        let after = r.inverse();
+        let frame = JointFrame { origin: frame.origin, axis };
+        Joint { kind, alpha: 0.0, a: 0.0, d: 0.0, theta: 0.0, offset, limits, rotor_inertia, gear_ratio, before, after, frame: Some(frame) }
+    }
+}
+
+/// A rotation that takes the z axis to the unit vector `axis`: an exact signed permutation for
+/// the coordinate axes, else the shortest rotation (Rodrigues). A non-finite or zero axis gives
+/// NaN, which validation reports.
+fn z_to(axis: &Vector3<f64>) -> Matrix3<f64> {
+    let exact = [
+        ([0.0, 0.0, 1.0], Matrix3::identity()),
+        ([0.0, 0.0, -1.0], Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0)),
+        ([1.0, 0.0, 0.0], Matrix3::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0)),
+        ([-1.0, 0.0, 0.0], Matrix3::new(0.0, 0.0, -1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0)),
+        ([0.0, 1.0, 0.0], Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0)),
+        ([0.0, -1.0, 0.0], Matrix3::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0)),
+    ];
+    for (v, m) in exact {
+        if (axis - Vector3::from(v)).norm() <= 1e-12 {
+            return m;
+        }
+    }
+    match nalgebra::Rotation3::rotation_between(&Vector3::z(), axis) {
+        Some(r) if axis.iter().all(|x| x.is_finite()) && axis.norm() > 0.0 => r.into_inner(),
+        _ => Matrix3::repeat(f64::NAN),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn z_to_takes_z_to_the_axis() {
+        for axis in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.6, 0.0, 0.8], [0.0, 0.0, -1.0 + 1e-9]] {
+            let a = Vector3::from(axis).normalize();
+            let r = z_to(&a);
+            assert!((r * Vector3::z() - a).norm() < 1e-12, "{axis:?}");
+            assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-12 && (r.determinant() - 1.0).abs() < 1e-12, "{axis:?}");
+        }
+        assert!(z_to(&Vector3::zeros()).iter().all(|x| x.is_nan()));
     }
 }

@@ -1,6 +1,6 @@
 //! Validation rules and the errors that name the item, the field and the table line.
 
-use super::{AngleUnit, JointKind, Robot};
+use super::{AngleUnit, Convention, JointKind, Robot};
 use nalgebra::SymmetricEigen;
 use std::fmt;
 
@@ -82,6 +82,16 @@ pub enum ValidationErrorKind {
         value: f64,
     },
     ZeroGearRatio,
+    /// A geometric field of another convention (`alpha` in a frames table, `axis` in a D-H one).
+    NotInConvention {
+        convention: Convention,
+    },
+    /// A geometric field the convention needs.
+    MissingField {
+        convention: Convention,
+    },
+    /// A joint axis of zero length.
+    ZeroAxis,
 }
 
 /// One rule broken by one field.
@@ -133,6 +143,20 @@ impl fmt::Display for ValidationError {
             }
             NonPositiveLimit { value } => write!(f, ": limit {value} must be > 0"),
             ZeroGearRatio => write!(f, ": a gear ratio of 0 disconnects the motor; omit it for a direct drive (G = 1)"),
+            NotInConvention { convention: Convention::Frames } => write!(
+                f,
+                ": a `convention = \"frames\"` joint is given by `origin = {{ xyz, rpy }}` and `axis`, not by D-H numbers; \
+                 remove this field (or use a D-H convention)"
+            ),
+            NotInConvention { convention } => write!(
+                f,
+                ": a {convention} D-H joint is given by alpha, a, d, theta; `origin` and `axis` need `convention = \"frames\"`"
+            ),
+            MissingField { convention: Convention::Frames } => {
+                write!(f, ": missing; a frames joint needs `axis = [x, y, z]` (its `origin` defaults to the identity)")
+            }
+            MissingField { convention } => write!(f, ": missing; a {convention} D-H joint needs `alpha` and `a`"),
+            ZeroAxis => write!(f, ": the joint axis has zero length; give a direction such as [0, 0, 1]"),
         }
     }
 }
@@ -192,6 +216,11 @@ pub enum TableError {
         path: Option<String>,
         errors: ValidationErrors,
     },
+    /// A URDF that is not a serial arm or breaks a rule; the message names the element.
+    Urdf {
+        path: Option<String>,
+        message: String,
+    },
 }
 
 impl TableError {
@@ -200,6 +229,7 @@ impl TableError {
         match self {
             TableError::Parse { location, message, .. } => TableError::Parse { path, location, message },
             TableError::Invalid { errors, .. } => TableError::Invalid { path, errors },
+            TableError::Urdf { message, .. } => TableError::Urdf { path, message },
             io => io,
         }
     }
@@ -225,6 +255,13 @@ impl fmt::Display for TableError {
                     write!(f, " {p}")?;
                 }
                 write!(f, ":\n{errors}")
+            }
+            TableError::Urdf { path, message } => {
+                write!(f, "URDF")?;
+                if let Some(p) = path {
+                    write!(f, " {p}")?;
+                }
+                write!(f, ": {message}")
             }
         }
     }
@@ -283,6 +320,12 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> 
         let shown = |v: f64| if j.kind == JointKind::Revolute { unit.from_rad(v) } else { v };
         for (name, v) in [("alpha", j.alpha), ("a", j.a), ("d", j.d), ("theta", j.theta), ("offset", j.offset)] {
             c.finite(it, name, &[v]);
+        }
+        if let Some(frame) = &j.frame {
+            let origin_ok = c.finite(it, "origin", frame.origin.translation.as_slice()) && c.finite(it, "origin", frame.origin.rotation.as_slice());
+            if origin_ok && c.finite(it, "axis", frame.axis.as_slice()) && frame.axis.norm() == 0.0 {
+                c.error(it, "axis", ZeroAxis);
+            }
         }
         if let Some(p) = j.limits.position
             && c.finite(it, "limits.position", &p)
