@@ -230,3 +230,74 @@ fn simulate_rejects_unknown_scenarios_and_unwritable_outputs() {
     assert!(!o.status.success() && stderr(&o).contains("a-file"), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `check` and `generate` take URDF; `export-urdf` writes one that `check` reads back.
+#[test]
+fn urdf_in_and_out_on_the_command_line() {
+    let o = js10(&["check", "robots/ur5.urdf"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("ur5: 6 joints") && out.contains("joint frames"), "{out}");
+
+    let dir = scratch("urdf");
+    let urdf = dir.join("js10.urdf");
+    let o = js10(&["export-urdf", "js10-dynamics/js10.toml", "-o", urdf.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    assert!(text.contains("<robot name=\"JS-10\">") && text.contains("<joint name=\"joint6\" type=\"continuous\">"), "{text}");
+    let o = js10(&["check", urdf.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The same dynamics from the table and from its URDF, through `eval`.
+    let (a, b) = (
+        json(&js10(&["eval", "--table", "js10-dynamics/js10.toml", "--q", Q, "--qd", QD, "--json"])),
+        json(&js10(&["eval", "--table", urdf.to_str().unwrap(), "--q", Q, "--qd", QD, "--json"])),
+    );
+    for key in ["A", "b", "g", "position", "rotation"] {
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        flatten(&a[key], &mut x);
+        flatten(&b[key], &mut y);
+        let scale = x.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        assert!(x.iter().zip(&y).all(|(p, q)| (p - q).abs() <= 1e-12 * scale), "{key}: {x:?} vs {y:?}");
+    }
+    let code = dir.join("ur5.rs");
+    let o = js10(&["generate", "robots/ur5.urdf", "-o", code.to_str().unwrap()]);
+    assert!(o.status.success() && std::fs::read_to_string(&code).unwrap().contains("pub fn all("), "{}", stderr(&o));
+    // A broken URDF: the element is named, the exit code is non-zero.
+    let bad = dir.join("bad.urdf");
+    std::fs::write(&bad, text.replace("<joint name=\"joint3\" type=\"continuous\">", "<joint name=\"joint3\" type=\"floating\">")).unwrap();
+    let o = js10(&["check", bad.to_str().unwrap()]);
+    assert!(!o.status.success() && stderr(&o).contains("joint \"joint3\" is floating"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `inertia` prints a mesh's mass properties as TOML; a bad mesh is an error naming the file.
+#[test]
+fn inertia_from_a_mesh() {
+    let dir = scratch("inertia");
+    // A unit cube as OBJ (8 vertices, 12 triangles, outward).
+    let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n\
+               f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+    let cube = dir.join("cube.obj");
+    std::fs::write(&cube, obj).unwrap();
+    let o = js10(&["inertia", cube.to_str().unwrap(), "--density", "1000", "--scale", "0.1", "--origin", "-0.05,-0.05,0"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    // The TOML block is a table's link: paste it under a joint and load it.
+    let block: String = out.lines().filter(|l| !l.starts_with('#')).map(|l| format!("{l}\n")).collect();
+    let table = format!(
+        "name = \"cube\"\nconvention = \"standard\"\nangle_unit = \"deg\"\n[[joints]]\nkind = \"revolute\"\nalpha = 0\na = 0.1\n{block}"
+    );
+    let link = codegen::model::Robot::from_toml_str(&table).unwrap_or_else(|e| panic!("{e}\n{table}")).robot.links[0];
+    // A 0.1 m cube of water: 1 kg, I = m a^2 / 6 = 1/600 about its centre, which --origin puts
+    // on the z axis at 0.05 m.
+    assert!((link.mass - 1.0).abs() < 1e-12, "{out}");
+    assert!((link.com - nalgebra::Vector3::new(0.0, 0.0, 0.05)).norm() < 1e-12, "{out}");
+    assert!((link.inertia - nalgebra::Matrix3::identity() / 600.0).norm() < 1e-12, "{out}");
+    // Rounding noise is printed as 0.
+    assert!(out.contains("com = [0.0, 0.0, "), "{out}");
+    // An open mesh.
+    std::fs::write(&cube, obj.replace("f 2 8 6\n", "")).unwrap();
+    let o = js10(&["inertia", cube.to_str().unwrap(), "--mass", "1"]);
+    assert!(!o.status.success() && stderr(&o).contains("cube.obj") && stderr(&o).contains("not closed"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}

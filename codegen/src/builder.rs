@@ -122,7 +122,14 @@ impl Builder {
             if self.cargo_metadata {
                 println!("cargo:rerun-if-changed={}", table.display());
             }
-            let robot = Robot::from_path(table)?.robot;
+            let loaded = Robot::from_path(table)?;
+            if self.cargo_metadata {
+                // A table's meshes are inputs too.
+                for file in &loaded.sources {
+                    println!("cargo:rerun-if-changed={}", file.display());
+                }
+            }
+            let robot = loaded.robot;
             let source = table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
             let generated = generate(&robot, &source).map_err(|source| Error::Emit { table: table.clone(), source })?;
             let module = module_name(table);

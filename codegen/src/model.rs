@@ -143,6 +143,9 @@ pub struct Robot {
 pub struct Loaded {
     pub robot: Robot,
     pub warnings: Vec<Finding>,
+    /// The files read besides the table itself (link meshes): a build script reruns when they
+    /// change.
+    pub sources: Vec<std::path::PathBuf>,
 }
 
 impl Robot {
@@ -154,7 +157,7 @@ impl Robot {
         let text =
             std::fs::read_to_string(path).map_err(|e| TableError::Io { path: path.display().to_string(), message: e.to_string() })?;
         let urdf = path.extension().is_some_and(|x| x.eq_ignore_ascii_case("urdf"));
-        let loaded = if urdf { Self::from_urdf_str(&text, None) } else { Self::from_toml_str(&text) };
+        let loaded = if urdf { Self::from_urdf_str(&text, None) } else { table::load(&text, path.parent()) };
         loaded.map_err(|e| e.with_path(path))
     }
 
@@ -164,9 +167,10 @@ impl Robot {
         urdf::load(text, tip)
     }
 
-    /// Parses and validates a table given as TOML text.
+    /// Parses and validates a table given as TOML text. Mesh files are relative to the current
+    /// directory (to the table's with [`Robot::from_path`]).
     pub fn from_toml_str(text: &str) -> Result<Loaded, TableError> {
-        table::load(text)
+        table::load(text, None)
     }
 
     /// Number of joints.

@@ -179,7 +179,8 @@ fn urdf_message(text: &str) -> String {
     }
 }
 
-const L1: &str = r#"<link name="l1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#;
+const L1: &str =
+    r#"<link name="l1"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#;
 
 #[test]
 fn every_urdf_error_names_the_element() {

@@ -4,6 +4,7 @@ mod check;
 mod eval;
 mod export;
 mod generate;
+mod inertia;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -32,6 +33,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// Generate a robot's dynamics module (Rust) and its report from a table.
     Generate(generate::GenerateArgs),
+    /// A link's mass, centre of mass and inertia from a closed triangle mesh (STL, OBJ), as TOML.
+    Inertia(inertia::InertiaArgs),
     /// Write a table as URDF (for viewers and simulators); importing it back gives the same dynamics.
     ExportUrdf(export::ExportArgs),
     /// Run a paper experiment in closed loop: report, CSV logs and PNG plots.
@@ -44,6 +47,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::Generate(args)) => generate::run(&args),
         Some(Command::ExportUrdf(args)) => export::run(&args),
+        Some(Command::Inertia(args)) => inertia::run(&args),
         Some(Command::Simulate(args)) => simulate::run(&args),
         // The main job: every experiment of the paper, into results/.
         None => simulate::run(&simulate::SimulateArgs::all()),

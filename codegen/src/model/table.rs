@@ -133,9 +133,26 @@ struct RawLimits {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawLink {
-    mass: S<f64>,
-    com: S<[f64; 3]>,
-    inertia: S<RawInertia>,
+    mass: Option<S<f64>>,
+    com: Option<S<[f64; 3]>>,
+    inertia: Option<S<RawInertia>>,
+    /// Instead of the three above: the mass properties of a closed triangle mesh.
+    mesh: Option<S<RawMesh>>,
+}
+
+/// `mesh = { file = "link2.stl", density = 2700 }`: the CAD tool's mass-properties step.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMesh {
+    /// STL (binary or ASCII) or OBJ, relative to the table's directory.
+    file: String,
+    /// kg/m^3 (of the mesh after `scale`), or the link's total `mass` in kg: exactly one.
+    density: Option<f64>,
+    mass: Option<f64>,
+    /// The mesh's frame in the link frame (xyz in m, rpy in the table's angle unit).
+    origin: Option<RawOrigin>,
+    /// Multiplies the mesh's coordinates: 0.001 for a CAD export in millimetres.
+    scale: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -175,7 +192,9 @@ impl Spans<'_> {
     }
 }
 
-pub(super) fn load(text: &str) -> Result<Loaded, TableError> {
+/// Loads a table; `base` is the directory mesh files are relative to (the current directory
+/// when `None`).
+pub(super) fn load(text: &str, base: Option<&std::path::Path>) -> Result<Loaded, TableError> {
     let raw: RawTable = toml::from_str(text).map_err(|e| TableError::Parse {
         path: None,
         location: e.span().map(|s| Location::of_offset(text, s.start)),
@@ -305,18 +324,67 @@ pub(super) fn load(text: &str) -> Result<Loaded, TableError> {
     }
 
     let mut links = Vec::with_capacity(nl);
+    let mut sources = Vec::new();
     for (i, sl) in raw.links.get_ref().iter().enumerate() {
         let it = Item::Link(i);
         let l = sl.get_ref();
-        spans.put(it, "mass", &l.mass);
-        spans.put(it, "com", &l.com);
-        spans.put(it, "inertia", &l.inertia);
-        let t = l.inertia.get_ref();
-        links.push(Link {
-            mass: *l.mass.get_ref(),
-            com: Vector3::from(*l.com.get_ref()),
-            inertia: Matrix3::new(t.xx, t.xy, t.xz, t.xy, t.yy, t.yz, t.xz, t.yz, t.zz),
-        });
+        if let Some(m) = &l.mass {
+            spans.put(it, "mass", m);
+        }
+        if let Some(c) = &l.com {
+            spans.put(it, "com", c);
+        }
+        if let Some(t) = &l.inertia {
+            spans.put(it, "inertia", t);
+        }
+        let mut fail = |field: &str, kind: ValidationErrorKind, spans: &mut Spans| {
+            errors.push(ValidationError { item: it, field: field.into(), location: spans.locate(it, field), kind });
+        };
+        let link = match (&l.mesh, &l.mass, &l.com, &l.inertia) {
+            (None, Some(mass), Some(com), Some(inertia)) => {
+                let t = inertia.get_ref();
+                Link {
+                    mass: *mass.get_ref(),
+                    com: Vector3::from(*com.get_ref()),
+                    inertia: Matrix3::new(t.xx, t.xy, t.xz, t.xy, t.yy, t.yz, t.xz, t.yz, t.zz),
+                }
+            }
+            (Some(mesh), None, None, None) => {
+                spans.put(it, "mesh", mesh);
+                match mesh_link(mesh.get_ref(), base, unit) {
+                    Ok((link, file)) => {
+                        sources.push(file);
+                        link
+                    }
+                    Err(message) => {
+                        fail("mesh", ValidationErrorKind::Mesh { message }, &mut spans);
+                        Link { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }
+                    }
+                }
+            }
+            (Some(mesh), ..) => {
+                spans.put(it, "mesh", mesh);
+                fail("mesh", ValidationErrorKind::MeshAndNumbers, &mut spans);
+                Link { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }
+            }
+            (None, mass, com, inertia) => {
+                let missing = [("mass", mass.is_none()), ("com", com.is_none()), ("inertia", inertia.is_none())];
+                spans.put(it, "link", sl);
+                for (field, absent) in missing {
+                    if absent {
+                        let location = spans.locate(it, "link");
+                        errors.push(ValidationError {
+                            item: it,
+                            field: field.into(),
+                            location,
+                            kind: ValidationErrorKind::MissingInertial,
+                        });
+                    }
+                }
+                Link { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }
+            }
+        };
+        links.push(link);
     }
 
     let tool = match &raw.tool {
@@ -345,7 +413,7 @@ pub(super) fn load(text: &str) -> Result<Loaded, TableError> {
     let locate = |item: Item, field: &str| spans.locate(item, field);
     let checked = validate::validate(&robot, &locate, unit);
     match checked {
-        Ok(warnings) if errors.is_empty() => Ok(Loaded { robot, warnings }),
+        Ok(warnings) if errors.is_empty() => Ok(Loaded { robot, warnings, sources }),
         Ok(_) => Err(TableError::Invalid { path: None, errors: ValidationErrors(errors) }),
         Err(ValidationErrors(more)) => {
             errors.extend(more);
@@ -418,6 +486,31 @@ impl Joint {
     }
 }
 
+/// A link's mass properties from its mesh entry, and the mesh file's path.
+#[cfg(feature = "mesh")]
+fn mesh_link(m: &RawMesh, base: Option<&std::path::Path>, unit: AngleUnit) -> Result<(Link, std::path::PathBuf), String> {
+    use crate::mesh::{Amount, Mesh, Placement};
+    let file = base.map_or_else(|| std::path::PathBuf::from(&m.file), |b| b.join(&m.file));
+    let amount = match (m.density, m.mass) {
+        (Some(rho), None) => Amount::Density(rho),
+        (None, Some(mass)) => Amount::Mass(mass),
+        _ => return Err("give exactly one of `density` (kg/m^3) and `mass` (kg)".into()),
+    };
+    let mesh = Mesh::from_path(&file).map_err(|e| e.to_string())?;
+    let mesh = match m.scale {
+        Some(s) => mesh.scaled(s).map_err(|e| e.to_string())?,
+        None => mesh,
+    };
+    let origin = m.origin.as_ref().map_or(Placement::identity(), |o| Placement::from_xyz_rpy(o.xyz, o.rpy.map(|v| unit.to_rad(v))));
+    let p = mesh.mass_properties(amount, &origin).map_err(|e| e.to_string())?;
+    Ok((Link { mass: p.mass, com: p.com, inertia: p.inertia }, file))
+}
+
+#[cfg(not(feature = "mesh"))]
+fn mesh_link(_: &RawMesh, _: Option<&std::path::Path>, _: AngleUnit) -> Result<(Link, std::path::PathBuf), String> {
+    Err("this build has no mesh support: enable codegen's feature `mesh`".into())
+}
+
 /// A rotation that takes the z axis to the unit vector `axis`: an exact signed permutation for
 /// the coordinate axes, else the shortest rotation (Rodrigues). A non-finite or zero axis gives
 /// NaN, which validation reports.
@@ -447,7 +540,16 @@ mod tests {
 
     #[test]
     fn z_to_takes_z_to_the_axis() {
-        for axis in [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.6, 0.0, 0.8], [0.0, 0.0, -1.0 + 1e-9]] {
+        for axis in [
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.6, 0.0, 0.8],
+            [0.0, 0.0, -1.0 + 1e-9],
+        ] {
             let a = Vector3::from(axis).normalize();
             let r = z_to(&a);
             assert!((r * Vector3::z() - a).norm() < 1e-12, "{axis:?}");

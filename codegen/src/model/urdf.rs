@@ -67,8 +67,11 @@ pub fn load(text: &str, tip: Option<&str>) -> Result<Loaded, TableError> {
                     _ => JointKind::Revolute,
                 };
                 let axis = Vector3::from(joint.axis.xyz.0);
-                if !(axis.norm() > 0.0) {
-                    return Err(urdf_error(format!("joint \"{}\": <axis xyz> has zero length; give the direction it moves along", joint.name)));
+                if axis.norm().is_nan() || axis.norm() <= 0.0 {
+                    return Err(urdf_error(format!(
+                        "joint \"{}\": <axis xyz> has zero length; give the direction it moves along",
+                        joint.name
+                    )));
                 }
                 let limits = limits(joint);
                 let (rotor_inertia, gear_ratio) = extras.rotor(&joint.name);
@@ -129,7 +132,7 @@ pub fn load(text: &str, tip: Option<&str>) -> Result<Loaded, TableError> {
                     ),
                 });
             }
-            Ok(Loaded { robot, warnings })
+            Ok(Loaded { robot, warnings, sources: Vec::new() })
         }
         Err(errors) => Err(urdf_error(errors.0.iter().map(|e| rename(e.item, e.to_string())).collect::<Vec<_>>().join("\n"))),
     }
@@ -245,7 +248,11 @@ impl Chain {
             [] => return Err(urdf_error("every link is some joint's child: the joints form a loop".into())),
             many => {
                 let names: Vec<String> = many.iter().map(|&l| format!("\"{}\"", urdf.links[l].name)).collect();
-                return Err(urdf_error(format!("the URDF has {} root links ({}); connect them into one tree", many.len(), names.join(", "))));
+                return Err(urdf_error(format!(
+                    "the URDF has {} root links ({}); connect them into one tree",
+                    many.len(),
+                    names.join(", ")
+                )));
             }
         };
         if let Some(tip) = tip
@@ -329,7 +336,9 @@ impl Extras {
                         let number = |attr: &str| -> Result<Option<f64>, TableError> {
                             js10.attribute(attr)
                                 .map(|v| {
-                                    v.trim().parse::<f64>().map_err(|_| urdf_error(format!("joint \"{name}\": <js10 {attr}=\"{v}\"> is not a number")))
+                                    v.trim()
+                                        .parse::<f64>()
+                                        .map_err(|_| urdf_error(format!("joint \"{name}\": <js10 {attr}=\"{v}\"> is not a number")))
                                 })
                                 .transpose()
                         };

@@ -92,6 +92,14 @@ pub enum ValidationErrorKind {
     },
     /// A joint axis of zero length.
     ZeroAxis,
+    /// A link's mesh could not be used (unreadable, not closed, ...).
+    Mesh {
+        message: String,
+    },
+    /// A link with both a mesh and numbers.
+    MeshAndNumbers,
+    /// A link without mass, com or inertia, and no mesh.
+    MissingInertial,
 }
 
 /// One rule broken by one field.
@@ -148,15 +156,19 @@ impl fmt::Display for ValidationError {
                 ": a `convention = \"frames\"` joint is given by `origin = {{ xyz, rpy }}` and `axis`, not by D-H numbers; \
                  remove this field (or use a D-H convention)"
             ),
-            NotInConvention { convention } => write!(
-                f,
-                ": a {convention} D-H joint is given by alpha, a, d, theta; `origin` and `axis` need `convention = \"frames\"`"
-            ),
+            NotInConvention { convention } => {
+                write!(f, ": a {convention} D-H joint is given by alpha, a, d, theta; `origin` and `axis` need `convention = \"frames\"`")
+            }
             MissingField { convention: Convention::Frames } => {
                 write!(f, ": missing; a frames joint needs `axis = [x, y, z]` (its `origin` defaults to the identity)")
             }
             MissingField { convention } => write!(f, ": missing; a {convention} D-H joint needs `alpha` and `a`"),
             ZeroAxis => write!(f, ": the joint axis has zero length; give a direction such as [0, 0, 1]"),
+            Mesh { message } => write!(f, ": {message}"),
+            MeshAndNumbers => write!(f, ": a link takes either `mesh` or `mass`, `com` and `inertia`, not both; remove one"),
+            MissingInertial => {
+                write!(f, ": missing; give `mass`, `com` and `inertia`, or `mesh = {{ file = \"link.stl\", density = ... }}`")
+            }
         }
     }
 }
@@ -322,7 +334,8 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> 
             c.finite(it, name, &[v]);
         }
         if let Some(frame) = &j.frame {
-            let origin_ok = c.finite(it, "origin", frame.origin.translation.as_slice()) && c.finite(it, "origin", frame.origin.rotation.as_slice());
+            let origin_ok =
+                c.finite(it, "origin", frame.origin.translation.as_slice()) && c.finite(it, "origin", frame.origin.rotation.as_slice());
             if origin_ok && c.finite(it, "axis", frame.axis.as_slice()) && frame.axis.norm() == 0.0 {
                 c.error(it, "axis", ZeroAxis);
             }
