@@ -26,7 +26,7 @@ fn inputs() -> (Setpoint, Measurement<6>) {
     let state = Js10::default().cycle(&q, &qd);
     let mut setpoint = Setpoint::hold(state.position + Vector3::new(0.002, -0.001, 0.0), state.rotation);
     setpoint.velocity = Vector3::new(0.1, 0.2, 0.0);
-    (setpoint, Measurement { q, qd, wrench: Vector6::new(1.0, -0.5, 4.0, 0.0, 0.0, 0.0) })
+    (setpoint, Measurement::new(q, qd, Vector6::new(1.0, -0.5, 4.0, 0.0, 0.0, 0.0)))
 }
 
 /// Pure motion control (Omega = I), the paper's gains.

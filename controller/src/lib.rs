@@ -33,4 +33,4 @@ pub use operational_space::{Conditioning, Error, Regularization, TaskDynamics};
 pub use scenario::Log;
 pub use selection::Selection;
 pub use task::TaskRows;
-pub use unified::{Command, Config, ForceFeedforward, ForceGains, Measurement, MotionGains, Setpoint, UnifiedController};
+pub use unified::{Command, Config, ForceFeedforward, ForceGains, Measurement, MotionGains, Saturation, Setpoint, UnifiedController};

@@ -99,6 +99,18 @@ pub enum ForceFeedforward {
     None,
 }
 
+/// How a torque command beyond the limits is made feasible.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Saturation {
+    /// Scale the command's part beyond gravity compensation uniformly until every joint fits:
+    /// the commanded acceleration keeps its direction (the arm slows down along its path).
+    #[default]
+    ScaleDynamics,
+    /// Clamp each joint on its own, as a drive does: simplest, but it turns the commanded
+    /// acceleration, which can push the end effector far off its path under heavy saturation.
+    ClampPerJoint,
+}
+
 /// Everything the controller is configured with. Build it with [`Config::new`] and adjust the
 /// public fields; [`UnifiedController::new`] validates it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,8 +126,13 @@ pub struct Config<const N: usize> {
     /// Joint damping (N m s/rad) applied in the null space of the task, for redundant robots
     /// (N > 6): without it the self-motion is undamped. Ignored for N <= 6.
     pub null_space_damping: f64,
+    /// How a command beyond the torque limits is brought within them.
+    pub saturation: Saturation,
     /// The control period (s): the force integral's time step.
     pub period: f64,
+    /// Cycles without a fresh finite force sample before the sensor counts as lost (see
+    /// [`Fault::SensorLost`]); until then the last good sample is held.
+    pub sensor_timeout: u32,
 }
 
 impl<const N: usize> Config<N> {
@@ -129,7 +146,10 @@ impl<const N: usize> Config<N> {
             torque_limits: SVector::repeat(f64::INFINITY),
             regularization: Regularization::DEFAULT,
             null_space_damping: 0.0,
+            saturation: Saturation::ScaleDynamics,
             period,
+            // 20 ms at 1 kHz: longer than a dropped packet, shorter than a contact transient.
+            sensor_timeout: 20,
         }
     }
 
@@ -245,6 +265,16 @@ pub struct Measurement<const N: usize> {
     /// The wrist sensor's contact wrench (exerted by the end effector, at its point, base axes);
     /// zero without a sensor.
     pub wrench: Vector6<f64>,
+    /// How many control periods old `wrench` is: 0 for a sample taken this cycle; a driver that
+    /// missed samples repeats the last one with its age.
+    pub wrench_age: u32,
+}
+
+impl<const N: usize> Measurement<N> {
+    /// A measurement with a fresh sensor sample.
+    pub fn new(q: SVector<f64, N>, qd: SVector<f64, N>, wrench: Vector6<f64>) -> Self {
+        Measurement { q, qd, wrench, wrench_age: 0 }
+    }
 }
 
 /// Why a cycle's command is the fallback (gravity compensation) or ignored an input.
@@ -254,9 +284,14 @@ pub enum Fault {
     NonFiniteJointState,
     /// The setpoint holds NaN or an infinity: gravity compensation at the measured q.
     NonFiniteSetpoint,
-    /// The force sensor's wrench is not finite: it is treated as zero and the integral held.
-    /// The command is otherwise normal.
-    NonFiniteSensor,
+    /// The force sensor's sample is not fresh (non-finite, or older than this cycle), for at most
+    /// [`Config::sensor_timeout`] cycles: the last good sample is used and the force integral
+    /// held. The command is otherwise normal.
+    SensorHeld,
+    /// No fresh finite sample for more than [`Config::sensor_timeout`] cycles: the
+    /// force-controlled directions degrade to pure damping (`F*_force = -Kv_f xd`, no integral, no
+    /// feedforward) until fresh samples return; motion directions are unaffected.
+    SensorLost,
     /// The controller's model gave non-finite values or Lambda could not be formed: the last
     /// good gravity compensation is held (zero before the first good cycle).
     Model(operational_space::Error),
@@ -269,7 +304,8 @@ impl fmt::Display for Fault {
         match self {
             Fault::NonFiniteJointState => f.write_str("the joint state is not finite; holding the last gravity compensation"),
             Fault::NonFiniteSetpoint => f.write_str("the setpoint is not finite; gravity compensation only"),
-            Fault::NonFiniteSensor => f.write_str("the force sensor reading is not finite; ignored"),
+            Fault::SensorHeld => f.write_str("no fresh force sample; holding the last good one"),
+            Fault::SensorLost => f.write_str("the force sensor is lost; force directions only damp"),
             Fault::Model(e) => write!(f, "the controller's model failed ({e}); holding the last gravity compensation"),
             Fault::NonFiniteTorque => f.write_str("the command overflowed; gravity compensation only"),
         }
@@ -320,6 +356,9 @@ pub struct UnifiedController<R, const N: usize> {
     /// The last finite gravity compensation, for a blind cycle.
     fallback: SVector<f64, N>,
     saturated_last: bool,
+    /// The last fresh finite force sample, and cycles since it.
+    last_wrench: Vector6<f64>,
+    sensor_missed: u32,
 }
 
 impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
@@ -333,6 +372,8 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             integral: Vector6::zeros(),
             fallback: SVector::zeros(),
             saturated_last: false,
+            last_wrench: Vector6::zeros(),
+            sensor_missed: 0,
         })
     }
 
@@ -379,18 +420,16 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
         if !setpoint.is_finite() {
             return self.fallback_command(Some(task.conditioning), Fault::NonFiniteSetpoint);
         }
-        let (sensor, fault) = if measurement.wrench.iter().all(|x| x.is_finite()) {
-            (measurement.wrench, None)
-        } else {
-            (Vector6::zeros(), Some(Fault::NonFiniteSensor))
-        };
+        let (sensor, fault) = self.supervise_sensor(measurement);
+        let lost = fault == Some(Fault::SensorLost);
 
         let velocity = state.jacobian * qd;
         let motion_error = motion_error(setpoint, &state);
-        let star = self.acceleration_command(setpoint, &motion_error, &velocity, &sensor, fault.is_none());
+        let star = self.acceleration_command(setpoint, &motion_error, &velocity, &sensor, fault.is_none(), lost);
 
         let s = &self.selection;
         let force_feedforward = match self.config.force_feedforward {
+            _ if lost => Vector6::zeros(),
             ForceFeedforward::Sensor => project_force_axes(s, &sensor),
             ForceFeedforward::Desired => project_force_axes(s, &setpoint.wrench),
             ForceFeedforward::None => Vector6::zeros(),
@@ -405,12 +444,35 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
         if !torque.iter().all(|x| x.is_finite()) {
             return self.fallback_command(Some(task.conditioning), Fault::NonFiniteTorque);
         }
-        let saturated = clamp(&mut torque, &self.config.torque_limits);
+        let saturated = match self.config.saturation {
+            Saturation::ScaleDynamics => scale_into_limits(&mut torque, &state.gravity, &self.config.torque_limits),
+            Saturation::ClampPerJoint => clamp(&mut torque, &self.config.torque_limits),
+        };
         self.saturated_last = saturated.iter().any(|&s| s);
         Command { torque, task_force, motion_error, status: Status { conditioning: Some(task.conditioning), saturated, fault } }
     }
 
-    /// `Omega F*_motion + Omega-bar F*_force` (base axes), and the force integral's update.
+    /// The force sample to use this cycle and why it is not the measured one: a fresh finite
+    /// sample is used as is; otherwise the last good one is held for up to `sensor_timeout`
+    /// cycles, after which the sensor is lost.
+    fn supervise_sensor(&mut self, measurement: &Measurement<N>) -> (Vector6<f64>, Option<Fault>) {
+        let finite = measurement.wrench.iter().all(|x| x.is_finite());
+        if finite && measurement.wrench_age == 0 {
+            self.last_wrench = measurement.wrench;
+            self.sensor_missed = 0;
+            return (measurement.wrench, None);
+        }
+        self.sensor_missed = if finite { measurement.wrench_age } else { self.sensor_missed.saturating_add(1) };
+        if finite {
+            // A stale but finite sample is the newest there is.
+            self.last_wrench = measurement.wrench;
+        }
+        let fault = if self.sensor_missed > self.config.sensor_timeout { Fault::SensorLost } else { Fault::SensorHeld };
+        (self.last_wrench, Some(fault))
+    }
+
+    /// `Omega F*_motion + Omega-bar F*_force` (base axes), and the force integral's update. With
+    /// the sensor `lost`, force directions only damp.
     fn acceleration_command(
         &mut self,
         setpoint: &Setpoint,
@@ -418,6 +480,7 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
         velocity: &Vector6<f64>,
         sensor: &Vector6<f64>,
         integrate: bool,
+        lost: bool,
     ) -> Vector6<f64> {
         let (s, motion, force) = (&self.selection, &self.config.motion, &self.config.force);
         let desired_velocity = stack(&setpoint.velocity, &setpoint.angular_velocity);
@@ -434,6 +497,8 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
         for i in 0..6 {
             if s.motion()[i] {
                 star[i] = feedforward[i] + motion.kp[i] * e[i] + motion.kv[i] * ed[i];
+            } else if lost {
+                star[i] = -force.kv[i] * v[i];
             } else {
                 if integrate {
                     let limit = force.integral_limit[i];
@@ -477,6 +542,35 @@ fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
+/// Brings `torque` within `limits` by scaling its part beyond gravity compensation,
+/// `torque = g + alpha (torque - g)` with the largest `alpha` in [0, 1] that fits every joint:
+/// the commanded acceleration keeps its direction and only shrinks, so the arm slows down along
+/// its path instead of being pushed off it. Joints that cannot even hold gravity are clamped.
+/// Says which joints were at their limit.
+fn scale_into_limits<const N: usize>(torque: &mut SVector<f64, N>, gravity: &SVector<f64, N>, limits: &SVector<f64, N>) -> [bool; N] {
+    if (0..N).all(|i| torque[i].abs() <= limits[i]) {
+        return [false; N];
+    }
+    let mut alpha: f64 = 1.0;
+    for i in 0..N {
+        let (g, d) = (gravity[i], torque[i] - gravity[i]);
+        if g.abs() < limits[i] && d != 0.0 {
+            // |g + alpha d| <= limit: alpha <= (limit - g sign(d)) / |d|.
+            let room = (limits[i] - g * d.signum()) / d.abs();
+            alpha = alpha.min(room.max(0.0));
+        }
+    }
+    for i in 0..N {
+        torque[i] = gravity[i] + alpha * (torque[i] - gravity[i]);
+    }
+    let mut saturated = clamp(torque, limits);
+    for i in 0..N {
+        // The joints that set alpha are at their limit (to rounding).
+        saturated[i] |= torque[i].abs() >= limits[i] * (1.0 - 1e-12);
+    }
+    saturated
+}
+
 /// Clamps each joint to `+-limit` and says which were.
 fn clamp<const N: usize>(torque: &mut SVector<f64, N>, limits: &SVector<f64, N>) -> [bool; N] {
     let mut saturated = [false; N];
@@ -505,7 +599,7 @@ mod tests {
     }
 
     fn measurement(q: SVector<f64, 6>, qd: SVector<f64, 6>) -> Measurement<6> {
-        Measurement { q, qd, wrench: Vector6::zeros() }
+        Measurement::new(q, qd, Vector6::zeros())
     }
 
     fn controller() -> UnifiedController<Js10, 6> {
@@ -631,7 +725,7 @@ mod tests {
         let mut noisy = good;
         noisy.wrench[0] = f64::NAN;
         let command = c.step(&setpoint, &noisy);
-        assert_eq!(command.status.fault, Some(Fault::NonFiniteSensor));
+        assert_eq!(command.status.fault, Some(Fault::SensorHeld));
         assert!(command.torque.iter().all(|t| t.is_finite()));
 
         // A model that returns NaN.
@@ -647,6 +741,63 @@ mod tests {
         let command = c.step(&setpoint, &good);
         assert!(matches!(command.status.fault, Some(Fault::Model(_))), "{:?}", command.status);
         assert_eq!(command.torque, SVector::<f64, 6>::zeros());
+    }
+
+    /// A NaN or stale sample holds the last good one (same torque as with it), up to the
+    /// timeout; then the force directions only damp; a fresh sample restores the law.
+    #[test]
+    fn sensor_faults_hold_then_degrade_then_recover() {
+        let mut config = Config::new(1e-3);
+        config.force = ForceGains::uniform(0.1, 1.0, 150.0, 5.0);
+        config.sensor_timeout = 3;
+        let mut c = UnifiedController::new(Js10::default(), config).unwrap();
+        c.set_selection(Selection::force_along(&Vector3::new(-1.0, 0.0, 0.0)).unwrap());
+        let mut m = measurement(home(), qd());
+        let state = Js10::default().cycle(&m.q, &m.qd);
+        let mut setpoint = Setpoint::hold(state.position, state.rotation);
+        setpoint.wrench = Vector6::new(5.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        m.wrench = Vector6::new(4.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let fresh = c.step(&setpoint, &m);
+        assert_eq!(fresh.status.fault, None);
+        let integral = *c.force_integral();
+
+        // A NaN sample: the 4 N reading is held, the integral does not move.
+        let mut nan = m;
+        nan.wrench[0] = f64::NAN;
+        let held = c.step(&setpoint, &nan);
+        assert_eq!(held.status.fault, Some(Fault::SensorHeld));
+        assert_eq!(*c.force_integral(), integral);
+        // Same state, same held reading: the same torque as the fresh cycle, but the integral
+        // term of that cycle (one step's worth) is the only difference.
+        assert!((held.torque - fresh.torque).norm() < 1e-3 * fresh.torque.norm(), "{} vs {}", held.torque, fresh.torque);
+
+        // A stale sample older than the timeout: lost; force axis only damps.
+        let mut stale = m;
+        stale.wrench_age = 4;
+        let lost = c.step(&setpoint, &stale);
+        assert_eq!(lost.status.fault, Some(Fault::SensorLost));
+        let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &Regularization::DEFAULT).unwrap();
+        let v = state.jacobian * m.qd;
+        let selection = *c.selection();
+        let mut star_task = selection.to_task(&(-150.0 * v));
+        let motion_star = selection.to_task(&(5e4 * Vector6::zeros() + 1e3 * (Vector6::zeros() - v)));
+        for i in 0..6 {
+            if selection.motion()[i] {
+                star_task[i] = motion_star[i];
+            }
+        }
+        let expected: SVector<f64, 6> = state.jacobian.transpose() * (task.lambda * selection.to_base(&star_task) + task.mu + task.p);
+        assert!((lost.torque - expected).norm() <= 1e-9 * expected.norm(), "{} vs {}", lost.torque, expected);
+
+        // NaN samples count up to the timeout too.
+        let mut c2 = UnifiedController::new(Js10::default(), config).unwrap();
+        let faults: Vec<_> = (0..5).map(|_| c2.step(&setpoint, &nan).status.fault).collect();
+        assert_eq!(
+            faults,
+            [Some(Fault::SensorHeld), Some(Fault::SensorHeld), Some(Fault::SensorHeld), Some(Fault::SensorLost), Some(Fault::SensorLost)]
+        );
+        // A fresh sample ends it.
+        assert_eq!(c2.step(&setpoint, &m).status.fault, None);
     }
 
     #[test]
@@ -676,6 +827,27 @@ mod tests {
         for i in 0..6 {
             assert!(command.torque[i].abs() <= config.torque_limits[i]);
         }
+    }
+
+    /// Scaling keeps the direction of the part beyond gravity; joints that cannot hold gravity
+    /// are clamped.
+    #[test]
+    fn scaling_into_limits_keeps_the_direction() {
+        let g = SVector::<f64, 3>::new(1.0, -2.0, 0.0);
+        let limits = SVector::<f64, 3>::new(5.0, 5.0, 5.0);
+        let mut t = SVector::<f64, 3>::new(11.0, -2.0, -10.0);
+        let saturated = scale_into_limits(&mut t, &g, &limits);
+        // d = (10, 0, -10): joint 1 allows alpha = (5 - 1) / 10, joint 3 alpha = 5 / 10.
+        assert!((t - SVector::<f64, 3>::new(5.0, -2.0, -4.0)).norm() < 1e-12, "{t}");
+        assert_eq!(saturated, [true, false, false]);
+        let mut within = SVector::<f64, 3>::new(4.0, -4.0, 1.0);
+        assert_eq!(scale_into_limits(&mut within, &g, &limits), [false; 3]);
+        assert_eq!(within, SVector::<f64, 3>::new(4.0, -4.0, 1.0));
+        // Gravity alone beyond joint 2's limit: clamped there, the rest still scaled.
+        let heavy = SVector::<f64, 3>::new(0.0, -7.0, 0.0);
+        let mut t = SVector::<f64, 3>::new(0.0, -9.0, 8.0);
+        let saturated = scale_into_limits(&mut t, &heavy, &limits);
+        assert!(t.iter().zip(limits.iter()).all(|(x, l)| x.abs() <= *l) && saturated[1] && saturated[2], "{t}");
     }
 
     #[test]
@@ -715,7 +887,7 @@ mod tests {
         let qd = SVector::<f64, 7>::from([0.2, -0.1, 0.3, 0.1, -0.2, 0.4, 0.3]);
         let state = model.cycle(&q, &qd);
         let setpoint = Setpoint::hold(state.position, state.rotation);
-        let m = Measurement { q, qd, wrench: Vector6::zeros() };
+        let m = Measurement::new(q, qd, Vector6::zeros());
         let mut config = Config::<7>::new(1e-3);
         let mut plain = UnifiedController::new(model.clone(), config).unwrap();
         config.null_space_damping = 5.0;

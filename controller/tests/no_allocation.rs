@@ -34,7 +34,7 @@ fn step_does_not_allocate() {
     let state = Js10::default().cycle(&q, &qd);
     let mut setpoint = Setpoint::hold(state.position + Vector3::new(0.01, 0.0, 0.0), state.rotation);
     setpoint.wrench = Vector6::new(5.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let measurement = Measurement { q, qd, wrench: Vector6::new(4.0, 0.1, 0.0, 0.0, 0.0, 0.0) };
+    let measurement = Measurement::new(q, qd, Vector6::new(4.0, 0.1, 0.0, 0.0, 0.0, 0.0));
     let singular = Measurement { q: SVector::zeros(), ..measurement };
     let blind = Measurement { q: SVector::repeat(f64::NAN), ..measurement };
     let selection = Selection::force_along(&Vector3::new(-1.0, 0.2, 0.0)).unwrap();

@@ -142,6 +142,7 @@ struct RawLink {
 
 /// `mesh = { file = "link2.stl", density = 2700 }`: the CAD tool's mass-properties step.
 #[derive(Deserialize)]
+#[cfg_attr(not(feature = "mesh"), allow(dead_code))]
 #[serde(deny_unknown_fields)]
 struct RawMesh {
     /// STL (binary or ASCII) or OBJ, relative to the table's directory.

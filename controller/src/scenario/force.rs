@@ -6,9 +6,9 @@
 use super::{RunOptions, ScenarioError, Supervisor, Timing, js10_plant, js10_table, run_loop};
 use crate::model::Js10;
 use crate::selection::Selection;
-use crate::sim::{Impact, ImpactDetector, Simulator, Wall, WristSensor};
+use crate::sim::{Impact, ImpactDetector, SensorFault, Simulator, Wall, WristSensor};
 use crate::trajectory::LinearMove;
-use crate::unified::{Command, Config, ForceGains, Measurement, Setpoint, UnifiedController};
+use crate::unified::{Command, Config, Fault, ForceGains, Measurement, Setpoint, UnifiedController};
 use crate::{Log, RobotDynamics};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
@@ -39,6 +39,24 @@ pub struct ForceScenario {
     pub sensor_cutoff: Option<f64>,
     pub seed: u64,
     pub force_gains: ForceGains,
+    /// Faults injected into the loop (none by default).
+    pub faults: FaultPlan,
+}
+
+/// Faults to inject into the force scenario, each at a time after the start (s).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct FaultPlan {
+    /// The sensor fails from `start` for `duration` s.
+    pub sensor: Option<SensorOutage>,
+    /// The wall's stiffness becomes `stiffness` (N/m) at `time` (s): another material.
+    pub wall_stiffness: Option<(f64, f64)>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensorOutage {
+    pub fault: SensorFault,
+    pub start: f64,
+    pub duration: f64,
 }
 
 impl Default for ForceScenario {
@@ -72,6 +90,7 @@ impl Default for ForceScenario {
                 kv: Vector6::repeat(150.0),
                 integral_limit: Vector6::repeat(5.0),
             },
+            faults: FaultPlan::default(),
         }
     }
 }
@@ -103,13 +122,20 @@ pub struct ForceRun {
     pub tangential_drift: f64,
     pub saturated_cycles: usize,
     pub fault_cycles: usize,
+    /// Cycles on which the controller held the last good sensor sample, and on which it had
+    /// lost the sensor (force directions only damping).
+    pub sensor_held_cycles: usize,
+    pub sensor_lost_cycles: usize,
     pub log: Log,
     pub timing: Timing,
 }
 
 impl ForceRun {
+    /// Every logged signal finite, but for the raw sensor reading `f_meas`, which records an
+    /// injected NaN sample as it came.
     pub fn is_finite(&self) -> bool {
-        (0..self.log.rows()).all(|r| self.log.row(r).iter().all(|v| v.is_finite()))
+        let raw = self.log.columns().iter().position(|c| c == "f_meas");
+        (0..self.log.rows()).all(|r| self.log.row(r).iter().enumerate().all(|(i, v)| Some(i) == raw || v.is_finite()))
     }
 }
 
@@ -165,6 +191,9 @@ pub fn run(scenario: &ForceScenario, options: &RunOptions) -> Result<ForceRun, S
     let mut controller = UnifiedController::new(Js10::default(), config)?;
 
     let mut supervisor = Contact::new(scenario, approach, orientation, detector, wall);
+    if let Some((_, k)) = scenario.faults.wall_stiffness {
+        Wall::new(*wall.point(), wall.normal().into_inner(), k, wall.damping()).map_err(|e| parameter(&e))?;
+    }
     let timing = run_loop(&mut sim, &mut controller, scenario.duration, options, &mut supervisor)?;
     Ok(supervisor.finish(scenario, timing))
 }
@@ -178,8 +207,11 @@ struct Contact {
     force_setpoint: f64,
     /// After the impact: the position held along the wall and the estimated normal.
     contact: Option<(Vector3<f64>, Vector3<f64>)>,
+    plan: FaultPlan,
     saturated: usize,
     faults: usize,
+    held: usize,
+    lost: usize,
     log: Log,
 }
 
@@ -194,8 +226,11 @@ impl Contact {
             wall,
             force_setpoint: scenario.force_setpoint,
             contact: None,
+            plan: scenario.faults,
             saturated: 0,
             faults: 0,
+            held: 0,
+            lost: 0,
             log,
         }
     }
@@ -235,6 +270,8 @@ impl Contact {
             tangential_drift: in_contact.iter().map(|&i| drift[i]).fold(0.0, f64::max),
             saturated_cycles: self.saturated,
             fault_cycles: self.faults,
+            sensor_held_cycles: self.held,
+            sensor_lost_cycles: self.lost,
             log: self.log,
             timing,
         }
@@ -242,6 +279,22 @@ impl Contact {
 }
 
 impl<R: RobotDynamics<6>> Supervisor<R> for Contact {
+    fn disturb(&mut self, time: f64, sim: &mut Simulator<6>) {
+        if let Some(outage) = self.plan.sensor {
+            let active = time >= outage.start && time < outage.start + outage.duration;
+            sim.inject_sensor_fault(active.then_some(outage.fault));
+        }
+        if let Some((at, stiffness)) = self.plan.wall_stiffness
+            && time >= at
+            && self.wall.stiffness() != stiffness
+            && let Ok(wall) = Wall::new(*self.wall.point(), self.wall.normal().into_inner(), stiffness, self.wall.damping())
+        {
+            // Checked in `run`; the supervisor's copy is what the log measures against.
+            self.wall = wall;
+            sim.set_wall(Some(wall));
+        }
+    }
+
     fn setpoint(&mut self, time: f64, measurement: &Measurement<6>, controller: &mut UnifiedController<R, 6>) -> Setpoint {
         if self.contact.is_none()
             && let Some(impact) = self.detector.update(time, &measurement.wrench)
@@ -281,6 +334,8 @@ impl<R: RobotDynamics<6>> Supervisor<R> for Contact {
         };
         self.saturated += command.status.is_saturated() as usize;
         self.faults += command.status.fault.is_some() as usize;
+        self.held += (command.status.fault == Some(Fault::SensorHeld)) as usize;
+        self.lost += (command.status.fault == Some(Fault::SensorLost)) as usize;
         let (p, tau) = (setpoint.position, command.torque);
         self.log.push(&[
             time,

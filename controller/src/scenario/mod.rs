@@ -104,6 +104,8 @@ pub fn js10_plant(options: &RunOptions) -> Result<Simulator<6>, ScenarioError> {
 
 /// What a scenario's loop asks of it every control cycle.
 pub(crate) trait Supervisor<R> {
+    /// Changes the plant or its sensor before the cycle at `time` measures (fault injection).
+    fn disturb(&mut self, _time: f64, _sim: &mut Simulator<6>) {}
     /// The setpoint for the cycle at `time`; may switch the controller's selection.
     fn setpoint(&mut self, time: f64, measurement: &Measurement<6>, controller: &mut UnifiedController<R, 6>) -> Setpoint;
     /// Records the cycle.
@@ -126,8 +128,10 @@ pub(crate) fn run_loop<R: RobotDynamics<6>>(
     let cycles = (duration / period).round() as usize;
     let mut timing = Timing::with_capacity(cycles);
     let start = Instant::now();
+    let mut pacer = Pacer::new(Duration::from_secs_f64(period));
     for k in 0..cycles {
         let time = k as f64 * period;
+        supervisor.disturb(time, sim);
         let measurement = sim.measure(period);
         let setpoint = supervisor.setpoint(time, &measurement, controller);
         let before = Instant::now();
@@ -136,24 +140,65 @@ pub(crate) fn run_loop<R: RobotDynamics<6>>(
         supervisor.record(time, &setpoint, &measurement, &command, sim);
         sim.advance(&command.torque, period)?;
         if options.realtime {
-            let deadline = start + Duration::from_secs_f64((k + 1) as f64 * period);
-            timing.record_deadline(pace_until(deadline));
+            timing.record_deadline(pacer.wait());
         }
     }
     timing.finish(start.elapsed(), cycles as f64 * period);
     Ok(timing)
 }
 
-/// Waits for `deadline` by spinning, as a control loop on a dedicated core does: measured here, a
-/// sleep to within 200 us of the deadline let the scheduler wake the loop too late on about 0.3 %
-/// of the cycles and doubled the next step's time (cold caches); spinning missed none. Returns
-/// whether the deadline had already passed when the cycle's work was done.
-fn pace_until(deadline: Instant) -> bool {
-    if Instant::now() > deadline {
-        return true;
+/// Paces a loop to a fixed period on the wall clock.
+///
+/// It waits by spinning, as a control loop on a dedicated core does: measured here, a sleep to
+/// within 200 us of the deadline let the scheduler wake the loop too late on about 0.3 % of the
+/// cycles and doubled the next step's time (cold caches); spinning missed none.
+///
+/// An overrun (the cycle's work ended after its deadline) is counted and the schedule slips: the
+/// next deadline is one period after now, so the loop does not run late cycles back to back to
+/// catch up (which would hand the plant a burst of commands computed on stale timing).
+pub(crate) struct Pacer {
+    period: Duration,
+    deadline: Instant,
+}
+
+impl Pacer {
+    pub(crate) fn new(period: Duration) -> Self {
+        Pacer { period, deadline: Instant::now() + period }
     }
-    while Instant::now() < deadline {
-        std::hint::spin_loop();
+
+    /// Waits for the current deadline and sets the next; returns whether it had been missed.
+    pub(crate) fn wait(&mut self) -> bool {
+        let now = Instant::now();
+        if now > self.deadline {
+            self.deadline = now + self.period;
+            return true;
+        }
+        while Instant::now() < self.deadline {
+            std::hint::spin_loop();
+        }
+        self.deadline += self.period;
+        false
     }
-    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One overrun is one miss; the schedule then slips instead of bursting to catch up.
+    #[test]
+    fn an_overrun_counts_once_and_the_schedule_slips() {
+        let period = Duration::from_millis(2);
+        let mut pacer = Pacer::new(period);
+        assert!(!pacer.wait());
+        // A step that takes three periods.
+        std::thread::sleep(period * 3);
+        assert!(pacer.wait());
+        // The next cycles have their full period again: no misses, and each one waits.
+        for _ in 0..3 {
+            let before = Instant::now();
+            assert!(!pacer.wait());
+            assert!(before.elapsed() >= period / 2, "{:?}", before.elapsed());
+        }
+    }
 }

@@ -19,12 +19,14 @@ pub struct MotionScenario {
     /// The controller's model is the generated JS-10 scaled by `1 + mismatch` (0: exact).
     pub mismatch: f64,
     pub gains: MotionGains,
+    /// Replaces the table's torque limits (N m), e.g. to provoke saturation.
+    pub torque_limits: Option<[f64; 6]>,
 }
 
 impl Default for MotionScenario {
     /// The paper's: exact model, eq. 18 gains.
     fn default() -> Self {
-        MotionScenario { mismatch: 0.0, gains: MotionGains::PAPER }
+        MotionScenario { mismatch: 0.0, gains: MotionGains::PAPER, torque_limits: None }
     }
 }
 
@@ -61,6 +63,9 @@ pub fn run(scenario: &MotionScenario, options: &RunOptions) -> Result<MotionRun,
         .ok_or_else(|| ScenarioError::Parameter(format!("mismatch {}: 1 + e must be > 0", scenario.mismatch)))?;
     let mut config = Config::new(options.control_period).with_table_limits(&js10_table()?)?;
     config.motion = scenario.gains;
+    if let Some(limits) = scenario.torque_limits {
+        config.torque_limits = limits.into();
+    }
     let mut controller = UnifiedController::new(model, config)?;
 
     let (start, orientation) = sim.end_effector();

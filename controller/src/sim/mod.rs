@@ -12,7 +12,7 @@ mod contact;
 mod sensor;
 
 pub use contact::{Contact, Wall, WallError};
-pub use sensor::{Impact, ImpactDetector, WristSensor};
+pub use sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
 
 use crate::unified::Measurement;
 use codegen::numeric::{Model, Vector};
@@ -154,7 +154,19 @@ impl<const N: usize> Simulator<N> {
     /// wrench, `dt` s after its previous reading.
     pub fn measure(&mut self, dt: f64) -> Measurement<N> {
         let wrench = self.contact_wrench();
-        Measurement { q: self.q, qd: self.qd, wrench: self.sensor.read(&wrench, dt) }
+        let (wrench, wrench_age) = self.sensor.sample(&wrench, dt);
+        Measurement { q: self.q, qd: self.qd, wrench, wrench_age }
+    }
+
+    /// Starts or ends a sensor fault (fault injection).
+    pub fn inject_sensor_fault(&mut self, fault: Option<SensorFault>) {
+        self.sensor.inject(fault);
+    }
+
+    /// Replaces the environment (e.g. the wall turns stiffer): takes effect from the next step.
+    pub fn set_wall(&mut self, wall: Option<Wall>) {
+        self.wall = wall;
+        self.contact = self.contact_at(&self.q.clone(), &self.qd.clone());
     }
 
     /// The true wrench the end effector exerts on the wall (N; N m), base axes.

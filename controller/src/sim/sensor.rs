@@ -16,12 +16,31 @@ pub struct WristSensor {
     cutoff: Option<f64>,
     rng: SmallRng,
     filtered: Option<Vector6<f64>>,
+    /// An injected fault, and the last sample delivered with its age (periods).
+    fault: Option<SensorFault>,
+    last: (Vector6<f64>, u32),
+}
+
+/// A sensor failure to inject.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SensorFault {
+    /// No new samples: the driver repeats the last one, older by one period each read.
+    Dropout,
+    /// Samples arrive but hold NaN (a corrupted packet).
+    NotANumber,
 }
 
 impl WristSensor {
     /// A perfect sensor: no noise, no filter.
     pub fn ideal() -> Self {
-        WristSensor { noise: (0.0, 0.0), cutoff: None, rng: SmallRng::seed_from_u64(0), filtered: None }
+        WristSensor {
+            noise: (0.0, 0.0),
+            cutoff: None,
+            rng: SmallRng::seed_from_u64(0),
+            filtered: None,
+            fault: None,
+            last: (Vector6::zeros(), 0),
+        }
     }
 
     /// Noise `force_noise` N and `moment_noise` N m (standard deviations), a low-pass filter at
@@ -32,7 +51,30 @@ impl WristSensor {
         if !ok(force_noise) || !ok(moment_noise) || cutoff.is_some_and(|c| !(c.is_finite() && c > 0.0)) {
             return None;
         }
-        Some(WristSensor { noise: (force_noise, moment_noise), cutoff, rng: SmallRng::seed_from_u64(seed), filtered: None })
+        Some(WristSensor {
+            noise: (force_noise, moment_noise),
+            cutoff,
+            rng: SmallRng::seed_from_u64(seed),
+            filtered: None,
+            fault: None,
+            last: (Vector6::zeros(), 0),
+        })
+    }
+
+    /// Starts (`Some`) or ends (`None`) an injected fault.
+    pub fn inject(&mut self, fault: Option<SensorFault>) {
+        self.fault = fault;
+    }
+
+    /// One sample of the true contact `wrench`, `dt` s after the previous one, with its age in
+    /// periods (0: taken now). An injected fault changes what is delivered.
+    pub fn sample(&mut self, wrench: &Vector6<f64>, dt: f64) -> (Vector6<f64>, u32) {
+        self.last = match self.fault {
+            None => (self.read(wrench, dt), 0),
+            Some(SensorFault::Dropout) => (self.last.0, self.last.1.saturating_add(1)),
+            Some(SensorFault::NotANumber) => (Vector6::repeat(f64::NAN), 0),
+        };
+        self.last
     }
 
     /// One reading of the true contact `wrench`, `dt` s after the previous one.
@@ -150,6 +192,20 @@ mod tests {
         }
         let expected = 1.0 - (-(steps as f64) * 1e-3 / tau).exp();
         assert!((y[0] - expected).abs() < 1e-12, "{} vs {expected}", y[0]);
+    }
+
+    #[test]
+    fn injected_faults_change_the_samples() {
+        let mut s = WristSensor::ideal();
+        let w = Vector6::repeat(2.0);
+        assert_eq!(s.sample(&w, 1e-3), (w, 0));
+        s.inject(Some(SensorFault::Dropout));
+        assert_eq!(s.sample(&(w * 3.0), 1e-3), (w, 1));
+        assert_eq!(s.sample(&(w * 3.0), 1e-3), (w, 2));
+        s.inject(Some(SensorFault::NotANumber));
+        assert!(s.sample(&w, 1e-3).0.iter().all(|x| x.is_nan()));
+        s.inject(None);
+        assert_eq!(s.sample(&(w * 3.0), 1e-3), (w * 3.0, 0));
     }
 
     #[test]
