@@ -1,5 +1,8 @@
 //! From a validated robot to the generated module's source and its report.
 
+// Index loops over (symmetric) matrices read as the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use crate::constants::{Combined, Term, form_formula, parameter_name};
 use crate::derive::{self, Derived};
 use crate::emit::{self, Naming, body, f64_tokens, horner, index, nested};
@@ -99,19 +102,22 @@ struct Function {
     ret: TokenStream,
     graph: Graph,
     outputs: Vec<Id>,
-    build: Box<dyn Fn(&[TokenStream]) -> TokenStream>,
+    build: Shape,
     /// Built by symbolic execution of the recursive algorithms (joint angles, not angle sums).
     fused: bool,
 }
 
-fn matrix_shape(rows: usize, cols: usize) -> Box<dyn Fn(&[TokenStream]) -> TokenStream> {
+/// Arranges a function's outputs into its return value's token shape (a matrix, a vector, ...).
+type Shape = Box<dyn Fn(&[TokenStream]) -> TokenStream>;
+
+fn matrix_shape(rows: usize, cols: usize) -> Shape {
     Box::new(move |outs: &[TokenStream]| {
         let r: Vec<Vec<TokenStream>> = (0..rows).map(|i| outs[i * cols..(i + 1) * cols].to_vec()).collect();
         nested(&r)
     })
 }
 
-fn vector_shape() -> Box<dyn Fn(&[TokenStream]) -> TokenStream> {
+fn vector_shape() -> Shape {
     Box::new(|outs: &[TokenStream]| quote!([#(#outs),*]))
 }
 

@@ -121,8 +121,8 @@ impl Graph {
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.literal(a), self.literal(b)) {
             (Some(x), Some(y)) => return self.lit(x + y),
-            (Some(x), _) if x == 0.0 => return b,
-            (_, Some(y)) if y == 0.0 => return a,
+            (Some(0.0), _) => return b,
+            (_, Some(0.0)) => return a,
             _ => {}
         }
         // (-a) + (-b) = -(a + b); a + (-b) = a - b; (-a) + b = b - a. Negations stay outside,
@@ -144,8 +144,8 @@ impl Graph {
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         match (self.literal(a), self.literal(b)) {
             (Some(x), Some(y)) => return self.lit(x - y),
-            (_, Some(y)) if y == 0.0 => return a,
-            (Some(x), _) if x == 0.0 => return self.neg(b),
+            (_, Some(0.0)) => return a,
+            (Some(0.0), _) => return self.neg(b),
             _ => {}
         }
         if a == b {
@@ -174,11 +174,11 @@ impl Graph {
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         match (self.literal(a), self.literal(b)) {
             (Some(x), Some(y)) => return self.lit(x * y),
-            (Some(x), _) | (_, Some(x)) if x == 0.0 => return self.zero(),
-            (Some(x), _) if x == 1.0 => return b,
-            (_, Some(y)) if y == 1.0 => return a,
-            (Some(x), _) if x == -1.0 => return self.neg(b),
-            (_, Some(y)) if y == -1.0 => return self.neg(a),
+            (Some(0.0), _) | (_, Some(0.0)) => return self.zero(),
+            (Some(1.0), _) => return b,
+            (_, Some(1.0)) => return a,
+            (Some(-1.0), _) => return self.neg(b),
+            (_, Some(-1.0)) => return self.neg(a),
             _ => {}
         }
         // Pull negations out so that (-a) b and a (-b) share the node a b.

@@ -14,6 +14,9 @@
 //! - with feature `symbolic`: [`derive`] (Symbolica), [`constants`] (combined inertia constants),
 //!   [`emit`] (quote / syn / prettyplease), [`generate`] and the build-script [`Builder`].
 
+// The builder's example is a build script: its `fn main` is the point.
+#![allow(clippy::needless_doctest_main)]
+
 pub mod ir;
 #[cfg(feature = "mesh")]
 pub mod mesh;

@@ -588,7 +588,7 @@ impl Inertia {
     }
 
     /// Child inertia (child origin and axes) in the parent frame of the constant transform `t`.
-    fn to_parent(&self, g: &mut Graph, t: &Rigid) -> Inertia {
+    fn in_parent(&self, g: &mut Graph, t: &Rigid) -> Inertia {
         self.rotate(g, &t.r).shift(g, t.p)
     }
 
@@ -644,13 +644,13 @@ impl Inertia {
 /// invariant part of link j moves to link j-1 (through the constant `tree_j`, as the invariant
 /// part is the same in `J_j` and `K_j`); that of link 1 rides on the base and drops out.
 fn link_inertias(g: &mut Graph, chain: &Chain, params: &[[Id; 11]], group: bool) -> Vec<Inertia> {
-    let mut links: Vec<Inertia> = params.iter().zip(&chain.after).map(|(p, after)| Inertia::from_params(p).to_parent(g, after)).collect();
+    let mut links: Vec<Inertia> = params.iter().zip(&chain.after).map(|(p, after)| Inertia::from_params(p).in_parent(g, after)).collect();
     if group {
         for j in (0..chain.len()).rev() {
             let (moving, fixed) = links[j].split(g, &chain.joints[j].motion);
             links[j] = moving;
             if j > 0 {
-                let up = fixed.to_parent(g, &chain.joints[j].tree);
+                let up = fixed.in_parent(g, &chain.joints[j].tree);
                 links[j - 1] = links[j - 1].add(g, &up);
             }
         }
@@ -727,7 +727,7 @@ fn crba_and_gravity(g: &mut Graph, chain: &Chain, links: &[Inertia], armature: &
                 (f, m) = chain.joints[i].wrench_to_parent(g, f, m);
             }
         }
-        let up = ck.to_parent(g, &jt.tree);
+        let up = ck.in_parent(g, &jt.tree);
         composite = links[j - 1].add(g, &up);
     }
     (a, tau_g)

@@ -12,6 +12,9 @@
 //! ends as a [`trig::TrigSum`]: trigonometric monomials times linear forms in the parameters,
 //! which [`crate::constants`] turns into combined inertia constants.
 
+// Index loops over (symmetric) matrices read as the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 pub mod trig;
 pub mod worker;
 
