@@ -43,10 +43,10 @@ pub enum Error {
         path: PathBuf,
         source: std::io::Error,
     },
-    /// The emitted tokens did not parse as Rust: a generator bug.
-    Emit {
+    /// Generation failed after the table was read (a generator bug).
+    Generate {
         table: PathBuf,
-        source: syn::Error,
+        source: crate::generate::GenerateError,
     },
 }
 
@@ -56,9 +56,7 @@ impl fmt::Display for Error {
             Error::Table(e) => write!(f, "{e}"),
             Error::NoOutDir => write!(f, "no output directory: call Builder::out_dir or run from a build script (OUT_DIR)"),
             Error::Io { path, source } => write!(f, "cannot write {}: {source}", path.display()),
-            Error::Emit { table, source } => {
-                write!(f, "internal error: code generated for {} is not valid Rust: {source}", table.display())
-            }
+            Error::Generate { table, source } => write!(f, "{}: {source}", table.display()),
         }
     }
 }
@@ -131,12 +129,13 @@ impl Builder {
             }
             let robot = loaded.robot;
             let source = table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-            let generated = generate(&robot, &source).map_err(|source| Error::Emit { table: table.clone(), source })?;
+            let generated = generate(&robot, &source).map_err(|source| Error::Generate { table: table.clone(), source })?;
             let module = module_name(table);
             let code = out_dir.join(format!("{module}.rs"));
             let report_path = out_dir.join(format!("{module}.report.json"));
             write_if_changed(&code, generated.code.as_bytes())?;
-            let json = serde_json::to_string_pretty(&generated.report).expect("reports serialize");
+            let json =
+                serde_json::to_string_pretty(&generated.report).map_err(|e| Error::Io { path: report_path.clone(), source: e.into() })?;
             std::fs::write(&report_path, json).map_err(|source| Error::Io { path: report_path.clone(), source })?;
             outputs.push(Output { module, code, report_path, report: generated.report });
         }

@@ -140,6 +140,8 @@ pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec
     let mut exprs: Vec<Option<(TokenStream, Prec)>> = vec![None; g.len()];
     for &id in &order {
         let k = id.0 as usize;
+        // Invariant of the topological order, not reachable from input: a generator bug.
+        #[allow(clippy::expect_used)]
         let operand = |x: Id, exprs: &Vec<Option<(TokenStream, Prec)>>| exprs[x.0 as usize].clone().expect("operands come first");
         let wrap = |(e, p): (TokenStream, Prec), max: Prec| if p > max { quote!((#e)) } else { e };
         let binary = |a: Id, b: Id, exprs: &Vec<Option<(TokenStream, Prec)>>, prec: Prec| {
@@ -197,6 +199,8 @@ pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec
             (e, prec)
         });
     }
+    // Every output is in `order` by construction, not by input: a generator bug otherwise.
+    #[allow(clippy::expect_used)]
     let outs = outputs.iter().map(|o| exprs[o.0 as usize].clone().expect("outputs are reachable").0).collect();
     (stmts, outs)
 }

@@ -129,24 +129,51 @@ fn vector_shape() -> Shape {
 /// derived and the one with fewer operations for A, B, C and g is kept.
 ///
 /// Runs on the Symbolica thread (see [`derive::worker`]), so it may be called from any thread.
-pub fn generate(robot: &Robot, source: &str) -> Result<Generated, syn::Error> {
+/// The robot is validated first (a robot built in code may hold anything).
+pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError> {
+    robot.validate().map_err(GenerateError::Invalid)?;
     let (robot, source) = (robot.clone(), source.to_string());
-    derive::worker::on_symbolica_thread(move || generate_here(&robot, &source)).expect("the Symbolica thread stopped (a generator bug)")
+    derive::worker::on_symbolica_thread(move || generate_here(&robot, &source))
+        .ok_or(GenerateError::SymbolicaThread)?
+        .map_err(GenerateError::Emit)
 }
+
+/// Why no code was generated.
+#[derive(Debug)]
+pub enum GenerateError {
+    /// The robot breaks a table rule (only for robots built in code: tables are validated when read).
+    Invalid(crate::model::ValidationErrors),
+    /// The emitted tokens did not parse as Rust: a generator bug.
+    Emit(syn::Error),
+    /// The Symbolica worker thread is gone (it panicked earlier in this process): a generator bug.
+    SymbolicaThread,
+}
+
+impl std::fmt::Display for GenerateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GenerateError::Invalid(e) => write!(f, "invalid robot:\n{e}"),
+            GenerateError::Emit(e) => write!(f, "internal error: the emitted code is not valid Rust: {e}"),
+            GenerateError::SymbolicaThread => f.write_str("internal error: the Symbolica worker thread stopped"),
+        }
+    }
+}
+
+impl std::error::Error for GenerateError {}
 
 fn generate_here(robot: &Robot, source: &str) -> Result<Generated, syn::Error> {
     let start = Instant::now();
     let with_sums = derive::angle_sums(robot);
     let plain = derive::joint_angles(robot);
-    let mut best: Option<Generated> = None;
-    for angles in if with_sums == plain { vec![plain] } else { vec![with_sums, plain] } {
-        let candidate = generate_with(robot, source, angles, start)?;
-        let ops = |g: &Generated| g.report.function(AKB_TOTAL).map_or(usize::MAX, |f| f.operations);
-        if best.as_ref().is_none_or(|b| ops(&candidate) < ops(b)) {
-            best = Some(candidate);
+    let ops = |g: &Generated| g.report.function(AKB_TOTAL).map_or(usize::MAX, |f| f.operations);
+    let mut best = generate_with(robot, source, plain.clone(), start)?;
+    if with_sums != plain {
+        let candidate = generate_with(robot, source, with_sums, start)?;
+        // Ties keep the angle sums, as before: fewer distinct trigonometric inputs.
+        if ops(&candidate) <= ops(&best) {
+            best = candidate;
         }
     }
-    let mut best = best.expect("at least one basis");
     best.report.generation_seconds = start.elapsed().as_secs_f64();
     Ok(best)
 }

@@ -14,6 +14,8 @@
 //! - with feature `symbolic`: [`derive`] (Symbolica), [`constants`] (combined inertia constants),
 //!   [`emit`] (quote / syn / prettyplease), [`generate`] and the build-script [`Builder`].
 
+// No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 // The builder's example is a build script: its `fn main` is the point.
 #![allow(clippy::needless_doctest_main)]
 

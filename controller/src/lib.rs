@@ -12,6 +12,8 @@
 //! - [`trajectory`]: linear segments with parabolic blends (Craig ch. 7) for straight lines and
 //!   circles in operational space, and the paper's section 4.1 path.
 
+// No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 mod linalg;
 pub mod model;
 pub mod operational_space;

@@ -23,7 +23,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         eprintln!("warning: {w}");
     }
     let source = args.table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let generated = generate(&loaded.robot, &source).map_err(|e| format!("internal error: emitted code is not valid Rust: {e}"))?;
+    let generated = generate(&loaded.robot, &source).map_err(|e| e.to_string())?;
     std::fs::write(&args.output, &generated.code).map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&generated.report).map_err(|e| e.to_string())?;

@@ -18,6 +18,7 @@
 pub mod trig;
 pub mod worker;
 
+use crate::generate::GenerateError;
 use crate::model::{JointKind, Robot, Transform};
 use crate::symexec::{LinkParameter, parameter_value};
 use std::sync::Arc;
@@ -65,8 +66,10 @@ pub fn snap(x: f64) -> f64 {
     }
 }
 
+/// `x` as an exact rational. Every entry point validates the robot first, so `x` is finite; a
+/// non-finite value (unreachable) would become 0 rather than abort the build script.
 fn rational(x: f64) -> Rational {
-    Rational::try_from(snap(x)).expect("validated tables hold finite numbers")
+    Rational::try_from(snap(x)).unwrap_or_else(|_| Rational::zero())
 }
 
 struct Algebra {
@@ -214,16 +217,17 @@ pub fn joint_angles(robot: &Robot) -> Vec<Vec<usize>> {
     (0..robot.dof()).map(|i| vec![i]).collect()
 }
 
-/// Derives A, B, C and g of a validated robot with the angle sums of [`angle_sums`].
-pub fn derive(robot: &Robot) -> Derived {
+/// Derives A, B, C and g of a robot with the angle sums of [`angle_sums`].
+pub fn derive(robot: &Robot) -> Result<Derived, GenerateError> {
     derive_with_angles(robot, angle_sums(robot))
 }
 
 /// Derives A, B, C and g with the given trigonometric slots (see [`Derived::angles`]), on the
-/// Symbolica thread ([`worker`]).
-pub fn derive_with_angles(robot: &Robot, angles: Vec<Vec<usize>>) -> Derived {
+/// Symbolica thread ([`worker`]). The robot is validated first.
+pub fn derive_with_angles(robot: &Robot, angles: Vec<Vec<usize>>) -> Result<Derived, GenerateError> {
+    robot.validate().map_err(GenerateError::Invalid)?;
     let robot = robot.clone();
-    worker::on_symbolica_thread(move || derive_here(&robot, angles)).expect("the Symbolica thread stopped (a generator bug)")
+    worker::on_symbolica_thread(move || derive_here(&robot, angles)).ok_or(GenerateError::SymbolicaThread)
 }
 
 /// [`derive_with_angles`] on the calling thread, which must be the Symbolica thread.

@@ -17,14 +17,13 @@ static WORKER: OnceLock<Mutex<Sender<Job>>> = OnceLock::new();
 pub fn on_symbolica_thread<R: Send + 'static>(f: impl FnOnce() -> R + Send + 'static) -> Option<R> {
     let sender = WORKER.get_or_init(|| {
         let (tx, rx) = mpsc::channel::<Job>();
-        std::thread::Builder::new()
-            .name("symbolica".into())
-            .spawn(move || {
-                for job in rx {
-                    job();
-                }
-            })
-            .expect("spawning the Symbolica thread");
+        // If the thread cannot be spawned, `rx` is dropped with the closure: every send then
+        // fails and callers get `None`.
+        let _ = std::thread::Builder::new().name("symbolica".into()).spawn(move || {
+            for job in rx {
+                job();
+            }
+        });
         Mutex::new(tx)
     });
     let (tx, rx) = mpsc::sync_channel(1);
