@@ -168,16 +168,23 @@ impl Pacer {
 
     /// Waits for the current deadline and sets the next; returns whether it had been missed.
     pub(crate) fn wait(&mut self) -> bool {
-        let now = Instant::now();
-        if now > self.deadline {
-            self.deadline = now + self.period;
-            return true;
-        }
-        while Instant::now() < self.deadline {
+        let (missed, until) = self.advance(Instant::now());
+        while Instant::now() < until {
             std::hint::spin_loop();
         }
+        missed
+    }
+
+    /// The schedule's logic at time `now`: whether the deadline was missed, and until when to
+    /// wait (now, after a miss: the schedule slips to one period from now).
+    fn advance(&mut self, now: Instant) -> (bool, Instant) {
+        if now > self.deadline {
+            self.deadline = now + self.period;
+            return (true, now);
+        }
+        let until = self.deadline;
         self.deadline += self.period;
-        false
+        (false, until)
     }
 }
 
@@ -188,17 +195,25 @@ mod tests {
     /// One overrun is one miss; the schedule then slips instead of bursting to catch up.
     #[test]
     fn an_overrun_counts_once_and_the_schedule_slips() {
-        let period = Duration::from_millis(2);
-        let mut pacer = Pacer::new(period);
-        assert!(!pacer.wait());
-        // A step that takes three periods.
-        std::thread::sleep(period * 3);
-        assert!(pacer.wait());
-        // The next cycles have their full period again: no misses, and each one waits.
-        for _ in 0..3 {
-            let before = Instant::now();
-            assert!(!pacer.wait());
-            assert!(before.elapsed() >= period / 2, "{:?}", before.elapsed());
-        }
+        let period = Duration::from_millis(1);
+        let start = Instant::now();
+        let mut pacer = Pacer { period, deadline: start + period };
+        // On time: wait for the deadline.
+        assert_eq!(pacer.advance(start + period / 2), (false, start + period));
+        // A step that ends 2.5 periods late: one miss, no wait, the next deadline a period on.
+        let late = start + period * 4 + period / 2;
+        assert_eq!(pacer.advance(late), (true, late));
+        // The following cycles are on time again and each waits its full period: no burst.
+        assert_eq!(pacer.advance(late + period / 10), (false, late + period));
+        assert_eq!(pacer.advance(late + period + period / 10), (false, late + period * 2));
+    }
+
+    /// With the real clock, waiting reaches the deadline.
+    #[test]
+    fn waiting_reaches_the_deadline() {
+        let mut pacer = Pacer::new(Duration::from_millis(2));
+        let start = Instant::now();
+        pacer.wait();
+        assert!(start.elapsed() >= Duration::from_millis(1));
     }
 }
