@@ -64,9 +64,14 @@ fn joint(frames: bool) -> impl Strategy<Value = JointSpec> {
         .prop_map(|(prismatic, geometry, mass, com, moments, axes)| JointSpec { prismatic, geometry, mass, com, moments, axes })
 }
 
-/// A robot as TOML text.
+/// A robot of 1 to 7 joints as TOML text.
 fn robot() -> impl Strategy<Value = String> {
-    (prop_oneof![Just("standard"), Just("modified"), Just("frames")], 1..=7usize, prop::array::uniform3(-0.2..0.2f64))
+    robot_of(1..=7)
+}
+
+/// A robot as TOML text with `joints` joints.
+fn robot_of(joints: std::ops::RangeInclusive<usize>) -> impl Strategy<Value = String> {
+    (prop_oneof![Just("standard"), Just("modified"), Just("frames")], joints, prop::array::uniform3(-0.2..0.2f64))
         .prop_flat_map(|(convention, n, tool)| (Just(convention), prop::collection::vec(joint(convention == "frames"), n), Just(tool)))
         .prop_map(|(convention, joints, tool)| {
             let mut t = format!("name = \"random\"\nconvention = \"{convention}\"\nangle_unit = \"deg\"\n");
@@ -190,5 +195,55 @@ proptest! {
             graph_matches_numeric::<N>(&robot, &seed)?;
             urdf_round_trip::<N>(&robot, &seed)?;
         }, _ => unreachable!())
+    }
+}
+
+/// The Symbolica derivation (A, B, C, g in the AKB form the emitted `mass_matrix`,
+/// `coriolis_matrix`, `centrifugal_matrix` and `gravity` are printed from) against the numeric
+/// reference, for random robots: `b = B [qd qd] + C [qd^2]`.
+fn derivation_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), TestCaseError> {
+    let d = codegen::derive::derive(robot).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let model = Model::<N>::new(robot).unwrap();
+    let (q, qd, _) = state(robot, seed);
+    let params: Vec<f64> = d.parameters.iter().map(|r| r.to_f64()).collect();
+    // Slot pair i: (sin, cos) of its angle for a revolute joint, (q, 1) for a prismatic one.
+    let vars: Vec<f64> = (0..N)
+        .flat_map(|i| {
+            let phi: f64 = d.angles[i].iter().map(|&j| q[j]).sum();
+            if robot.joints[i].kind == JointKind::Revolute { [phi.sin(), phi.cos()] } else { [q[i], 1.0] }
+        })
+        .collect();
+    let (qv, qdv) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
+    let a = model.mass_matrix(&qv);
+    for i in 0..N {
+        for j in 0..N {
+            close(&format!("derived A[{i}][{j}]"), &[d.mass_matrix[i][j].eval(&vars, &params)], &[a[(i, j)]], 1e-11)?;
+        }
+    }
+    let g: Vec<f64> = d.gravity.iter().map(|e| e.eval(&vars, &params)).collect();
+    close("derived g", &g, model.gravity_torques(&qv).as_slice(), 1e-11)?;
+    // Eq. (16): (1,2), (1,3), ..., (n-1,n).
+    let pairs: Vec<(usize, usize)> = (0..N).flat_map(|j| (j + 1..N).map(move |k| (j, k))).collect();
+    let b: Vec<f64> = (0..N)
+        .map(|i| {
+            let coriolis: f64 = pairs.iter().enumerate().map(|(p, &(j, k))| d.coriolis[i][p].eval(&vars, &params) * qd[j] * qd[k]).sum();
+            let centrifugal: f64 = (0..N).map(|j| d.centrifugal[i][j].eval(&vars, &params) * qd[j] * qd[j]).sum();
+            coriolis + centrifugal
+        })
+        .collect();
+    close("derived b = B [qd qd] + C [qd^2]", &b, model.bias(&qv, &qdv).as_slice(), 1e-11)?;
+    Ok(())
+}
+
+proptest! {
+    // Random twists and axes make dense polynomials: a 7-joint derivation can take seconds, so
+    // these robots have up to 4 joints (the repository's real arms, up to 7, are derived in
+    // the other tests).
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_robots_derive_to_the_numeric_dynamics(text in robot_of(1..=4), seed in prop::array::uniform14(-10.0..10.0f64)) {
+        let robot = Robot::from_toml_str(&text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?.robot;
+        codegen::with_dof!(robot.dof(), N => derivation_matches_numeric::<N>(&robot, &seed)?, _ => unreachable!())
     }
 }

@@ -143,7 +143,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             })
         }
         (None, Some(name)) => generated(name, &args.q, &args.qd)?,
-        (None, None) => unreachable!("clap requires --table or --robot"),
+        (None, None) => return Err("give --table TABLE or --robot NAME".into()),
     };
     let _ = args.json;
     println!("{}", serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?);

@@ -34,7 +34,7 @@ pub fn run(args: &InertiaArgs) -> Result<(), String> {
     let amount = match (args.density, args.mass) {
         (Some(rho), _) => Amount::Density(rho),
         (_, Some(m)) => Amount::Mass(m),
-        _ => unreachable!("clap requires one of --density and --mass"),
+        _ => return Err("give --density RHO (kg/m^3) or --mass M (kg)".into()),
     };
     let mesh = Mesh::from_path(&args.mesh).and_then(|m| m.scaled(args.scale)).map_err(|e| e.to_string())?;
     let placement = Placement::from_xyz_rpy([origin[0], origin[1], origin[2]], [rpy[0], rpy[1], rpy[2]]);
