@@ -17,7 +17,7 @@ fn motion_tracks_within_a_millimetre() {
     assert_eq!((run.saturated_cycles, run.fault_cycles), (0, 0));
     // The log covers the whole run at 1 kHz and ends at the circle's end point, at rest.
     assert_eq!(run.log.rows(), 3250);
-    let last = run.log.row(run.log.rows() - 1);
+    let last = run.log.row(run.log.rows() - 1).unwrap();
     assert!((last[1] - 0.4).abs() < 1e-9 && (last[2] - 0.3).abs() < 1e-9 && (last[3] - 0.4).abs() < 1e-9, "{last:?}");
 }
 

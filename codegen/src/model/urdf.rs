@@ -51,7 +51,7 @@ pub fn load(text: &str, tip: Option<&str>) -> Result<Loaded, TableError> {
         let (rpy, snapped) = snap_right_angles(joint.origin.rpy.0);
         snapped_angles += snapped;
         let origin = pending.compose(&Transform::from_xyz_rpy(joint.origin.xyz.0, rpy));
-        let child = chain.link(&joint.child.link);
+        let child = chain.link(&joint.child.link)?;
         let inertial = extras.inertial(&urdf.links[child], moving(&joint.joint_type))?;
         match joint.joint_type {
             urdf_rs::JointType::Fixed => {
@@ -92,7 +92,7 @@ pub fn load(text: &str, tip: Option<&str>) -> Result<Loaded, TableError> {
         let parent = below_tip.get(joint.parent.link.as_str()).copied().unwrap_or_else(Transform::identity);
         let at = parent.compose(&pose(&joint.origin));
         below_tip.insert(joint.child.link.as_str(), at);
-        if let (Some(body), Some(part)) = (links.last_mut(), extras.inertial(&urdf.links[chain.link(&joint.child.link)], false)?) {
+        if let (Some(body), Some(part)) = (links.last_mut(), extras.inertial(&urdf.links[chain.link(&joint.child.link)?], false)?) {
             *body = merge(body, &place(&part, &pending.compose(&at)));
         }
     }
@@ -306,8 +306,9 @@ impl Chain {
         Ok(Chain { root, joints, attached, by_name })
     }
 
-    fn link(&self, name: &str) -> usize {
-        self.by_name[name]
+    /// The index of a link the chain was built from (so always known; an error otherwise).
+    fn link(&self, name: &str) -> Result<usize, TableError> {
+        self.by_name.get(name).copied().ok_or_else(|| urdf_error(format!("link \"{name}\" is not in the URDF")))
     }
 }
 

@@ -135,7 +135,7 @@ impl ForceRun {
     /// injected NaN sample as it came.
     pub fn is_finite(&self) -> bool {
         let raw = self.log.columns().iter().position(|c| c == "f_meas");
-        (0..self.log.rows()).all(|r| self.log.row(r).iter().enumerate().all(|(i, v)| Some(i) == raw || v.is_finite()))
+        self.log.iter_rows().all(|row| row.iter().enumerate().all(|(i, v)| Some(i) == raw || v.is_finite()))
     }
 }
 

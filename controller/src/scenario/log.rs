@@ -15,10 +15,9 @@ impl Log {
         Log { columns: columns.into_iter().map(Into::into).collect(), values: Vec::new() }
     }
 
-    /// Appends a row; panics in debug builds if its length is not the column count (a
-    /// programming error of the scenario, not an input error). A short row is padded with NaN.
+    /// Appends a row: a short one is padded with NaN, a long one cut to the column count, so the
+    /// table stays rectangular.
     pub fn push(&mut self, row: &[f64]) {
-        debug_assert_eq!(row.len(), self.columns.len(), "row length");
         let n = self.columns.len();
         self.values.extend(row.iter().copied().chain(std::iter::repeat(f64::NAN)).take(n));
     }
@@ -42,16 +41,22 @@ impl Log {
         Some(self.values.iter().skip(i).step_by(self.columns.len()).copied().collect())
     }
 
-    pub fn row(&self, r: usize) -> &[f64] {
+    /// Row `r`, or `None` past the last.
+    pub fn row(&self, r: usize) -> Option<&[f64]> {
         let n = self.columns.len();
-        &self.values[r * n..(r + 1) * n]
+        self.values.get(r * n..(r + 1) * n)
+    }
+
+    /// Every row in order.
+    pub fn iter_rows(&self) -> impl Iterator<Item = &[f64]> {
+        self.values.chunks_exact(self.columns.len().max(1))
     }
 
     pub fn write_csv(&self, path: &Path) -> io::Result<()> {
         let mut out = io::BufWriter::new(std::fs::File::create(path)?);
         writeln!(out, "{}", self.columns.join(","))?;
-        for r in 0..self.rows() {
-            let row: Vec<String> = self.row(r).iter().map(|v| format!("{v:e}")).collect();
+        for values in self.iter_rows() {
+            let row: Vec<String> = values.iter().map(|v| format!("{v:e}")).collect();
             writeln!(out, "{}", row.join(","))?;
         }
         out.flush()
@@ -70,6 +75,7 @@ mod tests {
         assert_eq!(log.rows(), 2);
         assert_eq!(log.column("x"), Some(vec![1.5, -2.0]));
         assert_eq!(log.column("y"), None);
+        assert_eq!((log.row(1), log.row(2)), (Some(&[0.001, -2.0][..]), None));
         let path = std::env::temp_dir().join(format!("js10-log-{}.csv", std::process::id()));
         log.write_csv(&path).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();

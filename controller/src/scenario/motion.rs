@@ -52,7 +52,7 @@ pub struct MotionRun {
 impl MotionRun {
     /// Every logged value finite.
     pub fn is_finite(&self) -> bool {
-        (0..self.log.rows()).all(|r| self.log.row(r).iter().all(|v| v.is_finite()))
+        self.log.iter_rows().all(|row| row.iter().all(|v| v.is_finite()))
     }
 }
 
