@@ -272,3 +272,13 @@ fn frames_tables_reject_dh_fields_and_need_an_axis() {
     let e = Robot::from_toml_str(&dh.replace("alpha = 0\n", "")).unwrap_err().to_string();
     assert!(e.contains("field `alpha`") && e.contains("missing"), "{e}");
 }
+
+/// Regression (found by the `urdf` fuzz target): a robot name with "--", quotes and markup must
+/// survive export and import; it used to be copied into an XML comment, where "--" is illegal.
+#[test]
+fn names_with_markup_survive_export() {
+    let mut robot = load(&root("robots/planar-2r.toml"));
+    robot.name = "arm -- \"test\" <v2> & more --".into();
+    let back = Robot::from_urdf_str(&to_urdf(&robot), None).unwrap_or_else(|e| panic!("{e}")).robot;
+    assert_eq!(back.name, robot.name);
+}

@@ -393,7 +393,8 @@ pub fn to_urdf(robot: &Robot) -> String {
     let mut out = String::new();
     let name = xml_escape(&robot.name);
     let _ = writeln!(out, "<?xml version=\"1.0\"?>");
-    let _ = writeln!(out, "<!-- Written by js10 export-urdf from the table of {name}. Link i's frame is joint i's (axis z). -->");
+    // The name is not repeated in the comment: "--" is not allowed there (found by fuzzing).
+    let _ = writeln!(out, "<!-- Written by js10 export-urdf. Link i's frame is joint i's (axis z). -->");
     let _ = writeln!(out, "<robot name=\"{name}\">");
     let _ = writeln!(out, "  <js10 gravity=\"{}\"/>", triple(robot.gravity.as_slice()));
     let _ = writeln!(out, "  <link name=\"base_link\"/>");
