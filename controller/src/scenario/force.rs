@@ -190,10 +190,12 @@ pub fn run(scenario: &ForceScenario, options: &RunOptions) -> Result<ForceRun, S
     config.force = scenario.force_gains;
     let mut controller = UnifiedController::new(Js10::default(), config)?;
 
-    let mut supervisor = Contact::new(scenario, approach, orientation, detector, wall);
-    if let Some((_, k)) = scenario.faults.wall_stiffness {
-        Wall::new(*wall.point(), wall.normal().into_inner(), k, wall.damping()).map_err(|e| parameter(&e))?;
-    }
+    // The changed wall is built (and checked) once, here; the supervisor swaps it in on time.
+    let changed_wall = match scenario.faults.wall_stiffness {
+        Some((at, k)) => Some((at, Wall::new(*wall.point(), wall.normal().into_inner(), k, wall.damping()).map_err(|e| parameter(&e))?)),
+        None => None,
+    };
+    let mut supervisor = Contact::new(scenario, approach, orientation, detector, wall, changed_wall);
     let timing = run_loop(&mut sim, &mut controller, scenario.duration, options, &mut supervisor)?;
     Ok(supervisor.finish(scenario, timing))
 }
@@ -207,7 +209,9 @@ struct Contact {
     force_setpoint: f64,
     /// After the impact: the position held along the wall and the estimated normal.
     contact: Option<(Vector3<f64>, Vector3<f64>)>,
-    plan: FaultPlan,
+    sensor_outage: Option<SensorOutage>,
+    /// The wall that replaces `wall` at the given time (s), once.
+    changed_wall: Option<(f64, Wall)>,
     saturated: usize,
     faults: usize,
     held: usize,
@@ -216,7 +220,14 @@ struct Contact {
 }
 
 impl Contact {
-    fn new(scenario: &ForceScenario, approach: LinearMove, orientation: Matrix3<f64>, detector: ImpactDetector, wall: Wall) -> Self {
+    fn new(
+        scenario: &ForceScenario,
+        approach: LinearMove,
+        orientation: Matrix3<f64>,
+        detector: ImpactDetector,
+        wall: Wall,
+        changed_wall: Option<(f64, Wall)>,
+    ) -> Self {
         let mut log = Log::new(COLUMNS);
         log.reserve((scenario.duration * 1e3) as usize);
         Contact {
@@ -226,7 +237,8 @@ impl Contact {
             wall,
             force_setpoint: scenario.force_setpoint,
             contact: None,
-            plan: scenario.faults,
+            sensor_outage: scenario.faults.sensor,
+            changed_wall,
             saturated: 0,
             faults: 0,
             held: 0,
@@ -280,18 +292,17 @@ impl Contact {
 
 impl<R: RobotDynamics<6>> Supervisor<R> for Contact {
     fn disturb(&mut self, time: f64, sim: &mut Simulator<6>) {
-        if let Some(outage) = self.plan.sensor {
+        if let Some(outage) = self.sensor_outage {
             let active = time >= outage.start && time < outage.start + outage.duration;
             sim.inject_sensor_fault(active.then_some(outage.fault));
         }
-        if let Some((at, stiffness)) = self.plan.wall_stiffness
+        if let Some((at, wall)) = self.changed_wall
             && time >= at
-            && self.wall.stiffness() != stiffness
-            && let Ok(wall) = Wall::new(*self.wall.point(), self.wall.normal().into_inner(), stiffness, self.wall.damping())
         {
-            // Checked in `run`; the supervisor's copy is what the log measures against.
+            // The supervisor's copy is what the log measures against.
             self.wall = wall;
             sim.set_wall(Some(wall));
+            self.changed_wall = None;
         }
     }
 
