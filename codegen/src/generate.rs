@@ -133,8 +133,8 @@ fn vector_shape() -> Shape {
 pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError> {
     robot.validate().map_err(GenerateError::Invalid)?;
     let (robot, source) = (robot.clone(), source.to_string());
-    derive::worker::on_symbolica_thread(move || generate_here(&robot, &source))
-        .ok_or(GenerateError::SymbolicaThread)?
+    derive::worker::on_symbolica_thread(move || generate_here(&robot, &source), &derive::worker::say_waiting)
+        .map_err(GenerateError::Worker)?
         .map_err(GenerateError::Emit)
 }
 
@@ -145,8 +145,8 @@ pub enum GenerateError {
     Invalid(crate::model::ValidationErrors),
     /// The emitted tokens did not parse as Rust: a generator bug.
     Emit(syn::Error),
-    /// The Symbolica worker thread is gone (it panicked earlier in this process): a generator bug.
-    SymbolicaThread,
+    /// The Symbolica worker could not run the job (lock file, thread).
+    Worker(derive::worker::WorkerError),
 }
 
 impl std::fmt::Display for GenerateError {
@@ -154,7 +154,7 @@ impl std::fmt::Display for GenerateError {
         match self {
             GenerateError::Invalid(e) => write!(f, "invalid robot:\n{e}"),
             GenerateError::Emit(e) => write!(f, "internal error: the emitted code is not valid Rust: {e}"),
-            GenerateError::SymbolicaThread => f.write_str("internal error: the Symbolica worker thread stopped"),
+            GenerateError::Worker(e) => write!(f, "{e}"),
         }
     }
 }

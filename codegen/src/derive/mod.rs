@@ -227,7 +227,7 @@ pub fn derive(robot: &Robot) -> Result<Derived, GenerateError> {
 pub fn derive_with_angles(robot: &Robot, angles: Vec<Vec<usize>>) -> Result<Derived, GenerateError> {
     robot.validate().map_err(GenerateError::Invalid)?;
     let robot = robot.clone();
-    worker::on_symbolica_thread(move || derive_here(&robot, angles)).ok_or(GenerateError::SymbolicaThread)
+    worker::on_symbolica_thread(move || derive_here(&robot, angles), &worker::say_waiting).map_err(GenerateError::Worker)
 }
 
 /// [`derive_with_angles`] on the calling thread, which must be the Symbolica thread.

@@ -1,35 +1,117 @@
-//! One thread for all Symbolica work.
+//! One Symbolica thread at a time, across threads and processes.
 //!
 //! Without a licence key Symbolica runs in restricted mode, which allows one Symbolica thread
-//! per user: a second thread using it at the same time aborts the process (as parallel tests
-//! or a multi-threaded build tool would). Every derivation therefore runs on a single
-//! long-lived worker thread, and callers on any thread wait for its answer.
+//! per user: a second thread using it at the same time aborts its process, whether that thread
+//! is in the same process (parallel tests) or in another one (two build scripts that cargo runs
+//! at once, two `js10 generate` in two terminals). The allowance is released when the thread
+//! that used Symbolica exits. So every job runs on a fresh thread that exits when the job is
+//! done, and the jobs of all processes of this user take turns through an advisory file lock
+//! (`codegen-symbolica-<user>.lock` in the temporary directory), held while the thread runs.
 
-use std::sync::mpsc::{self, Sender};
-use std::sync::{Mutex, OnceLock};
+use std::fs::{File, OpenOptions, TryLockError};
+use std::path::PathBuf;
+use std::sync::Mutex;
 
-type Job = Box<dyn FnOnce() + Send>;
+/// Serializes the jobs of this process (the file lock is per open file, not per thread).
+static IN_PROCESS: Mutex<()> = Mutex::new(());
 
-static WORKER: OnceLock<Mutex<Sender<Job>>> = OnceLock::new();
+/// Why a job did not run.
+#[derive(Debug)]
+pub enum WorkerError {
+    /// The lock file could not be opened or locked.
+    Lock { path: PathBuf, source: std::io::Error },
+    /// The thread could not be started, or it panicked (a generator bug).
+    Thread,
+}
 
-/// Runs `f` on the Symbolica thread and returns its result, or `None` if that thread is gone
-/// (it panicked on an earlier job: a generator bug).
-pub fn on_symbolica_thread<R: Send + 'static>(f: impl FnOnce() -> R + Send + 'static) -> Option<R> {
-    let sender = WORKER.get_or_init(|| {
-        let (tx, rx) = mpsc::channel::<Job>();
-        // If the thread cannot be spawned, `rx` is dropped with the closure: every send then
-        // fails and callers get `None`.
-        let _ = std::thread::Builder::new().name("symbolica".into()).spawn(move || {
-            for job in rx {
-                job();
-            }
-        });
-        Mutex::new(tx)
-    });
-    let (tx, rx) = mpsc::sync_channel(1);
-    let job: Job = Box::new(move || {
-        let _ = tx.send(f());
-    });
-    sender.lock().ok()?.send(job).ok()?;
-    rx.recv().ok()
+impl std::fmt::Display for WorkerError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WorkerError::Lock { path, source } => write!(f, "cannot lock {} (Symbolica's one-thread allowance): {source}", path.display()),
+            WorkerError::Thread => f.write_str("internal error: the Symbolica worker thread failed"),
+        }
+    }
+}
+
+impl std::error::Error for WorkerError {}
+
+/// Runs `f` on a fresh Symbolica thread once no other thread of this user's processes is using
+/// Symbolica, and returns its result. `waiting` is called once, with the lock file's path, if
+/// another process holds the lock (to say what the caller waits for).
+pub fn on_symbolica_thread<R: Send + 'static>(
+    f: impl FnOnce() -> R + Send + 'static,
+    waiting: &dyn Fn(&std::path::Path),
+) -> Result<R, WorkerError> {
+    // A poisoned mutex only means an earlier job panicked; the lock itself is still sound.
+    let _in_process = IN_PROCESS.lock().unwrap_or_else(|p| p.into_inner());
+    let path = lock_path();
+    let file = lock_file(&path, waiting)?;
+    let result = std::thread::Builder::new().name("symbolica".into()).spawn(f).map_err(|_| WorkerError::Thread)?.join();
+    // The thread has exited, so its allowance is free again: let the next process in.
+    drop(file);
+    result.map_err(|_| WorkerError::Thread)
+}
+
+fn lock_file(path: &std::path::Path, waiting: &dyn Fn(&std::path::Path)) -> Result<File, WorkerError> {
+    let fail = |source| WorkerError::Lock { path: path.to_path_buf(), source };
+    let file = OpenOptions::new().read(true).write(true).create(true).truncate(false).open(path).map_err(fail)?;
+    match file.try_lock() {
+        Ok(()) => return Ok(file),
+        Err(TryLockError::WouldBlock) => waiting(path),
+        Err(TryLockError::Error(e)) => return Err(fail(e)),
+    }
+    file.lock().map_err(fail)?;
+    Ok(file)
+}
+
+/// The one line a caller prints while it waits: on stderr, which build scripts and the CLI keep
+/// apart from their output.
+pub fn say_waiting(path: &std::path::Path) {
+    eprintln!("waiting for another process's Symbolica work to finish (lock {})", path.display());
+}
+
+/// The per-user lock file: Symbolica's allowance is per user, so is the lock.
+pub fn lock_path() -> PathBuf {
+    std::env::temp_dir().join(format!("codegen-symbolica-{}.lock", user_tag()))
+}
+
+#[cfg(unix)]
+fn user_tag() -> String {
+    use std::os::unix::fs::MetadataExt;
+    // The owner of this process's /proc entry is its user (Linux); else the home directory's.
+    let uid = std::fs::metadata("/proc/self").or_else(|_| std::fs::metadata(std::env::var_os("HOME").unwrap_or_default())).map(|m| m.uid());
+    match uid {
+        Ok(uid) => uid.to_string(),
+        Err(_) => std::env::var("USER").unwrap_or_else(|_| "user".into()),
+    }
+}
+
+#[cfg(not(unix))]
+fn user_tag() -> String {
+    std::env::var("USERNAME").unwrap_or_else(|_| "user".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jobs_from_many_threads_take_turns() {
+        let handles: Vec<_> = (0..4).map(|i| std::thread::spawn(move || on_symbolica_thread(move || i * 2, &|_| {}).unwrap())).collect();
+        let results: Vec<i32> = handles.into_iter().map(|h| h.join().unwrap()).collect();
+        assert_eq!(results, [0, 2, 4, 6]);
+    }
+
+    #[test]
+    fn a_panicking_job_is_an_error_and_the_next_one_runs() {
+        assert!(matches!(on_symbolica_thread(|| panic!("job"), &|_| {}), Err(WorkerError::Thread)));
+        assert_eq!(on_symbolica_thread(|| 7, &|_| {}).unwrap(), 7);
+    }
+
+    #[test]
+    fn the_lock_is_per_user_in_the_temporary_directory() {
+        let p = lock_path();
+        assert!(p.starts_with(std::env::temp_dir()));
+        assert!(p.file_name().unwrap().to_string_lossy().starts_with("codegen-symbolica-"));
+    }
 }
