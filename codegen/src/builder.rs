@@ -11,9 +11,9 @@
 //! // src/lib.rs: include!(concat!(env!("OUT_DIR"), "/js10.rs"));
 //! ```
 
+use crate::error::BuildError;
 use crate::generate::{Report, generate};
-use crate::model::{Robot, TableError};
-use std::fmt;
+use crate::model::Robot;
 use std::path::{Path, PathBuf};
 
 /// Configures and runs code generation for one or more tables.
@@ -34,49 +34,12 @@ pub struct Output {
     pub report: Report,
 }
 
-#[derive(Debug)]
-pub enum Error {
-    Table(TableError),
-    /// Neither `out_dir` nor the `OUT_DIR` environment variable (set by cargo for build scripts).
-    NoOutDir,
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    /// Generation failed after the table was read (a generator bug).
-    Generate {
-        table: PathBuf,
-        source: crate::generate::GenerateError,
-    },
-}
+/// The builder's error.
+pub type Error = BuildError;
 
-impl fmt::Display for Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Error::Table(e) => write!(f, "{e}"),
-            Error::NoOutDir => write!(f, "no output directory: call Builder::out_dir or run from a build script (OUT_DIR)"),
-            Error::Io { path, source } => write!(f, "cannot write {}: {source}", path.display()),
-            Error::Generate { table, source } => write!(f, "{}: {source}", table.display()),
-        }
-    }
-}
-
-impl std::error::Error for Error {}
-
-impl From<TableError> for Error {
-    fn from(e: TableError) -> Self {
-        Error::Table(e)
-    }
-}
-
-/// The module name of a table file.
+/// The module name of a table file (see [`crate::emit::ident::module`]).
 pub fn module_name(path: &Path) -> String {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let mut name: String = stem.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
-    if name.is_empty() || name.starts_with(|c: char| c.is_ascii_digit()) {
-        name.insert(0, 'r');
-    }
-    name
+    crate::emit::ident::module(path)
 }
 
 impl Default for Builder {

@@ -54,7 +54,7 @@ fn a_table_edit_changes_code_and_values() {
     let (gb, ga) = (generate(&before, "js10.toml").unwrap(), generate(&after, "js10.toml").unwrap());
     assert_ne!(gb.code, ga.code);
     // The derived A of the edited table is the numeric A of the edited table, not the old one.
-    let d = codegen::derive::derive(&after).unwrap();
+    let d = codegen::symbolic::derive(&after).unwrap();
     let params: Vec<f64> = d.parameters.iter().map(|r| r.to_f64()).collect();
     let q = [0.3, -0.7, 1.1, 0.4, -0.9, 0.2];
     let vars: Vec<f64> = (0..6)

@@ -9,7 +9,7 @@
 
 use codegen::model::{JointKind, Robot, to_urdf};
 use codegen::numeric::{Model, Vector};
-use codegen::symexec;
+use codegen::graph::symexec;
 use proptest::prelude::*;
 use std::fmt::Write as _;
 
@@ -157,7 +157,7 @@ fn numeric_invariants<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(),
 
 fn graph_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), TestCaseError> {
     let model = Model::<N>::new(robot).unwrap();
-    let mut g = codegen::ir::Graph::new();
+    let mut g = codegen::graph::Graph::new();
     let mut param = symexec::table_parameters(robot, &mut g, true);
     let dy = symexec::dynamics(robot, &mut g, &mut param);
     let (q, qd, _) = state(robot, seed);
@@ -202,7 +202,7 @@ proptest! {
 /// `coriolis_matrix`, `centrifugal_matrix` and `gravity` are printed from) against the numeric
 /// reference, for random robots: `b = B [qd qd] + C [qd^2]`.
 fn derivation_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), TestCaseError> {
-    let d = codegen::derive::derive(robot).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let d = codegen::symbolic::derive(robot).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let model = Model::<N>::new(robot).unwrap();
     let (q, qd, _) = state(robot, seed);
     let params: Vec<f64> = d.parameters.iter().map(|r| r.to_f64()).collect();

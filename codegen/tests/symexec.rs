@@ -2,10 +2,11 @@
 //! every table of the repository, at random states; a parameter change evaluated through the
 //! same graph; and the operation counts (printed with `--nocapture`).
 
-use codegen::ir::{Graph, Id, Input, OpCount};
+use codegen::graph::{Graph, Id, Input, OpCount};
 use codegen::model::{JointKind, Robot};
 use codegen::numeric::{Model, Vector};
-use codegen::symexec::{self, Dynamics, Kinematics, LinkParameter};
+use codegen::graph::symexec::{self, Dynamics, Kinematics};
+use codegen::parameters::{self, LinkParameter, PER_LINK};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
@@ -149,7 +150,7 @@ fn parameter_change<const N: usize>(name: &str, robot: &Robot) {
     // The zero pattern is unchanged, so the graph's structural zeros still hold.
     for i in 0..N {
         for p in LinkParameter::ALL {
-            let (a, b) = (symexec::parameter_value(robot, i, p), symexec::parameter_value(&perturbed, i, p));
+            let (a, b) = (parameters::value(robot, i, p), parameters::value(&perturbed, i, p));
             assert_eq!(a == 0.0, b == 0.0, "{name}: link {i} {} changed its zero pattern", p.name());
         }
     }
@@ -342,8 +343,8 @@ fn operation_counts() {
         }
         // Every constant the graph reads is one the evaluator knows.
         for id in g.reachable(&fused) {
-            if let codegen::ir::Node::Input(Input::Constant(k)) = g.node(id) {
-                assert!(k < robot.dof() * LinkParameter::COUNT);
+            if let codegen::graph::Node::Input(Input::Parameter(k)) = g.node(id) {
+                assert!(k < robot.dof() * PER_LINK);
             }
         }
     }

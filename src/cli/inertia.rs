@@ -3,7 +3,7 @@
 
 use super::eval::parse_vector;
 use clap::Args;
-use codegen::mesh::{Amount, Mesh, Placement};
+use codegen::model::mesh::{Amount, Mesh, Placement};
 use std::path::PathBuf;
 
 #[derive(Args)]

@@ -490,7 +490,7 @@ impl Joint {
 /// A link's mass properties from its mesh entry, and the mesh file's path.
 #[cfg(feature = "mesh")]
 fn mesh_link(m: &RawMesh, base: Option<&std::path::Path>, unit: AngleUnit) -> Result<(Link, std::path::PathBuf), String> {
-    use crate::mesh::{Amount, Mesh, Placement};
+    use super::mesh::{Amount, Mesh, Placement};
     let file = base.map_or_else(|| std::path::PathBuf::from(&m.file), |b| b.join(&m.file));
     let amount = match (m.density, m.mass) {
         (Some(rho), None) => Amount::Density(rho),

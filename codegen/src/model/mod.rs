@@ -11,6 +11,8 @@
 //! `d_i = q_i + offset_i` for prismatic ones; link i is attached to frame i, its centre of mass is
 //! given in frame i and its inertia tensor about the centre of mass, in axes parallel to frame i.
 
+#[cfg(feature = "mesh")]
+pub mod mesh;
 mod table;
 mod urdf;
 mod validate;

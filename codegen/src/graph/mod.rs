@@ -1,10 +1,13 @@
-//! The expression graph that generated code is built from.
+//! The expression graph that generated code is built from, and the recursive algorithms
+//! executed symbolically on it ([`symexec`]).
 //!
 //! Every node is hash-consed, so an expression built twice is one node (common-subexpression
 //! elimination by construction), and the constructors fold constants and propagate zeros and
 //! ones, so that structure known at generation time (a zero D-H length, a right-angle twist, a
 //! vanishing inertia constant) costs nothing at run time. Nodes are created after their operands,
 //! so the node list is already in evaluation order.
+
+pub mod symexec;
 
 use std::collections::HashMap;
 
@@ -22,8 +25,12 @@ pub enum Input {
     /// `sin(q[i])`, `cos(q[i])`, evaluated once per call.
     Sin(usize),
     Cos(usize),
-    /// A field of the generated `Constants` struct, by index into the constant table.
+    /// A field of the generated `Constants` struct, by its slot in the constant table (the AKB
+    /// backend's combined constants and their variants).
     Constant(usize),
+    /// A standard inertial parameter by its flat index ([`crate::parameters::index`]): the fused
+    /// backend's run-time parameters, also fields of `Constants`.
+    Parameter(usize),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

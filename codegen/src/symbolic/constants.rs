@@ -4,8 +4,7 @@
 //! inertial parameters. Forms equal up to sign and scale become one named constant, reused
 //! wherever they appear; a constant whose value is exactly zero for the table vanishes.
 
-use crate::derive::trig::{LinearForm, Monomial, TrigSum};
-use crate::symexec::LinkParameter;
+use crate::symbolic::trig::{LinearForm, Monomial, TrigSum};
 use std::collections::HashMap;
 use symbolica::domains::rational::Rational;
 
@@ -22,6 +21,8 @@ pub struct Constant {
 pub struct Term {
     pub monomial: Monomial,
     pub scale: f64,
+    /// `scale`, exactly.
+    pub exact_scale: Rational,
     pub constant: usize,
 }
 
@@ -36,12 +37,6 @@ pub struct Combined {
     /// that makes one of them non-zero is a change of structure the generated code cannot follow.
     pub vanished_forms: Vec<LinearForm>,
     vanished_seen: std::collections::HashSet<LinearForm>,
-}
-
-/// The name of standard parameter `k` (link numbers from 1): `m3`, `hx3`, `ixy3`, `ia3`.
-pub fn parameter_name(k: usize) -> String {
-    let per = LinkParameter::ALL.len();
-    format!("{}{}", LinkParameter::ALL[k % per].name(), k / per + 1)
 }
 
 impl Combined {
@@ -63,7 +58,7 @@ impl Combined {
             if constant == next {
                 self.constants.push(Constant { name: format!("k{next}"), form: normalized, value: value.to_f64() });
             }
-            terms.push(Term { monomial: mono.clone(), scale: scale.to_f64(), constant });
+            terms.push(Term { monomial: mono.clone(), scale: scale.to_f64(), exact_scale: scale, constant });
         }
         terms
     }
@@ -74,18 +69,41 @@ impl Combined {
     }
 }
 
-/// A linear form written with the parameters' names.
+/// A linear form written with the parameters' names, coefficients as the decimals or fractions
+/// they are: `izz3 + 0.649*hx3 - ixx3`, `(1/3)*m2`.
 pub fn form_formula(form: &LinearForm) -> String {
     let mut s = String::new();
     for (i, (&p, c)) in form.0.iter().enumerate() {
-        let c = c.to_f64();
-        let name = parameter_name(p);
-        let (sign, mag) = if c < 0.0 { ("-", -c) } else { ("+", c) };
-        let factor = if mag == 1.0 { String::new() } else { format!("{mag}*") };
-        match i {
-            0 => s.push_str(&format!("{}{factor}{name}", if c < 0.0 { "-" } else { "" })),
-            _ => s.push_str(&format!(" {sign} {factor}{name}")),
+        let negative = c < &Rational::zero();
+        let magnitude = if negative { -c.clone() } else { c.clone() };
+        let factor = if magnitude == Rational::one() { String::new() } else { format!("{}*", coefficient_text(&magnitude)) };
+        let name = crate::parameters::name(p);
+        match (i, negative) {
+            (0, true) => s.push_str(&format!("-{factor}{name}")),
+            (0, false) => s.push_str(&format!("{factor}{name}")),
+            (_, true) => s.push_str(&format!(" - {factor}{name}")),
+            (_, false) => s.push_str(&format!(" + {factor}{name}")),
         }
     }
     s
+}
+
+/// A positive rational as its shortest decimal when that decimal is exactly it, else `(p/q)`.
+pub fn coefficient_text(c: &Rational) -> String {
+    let f = c.to_f64();
+    if &super::rational(f) == c { format!("{f}") } else { format!("({c})") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formulas_print_decimals_and_fractions() {
+        let mut form = LinearForm::default();
+        form.add_term(0, &Rational::one());
+        form.add_term(12, &(Rational::from(-649) / Rational::from(1000)));
+        form.add_term(13, &(Rational::from(1) / Rational::from(3)));
+        assert_eq!(form_formula(&form), "m1 - 0.649*hx2 + (1/3)*hy2");
+    }
 }

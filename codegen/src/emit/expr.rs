@@ -1,0 +1,172 @@
+//! Expression graphs become statements: one `sincos` per trigonometric input, one `let` per
+//! node used more than once (named `t0`, `t1`, ... in evaluation order), every other node
+//! inline with only the parentheses the evaluation order needs.
+
+use super::ident;
+use crate::graph::{Graph, Id, Input, Node};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+/// How the inputs of a graph are written.
+pub struct Naming<'a> {
+    /// The joints whose variables the angle of `Input::Sin(i)` / `Input::Cos(i)` sums (`[i]`, or
+    /// e.g. `[1, 2]` for `q2 + q3`).
+    pub angles: &'a [Vec<usize>],
+    /// The `Constants` field of `Input::Constant(slot)`, by slot.
+    pub constants: &'a [String],
+}
+
+impl Naming<'_> {
+    fn input(&self, input: Input) -> TokenStream {
+        match input {
+            Input::Q(i) => {
+                let i = index(i);
+                quote!(q[#i])
+            }
+            Input::Qd(i) => {
+                let i = index(i);
+                quote!(qd[#i])
+            }
+            Input::Sin(i) => ident::trig("s", &self.angles[i]).into_token_stream(),
+            Input::Cos(i) => ident::trig("c", &self.angles[i]).into_token_stream(),
+            Input::Constant(slot) => {
+                let f = ident::field(&self.constants[slot]);
+                quote!(k.#f)
+            }
+            Input::Parameter(p) => {
+                let f = ident::field(&crate::parameters::name(p));
+                quote!(k.#f)
+            }
+        }
+    }
+}
+
+use quote::ToTokens;
+
+/// Binding strength of an expression, tightest first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    Atom,
+    Unary,
+    Product,
+    Sum,
+}
+
+impl Prec {
+    /// The precedence a right operand needs to be written without parentheses.
+    fn tighter(self) -> Prec {
+        match self {
+            Prec::Sum => Prec::Product,
+            Prec::Product => Prec::Unary,
+            p => p,
+        }
+    }
+}
+
+type Expr = (TokenStream, Prec);
+
+/// The statements computing `outputs` and the expression of each output.
+pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec<TokenStream>) {
+    let order = g.reachable(outputs);
+    let uses = use_counts(g, &order, outputs);
+    let mut stmts = trig_preamble(g, &order, naming);
+    let mut exprs: Vec<Option<Expr>> = vec![None; g.len()];
+    let mut temporaries = 0;
+    for &id in &order {
+        let e = node_expr(g, id, &exprs, naming);
+        let internal = matches!(g.node(id), Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Neg(..));
+        exprs[id.0 as usize] = Some(if internal && uses[id.0 as usize] > 1 {
+            let (t, value) = (ident::temporary(temporaries), e.0);
+            temporaries += 1;
+            stmts.extend(quote!(let #t = #value;));
+            (quote!(#t), Prec::Atom)
+        } else {
+            e
+        });
+    }
+    let outs = outputs.iter().map(|o| exprs[o.0 as usize].clone().map_or_else(|| quote!(0.0), |e| e.0)).collect();
+    (stmts, outs)
+}
+
+/// How often each node is an operand or an output.
+fn use_counts(g: &Graph, order: &[Id], outputs: &[Id]) -> Vec<usize> {
+    let mut uses = vec![0usize; g.len()];
+    for &id in order {
+        match g.node(id) {
+            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => {
+                uses[a.0 as usize] += 1;
+                uses[b.0 as usize] += 1;
+            }
+            Node::Neg(a) => uses[a.0 as usize] += 1,
+            Node::Lit(_) | Node::Input(_) => {}
+        }
+    }
+    for o in outputs {
+        uses[o.0 as usize] += 1;
+    }
+    uses
+}
+
+/// One `sincos` per angle that needs its sine, its cosine or both.
+fn trig_preamble(g: &Graph, order: &[Id], naming: &Naming<'_>) -> TokenStream {
+    let mut trig = std::collections::BTreeMap::<usize, (bool, bool)>::new();
+    for &id in order {
+        match g.node(id) {
+            Node::Input(Input::Sin(i)) => trig.entry(i).or_default().0 = true,
+            Node::Input(Input::Cos(i)) => trig.entry(i).or_default().1 = true,
+            _ => {}
+        }
+    }
+    let mut stmts = TokenStream::new();
+    for (&i, &(s, c)) in &trig {
+        let sn = if s { ident::trig("s", &naming.angles[i]) } else { format_ident!("_") };
+        let cn = if c { ident::trig("c", &naming.angles[i]) } else { format_ident!("_") };
+        let joints = naming.angles[i].iter().map(|&j| index(j));
+        stmts.extend(quote!(let (#sn, #cn) = libm::sincos(#(q[#joints])+*);));
+    }
+    stmts
+}
+
+/// The expression of one node from its operands' (float arithmetic is not associative: the
+/// right operand of a sum or product keeps its parentheses).
+fn node_expr(g: &Graph, id: Id, exprs: &[Option<Expr>], naming: &Naming<'_>) -> Expr {
+    // Operands come first in the topological order; a missing one would be a generator bug,
+    // written as NaN so that it cannot go unnoticed in the tests.
+    let operand = |x: Id| exprs[x.0 as usize].clone().unwrap_or_else(|| (quote!(f64::NAN), Prec::Atom));
+    let wrap = |(e, p): Expr, max: Prec| if p > max { quote!((#e)) } else { e };
+    let binary = |a: Id, b: Id, prec: Prec| (wrap(operand(a), prec), wrap(operand(b), prec.tighter()));
+    match g.node(id) {
+        Node::Lit(bits) => {
+            let v = f64::from_bits(bits);
+            (f64_tokens(v), if v < 0.0 { Prec::Unary } else { Prec::Atom })
+        }
+        Node::Input(input) => (naming.input(input), Prec::Atom),
+        Node::Add(a, b) => {
+            let (a, b) = binary(a, b, Prec::Sum);
+            (quote!(#a + #b), Prec::Sum)
+        }
+        Node::Sub(a, b) => {
+            let (a, b) = binary(a, b, Prec::Sum);
+            (quote!(#a - #b), Prec::Sum)
+        }
+        Node::Mul(a, b) => {
+            let (a, b) = binary(a, b, Prec::Product);
+            (quote!(#a * #b), Prec::Product)
+        }
+        Node::Neg(a) => {
+            let a = wrap(operand(a), Prec::Atom);
+            (quote!(-#a), Prec::Unary)
+        }
+    }
+}
+
+/// An index or size literal without the `usize` suffix that `quote` would give it.
+pub fn index(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// An f64 literal for generated code (the shortest digits that round-trip).
+pub fn f64_tokens(v: f64) -> TokenStream {
+    let lit = Literal::f64_unsuffixed(v.abs());
+    if v < 0.0 { quote!(-#lit) } else { quote!(#lit) }
+}

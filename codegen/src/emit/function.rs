@@ -1,0 +1,51 @@
+//! One generated function: signature, body and value.
+
+use super::expr::{Naming, body};
+use super::items::{type_tokens, value_tokens};
+use super::{doc, quiet_code};
+use crate::generate::catalogue::{Arg, Function};
+use crate::graph::{Graph, Id, OpCount};
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+/// A catalogue function with the graph and outputs a backend built for it.
+pub struct FunctionCode<'a> {
+    pub spec: &'a Function,
+    pub graph: &'a Graph,
+    /// The outputs in the order of the value's shape.
+    pub outputs: Vec<Id>,
+    pub naming: Naming<'a>,
+    pub dof: usize,
+}
+
+impl FunctionCode<'_> {
+    pub fn counts(&self) -> OpCount {
+        self.graph.count(&self.outputs)
+    }
+}
+
+/// The function item.
+pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
+    let (stmts, outs) = body(f.graph, &f.outputs, &f.naming);
+    let value = value_tokens(&f.spec.value, f.dof, &mut outs.into_iter());
+    let counts = f.counts();
+    let text = format!(
+        "{}\n\nGenerated: {} multiplications, {} additions, {} trigonometric evaluations.",
+        f.spec.doc, counts.multiplications, counts.additions, counts.trig
+    );
+    let (docs, q, name, ret) = (doc(&text), quiet_code(), format_ident!("{}", f.spec.name), type_tokens(&f.spec.value));
+    let args = f.spec.args.iter().map(|a| match a {
+        Arg::Constants => quote!(k: &Constants),
+        Arg::Q => quote!(q: &[f64; DOF]),
+        Arg::Qd => quote!(qd: &[f64; DOF]),
+    });
+    quote! {
+        #docs
+        #q
+        #[inline]
+        pub fn #name(#(#args),*) -> #ret {
+            #stmts
+            #value
+        }
+    }
+}

@@ -1,0 +1,265 @@
+//! What a generated module contains: every function, its arguments, the shape of its value,
+//! the structs that hold the values, and which backend produces it.
+//!
+//! A function's value is a tree of named *quantities* (`mass_matrix`, `bias`, `jacobian`, ...),
+//! each a fixed-size array filled row-major from the function's outputs. A backend provides
+//! the graph nodes of each quantity it knows; the emitter turns the tree into the Rust type and
+//! the value expression. The output structs are described once here and emitted from the same
+//! description.
+
+/// A dimension of a generated array.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dim {
+    /// The joint count, `DOF` in generated code.
+    Dof,
+    /// The joint pairs `j < k`, `PAIRS`: the columns of B.
+    Pairs,
+    Fixed(usize),
+}
+
+impl Dim {
+    pub fn value(self, dof: usize) -> usize {
+        match self {
+            Dim::Dof => dof,
+            Dim::Pairs => dof * dof.saturating_sub(1) / 2,
+            Dim::Fixed(k) => k,
+        }
+    }
+}
+
+/// The shape of a value: an array of one quantity, or a struct of values.
+#[derive(Clone, Copy, Debug)]
+pub enum Shape {
+    Vector { quantity: &'static str, len: Dim },
+    Matrix { quantity: &'static str, rows: Dim, cols: Dim },
+    Struct(&'static StructDef),
+}
+
+impl Shape {
+    /// The number of outputs (f64 values) of the shape.
+    pub fn len(&self, dof: usize) -> usize {
+        match self {
+            Shape::Vector { len, .. } => len.value(dof),
+            Shape::Matrix { rows, cols, .. } => rows.value(dof) * cols.value(dof),
+            Shape::Struct(s) => s.fields.iter().map(|f| f.shape.len(dof)).sum(),
+        }
+    }
+
+    /// The quantities of the shape, in output order.
+    pub fn quantities(&self) -> Vec<&'static str> {
+        match self {
+            Shape::Vector { quantity, .. } | Shape::Matrix { quantity, .. } => vec![quantity],
+            Shape::Struct(s) => s.fields.iter().flat_map(|f| f.shape.quantities()).collect(),
+        }
+    }
+}
+
+/// A generated struct of values.
+#[derive(Debug)]
+pub struct StructDef {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub fields: &'static [Field],
+}
+
+#[derive(Debug)]
+pub struct Field {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub shape: Shape,
+}
+
+/// An argument of a generated function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arg {
+    /// `k: &Constants`
+    Constants,
+    /// `q: &[f64; DOF]`
+    Q,
+    /// `qd: &[f64; DOF]`
+    Qd,
+}
+
+/// Which backend builds a function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// Symbolica: derive, combine constants, nested Horner form (Armstrong, Khatib & Burdick).
+    Akb,
+    /// The recursive algorithms executed symbolically on the expression graph.
+    Fused,
+}
+
+/// One generated function.
+#[derive(Debug)]
+pub struct Function {
+    pub name: &'static str,
+    pub doc: &'static str,
+    pub args: &'static [Arg],
+    pub value: Shape,
+    pub backend: Backend,
+}
+
+const fn vector(quantity: &'static str, len: Dim) -> Shape {
+    Shape::Vector { quantity, len }
+}
+
+const fn matrix(quantity: &'static str, rows: Dim, cols: Dim) -> Shape {
+    Shape::Matrix { quantity, rows, cols }
+}
+
+const POSITION: Field =
+    Field { name: "position", doc: "Position of the end effector in the base frame, m.", shape: vector("position", Dim::Fixed(3)) };
+const ROTATION: Field = Field {
+    name: "rotation",
+    doc: "Orientation of the end effector in the base frame (columns: its axes).",
+    shape: matrix("rotation", Dim::Fixed(3), Dim::Fixed(3)),
+};
+
+pub const DYNAMICS: StructDef = StructDef {
+    name: "Dynamics",
+    doc: "A(q), b(q, qd) and g(q) of one call to [`dynamics`].",
+    fields: &[
+        Field { name: "mass_matrix", doc: "A(q), the joint-space inertia matrix.", shape: matrix("mass_matrix", Dim::Dof, Dim::Dof) },
+        Field { name: "bias", doc: "b(q, qd), the Coriolis and centrifugal torques.", shape: vector("bias", Dim::Dof) },
+        Field { name: "gravity", doc: "g(q), the gravity torques.", shape: vector("gravity", Dim::Dof) },
+    ],
+};
+
+pub const POSE: StructDef = StructDef { name: "Pose", doc: "The end-effector pose of one call to [`pose`].", fields: &[POSITION, ROTATION] };
+
+pub const KINEMATICS: StructDef = StructDef {
+    name: "Kinematics",
+    doc: "End-effector kinematics of one call to [`kinematics`].",
+    fields: &[
+        POSITION,
+        ROTATION,
+        Field {
+            name: "jacobian",
+            doc: "Geometric Jacobian: rows (v; w) in base axes, one column per joint.",
+            shape: matrix("jacobian", Dim::Fixed(6), Dim::Dof),
+        },
+        Field {
+            name: "jdot_qdot",
+            doc: "`Jdot qd`: the end effector's (linear; angular) acceleration when `qdd = 0`.",
+            shape: vector("jdot_qdot", Dim::Fixed(6)),
+        },
+    ],
+};
+
+pub const ALL: StructDef = StructDef {
+    name: "All",
+    doc: "Everything [`all`] computes.",
+    fields: &[
+        Field { name: "dynamics", doc: "A, b and g.", shape: Shape::Struct(&DYNAMICS) },
+        Field { name: "kinematics", doc: "The pose, J and Jdot qd.", shape: Shape::Struct(&KINEMATICS) },
+    ],
+};
+
+/// The output structs, in the order they are emitted.
+pub const STRUCTS: [&StructDef; 4] = [&DYNAMICS, &POSE, &KINEMATICS, &ALL];
+
+const K_Q: &[Arg] = &[Arg::Constants, Arg::Q];
+const K_Q_QD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd];
+
+/// Every generated function, in the order they are emitted.
+pub const FUNCTIONS: [Function; 11] = [
+    Function {
+        name: "mass_matrix",
+        doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
+        args: K_Q,
+        value: matrix("mass_matrix", Dim::Dof, Dim::Dof),
+        backend: Backend::Akb,
+    },
+    Function {
+        name: "coriolis_matrix",
+        doc: "The Coriolis matrix B(q), DOF x PAIRS, columns in the order (1,2), (1,3), ..., (DOF-1,DOF) of eq. (16).",
+        args: K_Q,
+        value: matrix("coriolis_matrix", Dim::Dof, Dim::Pairs),
+        backend: Backend::Akb,
+    },
+    Function {
+        name: "centrifugal_matrix",
+        doc: "The centrifugal matrix C(q), DOF x DOF (eq. 17).",
+        args: K_Q,
+        value: matrix("centrifugal_matrix", Dim::Dof, Dim::Dof),
+        backend: Backend::Akb,
+    },
+    Function {
+        name: "gravity",
+        doc: "The gravity torques g(q): what the motors supply to hold the arm still.",
+        args: K_Q,
+        value: vector("gravity", Dim::Dof),
+        backend: Backend::Akb,
+    },
+    Function {
+        name: "bias",
+        doc: "The Coriolis and centrifugal torques b(q, qd) = B [qd qd] + C [qd^2], by a customized recursive Newton-Euler pass.",
+        args: K_Q_QD,
+        value: vector("bias", Dim::Dof),
+        backend: Backend::Fused,
+    },
+    Function {
+        name: "dynamics",
+        doc: "A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.",
+        args: K_Q_QD,
+        value: Shape::Struct(&DYNAMICS),
+        backend: Backend::Fused,
+    },
+    Function {
+        name: "pose",
+        doc: "The end-effector pose (tool included) in the base frame.",
+        args: &[Arg::Q],
+        value: Shape::Struct(&POSE),
+        backend: Backend::Fused,
+    },
+    Function {
+        name: "jacobian",
+        doc: "The 6 x DOF geometric Jacobian of the end effector: rows (v; w) in base axes.",
+        args: &[Arg::Q],
+        value: matrix("jacobian", Dim::Fixed(6), Dim::Dof),
+        backend: Backend::Fused,
+    },
+    Function {
+        name: "jdot_qdot",
+        doc: "`Jdot qd`: the end effector's classical (linear; angular) acceleration when `qdd = 0`.",
+        args: &[Arg::Q, Arg::Qd],
+        value: vector("jdot_qdot", Dim::Fixed(6)),
+        backend: Backend::Fused,
+    },
+    Function {
+        name: "kinematics",
+        doc: "The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd.",
+        args: &[Arg::Q, Arg::Qd],
+        value: Shape::Struct(&KINEMATICS),
+        backend: Backend::Fused,
+    },
+    Function {
+        name: "all",
+        doc: "A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: \
+              the per-cycle call of an operational-space controller.",
+        args: K_Q_QD,
+        value: Shape::Struct(&ALL),
+        backend: Backend::Fused,
+    },
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_count_their_outputs() {
+        assert_eq!(Shape::Struct(&ALL).len(6), 36 + 6 + 6 + 3 + 9 + 36 + 6);
+        assert_eq!(Dim::Pairs.value(6), 15);
+        assert_eq!(Shape::Struct(&KINEMATICS).quantities(), ["position", "rotation", "jacobian", "jdot_qdot"]);
+    }
+
+    #[test]
+    fn names_are_unique() {
+        let mut names: Vec<&str> = FUNCTIONS.iter().map(|f| f.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), FUNCTIONS.len());
+    }
+}

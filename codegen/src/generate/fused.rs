@@ -1,0 +1,44 @@
+//! The fused backend: the recursive algorithms (CRBA, Newton-Euler, the kinematic recursion)
+//! executed symbolically on one expression graph, with the standard parameters as run-time
+//! inputs and the table's exact zeros as literals (see [`crate::graph::symexec`]).
+
+use crate::graph::symexec::{self, Dynamics, Kinematics};
+use crate::graph::{Graph, Id};
+use crate::model::Robot;
+use crate::parameters;
+
+/// Dynamics and kinematics on one graph.
+#[derive(Clone, Debug)]
+pub struct Fused {
+    pub graph: Graph,
+    pub dynamics: Dynamics,
+    pub kinematics: Kinematics,
+    /// The standard parameters that are run-time inputs (non-zero in the table).
+    pub standard: Vec<usize>,
+}
+
+impl Fused {
+    pub fn build(robot: &Robot) -> Fused {
+        let mut graph = Graph::new();
+        let mut param = symexec::table_parameters(robot, &mut graph, true);
+        let dynamics = symexec::dynamics(robot, &mut graph, &mut param);
+        let kinematics = symexec::kinematics(robot, &mut graph);
+        let standard = parameters::values(robot).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, _)| k).collect();
+        Fused { graph, dynamics, kinematics, standard }
+    }
+
+    /// The graph nodes of a quantity this backend knows, row-major.
+    pub fn quantity(&self, name: &str) -> Option<Vec<Id>> {
+        let (d, k) = (&self.dynamics, &self.kinematics);
+        Some(match name {
+            "mass_matrix" => d.mass_matrix.iter().flatten().copied().collect(),
+            "bias" => d.bias.clone(),
+            "gravity" => d.gravity.clone(),
+            "position" => k.position.to_vec(),
+            "rotation" => k.rotation.iter().flatten().copied().collect(),
+            "jacobian" => (0..6).flat_map(|r| k.jacobian.iter().map(move |column| column[r])).collect(),
+            "jdot_qdot" => k.jdot_qdot.to_vec(),
+            _ => return None,
+        })
+    }
+}

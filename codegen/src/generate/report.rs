@@ -1,0 +1,95 @@
+//! What the generator reports about one robot (written as JSON next to the code).
+
+use super::catalogue::Backend;
+use crate::graph::OpCount;
+use serde::Serialize;
+
+/// The report of one generated module.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub robot: String,
+    pub dof: usize,
+    /// Wall time of the symbolic derivation (both trigonometric bases) and of the whole
+    /// generation, seconds.
+    pub derivation_seconds: f64,
+    pub generation_seconds: f64,
+    /// The trigonometric basis of the AKB functions: `"angle sums"` (s23 = sin(q2 + q3) for
+    /// parallel axes) or `"joint angles"`.
+    pub basis: &'static str,
+    pub functions: Vec<FunctionReport>,
+    /// Trigonometric-monomial terms of the AKB forms (after combining, zeros removed).
+    pub terms: TermCounts,
+    pub constants: Vec<ConstantReport>,
+    /// Terms that vanished because their combined constant is exactly zero for the table.
+    pub vanished_terms: usize,
+}
+
+/// Operation counts of one function, and the backend that produced it.
+#[derive(Clone, Debug, Serialize)]
+pub struct FunctionReport {
+    pub name: String,
+    /// `None` for a count over several functions (see [`AKB_TOTAL`]).
+    pub backend: Option<Backend>,
+    pub operations: usize,
+    #[serde(flatten)]
+    pub counts: OpCount,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct TermCounts {
+    pub mass_matrix: usize,
+    pub coriolis: usize,
+    pub centrifugal: usize,
+    pub gravity: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ConstantReport {
+    pub name: String,
+    pub formula: String,
+    pub value: f64,
+}
+
+/// The report's name for A, B, C and g evaluated together, shared subexpressions counted once.
+pub const AKB_TOTAL: &str = "mass_matrix+coriolis_matrix+centrifugal_matrix+gravity";
+
+impl Report {
+    pub fn function(&self, name: &str) -> Option<&FunctionReport> {
+        self.functions.iter().find(|f| f.name == name)
+    }
+
+    /// The report as JSON without its timings, which differ from run to run (for comparisons).
+    pub fn to_json_without_timings(&self) -> serde_json::Value {
+        let mut value = serde_json::to_value(self).unwrap_or_default();
+        if let Some(map) = value.as_object_mut() {
+            map.remove("derivation_seconds");
+            map.remove("generation_seconds");
+        }
+        value
+    }
+}
+
+/// The report of a module from its parts.
+pub(super) fn build(robot: &crate::model::Robot, akb: &super::Akb, table: &super::ConstantTable, functions: &[crate::emit::FunctionCode]) -> Report {
+    let mut reports: Vec<FunctionReport> = functions
+        .iter()
+        .map(|f| {
+            let counts = f.counts();
+            FunctionReport { name: f.spec.name.to_string(), backend: Some(f.spec.backend), operations: counts.arithmetic(), counts }
+        })
+        .collect();
+    let total = akb.graph.count(&akb.outputs());
+    reports.push(FunctionReport { name: AKB_TOTAL.to_string(), backend: None, operations: total.arithmetic(), counts: total });
+    let combined = table.slots.iter().filter(|s| matches!(s.formula, super::constant_table::Formula::Linear(_)));
+    Report {
+        robot: robot.name.clone(),
+        dof: robot.dof(),
+        derivation_seconds: akb.derivation_seconds,
+        generation_seconds: 0.0,
+        basis: if akb.angles.iter().any(|a| a.len() > 1) { "angle sums" } else { "joint angles" },
+        functions: reports,
+        terms: akb.terms.clone(),
+        constants: combined.map(|s| ConstantReport { name: s.name.clone(), formula: s.formula_text.clone(), value: s.value }).collect(),
+        vanished_terms: akb.vanished_terms,
+    }
+}
