@@ -4,12 +4,12 @@
 //! Targets: `step()` at most 1 us (1 MHz). For the scenarios, divan reports control cycles per
 //! second: divided by 1000 (the 1 kHz control rate) it is the real-time factor.
 
-use controller::scenario::force::{self, ForceScenario};
-use controller::scenario::motion::{self, MotionScenario};
-use controller::scenario::{self, RunOptions};
 use controller::{Config, ForceGains, Js10, Measurement, RobotDynamics, Selection, Setpoint, UnifiedController};
 use divan::counter::ItemsCount;
 use divan::{Bencher, black_box};
+use js10_sim::scenario::force::{self, ForceScenario};
+use js10_sim::scenario::motion::{self, MotionScenario};
+use js10_sim::scenario::{self, RunOptions};
 use nalgebra::{Vector3, Vector6};
 
 fn main() {

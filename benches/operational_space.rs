@@ -5,8 +5,9 @@
 
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
-use controller::{CycleState, Js10, Numeric, Regularization, RobotDynamics, TaskDynamics, TaskRows};
+use controller::{CycleState, Js10, Regularization, RobotDynamics, TaskDynamics, TaskRows};
 use divan::{Bencher, black_box};
+use js10_sim::Numeric;
 
 fn main() {
     divan::main();

@@ -12,12 +12,12 @@
 
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
-use controller::scenario::force::{self, FaultPlan, ForceRun, ForceScenario, SensorOutage};
-use controller::scenario::motion::{self, MotionScenario};
-use controller::scenario::{RunOptions, home};
-use controller::sim::{SensorFault, Simulator};
 use controller::unified::Fault;
 use controller::{Conditioning, Config, Js10, Setpoint, UnifiedController};
+use js10_sim::scenario::force::{self, FaultPlan, ForceRun, ForceScenario, SensorOutage};
+use js10_sim::scenario::motion::{self, MotionScenario};
+use js10_sim::scenario::{RunOptions, home};
+use js10_sim::{SensorFault, Simulator};
 
 fn force_with(faults: FaultPlan) -> (ForceScenario, ForceRun) {
     // A second more than the default run, for the force to settle again after a late fault.

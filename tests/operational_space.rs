@@ -5,7 +5,8 @@
 use codegen::model::{JointKind, Robot};
 use codegen::numeric::Model;
 use controller::operational_space::Input;
-use controller::{Conditioning, CycleState, Error, Js10, Numeric, Regularization, RobotDynamics, TaskDynamics, TaskRows};
+use controller::{Conditioning, CycleState, Error, Js10, Regularization, RobotDynamics, TaskDynamics, TaskRows};
+use js10_sim::Numeric;
 use nalgebra::{DMatrix, DVector, SVector};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};

@@ -1,9 +1,9 @@
 //! The paper's experiments in closed loop must reach their numbers: generated dynamics in the
 //! controller, the numeric reference as the plant (issue 5's acceptance criteria).
 
-use controller::scenario::force::{self, ForceScenario};
-use controller::scenario::motion::{self, MotionScenario};
-use controller::scenario::{RunOptions, robustness};
+use js10_sim::scenario::force::{self, ForceScenario};
+use js10_sim::scenario::motion::{self, MotionScenario};
+use js10_sim::scenario::{RunOptions, robustness};
 
 /// Section 4.1 with the exact model: the plant's end effector stays within 1 mm of the
 /// reference (it is in fact within about 0.07 mm), every signal finite, no torque clamped.

@@ -1,9 +1,11 @@
 //! Operational-space unified motion and force control (Khatib 1987) for the JS-10 and any robot
-//! with generated or numeric dynamics.
+//! with generated or numeric dynamics: the control law and what it needs every cycle, nothing
+//! more. The simulator, the paper's scenarios, the plots and the numeric reference as a model are
+//! in the `js10-sim` crate.
 //!
 //! - [`model`]: the per-cycle robot state ([`model::CycleState`]) and the [`model::RobotDynamics`]
-//!   trait, implemented for the generated code ([`model::Js10`], [`generated_robot!`] for any
-//!   other generated module) and the numeric reference ([`model::Numeric`]).
+//!   trait, implemented for the generated code ([`generated_robot!`] for any generated module,
+//!   `Js10` for the JS-10) and for [`model::Scaled`] models with a known error.
 //! - [`task`]: which rows of the 6-D end-effector task are controlled.
 //! - [`operational_space`]: Lambda, mu and p (paper eqs. 9-11), with singularity handling.
 //! - [`selection`]: Omega and Omega-bar in a task frame of any orientation.
@@ -17,12 +19,8 @@
 mod linalg;
 pub mod model;
 pub mod operational_space;
-#[cfg(feature = "plot")]
-pub mod plot;
 pub mod rotation;
-pub mod scenario;
 pub mod selection;
-pub mod sim;
 pub mod task;
 pub mod trajectory;
 pub mod unified;
@@ -30,9 +28,8 @@ pub mod unified;
 /// Re-exported for [`generated_robot!`] and for callers that name the state's types.
 pub use nalgebra;
 
-pub use model::{CycleState, Js10, Numeric, RobotDynamics, Scaled};
+pub use model::{CycleState, Js10, RobotDynamics, Scaled};
 pub use operational_space::{Conditioning, Error, Regularization, TaskDynamics};
-pub use scenario::Log;
 pub use selection::Selection;
 pub use task::TaskRows;
 pub use unified::{Command, Config, ForceFeedforward, ForceGains, Measurement, MotionGains, Saturation, Setpoint, UnifiedController};

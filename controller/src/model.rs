@@ -2,7 +2,6 @@
 //! the operational-space formulation needs, so the controller is generic over robots and over
 //! the source of the dynamics (generated code or the numeric reference).
 
-use codegen::numeric::{Model, Vector};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 /// The joint-space dynamics and end-effector kinematics of an `N`-joint robot at one state
@@ -122,28 +121,6 @@ generated_robot!(
     pub struct Js10 for js10_dynamics
 );
 
-/// The numeric reference (CRBA, RNEA and recursive kinematics) as a [`RobotDynamics`]: the
-/// oracle for the generated path and the baseline of the benchmarks.
-#[derive(Clone, Debug)]
-pub struct Numeric<const N: usize> {
-    pub model: Model<N>,
-}
-
-impl<const N: usize> RobotDynamics<N> for Numeric<N> {
-    fn cycle(&self, q: &Vector<N>, qd: &Vector<N>) -> CycleState<N> {
-        let ee = self.model.end_effector(q);
-        CycleState {
-            mass_matrix: self.model.mass_matrix(q),
-            bias: self.model.bias(q, qd),
-            gravity: self.model.gravity_torques(q),
-            position: ee.translation,
-            rotation: ee.rotation,
-            jacobian: self.model.jacobian(q),
-            jdot_qdot: self.model.jdot_qdot(q, qd),
-        }
-    }
-}
-
 /// A model whose A, b and g are those of `inner` times `factor`: the controller's estimate with a
 /// relative error `factor - 1` (paper Table 4: `A^, mu^, p^` off by -10, -20, -30 %). Lambda, mu
 /// and p scale by the same factor, since they are linear in A, b, g jointly. Kinematics are exact.
@@ -178,37 +155,11 @@ impl<R: RobotDynamics<N>, const N: usize> RobotDynamics<N> for Scaled<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use codegen::model::Robot;
-
-    fn numeric() -> Numeric<6> {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../js10-dynamics/js10.toml");
-        Numeric { model: Model::new(&Robot::from_path(path).unwrap().robot).unwrap() }
-    }
-
-    /// The generated and numeric paths fill every field the same way (layout, transposition).
-    #[test]
-    fn generated_and_numeric_cycles_agree() {
-        let q = Vector::<6>::from([0.1, -0.4, 0.7, 0.2, -0.5, 0.3]);
-        let qd = Vector::<6>::from([0.3, -0.2, 0.5, -0.1, 0.4, -0.6]);
-        let (g, n) = (Js10::default().cycle(&q, &qd), numeric().cycle(&q, &qd));
-        let close = |what: &str, a: &[f64], b: &[f64]| {
-            for (x, y) in a.iter().zip(b) {
-                assert!((x - y).abs() <= 1e-12 * y.abs().max(1.0), "{what}: {x} vs {y}");
-            }
-        };
-        close("A", g.mass_matrix.as_slice(), n.mass_matrix.as_slice());
-        close("b", g.bias.as_slice(), n.bias.as_slice());
-        close("g", g.gravity.as_slice(), n.gravity.as_slice());
-        close("position", g.position.as_slice(), n.position.as_slice());
-        close("rotation", g.rotation.as_slice(), n.rotation.as_slice());
-        close("J", g.jacobian.as_slice(), n.jacobian.as_slice());
-        close("Jdot qd", g.jdot_qdot.as_slice(), n.jdot_qdot.as_slice());
-    }
 
     #[test]
     fn scaled_scales_dynamics_not_kinematics() {
-        let q = Vector::<6>::from([0.1, -0.4, 0.7, 0.2, -0.5, 0.3]);
-        let qd = Vector::<6>::from([0.3, -0.2, 0.5, -0.1, 0.4, -0.6]);
+        let q = SVector::<f64, 6>::from([0.1, -0.4, 0.7, 0.2, -0.5, 0.3]);
+        let qd = SVector::<f64, 6>::from([0.3, -0.2, 0.5, -0.1, 0.4, -0.6]);
         let (exact, scaled) = (Js10::default().cycle(&q, &qd), Scaled::new(Js10::default(), 0.7).unwrap().cycle(&q, &qd));
         assert_eq!(scaled.mass_matrix, exact.mass_matrix * 0.7);
         assert_eq!((scaled.bias, scaled.gravity), (exact.bias * 0.7, exact.gravity * 0.7));
@@ -218,7 +169,7 @@ mod tests {
 
     #[test]
     fn as_array_is_the_vector() {
-        let v = Vector::<3>::new(1.0, 2.0, 3.0);
+        let v = SVector::<f64, 3>::new(1.0, 2.0, 3.0);
         assert_eq!(as_array(&v), &[1.0, 2.0, 3.0]);
     }
 }

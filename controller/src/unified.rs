@@ -587,8 +587,7 @@ fn clamp<const N: usize>(torque: &mut SVector<f64, N>, limits: &SVector<f64, N>)
 mod tests {
     use super::*;
     use crate::Scaled;
-    use crate::model::{Js10, Numeric};
-    use codegen::numeric::Model;
+    use crate::model::Js10;
     use nalgebra::SMatrix;
 
     /// The documented non-singular home of the scenarios.
@@ -876,22 +875,38 @@ mod tests {
         assert!((b.torque - 0.8 * a.torque).norm() <= 1e-9 * a.torque.norm());
     }
 
+    /// A redundant (7-joint) arm at one state: a symmetric positive definite A and a full-rank
+    /// 6 x 7 J, which is all the null-space projection depends on.
+    struct Redundant;
+
+    impl RobotDynamics<7> for Redundant {
+        fn cycle(&self, _: &SVector<f64, 7>, _: &SVector<f64, 7>) -> CycleState<7> {
+            let l = SMatrix::<f64, 7, 7>::from_fn(|i, j| ((7 * i + j) as f64).sin());
+            CycleState {
+                mass_matrix: l * l.transpose() + SMatrix::identity(),
+                bias: SVector::from_fn(|i, _| 0.1 * i as f64),
+                gravity: SVector::from_fn(|i, _| (i as f64).cos()),
+                position: Vector3::new(0.5, 0.1, 0.4),
+                rotation: Matrix3::identity(),
+                // The identity's rows plus a small coupling: rank 6.
+                jacobian: SMatrix::from_fn(|i, j| 0.1 * ((7 * i + j) as f64).cos() + if i == j { 1.0 } else { 0.0 }),
+                jdot_qdot: Vector6::zeros(),
+            }
+        }
+    }
+
     /// The redundant case: null-space damping adds no task force.
     #[test]
     fn null_space_damping_leaves_the_task_force() {
-        let robot = Robot::from_toml_str(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/lbr7.toml")).unwrap())
-            .unwrap()
-            .robot;
-        let model = Numeric::<7> { model: Model::new(&robot).unwrap() };
         let q = SVector::<f64, 7>::from([0.3, 0.5, -0.2, -1.2, 0.4, 0.8, 0.1]);
         let qd = SVector::<f64, 7>::from([0.2, -0.1, 0.3, 0.1, -0.2, 0.4, 0.3]);
-        let state = model.cycle(&q, &qd);
+        let state = Redundant.cycle(&q, &qd);
         let setpoint = Setpoint::hold(state.position, state.rotation);
         let m = Measurement::new(q, qd, Vector6::zeros());
         let mut config = Config::<7>::new(1e-3);
-        let mut plain = UnifiedController::new(model.clone(), config).unwrap();
+        let mut plain = UnifiedController::new(Redundant, config).unwrap();
         config.null_space_damping = 5.0;
-        let mut damped = UnifiedController::new(model, config).unwrap();
+        let mut damped = UnifiedController::new(Redundant, config).unwrap();
         let (a, b) = (plain.step(&setpoint, &m), damped.step(&setpoint, &m));
         assert!((a.torque - b.torque).norm() > 0.1);
         let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &Regularization::DEFAULT).unwrap();

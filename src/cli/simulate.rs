@@ -2,12 +2,12 @@
 //! and a report. Without arguments, `js10` runs them all into `results/`.
 
 use clap::{Args, ValueEnum};
-use controller::Log;
-use controller::plot::{BarChart, Chart, Reference, Series, write_bar_png, write_png};
-use controller::scenario::force::{self, ForceRun, ForceScenario};
-use controller::scenario::motion::{self, MotionRun, MotionScenario};
-use controller::scenario::robustness::{self, PAPER_ERRORS, Robustness};
-use controller::scenario::{HOME_DEG, RunOptions, Timing};
+use js10_sim::Log;
+use js10_sim::plot::{BarChart, Chart, Reference, Series, write_bar_png, write_png};
+use js10_sim::scenario::force::{self, ForceRun, ForceScenario};
+use js10_sim::scenario::motion::{self, MotionRun, MotionScenario};
+use js10_sim::scenario::robustness::{self, PAPER_ERRORS, Robustness};
+use js10_sim::scenario::{HOME_DEG, RunOptions, Timing};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 

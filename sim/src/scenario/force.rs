@@ -4,12 +4,13 @@
 //! the other directions hold the impact position and the orientation.
 
 use super::{RunOptions, ScenarioError, Supervisor, Timing, js10_plant, js10_table, run_loop};
-use crate::model::Js10;
-use crate::selection::Selection;
-use crate::sim::{Impact, ImpactDetector, SensorFault, Simulator, Wall, WristSensor};
-use crate::trajectory::LinearMove;
-use crate::unified::{Command, Config, Fault, ForceGains, Measurement, Setpoint, UnifiedController};
-use crate::{Log, RobotDynamics};
+use crate::Log;
+use crate::contact::Wall;
+use crate::plant::Simulator;
+use crate::sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
+use controller::trajectory::LinearMove;
+use controller::unified::Fault;
+use controller::{Command, Config, ForceGains, Js10, Measurement, RobotDynamics, Selection, Setpoint, UnifiedController};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 /// The force scenario's parameters. The wall, the sensor's noise and the approach are the

@@ -8,8 +8,8 @@
 //! PNG encoding uses `png` directly instead of plotters' `bitmap_encoder` feature, which pulls in
 //! the whole `image` crate (more than half of the build time on 2 cores).
 //!
-//! Behind the crate's `plot` feature (which the `js10` CLI enables), so that a controller built
-//! into a real-time system does not compile plotters. The font and its license are in `assets/`.
+//! Behind the crate's `plot` feature (which the `js10` CLI enables), so that simulations without
+//! plots do not compile plotters. The font and its license are in `assets/`.
 //!
 //! Policies, chosen so that a broken run is loud rather than a plausible-looking wrong picture:
 //! - NaN/infinite values are an error naming the chart and series (never dropped);

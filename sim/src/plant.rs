@@ -8,14 +8,10 @@
 //! every Runge-Kutta stage, so the stiff wall is integrated at the physics step, not the control
 //! period.
 
-mod contact;
-mod sensor;
-
-pub use contact::{Contact, Wall, WallError};
-pub use sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
-
-use crate::unified::Measurement;
+use crate::contact::{Contact, Wall};
+use crate::sensor::{SensorFault, WristSensor};
 use codegen::numeric::{Model, Vector};
+use controller::Measurement;
 use nalgebra::{Matrix3, Vector3, Vector6};
 use std::fmt;
 

@@ -20,11 +20,11 @@ mod timing;
 pub use log::Log;
 pub use timing::Timing;
 
-use crate::model::RobotDynamics;
-use crate::sim::{SimError, Simulator};
-use crate::unified::{Command, ConfigError, Measurement, Setpoint, UnifiedController};
+use crate::plant::{SimError, Simulator};
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
+use controller::unified::ConfigError;
+use controller::{Command, Measurement, RobotDynamics, Setpoint, UnifiedController};
 use std::fmt;
 use std::time::{Duration, Instant};
 

@@ -3,11 +3,11 @@
 //! `Kp = 5.0e4`, `Kv = 1.0e3` without acceleration feedforward (eq. 18).
 
 use super::{RunOptions, ScenarioError, Supervisor, Timing, js10_plant, js10_table, run_loop};
-use crate::model::{Js10, Scaled};
-use crate::sim::Simulator;
-use crate::trajectory::Trajectory;
-use crate::unified::{Command, Config, Measurement, MotionGains, Setpoint, UnifiedController};
-use crate::{Log, RobotDynamics};
+use crate::Log;
+use crate::plant::Simulator;
+use controller::rotation::rotation_error;
+use controller::trajectory::Trajectory;
+use controller::{Command, Conditioning, Config, Js10, Measurement, MotionGains, RobotDynamics, Scaled, Setpoint, UnifiedController};
 use nalgebra::Matrix3;
 
 /// How long the arm is held at the end of the path after the trajectory (s), to show it settles.
@@ -153,7 +153,7 @@ impl<R: RobotDynamics<6>> Supervisor<R> for Tracker {
         // The error of the plant's true end effector, not of the controller's model.
         let (x, rotation) = sim.end_effector();
         let e = setpoint.position - x;
-        let e_rot = crate::rotation::rotation_error(&setpoint.orientation, &rotation).norm();
+        let e_rot = rotation_error(&setpoint.orientation, &rotation).norm();
         self.errors.push(e.norm());
         self.max_orientation_error = self.max_orientation_error.max(e_rot);
         for (peak, t) in self.peak_torque.iter_mut().zip(command.torque.iter()) {
@@ -162,7 +162,7 @@ impl<R: RobotDynamics<6>> Supervisor<R> for Tracker {
         self.saturated += command.status.is_saturated() as usize;
         self.faults += command.status.fault.is_some() as usize;
         let condition = match command.status.conditioning {
-            Some(crate::Conditioning::Regular { condition } | crate::Conditioning::Damped { condition, .. }) => condition,
+            Some(Conditioning::Regular { condition } | Conditioning::Damped { condition, .. }) => condition,
             _ => f64::INFINITY,
         };
         let tau = command.torque;

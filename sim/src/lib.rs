@@ -1,0 +1,30 @@
+//! Closed-loop simulation of the `controller` crate's unified motion and force control on the
+//! JS-10: everything around the controller that a robot does not run, kept out of the
+//! controller so that a real-time build links none of it.
+//!
+//! - [`plant`]: the [`Simulator`], the numeric reference's forward dynamics integrated by RK4 (it
+//!   is independent of the generated code the controller runs on).
+//! - [`contact`]: a [`Wall`] the controller does not know (penalty contact).
+//! - [`sensor`]: the [`WristSensor`] (noise, low-pass filter, fault injection) and the
+//!   [`ImpactDetector`].
+//! - [`numeric_model`]: the numeric reference as a controller model ([`Numeric`]), the oracle for
+//!   the generated code.
+//! - [`scenario`]: the paper's experiments (motion, robustness, force), their numbers, a [`Log`]
+//!   of every signal and the controller's step [`Timing`](scenario::Timing).
+//! - `plot` (feature `plot`): PNG line and bar charts, with the bundled DejaVu Sans font.
+
+// No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+pub mod contact;
+pub mod numeric_model;
+pub mod plant;
+#[cfg(feature = "plot")]
+pub mod plot;
+pub mod scenario;
+pub mod sensor;
+
+pub use contact::{Contact, Wall, WallError};
+pub use numeric_model::Numeric;
+pub use plant::{SimError, Simulator};
+pub use scenario::Log;
+pub use sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
