@@ -17,7 +17,7 @@ use controller::{Conditioning, Config, Js10, Setpoint, UnifiedController};
 use js10_sim::scenario::force::{self, FaultPlan, ForceRun, ForceScenario, SensorOutage};
 use js10_sim::scenario::motion::{self, MotionScenario};
 use js10_sim::scenario::{RunOptions, home};
-use js10_sim::{SensorFault, Simulator};
+use js10_sim::{SensorFault, Simulator, torque_limits};
 
 fn force_with(faults: FaultPlan) -> (ForceScenario, ForceRun) {
     // A second more than the default run, for the force to settle again after a late fault.
@@ -111,7 +111,7 @@ fn a_path_through_the_wrist_singularity_is_damped() {
         (t.translation, t.rotation)
     };
     let mut sim = Simulator::new(model.clone(), q_a, 1e-4).unwrap();
-    let config = Config::new(1e-3).with_table_limits(&robot).unwrap();
+    let config = Config::new(1e-3).with_torque_limits(&torque_limits(&robot).unwrap()).unwrap();
     let limits = config.torque_limits;
     let mut controller = UnifiedController::new(Js10::default(), config).unwrap();
     let (duration, period) = (2.0, 1e-3);

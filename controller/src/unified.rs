@@ -33,7 +33,6 @@ use crate::operational_space::{self, Conditioning, Regularization, TaskDynamics}
 use crate::rotation::rotation_error;
 use crate::selection::Selection;
 use crate::task::TaskRows;
-use codegen::model::Robot;
 use nalgebra::{Matrix3, SVector, Vector3, Vector6};
 use std::fmt;
 
@@ -153,17 +152,22 @@ impl<const N: usize> Config<N> {
         }
     }
 
-    /// The torque limits of a table: each joint's `limits.torque`, or no limit where it has none.
-    pub fn with_table_limits(mut self, robot: &Robot) -> Result<Self, ConfigError> {
-        if robot.joints.len() != N {
-            return Err(ConfigError {
-                field: "torque_limits".into(),
-                problem: format!("the table has {} joints, the controller {N}", robot.joints.len()),
-            });
-        }
-        for (i, joint) in robot.joints.iter().enumerate() {
-            self.torque_limits[i] = joint.limits.torque.unwrap_or(f64::INFINITY);
-        }
+    /// Joint torque limits (N m, or N for a prismatic joint), e.g. a table's `limits.torque`:
+    /// `f64::INFINITY` where a joint has none. A NaN, zero or negative limit is an error naming
+    /// the joint.
+    ///
+    /// ```
+    /// use controller::Config;
+    /// let config = Config::<2>::new(1e-3).with_torque_limits(&[40.0, f64::INFINITY]).unwrap();
+    /// assert_eq!(config.torque_limits[1], f64::INFINITY);
+    /// let error = Config::<2>::new(1e-3).with_torque_limits(&[40.0, -5.0]).unwrap_err();
+    /// assert_eq!(error.field, "torque_limits[1]");
+    /// assert!(error.to_string().contains("joint 2"), "{error}");
+    /// ```
+    pub fn with_torque_limits(mut self, limits: &[f64; N]) -> Result<Self, ConfigError> {
+        let limits = SVector::from(*limits);
+        check_torque_limits(&limits)?;
+        self.torque_limits = limits;
         Ok(self)
     }
 
@@ -182,12 +186,7 @@ impl<const N: usize> Config<N> {
                 return Err(ConfigError { field: format!("{name}[{i}]"), problem: format!("is {v}; gains are finite and >= 0") });
             }
         }
-        if let Some((i, v)) = self.torque_limits.iter().enumerate().find(|(_, v)| v.is_nan() || **v <= 0.0) {
-            return Err(ConfigError {
-                field: format!("torque_limits[{i}]"),
-                problem: format!("is {v}; a limit is > 0 (f64::INFINITY for none)"),
-            });
-        }
+        check_torque_limits(&self.torque_limits)?;
         if !(self.null_space_damping.is_finite() && self.null_space_damping >= 0.0) {
             return Err(ConfigError {
                 field: "null_space_damping".into(),
@@ -201,6 +200,17 @@ impl<const N: usize> Config<N> {
             });
         }
         Ok(())
+    }
+}
+
+/// Every limit positive (`f64::INFINITY`: none); the first that is not names its joint.
+fn check_torque_limits<const N: usize>(limits: &SVector<f64, N>) -> Result<(), ConfigError> {
+    match limits.iter().enumerate().find(|(_, v)| v.is_nan() || **v <= 0.0) {
+        Some((i, v)) => Err(ConfigError {
+            field: format!("torque_limits[{i}]"),
+            problem: format!("is {v} for joint {}; a limit is > 0 (f64::INFINITY for none)", i + 1),
+        }),
+        None => Ok(()),
     }
 }
 
@@ -811,12 +821,10 @@ mod tests {
     }
 
     #[test]
-    fn torque_limits_come_from_the_table_and_clamp() {
-        let robot = Robot::from_toml_str(js10_dynamics::TABLE_TOML).unwrap().robot;
-        let config = Config::<6>::new(1e-3).with_table_limits(&robot).unwrap();
-        for (i, joint) in robot.joints.iter().enumerate() {
-            assert_eq!(Some(config.torque_limits[i]), joint.limits.torque, "joint {}", i + 1);
-        }
+    fn torque_limits_are_set_and_clamp() {
+        let limits = [40.0, 60.0, 30.0, 8.0, 4.0, f64::INFINITY];
+        let config = Config::<6>::new(1e-3).with_torque_limits(&limits).unwrap();
+        assert_eq!(config.torque_limits, SVector::from(limits));
         let mut c = UnifiedController::new(Js10::default(), config).unwrap();
         let m = measurement(home(), SVector::zeros());
         let state = Js10::default().cycle(&m.q, &m.qd);
@@ -825,6 +833,17 @@ mod tests {
         assert!(command.status.is_saturated());
         for i in 0..6 {
             assert!(command.torque[i].abs() <= config.torque_limits[i]);
+        }
+    }
+
+    #[test]
+    fn bad_torque_limits_name_the_joint() {
+        for bad in [f64::NAN, -1.0, 0.0] {
+            let mut limits = [50.0; 6];
+            limits[3] = bad;
+            let e = Config::<6>::new(1e-3).with_torque_limits(&limits).unwrap_err();
+            assert_eq!(e.field, "torque_limits[3]", "{bad}");
+            assert!(e.to_string().contains("joint 4") && e.to_string().contains("INFINITY"), "{e}");
         }
     }
 

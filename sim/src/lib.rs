@@ -9,6 +9,8 @@
 //!   [`ImpactDetector`].
 //! - [`numeric_model`]: the numeric reference as a controller model ([`Numeric`]), the oracle for
 //!   the generated code.
+//! - [`table_limits`]: a table's joint torque limits for the controller's configuration
+//!   ([`torque_limits`]).
 //! - [`scenario`]: the paper's experiments (motion, robustness, force), their numbers, a [`Log`]
 //!   of every signal and the controller's step [`Timing`](scenario::Timing).
 //! - `plot` (feature `plot`): PNG line and bar charts, with the bundled DejaVu Sans font.
@@ -22,9 +24,11 @@ pub mod plant;
 pub mod plot;
 pub mod scenario;
 pub mod sensor;
+pub mod table_limits;
 
 pub use contact::{Contact, Wall, WallError};
 pub use numeric_model::Numeric;
 pub use plant::{SimError, Simulator};
 pub use scenario::Log;
 pub use sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
+pub use table_limits::torque_limits;

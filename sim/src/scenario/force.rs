@@ -3,14 +3,14 @@
 //! switches to force control, which regulates the contact force to a setpoint below 10 N while
 //! the other directions hold the impact position and the orientation.
 
-use super::{RunOptions, ScenarioError, Supervisor, Timing, js10_plant, js10_table, run_loop};
+use super::{RunOptions, ScenarioError, Supervisor, Timing, js10_config, js10_plant, run_loop};
 use crate::Log;
 use crate::contact::Wall;
 use crate::plant::Simulator;
 use crate::sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
 use controller::trajectory::LinearMove;
 use controller::unified::Fault;
-use controller::{Command, Config, ForceGains, Js10, Measurement, RobotDynamics, Selection, Setpoint, UnifiedController};
+use controller::{Command, ForceGains, Js10, Measurement, RobotDynamics, Selection, Setpoint, UnifiedController};
 use nalgebra::{Matrix3, Vector3, Vector6};
 
 /// The force scenario's parameters. The wall, the sensor's noise and the approach are the
@@ -187,7 +187,7 @@ pub fn run(scenario: &ForceScenario, options: &RunOptions) -> Result<ForceRun, S
         LinearMove::new(home, home + scenario.approach, scenario.approach_time, 0.2 * scenario.approach_time).map_err(|e| parameter(&e))?;
     let mut sim = sim.with_wall(wall).with_sensor(sensor);
 
-    let mut config = Config::new(options.control_period).with_table_limits(&js10_table()?)?;
+    let mut config = js10_config(options)?;
     config.force = scenario.force_gains;
     let mut controller = UnifiedController::new(Js10::default(), config)?;
 

@@ -21,10 +21,11 @@ pub use log::Log;
 pub use timing::Timing;
 
 use crate::plant::{SimError, Simulator};
+use crate::table_limits::torque_limits;
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
 use controller::unified::ConfigError;
-use controller::{Command, Measurement, RobotDynamics, Setpoint, UnifiedController};
+use controller::{Command, Config, Measurement, RobotDynamics, Setpoint, UnifiedController};
 use std::fmt;
 use std::time::{Duration, Instant};
 
@@ -100,6 +101,12 @@ pub fn js10_table() -> Result<Robot, ScenarioError> {
 pub fn js10_plant(options: &RunOptions) -> Result<Simulator<6>, ScenarioError> {
     let model = Model::new(&js10_table()?).map_err(|e| ScenarioError::Table(format!("{e:?}")))?;
     Ok(Simulator::new(model, home(), options.physics_step)?)
+}
+
+/// The controller's configuration every scenario starts from: the control period and the JS-10
+/// table's torque limits.
+fn js10_config(options: &RunOptions) -> Result<Config<6>, ScenarioError> {
+    Ok(Config::new(options.control_period).with_torque_limits(&torque_limits(&js10_table()?)?)?)
 }
 
 /// What a scenario's loop asks of it every control cycle.

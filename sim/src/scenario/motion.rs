@@ -2,12 +2,12 @@
 //! (0.4, 0.1, 0.4) m, radius 0.2 m, in the x-y plane in 2 s; LSPB profiles; orientation held;
 //! `Kp = 5.0e4`, `Kv = 1.0e3` without acceleration feedforward (eq. 18).
 
-use super::{RunOptions, ScenarioError, Supervisor, Timing, js10_plant, js10_table, run_loop};
+use super::{RunOptions, ScenarioError, Supervisor, Timing, js10_config, js10_plant, run_loop};
 use crate::Log;
 use crate::plant::Simulator;
 use controller::rotation::rotation_error;
 use controller::trajectory::Trajectory;
-use controller::{Command, Conditioning, Config, Js10, Measurement, MotionGains, RobotDynamics, Scaled, Setpoint, UnifiedController};
+use controller::{Command, Conditioning, Js10, Measurement, MotionGains, RobotDynamics, Scaled, Setpoint, UnifiedController};
 use nalgebra::Matrix3;
 
 /// How long the arm is held at the end of the path after the trajectory (s), to show it settles.
@@ -61,10 +61,10 @@ pub fn run(scenario: &MotionScenario, options: &RunOptions) -> Result<MotionRun,
     let mut sim = js10_plant(options)?;
     let model = Scaled::new(Js10::default(), 1.0 + scenario.mismatch)
         .ok_or_else(|| ScenarioError::Parameter(format!("mismatch {}: 1 + e must be > 0", scenario.mismatch)))?;
-    let mut config = Config::new(options.control_period).with_table_limits(&js10_table()?)?;
+    let mut config = js10_config(options)?;
     config.motion = scenario.gains;
     if let Some(limits) = scenario.torque_limits {
-        config.torque_limits = limits.into();
+        config = config.with_torque_limits(&limits)?;
     }
     let mut controller = UnifiedController::new(model, config)?;
 

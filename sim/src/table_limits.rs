@@ -1,0 +1,52 @@
+//! What a controller's configuration takes from a robot table: the joint torque limits, in the
+//! form the controller (which parses no tables) accepts.
+
+use codegen::model::Robot;
+use controller::unified::ConfigError;
+
+/// The table's joint torque limits (`limits.torque`, N m or N) as
+/// [`Config::with_torque_limits`](controller::Config::with_torque_limits) takes them:
+/// `f64::INFINITY` for a joint without one. An error unless the table has `N` joints.
+///
+/// ```
+/// let table = js10_sim::scenario::js10_table().unwrap();
+/// let limits = js10_sim::torque_limits::<6>(&table).unwrap();
+/// let config = controller::Config::new(1e-3).with_torque_limits(&limits).unwrap();
+/// assert_eq!(Some(config.torque_limits[0]), table.joints[0].limits.torque);
+/// ```
+pub fn torque_limits<const N: usize>(robot: &Robot) -> Result<[f64; N], ConfigError> {
+    if robot.joints.len() != N {
+        return Err(ConfigError {
+            field: "torque_limits".into(),
+            problem: format!(
+                "come from a table with {} joints, but the controller has {N}; use the table of the robot it controls",
+                robot.joints.len()
+            ),
+        });
+    }
+    Ok(std::array::from_fn(|i| robot.joints[i].limits.torque.unwrap_or(f64::INFINITY)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::js10_table;
+
+    #[test]
+    fn each_joint_gets_its_limit_or_none() {
+        let mut robot = js10_table().unwrap();
+        robot.joints[5].limits.torque = None;
+        let limits = torque_limits::<6>(&robot).unwrap();
+        for (i, joint) in robot.joints.iter().take(5).enumerate() {
+            assert_eq!(Some(limits[i]), joint.limits.torque, "joint {}", i + 1);
+        }
+        assert_eq!(limits[5], f64::INFINITY);
+    }
+
+    #[test]
+    fn a_table_of_another_robot_is_an_error() {
+        let e = torque_limits::<7>(&js10_table().unwrap()).unwrap_err();
+        assert_eq!(e.field, "torque_limits");
+        assert!(e.to_string().contains("6 joints, but the controller has 7"), "{e}");
+    }
+}
