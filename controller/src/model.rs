@@ -116,8 +116,10 @@ macro_rules! generated_robot {
     };
 }
 
+// Also in the unit tests, whose robot it is (js10-dynamics is a dev-dependency).
+#[cfg(any(feature = "js10", test))]
 generated_robot!(
-    /// The Kawasaki JS-10 from its generated code (`js10_dynamics`).
+    /// The Kawasaki JS-10 from its generated code (`js10_dynamics`); feature `js10`.
     pub struct Js10 for js10_dynamics
 );
 

@@ -1,10 +1,13 @@
 //! `UnifiedController::step` must not touch the heap: a counting global allocator sees every
 //! allocation of this test binary.
 
-use controller::{Config, ForceGains, Js10, Measurement, RobotDynamics, Selection, Setpoint, UnifiedController};
+use controller::{Config, ForceGains, Measurement, RobotDynamics, Selection, Setpoint, UnifiedController};
 use nalgebra::{SVector, Vector3, Vector6};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+// The JS-10 from the dev-dependency, so that the test does not need the `js10` feature.
+controller::generated_robot!(struct Js10 for js10_dynamics);
 
 struct Counting;
 
