@@ -1,11 +1,11 @@
-//! Faults injected into the closed loop (issue 7): each has a defined behaviour, and the loop
-//! stays finite, bounded and says why.
+//! Faults injected into the closed loop: each has a defined behaviour, and the loop stays finite,
+//! bounded and says why.
 //!
 //! | fault | behaviour |
 //! |---|---|
 //! | NaN force sample | the last good sample is held (`Fault::SensorHeld`), the force integral frozen |
 //! | sensor dropout (stale samples) | held up to `Config::sensor_timeout` cycles, then `Fault::SensorLost`: force directions only damp until fresh samples return |
-//! | torque saturation | clamped per joint to the table's limit, `Status::saturated`, integral frozen |
+//! | torque saturation | the command beyond gravity compensation scaled into the limits (`Saturation::ScaleDynamics`), `Status::saturated`, integral frozen |
 //! | path through a wrist singularity | Lambda damped (`Conditioning::Damped`/`Singular`), torques bounded |
 //! | wall stiffness change | nothing special: the force loop is stable over the range; the force returns to the setpoint |
 //! | step overrun in `--realtime` | counted as a deadline miss; the schedule slips instead of bursting (unit test of `Pacer`) |

@@ -1,5 +1,6 @@
 //! The paper's experiments in closed loop must reach their numbers: generated dynamics in the
-//! controller, the numeric reference as the plant (issue 5's acceptance criteria).
+//! controller, the numeric reference as the plant. Each test states the bound it holds a
+//! scenario to (tracking error, model-error trend, force settling and limit).
 
 use js10_sim::scenario::force::{self, ForceScenario};
 use js10_sim::scenario::motion::{self, MotionScenario};
