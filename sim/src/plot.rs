@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, ScaleFont, point};
+use plotters::chart::MeshStyle;
 use plotters::coord::ranged1d::{AsRangedCoord, DefaultFormatting, KeyPointHint, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::{CoordTranslate, Shift};
@@ -456,6 +457,8 @@ struct Canvas<'a> {
 
 type BackendResult<'a> = Result<(), DrawingErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>>;
 
+// Boilerplate: every method but `draw_text` forwards to the bitmap backend one by one, since the
+// trait's default methods would draw through `draw_pixel` instead of its own routines.
 impl<'a> DrawingBackend for Canvas<'a> {
     type ErrorType = <BitMapBackend<'a> as DrawingBackend>::ErrorType;
 
@@ -644,17 +647,54 @@ fn log_ticks(r: &Range<f64>, max_labels: usize, light: bool) -> Vec<f64> {
 }
 
 fn y_label_area(root: &Area, look: &Look, labels: &[String], has_desc: bool) -> Result<u32, PlotErrorKind> {
-    let style: TextStyle = look.font(Look::TICK).into();
-    let mut widest = 0;
-    for l in labels {
-        widest = widest.max(root.estimate_text_size(l, &style).map_err(draw_err)?.0);
-    }
+    let widest = widest_text(root, labels, &look.font(Look::TICK).into())?;
     let desc = if has_desc { look.px(Look::DESC * 1.6) } else { 0 };
     Ok(widest + look.px(16.0) + desc)
 }
 
+/// The width (px) of the widest of `texts` as plotters lays them out in `style`.
+fn widest_text<S: AsRef<str>>(area: &Area, texts: impl IntoIterator<Item = S>, style: &TextStyle) -> Result<u32, PlotErrorKind> {
+    texts.into_iter().try_fold(0, |widest, text| Ok(widest.max(area.estimate_text_size(text.as_ref(), style).map_err(draw_err)?.0)))
+}
+
 fn x_label_area(look: &Look, has_desc: bool) -> u32 {
     look.px(Look::TICK + 14.0) + if has_desc { look.px(Look::DESC * 1.3) } else { 0 }
+}
+
+/// The margins, label areas and title that line and bar panels share.
+fn panel_builder<'a, 'c>(
+    area: &'a Area<'c>,
+    look: &Look,
+    title: &str,
+    has_x_desc: bool,
+    y_area: u32,
+) -> ChartBuilder<'a, 'static, Canvas<'c>> {
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(look.px(10.0)).margin_right(look.px(30.0)).x_label_area_size(x_label_area(look, has_x_desc)).y_label_area_size(y_area);
+    if !title.is_empty() {
+        builder.caption(title, look.font(Look::CAPTION));
+    }
+    builder
+}
+
+/// The grid, tick labels and fonts that line and bar panels share.
+fn style_mesh<'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &mut MeshStyle<'_, 'b, X, Y, DB>,
+    look: &Look,
+    labels: Labels,
+    fx: &'b dyn Fn(&X::ValueType) -> String,
+    fy: &'b dyn Fn(&Y::ValueType) -> String,
+) {
+    mesh.x_labels(labels.x)
+        .y_labels(labels.y)
+        .max_light_lines(5)
+        .x_label_formatter(fx)
+        .y_label_formatter(fy)
+        .label_style(look.font(Look::TICK))
+        .axis_desc_style(look.font(Look::DESC))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(BLACK.mix(0.04))
+        .axis_style(BLACK.mix(0.8));
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -672,30 +712,13 @@ where
     Y: AsRangedCoord<Value = f64>,
     Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .margin(look.px(10.0))
-        .margin_right(look.px(30.0))
-        .x_label_area_size(x_label_area(look, !c.x_label.is_empty()))
-        .y_label_area_size(y_area);
-    if !c.title.is_empty() {
-        builder.caption(&c.title, look.font(Look::CAPTION));
-    }
-    let mut cc = builder.build_cartesian_2d(p.x.clone(), y_spec).map_err(draw_err)?;
+    let mut cc =
+        panel_builder(area, look, &c.title, !c.x_label.is_empty(), y_area).build_cartesian_2d(p.x.clone(), y_spec).map_err(draw_err)?;
 
     let fx = |v: &f64| fmt_linear(*v, &p.x);
     let fy = |v: &f64| fmt_y(*v);
     let mut mesh = cc.configure_mesh();
-    mesh.x_labels(labels.x)
-        .y_labels(labels.y)
-        .max_light_lines(5)
-        .x_label_formatter(&fx)
-        .y_label_formatter(&fy)
-        .label_style(look.font(Look::TICK))
-        .axis_desc_style(look.font(Look::DESC))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .axis_style(BLACK.mix(0.8));
+    style_mesh(&mut mesh, look, labels, &fx, &fy);
     if !c.x_label.is_empty() {
         mesh.x_desc(&c.x_label);
     }
@@ -793,11 +816,7 @@ fn legend_box(area: &Area, look: &Look, plot_w: u32, labels: &[&str]) -> Result<
     if labels.is_empty() {
         return Ok(None);
     }
-    let style: TextStyle = look.font(Look::TICK).into();
-    let mut widest = 0;
-    for l in labels {
-        widest = widest.max(area.estimate_text_size(l, &style).map_err(draw_err)?.0);
-    }
+    let widest = widest_text(area, labels, &look.font(Look::TICK).into())?;
     let size = look.font_px(Look::TICK);
     let margin = look.px(LEGEND_MARGIN) as i32;
     let w = widest as i32 + look.px(LEGEND_GLYPH) as i32 + 2 * margin;
@@ -883,12 +902,7 @@ where
     Y::CoordDescType: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let n = c.categories.len();
-    let mut builder = ChartBuilder::on(area);
-    builder.margin(look.px(10.0)).margin_right(look.px(30.0)).x_label_area_size(x_label_area(look, false)).y_label_area_size(y_area);
-    if !c.title.is_empty() {
-        builder.caption(&c.title, look.font(Look::CAPTION));
-    }
-    let mut cc = builder.build_cartesian_2d(CategoryAxis::new(n), y_spec).map_err(draw_err)?;
+    let mut cc = panel_builder(area, look, &c.title, false, y_area).build_cartesian_2d(CategoryAxis::new(n), y_spec).map_err(draw_err)?;
 
     let fx = |v: &f64| {
         let i = v.round();
@@ -896,17 +910,8 @@ where
     };
     let fy = |v: &f64| fmt_y(*v);
     let mut mesh = cc.configure_mesh();
-    mesh.disable_x_mesh()
-        .x_labels(labels.x)
-        .y_labels(labels.y)
-        .max_light_lines(5)
-        .x_label_formatter(&fx)
-        .y_label_formatter(&fy)
-        .label_style(look.font(Look::TICK))
-        .axis_desc_style(look.font(Look::DESC))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .axis_style(BLACK.mix(0.8));
+    style_mesh(&mut mesh, look, labels, &fx, &fy);
+    mesh.disable_x_mesh();
     if !c.y_label.is_empty() {
         mesh.y_desc(&c.y_label);
     }
@@ -917,11 +922,8 @@ where
     let base = if c.log_y { y.start } else { 0.0f64.clamp(y.start, y.end) };
     // Value labels only when they fit in a bar slot.
     let slot_px = f64::from(cc.plotting_area().dim_in_pixel().0) / n as f64 * slot;
-    let note: TextStyle = look.font(Look::NOTE).into();
-    let mut widest = 0;
-    for v in c.groups.iter().flat_map(|(_, vs)| vs.iter().flatten()) {
-        widest = widest.max(area.estimate_text_size(&fmt_value(*v), &note).map_err(draw_err)?.0);
-    }
+    let values = c.groups.iter().flat_map(|(_, vs)| vs.iter().flatten()).map(|v| fmt_value(*v));
+    let widest = widest_text(area, values, &look.font(Look::NOTE).into())?;
     let show_values = f64::from(widest) <= slot_px * 1.15;
     let centre = |gi: usize, ci: usize| ci as f64 - 0.4 + (gi as f64 + 0.5) * slot;
 
