@@ -1,23 +1,23 @@
-//! Faults injected into the closed loop (issue 7): each has a defined behaviour, and the loop
-//! stays finite, bounded and says why.
+//! Faults injected into the closed loop: each has a defined behaviour, and the loop stays finite,
+//! bounded and says why.
 //!
 //! | fault | behaviour |
 //! |---|---|
 //! | NaN force sample | the last good sample is held (`Fault::SensorHeld`), the force integral frozen |
 //! | sensor dropout (stale samples) | held up to `Config::sensor_timeout` cycles, then `Fault::SensorLost`: force directions only damp until fresh samples return |
-//! | torque saturation | clamped per joint to the table's limit, `Status::saturated`, integral frozen |
+//! | torque saturation | the command beyond gravity compensation scaled into the limits (`Saturation::ScaleDynamics`), `Status::saturated`, integral frozen |
 //! | path through a wrist singularity | Lambda damped (`Conditioning::Damped`/`Singular`), torques bounded |
 //! | wall stiffness change | nothing special: the force loop is stable over the range; the force returns to the setpoint |
 //! | step overrun in `--realtime` | counted as a deadline miss; the schedule slips instead of bursting (unit test of `Pacer`) |
 
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
-use controller::scenario::force::{self, FaultPlan, ForceRun, ForceScenario, SensorOutage};
-use controller::scenario::motion::{self, MotionScenario};
-use controller::scenario::{RunOptions, home};
-use controller::sim::{SensorFault, Simulator};
 use controller::unified::Fault;
 use controller::{Conditioning, Config, Js10, Setpoint, UnifiedController};
+use js10_sim::scenario::force::{self, FaultPlan, ForceRun, ForceScenario, SensorOutage};
+use js10_sim::scenario::motion::{self, MotionScenario};
+use js10_sim::scenario::{RunOptions, home};
+use js10_sim::{SensorFault, Simulator, torque_limits};
 
 fn force_with(faults: FaultPlan) -> (ForceScenario, ForceRun) {
     // A second more than the default run, for the force to settle again after a late fault.
@@ -111,7 +111,7 @@ fn a_path_through_the_wrist_singularity_is_damped() {
         (t.translation, t.rotation)
     };
     let mut sim = Simulator::new(model.clone(), q_a, 1e-4).unwrap();
-    let config = Config::new(1e-3).with_table_limits(&robot).unwrap();
+    let config = Config::new(1e-3).with_torque_limits(&torque_limits(&robot).unwrap()).unwrap();
     let limits = config.torque_limits;
     let mut controller = UnifiedController::new(Js10::default(), config).unwrap();
     let (duration, period) = (2.0, 1e-3);
