@@ -4,12 +4,14 @@
 //! generic over the number of joints `N` at compile time, so every call works on the stack:
 //! no heap allocation per call. One algorithm per module, as in Pinocchio:
 //! [`kinematics`] (frames, Jacobian, Jdot qd), [`rnea`] (inverse dynamics, b, g),
-//! [`crba`] (A), [`christoffel`] (the AKB matrices B and C), [`forward_dynamics`].
+//! [`crba`] (A), [`christoffel`] (the AKB matrices B and C), [`forward_dynamics`] (CRBA and
+//! Cholesky), [`aba`] (articulated-body forward dynamics).
 //!
 //! Body frames: body i's quantities are kept in its *joint frame* `J_i = T(0, i-1) * before_i *
 //! joint(q_i)`, whose z axis is the joint axis, so the motion subspace is the constant
 //! `S = [e_z; 0]` (revolute) or `[0; e_z]` (prismatic); the D-H frame i is `J_i * after_i`.
 
+pub mod aba;
 pub mod christoffel;
 pub mod crba;
 pub mod energy;

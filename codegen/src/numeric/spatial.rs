@@ -60,6 +60,18 @@ impl Add for Force {
         Force { moment: self.moment + o.moment, force: self.force + o.force }
     }
 }
+impl Sub for Force {
+    type Output = Force;
+    fn sub(self, o: Force) -> Force {
+        Force { moment: self.moment - o.moment, force: self.force - o.force }
+    }
+}
+impl Mul<f64> for Force {
+    type Output = Force;
+    fn mul(self, s: f64) -> Force {
+        Force { moment: self.moment * s, force: self.force * s }
+    }
+}
 impl AddAssign for Force {
     fn add_assign(&mut self, o: Force) {
         self.moment += o.moment;
@@ -128,6 +140,63 @@ impl RigidInertia {
     }
 }
 
+/// A symmetric spatial inertia that need not be a rigid body's: the articulated-body inertia of
+/// Featherstone's ABA. As a map from motion `(w, v)` to force `(n, f)`:
+/// `n = angular w + coupling v`, `f = coupling^T w + linear v`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArticulatedInertia {
+    pub angular: Matrix3<f64>,
+    pub coupling: Matrix3<f64>,
+    pub linear: Matrix3<f64>,
+}
+
+impl From<RigidInertia> for ArticulatedInertia {
+    fn from(r: RigidInertia) -> Self {
+        ArticulatedInertia { angular: r.i, coupling: r.h.cross_matrix(), linear: Matrix3::identity() * r.mass }
+    }
+}
+
+impl ArticulatedInertia {
+    /// `I m`.
+    pub fn apply(&self, m: &Motion) -> Force {
+        Force {
+            moment: self.angular * m.angular + self.coupling * m.linear,
+            force: self.coupling.tr_mul(&m.angular) + self.linear * m.linear,
+        }
+    }
+
+    /// `self - u u^T / d`: the inertia less what the joint with force column `u` and pivot `d`
+    /// takes up.
+    pub fn minus_outer(&self, u: &Force, d: f64) -> ArticulatedInertia {
+        let (n, f) = (u.moment / d, u.force / d);
+        ArticulatedInertia {
+            angular: self.angular - n * u.moment.transpose(),
+            coupling: self.coupling - n * u.force.transpose(),
+            linear: self.linear - f * u.force.transpose(),
+        }
+    }
+
+    /// The same inertia expressed in the parent frame of `x` (`X^T I X`).
+    pub fn to_parent(&self, x: &Transform) -> ArticulatedInertia {
+        let r = &x.rotation;
+        let a = r * self.angular * r.transpose();
+        let b = r * self.coupling * r.transpose();
+        let c = r * self.linear * r.transpose();
+        // Shift from the child origin to the parent origin: with P = [p]x,
+        // X^T I X = [[A - B P + P B^T - P C P, B + P C], [., C]], and P B^T = -(B P)^T.
+        let p = x.translation.cross_matrix();
+        let bp = b * p;
+        ArticulatedInertia { angular: a - bp - bp.transpose() - p * c * p, coupling: b + p * c, linear: c }
+    }
+}
+
+impl Add for ArticulatedInertia {
+    type Output = ArticulatedInertia;
+    fn add(self, o: ArticulatedInertia) -> ArticulatedInertia {
+        ArticulatedInertia { angular: self.angular + o.angular, coupling: self.coupling + o.coupling, linear: self.linear + o.linear }
+    }
+}
+
 impl Add for RigidInertia {
     type Output = RigidInertia;
     fn add(self, o: RigidInertia) -> RigidInertia {
@@ -158,6 +227,23 @@ mod tests {
         // And the power pairing is invariant under the dual transforms.
         let f_child = child.apply(&v_child);
         assert!((v_parent.dot(&x.force_to_parent(&f_child)) - v_child.dot(&f_child)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn articulated_transform_matches_rigid() {
+        // A rigid inertia written as an articulated one transforms the same way.
+        let x = pose();
+        let child =
+            RigidInertia::from_com(2.5, Vector3::new(0.1, -0.05, 0.2), Matrix3::new(0.3, 0.01, -0.02, 0.01, 0.25, 0.03, -0.02, 0.03, 0.2));
+        let expected = ArticulatedInertia::from(child.to_parent(&x));
+        let actual = ArticulatedInertia::from(child).to_parent(&x);
+        let err = (actual.angular - expected.angular).abs().max()
+            + (actual.coupling - expected.coupling).abs().max()
+            + (actual.linear - expected.linear).abs().max();
+        assert!(err < 1e-14, "{err:e}");
+        let m = Motion { angular: Vector3::new(0.3, -1.2, 0.7), linear: Vector3::new(-0.4, 0.9, 0.2) };
+        let (f_art, f_rigid) = (ArticulatedInertia::from(child).apply(&m), child.apply(&m));
+        assert!((f_art.moment - f_rigid.moment).norm() + (f_art.force - f_rigid.force).norm() < 1e-15);
     }
 
     #[test]
