@@ -18,10 +18,11 @@ pub mod energy;
 pub mod forward_dynamics;
 pub mod kinematics;
 pub mod rnea;
+pub mod rnea_derivatives;
 pub mod spatial;
 
 pub use christoffel::Coriolis;
-pub use forward_dynamics::ForwardDynamicsError;
+pub use forward_dynamics::{ForwardDynamicsDerivatives, ForwardDynamicsError};
 
 use crate::model::{JointKind, Robot, Transform};
 use nalgebra::{SMatrix, SVector, Vector3};
