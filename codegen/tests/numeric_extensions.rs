@@ -1,6 +1,7 @@
 //! The numeric reference's articulated-body algorithm, dynamics derivatives and torque regressor,
 //! each against an independent computation: ABA against CRBA + Cholesky, the derivatives against
-//! central finite differences, the regressor against the RNEA.
+//! central finite differences, the regressor against the RNEA (its columns one by one are checked
+//! in the module's unit tests, which can set a single parameter).
 //!
 //! Only the numeric reference is needed: run with
 //! `cargo test -p codegen --no-default-features --release --test numeric_extensions`.
@@ -8,7 +9,9 @@
 //! `js10-dynamics/js10.toml` (the directory is listed, so a new table is covered).
 
 use codegen::model::{JointKind, Robot};
+use codegen::numeric::regressor::Regressor;
 use codegen::numeric::{Matrix, Model, Vector};
+use codegen::symexec::{LinkParameter, parameter_value};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
@@ -236,4 +239,43 @@ fn rnea_derivatives_satisfy_identities() {
 #[test]
 fn forward_dynamics_derivatives_match_finite_differences() {
     on_every_table!(check_forward_dynamics_derivatives);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Joint-torque regressor
+
+/// The table's standard parameters, by `parameter_value` (the generator's definition).
+fn standard_parameters<const N: usize>(robot: &Robot) -> [[f64; LinkParameter::COUNT]; N] {
+    std::array::from_fn(|link| LinkParameter::ALL.map(|p| parameter_value(robot, link, p)))
+}
+
+fn check_regressor<const N: usize>(name: &str, robot: &Robot) {
+    let m = model::<N>(name, robot);
+    let p = standard_parameters::<N>(robot);
+    assert_eq!(Regressor::<N>::parameters(robot).unwrap(), p, "{name}: Regressor::parameters");
+    let mut rng = SmallRng::seed_from_u64(51);
+    for _ in 0..STATES {
+        let (q, qd, qdd) = random_state::<N>(robot, &mut rng);
+        let y = m.torque_regressor(&q, &qd, &qdd);
+        let expected = m.rnea(&q, &qd, &qdd);
+        let at = format!("q = {q:?}, qd = {qd:?}, qdd = {qdd:?}");
+        assert_close(
+            &format!("{name}: Y p vs rnea at {at}"),
+            y.torques(&p).as_slice(),
+            expected.as_slice(),
+            1e-12,
+            expected.amax().max(1.0),
+        );
+        // A link loads only the joints before it.
+        for joint in 0..N {
+            for link in 0..joint {
+                assert!(y.columns[joint][link].iter().all(|&c| c == 0.0), "{name}: joint {joint} sees link {link} at {at}");
+            }
+        }
+    }
+}
+
+#[test]
+fn regressor_times_parameters_is_rnea() {
+    on_every_table!(check_regressor);
 }

@@ -5,7 +5,9 @@
 //! no heap allocation per call. One algorithm per module, as in Pinocchio:
 //! [`kinematics`] (frames, Jacobian, Jdot qd), [`rnea`] (inverse dynamics, b, g),
 //! [`crba`] (A), [`christoffel`] (the AKB matrices B and C), [`forward_dynamics`] (CRBA and
-//! Cholesky), [`aba`] (articulated-body forward dynamics).
+//! Cholesky; and its derivatives), [`aba`] (articulated-body forward dynamics),
+//! [`rnea_derivatives`] (exact dtau/dq, dtau/dqd), [`regressor`] (tau linear in the standard
+//! parameters).
 //!
 //! Body frames: body i's quantities are kept in its *joint frame* `J_i = T(0, i-1) * before_i *
 //! joint(q_i)`, whose z axis is the joint axis, so the motion subspace is the constant
@@ -17,6 +19,7 @@ pub mod crba;
 pub mod energy;
 pub mod forward_dynamics;
 pub mod kinematics;
+pub mod regressor;
 pub mod rnea;
 pub mod rnea_derivatives;
 pub mod spatial;
