@@ -33,9 +33,10 @@ pub struct Regressor<const N: usize> {
 }
 
 impl<const N: usize> Regressor<N> {
-    /// `d tau_joint / d p`, with `p` parameter `parameter` of link `link` (0-based indices).
-    pub fn get(&self, joint: usize, link: usize, parameter: LinkParameter) -> f64 {
-        self.columns[joint][link][parameter.index()]
+    /// `d tau_joint / d p`, with `p` parameter `parameter` of link `link` (0-based indices);
+    /// `None` when `joint` or `link` is not below N.
+    pub fn get(&self, joint: usize, link: usize, parameter: LinkParameter) -> Option<f64> {
+        self.columns.get(joint)?.get(link).map(|p| p[parameter.index()])
     }
 
     /// `Y p`: the joint torques for parameters `parameters[link][LinkParameter::index()]`.
@@ -202,7 +203,7 @@ mod tests {
                         _ => single.inertia[link] = unit_inertia(&model.after[link], p),
                     }
                     let expected = single.rnea(&q, &qd, &qdd);
-                    let column = Vector::<N>::from_fn(|joint, _| y.get(joint, link, p));
+                    let column = Vector::<N>::from_fn(|joint, _| y.get(joint, link, p).unwrap());
                     let err = (column - expected).amax();
                     assert!(err <= 1e-12 * expected.amax().max(1.0), "{}: link {link} {p:?}: {column} vs {expected}", robot.name);
                 }
@@ -231,5 +232,8 @@ mod tests {
     fn parameters_need_a_matching_model() {
         let robot = Robot::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/planar-2r.toml")).unwrap().robot;
         assert_eq!(Regressor::<3>::parameters(&robot), Err(DofMismatch { joints: 2, links: 2, model: 3 }));
+        let y = Model::<2>::new(&robot).unwrap().torque_regressor(&Vector::zeros(), &Vector::zeros(), &Vector::zeros());
+        assert_eq!(y.get(2, 0, LinkParameter::Mass), None);
+        assert_eq!(y.get(0, 1, LinkParameter::Armature), Some(0.0));
     }
 }
