@@ -26,6 +26,7 @@ pub mod spatial;
 
 pub use christoffel::Coriolis;
 pub use forward_dynamics::{ForwardDynamicsDerivatives, ForwardDynamicsError};
+pub use regressor::Regressor;
 
 use crate::model::{JointKind, Robot, Transform};
 use nalgebra::{SMatrix, SVector, Vector3};
