@@ -11,7 +11,7 @@
 use codegen::model::{JointKind, Robot};
 use codegen::numeric::regressor::Regressor;
 use codegen::numeric::{Matrix, Model, Vector};
-use codegen::symexec::{LinkParameter, parameter_value};
+use codegen::parameters::{LinkParameter, PER_LINK, value as parameter_value};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
@@ -245,7 +245,7 @@ fn forward_dynamics_derivatives_match_finite_differences() {
 // Joint-torque regressor
 
 /// The table's standard parameters, by `parameter_value` (the generator's definition).
-fn standard_parameters<const N: usize>(robot: &Robot) -> [[f64; LinkParameter::COUNT]; N] {
+fn standard_parameters<const N: usize>(robot: &Robot) -> [[f64; PER_LINK]; N] {
     std::array::from_fn(|link| LinkParameter::ALL.map(|p| parameter_value(robot, link, p)))
 }
 

@@ -16,11 +16,11 @@
 use super::spatial::{Force, Motion, PluckerExt};
 use super::{DofMismatch, Model, Vector};
 use crate::model::Robot;
-use crate::symexec::{LinkParameter, parameter_value};
+use crate::parameters::{LinkParameter, PER_LINK, value as parameter_value};
 use nalgebra::{Matrix3, Vector3};
 
-/// Standard parameters per link, [`LinkParameter::COUNT`].
-pub const LINK_PARAMETERS: usize = LinkParameter::COUNT;
+/// Standard parameters per link, [`PER_LINK`](crate::parameters::PER_LINK).
+pub const LINK_PARAMETERS: usize = PER_LINK;
 
 /// The parameters the body regressor covers: all but the armature, which acts on its own joint.
 const BODY_PARAMETERS: usize = 10;
