@@ -62,7 +62,9 @@ pub struct Estimate {
     pub weights: DVector<f64>,
     /// `sigma_j`: the residual standard deviation the weights come from.
     pub joint_std_dev: DVector<f64>,
-    /// `sqrt(||tau_j - Y_j beta||^2 / n_j)` at `beta`, per joint.
+    /// `sqrt(||tau_j - Y_j beta||^2 / n_j)` at `beta`, per joint. Computed from the sums
+    /// (`tau^T tau - 2 beta^T Y^T tau + beta^T Y^T Y beta`), so a residual below about 1e-8 of the
+    /// torques' rms is rounding: the fit is exact at that level.
     pub residual_rms: DVector<f64>,
     /// The same over all rows.
     pub residual_rms_overall: f64,

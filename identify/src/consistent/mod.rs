@@ -101,7 +101,10 @@ pub struct ConsistentOptions {
     /// do not see. The default 1e-6 makes a deviation of one scale (|reference|, or 1 % of the
     /// largest reference of that kind where it is 0) cost a millionth of one row's residual.
     pub regularization: f64,
-    /// Stop when the cost is proven within this of the optimum (same units).
+    /// Stop when the cost is proven within this of the optimum, relative to the cost above the
+    /// least squares cost (plus regularization) where that exceeds 1, absolute below (the units
+    /// of the weighted residual: 1 is about one standard deviation of one parameter
+    /// combination). Rounding limits it to about 1e-12 relative.
     pub gap_tolerance: f64,
     /// Newton steps over both phases.
     pub max_iterations: usize,
@@ -109,7 +112,7 @@ pub struct ConsistentOptions {
 
 impl Default for ConsistentOptions {
     fn default() -> Self {
-        ConsistentOptions { regularization: 1e-6, gap_tolerance: 1e-9, max_iterations: 500 }
+        ConsistentOptions { regularization: 1e-6, gap_tolerance: 1e-8, max_iterations: 500 }
     }
 }
 
@@ -126,7 +129,7 @@ pub struct ConsistentFit {
     pub least_squares_cost: f64,
     /// The regularization term at `theta`.
     pub regularization_cost: f64,
-    /// Bound on `cost + regularization_cost` above the constrained optimum.
+    /// Bound on `cost + regularization_cost` above the constrained optimum (same units).
     pub gap: f64,
     /// Newton steps of the fit, and of phase I (0 when the reference was strictly feasible).
     pub iterations: usize,
@@ -220,7 +223,7 @@ impl<'a> ConsistentProblem<'a> {
             gap_tolerance: self.options.gap_tolerance,
             max_iterations: self.options.max_iterations,
             growth: 10.0,
-            newton_tolerance: 1e-9,
+            newton_tolerance: 1e-6,
         };
         let (start, feasibility_iterations) = match barrier.value(&set.origin) {
             Some(_) => (set.origin.clone(), 0),
@@ -270,7 +273,7 @@ impl<'a> ConsistentProblem<'a> {
         let positive = |v: f64| v > 0.0 && v.is_finite();
         if !positive(o.regularization) || !positive(o.gap_tolerance) || o.max_iterations == 0 {
             return Err(Error::InvalidInput(format!(
-                "options: regularization ({}) and gap_tolerance ({}) must be > 0 and max_iterations >= 1; the defaults are 1e-6, 1e-9, 500",
+                "options: regularization ({}) and gap_tolerance ({}) must be > 0 and max_iterations >= 1; the defaults are 1e-6, 1e-8, 500",
                 o.regularization, o.gap_tolerance
             )));
         }

@@ -15,8 +15,8 @@ pub(crate) struct DataObjective<'a> {
     /// `gamma / scale_k^2`.
     weights: DVector<f64>,
     dense: DMatrix<f64>,
-    /// `(2 F)^-1 = covariance / 2`.
-    low_rank_inverse: DMatrix<f64>,
+    /// `2 F`: the data part of the Hessian is `P^T (2 F) P`.
+    twice_information: DMatrix<f64>,
 }
 
 impl<'a> DataObjective<'a> {
@@ -35,7 +35,7 @@ impl<'a> DataObjective<'a> {
             reference,
             dense: DMatrix::from_diagonal(&(&weights * 2.0)),
             weights,
-            low_rank_inverse: &estimate.covariance * 0.5,
+            twice_information: &estimate.information * 2.0,
         }
     }
 
@@ -74,8 +74,12 @@ impl Objective for DataObjective<'_> {
         &self.dense
     }
 
+    fn gap_scale(&self, theta: &DVector<f64>) -> f64 {
+        self.value(theta).max(1.0)
+    }
+
     fn low_rank(&self) -> Option<(&DMatrix<f64>, &DMatrix<f64>)> {
-        Some((self.projection, &self.low_rank_inverse))
+        Some((self.projection, &self.twice_information))
     }
 }
 
@@ -110,6 +114,10 @@ impl Objective for PhaseOneObjective {
 
     fn dense_hessian(&self) -> &DMatrix<f64> {
         &self.dense
+    }
+
+    fn gap_scale(&self, _: &DVector<f64>) -> f64 {
+        1.0
     }
 
     fn low_rank(&self) -> Option<(&DMatrix<f64>, &DMatrix<f64>)> {

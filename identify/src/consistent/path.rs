@@ -2,9 +2,13 @@
 //! method for growing `t`, on the affine set `x = origin + Z w` of the equality constraints.
 //!
 //! The objective's Hessian may have a low-rank part `U^T G U` with a huge weight (the data's
-//! information matrix, times t): the Newton system `B + t U^T G U` is then solved by the
-//! Woodbury identity, which only factors `B` (barrier and regularization, moderate) and
-//! `G^-1 / t + U B^-1 U^T` (r x r), never the ill-conditioned sum.
+//! information matrix, times t). The Newton matrix `K = B + t U^T G U` then has eigenvalues of
+//! the size of `t G` on the range of `U^T` and of the barrier's `B` on the null space of U, so
+//! neither a Cholesky factorization of K nor the Woodbury identity (which cancels two nearly
+//! equal terms there) is accurate. The system is solved in an orthonormal basis `[Q1 Q2]` of
+//! those two spaces instead: the null-space block holds only B, and its Schur complement
+//! `K11 - K12 K22^-1 K21` is `t Q1^T U^T G U Q1` plus a positive definite part of B's size,
+//! so each factorization is of a matrix whose scale is uniform.
 
 use super::barrier::Barrier;
 use nalgebra::{DMatrix, DVector};
@@ -16,7 +20,9 @@ pub(crate) trait Objective {
     fn gradient(&self, x: &DVector<f64>) -> DVector<f64>;
     /// The Hessian except its low-rank part.
     fn dense_hessian(&self) -> &DMatrix<f64>;
-    /// `(U, G^-1)`: the Hessian's low-rank part is `U^T G U`.
+    /// What the gap tolerance is relative to at x (at least 1).
+    fn gap_scale(&self, x: &DVector<f64>) -> f64;
+    /// `(U, G)`: the Hessian's low-rank part is `U^T G U`.
     fn low_rank(&self) -> Option<(&DMatrix<f64>, &DMatrix<f64>)>;
 }
 
@@ -55,7 +61,8 @@ impl Affine {
 
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Settings {
-    /// Stop when `degree / t` (the duality gap bound) is below this.
+    /// Stop when `degree / t` (the duality gap bound) is below this times the objective's
+    /// `gap_scale`.
     pub gap_tolerance: f64,
     pub max_iterations: usize,
     /// Growth of t per outer step.
@@ -85,15 +92,18 @@ pub(crate) fn follow(
     done: &dyn Fn(&DVector<f64>) -> bool,
 ) -> Outcome {
     let degree = barrier.degree().max(1.0);
+    let Some(split) = Split::new(objective, affine) else {
+        return Outcome { x, iterations: 0, converged: false, gap: f64::INFINITY };
+    };
     let mut t = t0;
     let mut iterations = 0;
     loop {
-        let centring = centre(objective, barrier, affine, &mut x, t, settings, &mut iterations, done);
+        let centring = centre(objective, barrier, affine, &split, &mut x, t, settings, &mut iterations, done);
         let gap = degree / t;
         let finished = |converged| Outcome { x: x.clone(), iterations, converged, gap };
         match centring {
             _ if done(&x) => return finished(true),
-            Centring::Centred if gap <= settings.gap_tolerance => return finished(true),
+            Centring::Centred if gap <= settings.gap_tolerance * objective.gap_scale(&x) => return finished(true),
             Centring::Centred => t *= settings.growth,
             Centring::Stuck => return finished(false),
         }
@@ -106,8 +116,9 @@ enum Centring {
     Stuck,
 }
 
-/// Below this half squared Newton decrement a failed line search is rounding, not a problem.
-const STALL_DECREMENT: f64 = 1e-6;
+/// Below this half squared Newton decrement a step that cannot be taken is rounding, not a
+/// problem: the distance to the central point it means costs about `decrement / t`.
+const STALL_DECREMENT: f64 = 1e-3;
 
 /// Newton's method on `t f + phi` from `x`.
 #[allow(clippy::too_many_arguments)]
@@ -115,6 +126,7 @@ fn centre(
     objective: &dyn Objective,
     barrier: &Barrier,
     affine: &Affine,
+    split: &Split,
     x: &mut DVector<f64>,
     t: f64,
     settings: &Settings,
@@ -122,7 +134,7 @@ fn centre(
     done: &dyn Fn(&DVector<f64>) -> bool,
 ) -> Centring {
     while *iterations < settings.max_iterations {
-        let Some((dx, slope)) = newton_step(objective, barrier, affine, x, t) else { return Centring::Stuck };
+        let Some((dx, slope)) = newton_step(objective, barrier, affine, split, x, t) else { return Centring::Stuck };
         let decrement = -slope / 2.0;
         if decrement <= settings.newton_tolerance {
             return Centring::Centred;
@@ -131,35 +143,92 @@ fn centre(
         let Some(alpha) = line_search(objective, barrier, x, &dx, t, slope) else {
             return if decrement <= STALL_DECREMENT { Centring::Centred } else { Centring::Stuck };
         };
-        *x += dx * alpha;
+        let moved = (&dx * alpha).amax() > 4.0 * f64::EPSILON * x.amax();
+        *x += &dx * alpha;
         if done(x) {
             return Centring::Centred;
+        }
+        if !moved {
+            // The step is below the rounding of x: the decrement left is noise in the gradient.
+            return if decrement <= STALL_DECREMENT { Centring::Centred } else { Centring::Stuck };
         }
     }
     Centring::Stuck
 }
 
 /// The Newton direction in x and the directional derivative `g . dx` (negative).
-fn newton_step(objective: &dyn Objective, barrier: &Barrier, affine: &Affine, x: &DVector<f64>, t: f64) -> Option<(DVector<f64>, f64)> {
+fn newton_step(
+    objective: &dyn Objective,
+    barrier: &Barrier,
+    affine: &Affine,
+    split: &Split,
+    x: &DVector<f64>,
+    t: f64,
+) -> Option<(DVector<f64>, f64)> {
     let (barrier_gradient, barrier_hessian) = barrier.derivatives(x)?;
     let gradient = affine.reduce_vector(objective.gradient(x) * t + barrier_gradient);
     let dense = affine.reduce_matrix(objective.dense_hessian() * t + barrier_hessian);
-    let low_rank = objective.low_rank().map(|(u, g_inverse)| (affine.reduce_rows(u), g_inverse / t));
-    let dw = solve(dense, &gradient, low_rank.as_ref().map(|(u, m)| (u, m)))?;
+    let dw = split.solve(&dense, t, &gradient)?;
     let slope = -gradient.dot(&dw);
     Some((affine.to_x(-dw), slope))
 }
 
-/// `(B + U^T M0^-1 U)^-1 g` by the Woodbury identity, where `M0 = G^-1 / t`.
-fn solve(b: DMatrix<f64>, g: &DVector<f64>, low_rank: Option<(&DMatrix<f64>, &DMatrix<f64>)>) -> Option<DVector<f64>> {
-    let cholesky = cholesky_with_jitter(b)?;
-    let mut y = cholesky.solve(g);
-    if let Some((u, m0)) = low_rank {
-        let w = cholesky.solve(&u.transpose());
-        let m = cholesky_with_jitter(m0 + u * &w)?;
-        y -= w * m.solve(&(u * &y));
+/// The basis `[Q1 Q2]` (range of `U^T`, null space of U, in the reduced variables) and
+/// `H1 = Q1^T U^T G U Q1`, fixed for the whole path.
+struct Split {
+    q: DMatrix<f64>,
+    range: usize,
+    h1: DMatrix<f64>,
+}
+
+/// Singular values of U below this times the largest count as null.
+const SPLIT_TOLERANCE: f64 = 1e-9;
+
+impl Split {
+    fn new(objective: &dyn Objective, affine: &Affine) -> Option<Split> {
+        let n = objective.dense_hessian().ncols();
+        let n = affine.basis.as_ref().map_or(n, |z| z.ncols());
+        let Some((u, g)) = objective.low_rank() else {
+            return Some(Split { q: DMatrix::identity(n, n), range: 0, h1: DMatrix::zeros(0, 0) });
+        };
+        let u = affine.reduce_rows(u);
+        let eigen = nalgebra::SymmetricEigen::try_new(u.tr_mul(&u), f64::EPSILON, 1000 * n.max(1))?;
+        let largest = eigen.eigenvalues.amax();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+        let range = order.iter().filter(|&&k| eigen.eigenvalues[k] > SPLIT_TOLERANCE * SPLIT_TOLERANCE * largest).count();
+        let q = DMatrix::from_fn(n, n, |i, c| eigen.eigenvectors[(i, order[c])]);
+        let uq1 = &u * q.columns(0, range);
+        let h1 = uq1.tr_mul(&(g * &uq1));
+        Some(Split { q, range, h1 })
     }
-    y.iter().all(|v| v.is_finite()).then_some(y)
+
+    /// `(B + t U^T G U)^-1 g` by block elimination of the null-space block.
+    fn solve(&self, b: &DMatrix<f64>, t: f64, g: &DVector<f64>) -> Option<DVector<f64>> {
+        let (n, r1) = (self.q.ncols(), self.range);
+        let rotated = self.q.tr_mul(&(b * &self.q));
+        let gq = self.q.tr_mul(g);
+        let k11 = rotated.view((0, 0), (r1, r1)) + &self.h1 * t;
+        let k12 = rotated.view((0, r1), (r1, n - r1));
+        let k22 = rotated.view((r1, r1), (n - r1, n - r1)).into_owned();
+        let (g1, g2) = (gq.rows(0, r1), gq.rows(r1, n - r1));
+        let (x, z, schur) = if n > r1 {
+            let k22 = cholesky_with_jitter(k22)?;
+            let x = k22.solve(&k12.transpose());
+            let z = k22.solve(&g2.into_owned());
+            let schur = &k11 - k12 * &x;
+            (x, z, schur)
+        } else {
+            (DMatrix::zeros(0, r1), DVector::zeros(0), k11)
+        };
+        let d1 = if r1 > 0 { cholesky_with_jitter(schur)?.solve(&(g1 - k12 * &z)) } else { DVector::zeros(0) };
+        let d2 = z - x * &d1;
+        let mut d = DVector::zeros(n);
+        d.rows_mut(0, r1).copy_from(&d1);
+        d.rows_mut(r1, n - r1).copy_from(&d2);
+        let y = &self.q * d;
+        y.iter().all(|v| v.is_finite()).then_some(y)
+    }
 }
 
 /// Cholesky of a symmetric positive definite matrix; on failure (rounding near the boundary)
