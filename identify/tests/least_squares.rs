@@ -115,6 +115,7 @@ fn statistics_are_reported() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)] // s indexes the rows of several matrices at once
 fn accumulated_sums_equal_the_stacked_regressor() {
     let mut g = Gaussian::new(11);
     let (dof, r, samples) = (3, 7, 300); // not a multiple of the block size
