@@ -34,10 +34,28 @@ impl ScalarInequality {
     }
 }
 
+/// `sum_k weights_k (x_k - center_k)^2`, added to the barrier (so not multiplied by t): it
+/// holds the directions that the objective does not see while t is small, where the barrier
+/// alone would push them outward without bound. Its weight relative to the objective vanishes
+/// as t grows, so it does not change the limit.
+#[derive(Clone, Debug)]
+pub(crate) struct Proximal {
+    pub center: DVector<f64>,
+    pub weights: DVector<f64>,
+}
+
+impl Proximal {
+    pub fn value(&self, x: &DVector<f64>) -> f64 {
+        let d = x - &self.center;
+        d.dot(&d.component_mul(&self.weights))
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Barrier {
     pub matrices: Vec<MatrixInequality>,
     pub scalars: Vec<ScalarInequality>,
+    pub proximal: Option<Proximal>,
 }
 
 impl Barrier {
@@ -60,6 +78,7 @@ impl Barrier {
             }
             value -= slack.ln();
         }
+        value += self.proximal.as_ref().map_or(0.0, |p| p.value(x));
         value.is_finite().then_some(value)
     }
 
@@ -94,7 +113,18 @@ impl Barrier {
                 }
             }
         }
+        if let Some(p) = &self.proximal {
+            gradient += (x - &p.center).component_mul(&p.weights) * 2.0;
+            for k in 0..n {
+                hessian[(k, k)] += 2.0 * p.weights[k];
+            }
+        }
         Some((gradient, hessian))
+    }
+
+    /// The proximal term's value at x (0 without one).
+    pub fn proximal_value(&self, x: &DVector<f64>) -> f64 {
+        self.proximal.as_ref().map_or(0.0, |p| p.value(x))
     }
 }
 

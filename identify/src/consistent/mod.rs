@@ -30,8 +30,10 @@
 //! The cost: a strictly feasible start. The reference (table) theta is used when it is strictly
 //! inside (after projection onto the equalities); otherwise a phase I problem (minimize s with
 //! `J_i + s E_i > 0`, slacks `+ s`) finds one, and reports which constraint is infeasible.
-//! Each Newton step solves `B + t P^T F P` by the Woodbury identity (see `path`), so the
-//! data's weight growing with t does not ruin its conditioning.
+//! Each Newton step solves `B + t P^T F P` by block elimination in the range and null space
+//! of the data term (see `path`), so the data's weight growing with t does not ruin its
+//! accuracy; a proximal term toward the reference that does not grow with t keeps the
+//! directions the data do not see near the reference while t is small.
 
 mod barrier;
 mod equality;
@@ -44,7 +46,7 @@ use crate::error::Error;
 use crate::inertia::{LinkInertia, min_eigenvalue};
 use crate::layout::{Kind, Layout};
 use crate::least_squares::Estimate;
-use barrier::{Barrier, MatrixInequality, ScalarInequality};
+use barrier::{Barrier, MatrixInequality, Proximal, ScalarInequality};
 use equality::{SolutionSet, solution_set};
 use nalgebra::{DMatrix, DVector, Matrix4};
 use objective::{DataObjective, PhaseOneObjective};
@@ -218,7 +220,7 @@ impl<'a> ConsistentProblem<'a> {
         let scales = parameter_scales(self.layout, self.reference);
         let set = solution_set(&self.equalities, self.reference)?;
         let bounds = self.bounds.clone().unwrap_or_else(|| Bounds::none(self.layout.len()));
-        let barrier = self.barrier(&set, &bounds)?;
+        let mut barrier = self.barrier(&set, &bounds)?;
         let settings = Settings {
             gap_tolerance: self.options.gap_tolerance,
             max_iterations: self.options.max_iterations,
@@ -231,8 +233,8 @@ impl<'a> ConsistentProblem<'a> {
         };
         let objective = DataObjective::new(self.estimate, self.projection, self.reference, &scales, self.options.regularization);
         let affine = Affine { basis: set.basis.clone() };
-        let f0 = objective.value(&start);
-        let t0 = barrier.degree() / f0.max(1.0);
+        barrier.proximal = Some(Proximal { center: self.reference.clone(), weights: scales.map(|s| 1.0 / (s * s)) });
+        let t0 = barrier.degree() / objective.value(&start).max(1.0);
         let remaining = Settings { max_iterations: settings.max_iterations.saturating_sub(feasibility_iterations), ..settings };
         let outcome = follow(&objective, &barrier, &affine, start, t0, &remaining, &|_| false);
         let mut theta = outcome.x;
@@ -385,7 +387,8 @@ fn phase_one(barrier: &Barrier, set: &SolutionSet, scales: &DVector<f64>, settin
     });
     let objective = PhaseOneObjective::new(&set.origin, scales, PHASE_ONE_REGULARIZATION);
     let phase = Settings { gap_tolerance: 1e-8, ..*settings };
-    let outcome = follow(&objective, &lifted, &Affine { basis }, x, 1.0, &phase, &|x| x[np] < -PHASE_ONE_MARGIN);
+    let t0 = 1.0;
+    let outcome = follow(&objective, &lifted, &Affine { basis }, x, t0, &phase, &|x| x[np] < -PHASE_ONE_MARGIN);
     let theta = outcome.x.rows(0, np).into_owned();
     if outcome.x[np] < 0.0 && barrier.value(&theta).is_some() {
         return Ok((theta, outcome.iterations));

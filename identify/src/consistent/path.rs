@@ -76,7 +76,7 @@ pub(crate) struct Outcome {
     pub x: DVector<f64>,
     pub iterations: usize,
     pub converged: bool,
-    /// `degree / t` at the end: the bound on `f(x) - min f`.
+    /// `(degree + proximal(x)) / t` at the end: the bound on `f(x) - min f`.
     pub gap: f64,
 }
 
@@ -99,7 +99,9 @@ pub(crate) fn follow(
     let mut iterations = 0;
     loop {
         let centring = centre(objective, barrier, affine, &split, &mut x, t, settings, &mut iterations, done);
-        let gap = degree / t;
+        // x is central for the objective plus proximal / t: its gap bound is degree / t, and the
+        // proximal term adds about proximal(x) / t.
+        let gap = (degree + barrier.proximal_value(&x)) / t;
         let finished = |converged| Outcome { x: x.clone(), iterations, converged, gap };
         match centring {
             _ if done(&x) => return finished(true),
@@ -173,16 +175,17 @@ fn newton_step(
     Some((affine.to_x(-dw), slope))
 }
 
-/// The basis `[Q1 Q2]` (range of `U^T`, null space of U, in the reduced variables) and
-/// `H1 = Q1^T U^T G U Q1`, fixed for the whole path.
+/// The eigenvectors `[Q1 Q2]` of the data Hessian `H = U^T G U` (in the reduced variables):
+/// Q1 for its non-zero eigenvalues `h1`, Q2 for the null space of U, whose eigenvalues are
+/// rounding (at most `rows(U)` are non-zero). Fixed for the whole path.
 struct Split {
     q: DMatrix<f64>,
     range: usize,
     h1: DMatrix<f64>,
 }
 
-/// Singular values of U below this times the largest count as null.
-const SPLIT_TOLERANCE: f64 = 1e-9;
+/// Eigenvalues of H below this times the largest are rounding of a structural zero.
+const SPLIT_TOLERANCE: f64 = 64.0 * f64::EPSILON;
 
 impl Split {
     fn new(objective: &dyn Objective, affine: &Affine) -> Option<Split> {
@@ -192,14 +195,16 @@ impl Split {
             return Some(Split { q: DMatrix::identity(n, n), range: 0, h1: DMatrix::zeros(0, 0) });
         };
         let u = affine.reduce_rows(u);
-        let eigen = nalgebra::SymmetricEigen::try_new(u.tr_mul(&u), f64::EPSILON, 1000 * n.max(1))?;
+        let h = u.tr_mul(&(g * &u));
+        let h = (&h + h.transpose()) * 0.5;
+        let eigen = nalgebra::SymmetricEigen::try_new(h, f64::EPSILON, 1000 * n.max(1))?;
         let largest = eigen.eigenvalues.amax();
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
-        let range = order.iter().filter(|&&k| eigen.eigenvalues[k] > SPLIT_TOLERANCE * SPLIT_TOLERANCE * largest).count();
+        let significant = order.iter().filter(|&&k| eigen.eigenvalues[k] > SPLIT_TOLERANCE * largest).count();
+        let range = significant.min(u.nrows());
         let q = DMatrix::from_fn(n, n, |i, c| eigen.eigenvectors[(i, order[c])]);
-        let uq1 = &u * q.columns(0, range);
-        let h1 = uq1.tr_mul(&(g * &uq1));
+        let h1 = DMatrix::from_diagonal(&DVector::from_fn(range, |c, _| eigen.eigenvalues[order[c]]));
         Some(Split { q, range, h1 })
     }
 
@@ -257,4 +262,55 @@ fn line_search(objective: &dyn Objective, barrier: &Barrier, x: &DVector<f64>, d
         alpha *= 0.5;
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Quadratic {
+        dense: DMatrix<f64>,
+        u: DMatrix<f64>,
+        g: DMatrix<f64>,
+    }
+
+    impl Objective for Quadratic {
+        fn change(&self, _: &DVector<f64>, _: &DVector<f64>) -> f64 {
+            0.0
+        }
+        fn gradient(&self, x: &DVector<f64>) -> DVector<f64> {
+            x.clone()
+        }
+        fn dense_hessian(&self) -> &DMatrix<f64> {
+            &self.dense
+        }
+        fn gap_scale(&self, _: &DVector<f64>) -> f64 {
+            1.0
+        }
+        fn low_rank(&self) -> Option<(&DMatrix<f64>, &DMatrix<f64>)> {
+            Some((&self.u, &self.g))
+        }
+    }
+
+    #[test]
+    fn split_solve_equals_the_direct_solve() {
+        let n = 7;
+        let value = |i: usize, j: usize| (((i * 7 + j * 3) as f64).powi(2) * 0.37).sin();
+        let a = DMatrix::from_fn(n, n, value);
+        let b = &a * a.transpose() + DMatrix::identity(n, n);
+        let u = DMatrix::from_fn(3, n, |i, j| value(i + 11, j));
+        let g = DMatrix::from_fn(3, 3, |i, j| if i == j { 2.0 } else { 0.5 });
+        let objective = Quadratic { dense: DMatrix::zeros(n, n), u: u.clone(), g: g.clone() };
+        let basis = DMatrix::from_fn(n, 5, |i, j| value(i + 3, j + 5));
+        for affine in [Affine { basis: None }, Affine { basis: Some(basis.clone()) }] {
+            let split = Split::new(&objective, &affine).unwrap();
+            let bw = affine.reduce_matrix(b.clone());
+            let uw = affine.reduce_rows(&u);
+            let rhs = DVector::from_fn(bw.nrows(), |i, _| value(i, 1));
+            let t = 1e3;
+            let direct = (&bw + uw.transpose() * &g * &uw * t).cholesky().unwrap().solve(&rhs);
+            let solved = split.solve(&bw, t, &rhs).unwrap();
+            assert!((&solved - &direct).amax() < 1e-9 * direct.amax(), "{solved} vs {direct}");
+        }
+    }
 }
