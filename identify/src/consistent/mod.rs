@@ -3,7 +3,8 @@
 //!
 //! The problem: minimize the weighted residual `||W^1/2 (Y_b P theta - tau)||^2` over theta such
 //! that every link's pseudo-inertia is positive semidefinite (hence `m >= 0` and the triangle
-//! inequalities, and the mass matrix is positive definite at every q), the armature and the
+//! inequalities; the fit's are strictly positive definite, so the mass matrix is positive
+//! definite at every q), the armature and the
 //! friction coefficients are non-negative, optional bounds hold (masses within +-50 % of the
 //! table, ...), and linear equalities `C theta = d` hold exactly (structural zeros of the
 //! generated code). A small regularization toward the reference theta picks the solution in the
@@ -17,8 +18,9 @@
 //!
 //! Both need no system BLAS and only tiny dense systems. The barrier method was chosen because
 //! the problem is convex and it keeps it so:
-//! - It finds the global optimum and proves it: on the central path the cost is within
-//!   `degree / t` of the optimum, reported as [`ConsistentFit::gap`]. A log-Cholesky
+//! - It finds the global optimum and bounds the distance to it: on the central path the cost
+//!   is within about `(degree + proximal) / t` of the optimum, reported as
+//!   [`ConsistentFit::gap`]. A log-Cholesky
 //!   parametrization makes the cost non-convex in the new variables.
 //! - Equalities are exact: the iteration moves on `theta = theta_0 + Z w` (Z spans the null
 //!   space of C), single-parameter equalities (`theta_k = value`) are restored bit-exactly.
@@ -247,6 +249,14 @@ impl<'a> ConsistentProblem<'a> {
     fn check(&self) -> Result<(), Error> {
         let (r, np) = (self.estimate.beta.len(), self.layout.len());
         let dimension = |what: &str, expected, found| Error::Dimension { what: what.to_string(), expected, found };
+        let e = self.estimate;
+        if e.information.shape() != (r, r) || e.covariance.shape() != (r, r) {
+            return Err(dimension(
+                "rows and columns of the estimate's information and covariance (one per base parameter)",
+                r,
+                e.information.nrows(),
+            ));
+        }
         if self.projection.nrows() != r {
             return Err(dimension("rows of P (one per base parameter of the estimate)", r, self.projection.nrows()));
         }
