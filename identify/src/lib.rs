@@ -1,0 +1,17 @@
+//! Dynamic parameter identification of serial manipulators, the data side.
+//!
+//! The robot follows an exciting trajectory, its joint angles and torques are logged, velocities
+//! and accelerations are estimated by zero-phase filtering and differentiation, and least squares
+//! on `tau = Y(q, qd, qdd) beta` gives the parameters. This crate provides:
+//!
+//! - [`log`]: the joint log (CSV: `t`, `q1..qn`, `tau1..taun`, optional `qd*`, `qdd*`), read with
+//!   errors that name the line, the column and the fix, and written in the same format.
+//! - [`JointSeries`]: one quantity (q, qd, qdd or tau) for every joint at every sample.
+
+// No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+
+pub mod log;
+mod series;
+
+pub use series::JointSeries;
