@@ -6,11 +6,15 @@
 //!
 //! - [`log`]: the joint log (CSV: `t`, `q1..qn`, `tau1..taun`, optional `qd*`, `qdd*`), read with
 //!   errors that name the line, the column and the fix, and written in the same format.
+//! - [`filter`]: a zero-phase Butterworth low-pass (order 2 or 4), central differences, and
+//!   [`filter::prepare`], which turns a log into trimmed, filtered [`filter::Samples`] with
+//!   velocities and accelerations.
 //! - [`JointSeries`]: one quantity (q, qd, qdd or tau) for every joint at every sample.
 
 // No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
+pub mod filter;
 pub mod log;
 mod series;
 

@@ -76,6 +76,18 @@ impl JointSeries {
     pub fn as_flat(&self) -> &[f64] {
         &self.values
     }
+
+    /// Joint `j`'s values over time as a vector: the layout filters work on.
+    pub(crate) fn column(&self, j: usize) -> Vec<f64> {
+        self.joint(j).collect()
+    }
+
+    /// Samples `start..end` (clamped to the samples there are).
+    pub(crate) fn slice(&self, start: usize, end: usize) -> JointSeries {
+        let end = end.min(self.len());
+        let start = start.min(end);
+        JointSeries { dof: self.dof, values: self.values[start * self.dof..end * self.dof].to_vec() }
+    }
 }
 
 #[cfg(test)]
@@ -91,6 +103,9 @@ mod tests {
         assert_eq!(s.joint(2).collect::<Vec<_>>(), [2.0, 5.0, 8.0, 11.0]);
         assert_eq!(s.joint(3).count(), 0);
         assert_eq!(s.iter().count(), 4);
+        assert_eq!(s.slice(1, 3).as_flat(), &[3.0, 4.0, 5.0, 6.0, 7.0, 8.0]);
+        assert_eq!(s.slice(3, 99).len(), 1);
+        assert_eq!(s.slice(9, 2).len(), 0);
         assert!(JointSeries::from_flat(0, vec![]).is_none());
         assert!(JointSeries::from_columns(&[]).is_none());
         assert!(JointSeries::from_columns(&[vec![1.0], vec![]]).is_none());
