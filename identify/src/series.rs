@@ -58,7 +58,8 @@ impl JointSeries {
 
     /// Every joint's value at sample `k`, or `None` past the last sample.
     pub fn at(&self, k: usize) -> Option<&[f64]> {
-        self.values.get(k * self.dof..(k + 1) * self.dof)
+        let start = k.checked_mul(self.dof)?;
+        self.values.get(start..start.checked_add(self.dof)?)
     }
 
     /// The samples in order, each `dof` values long.
@@ -99,7 +100,7 @@ mod tests {
         let s = JointSeries::from_flat(3, (0..12).map(f64::from).collect()).unwrap();
         assert_eq!((s.dof(), s.len(), s.is_empty()), (3, 4, false));
         assert_eq!(s.at(3), Some(&[9.0, 10.0, 11.0][..]));
-        assert_eq!(s.at(4), None);
+        assert_eq!((s.at(4), s.at(usize::MAX / 3 + 1)), (None, None));
         assert_eq!(s.joint(2).collect::<Vec<_>>(), [2.0, 5.0, 8.0, 11.0]);
         assert_eq!(s.joint(3).count(), 0);
         assert_eq!(s.iter().count(), 4);

@@ -34,6 +34,10 @@ impl<F> Counted<F> {
 pub(crate) fn minimize<E>(f: impl FnMut(&[f64]) -> Result<f64, E>, x0: &[f64], step: f64, max_evaluations: usize) -> Result<Minimum, E> {
     let n = x0.len();
     let mut objective = Counted { f, evaluations: 0 };
+    if n == 0 {
+        let value = objective.eval(x0)?;
+        return Ok(Minimum { x: Vec::new(), value, evaluations: 1 });
+    }
     let mut simplex: Vec<(Vec<f64>, f64)> = Vec::with_capacity(n + 1);
     for i in 0..=n {
         let mut x = x0.to_vec();

@@ -11,6 +11,10 @@ use nalgebra::DMatrix;
 /// The initial simplex size in normalized coefficients (1 = one harmonic at the tightest limit).
 const STEP: f64 = 0.3;
 
+/// The most (sin, cos) pairs a grid tabulates (points x harmonics; 160 MB): a guard against
+/// sizes no excitation needs.
+const MAX_GRID_ENTRIES: usize = 10_000_000;
+
 /// A regressor's value at one sample: `dof` rows, one column per parameter.
 pub trait RegressorRows {
     /// Appends the entries row by row to `out`; returns the row count and the column count
@@ -98,7 +102,7 @@ pub fn condition_number<R: RegressorRows>(
     if samples == 0 {
         return Err(option("samples", samples, "stack the regressor at one sample at least".into()));
     }
-    let grid = Grid::new(trajectory.period(), trajectory.harmonics(), samples);
+    let grid = grid(trajectory.period(), trajectory.harmonics(), samples, "samples")?;
     Ok(stacked(trajectory, &grid, &regressor)?.condition)
 }
 
@@ -153,6 +157,14 @@ pub fn optimize<R: RegressorRows>(
     Ok(Excitation { trajectory, condition_number: stack.condition, samples: options.samples, evaluations })
 }
 
+/// A grid of `points` per period, unless its table would exceed [`MAX_GRID_ENTRIES`].
+fn grid(period: f64, harmonics: usize, points: usize, name: &'static str) -> Result<Grid, ExcitationError> {
+    match points.checked_mul(harmonics) {
+        Some(entries) if entries <= MAX_GRID_ENTRIES => Ok(Grid::new(period, harmonics, points)),
+        _ => Err(option(name, points, format!("{points} points x {harmonics} harmonics exceeds {MAX_GRID_ENTRIES} tabulated values"))),
+    }
+}
+
 fn option(name: &'static str, value: usize, requirement: String) -> ExcitationError {
     ExcitationError::Option { name, value: value.to_string(), requirement }
 }
@@ -201,16 +213,15 @@ impl<'a> Problem<'a> {
             return Err(ExcitationError::NoHarmonics);
         }
         check_limits(limits, dof)?;
-        if options.samples <= 2 * harmonics {
-            let requirement = format!("sample the period more than 2 H = {} times, so that harmonic H is seen", 2 * harmonics);
+        let twice = harmonics.saturating_mul(2);
+        if options.samples <= twice {
+            let requirement = format!("sample the period more than 2 H = {twice} times, so that harmonic H is seen");
             return Err(option("samples", options.samples, requirement));
         }
-        let Some(points) = options.samples.checked_mul(options.check_factor) else {
-            return Err(option("check_factor", options.check_factor, "samples x check_factor overflows".into()));
-        };
+        let points = options.samples.saturating_mul(options.check_factor);
+        let (samples, check) = (grid(period, harmonics, options.samples, "samples")?, grid(period, harmonics, points, "check_factor")?);
         let wf = 2.0 * std::f64::consts::PI / period;
         let velocity_scale = limits.iter().map(|l| velocity_scale(l, wf)).collect();
-        let (samples, check) = (Grid::new(period, harmonics, options.samples), Grid::new(period, harmonics, points));
         Ok(Problem { period, harmonics, limits, velocity_scale, samples, check })
     }
 

@@ -206,6 +206,10 @@ fn bad_problems_are_typed_errors() {
     ] {
         assert!(matches!(run(2, 2, &limits, &bad), ExcitationError::Option { .. }), "{bad:?}");
     }
+    let e = run(2, 2, &limits, &OptimizeOptions { samples: 100_000, check_factor: 1000, ..options });
+    assert!(matches!(e, ExcitationError::Option { name: "check_factor", .. }), "{e}");
+    let e = run(2, usize::MAX, &limits, &options);
+    assert!(matches!(e, ExcitationError::Option { name: "samples", .. }), "{e}");
     let unbounded = [JointLimits::new(), JointLimits::new().velocity(1.0)];
     assert!(matches!(run(2, 2, &unbounded, &options), ExcitationError::Unbounded { joint: 1 }));
     assert!(matches!(optimize(2, -1.0, 2, &limits, planar_2r, &options), Err(ExcitationError::Period { .. })));
