@@ -1,6 +1,7 @@
 //! The example logs in tests/data (also the seeds of the `log` fuzz target): each reads, or
 //! fails with the error, line and column a user would need to fix it.
 
+use js10_identify::filter::prepare;
 use js10_identify::log::{DEFAULT_RATE_TOLERANCE, JointLog, LogError};
 use std::path::PathBuf;
 
@@ -16,6 +17,17 @@ fn valid_logs_read() {
     let log = read("valid-1dof-derivatives.csv", 1).unwrap();
     assert_eq!(log.qd().unwrap().as_flat(), [1.0, 0.99, 0.98]);
     assert_eq!(log.qdd().unwrap().as_flat(), [0.0, -0.1, -0.2]);
+}
+
+#[test]
+fn the_sine_log_prepares() {
+    // 1.2 s at 100 Hz of q = 0.5 sin(2 pi t): a 20 Hz cutoff trims a few samples at each end.
+    let samples = prepare(&read("sine-1dof.csv", 1).unwrap(), 20.0).unwrap();
+    let w = 2.0 * std::f64::consts::PI;
+    for (t, qd) in samples.t().iter().zip(samples.qd().iter()) {
+        // Six-digit positions and (w h)^2 / 6 = 7e-4 of difference error.
+        assert!((qd[0] - 0.5 * w * (w * t).cos()).abs() < 3e-3, "t = {t}: {}", qd[0]);
+    }
 }
 
 /// A file, the joint count it is read with, and the line, column and message part expected.
