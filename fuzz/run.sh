@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Runs one fuzz target for a bounded time: fuzz/run.sh table|urdf [SECONDS] [extra libFuzzer flags]
-# Seeds come from the repository's own tables; crashes land in fuzz/artifacts/TARGET/.
+# Runs one fuzz target for a bounded time: fuzz/run.sh table|urdf|log [SECONDS] [extra libFuzzer flags]
+# Seeds come from the repository's own tables and example logs; crashes land in fuzz/artifacts/TARGET/.
 # Needs cargo-fuzz (`cargo install cargo-fuzz`). On the stable toolchain it runs without a
 # sanitizer (`--sanitizer none`): Rust's own checks (bounds, overflow in debug assertions,
 # panics) are what it finds.
 set -euo pipefail
 cd "$(dirname "$0")"
-target=${1:?usage: fuzz/run.sh table|urdf [SECONDS]}
+target=${1:?usage: fuzz/run.sh table|urdf|log [SECONDS]}
 seconds=${2:-60}
 shift $(( $# > 2 ? 2 : $# ))
 corpus=corpus/$target
@@ -14,6 +14,7 @@ mkdir -p "$corpus"
 case $target in
   table) cp ../robots/*.toml ../js10-dynamics/js10.toml "$corpus"/ ;;
   urdf) cp ../robots/*.urdf "$corpus"/ ;;
-  *) echo "unknown target $target (table or urdf)" >&2; exit 2 ;;
+  log) cp ../identify/tests/data/*.csv "$corpus"/ ;;
+  *) echo "unknown target $target (table, urdf or log)" >&2; exit 2 ;;
 esac
 exec cargo fuzz run "$target" --sanitizer none -O "$corpus" -- -max_total_time="$seconds" -rss_limit_mb=1024 -timeout=5 "$@"
