@@ -77,6 +77,7 @@ pub struct Excitation {
     /// The condition number (2-norm) of the regressor stacked over `samples` samples of one
     /// period, as [`condition_number`] computes it for `trajectory`.
     pub condition_number: f64,
+    /// M, the samples per period the condition number is taken over.
     pub samples: usize,
     /// Objective evaluations spent, over all restarts.
     pub evaluations: usize,

@@ -100,10 +100,10 @@ impl<'h> Table<'h> {
 }
 
 fn parse_value(field: &str, line: usize, column: &str) -> Result<f64, LogError> {
-    let column = column.to_string();
+    // The error's strings are built only on failure: this runs for every field.
     match field.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Err(LogError::NonFinite { line, column, text: excerpt(field) }),
-        Err(_) => Err(LogError::NotANumber { line, column, text: excerpt(field) }),
+        Ok(_) => Err(LogError::NonFinite { line, column: column.to_string(), text: excerpt(field) }),
+        Err(_) => Err(LogError::NotANumber { line, column: column.to_string(), text: excerpt(field) }),
     }
 }
