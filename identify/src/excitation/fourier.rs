@@ -33,8 +33,11 @@ pub struct FourierTrajectory {
 /// Positions, velocities and accelerations of every joint at one time.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct JointState {
+    /// Positions, one per joint.
     pub q: Vec<f64>,
+    /// Velocities.
     pub qd: Vec<f64>,
+    /// Accelerations.
     pub qdd: Vec<f64>,
 }
 

@@ -11,10 +11,12 @@ use crate::log::{DEFAULT_RATE_TOLERANCE, JointLog, LogError};
 pub struct PrepareOptions {
     /// The low-pass cutoff (Hz), in the sense of `cutoff_point`.
     pub cutoff_hz: f64,
+    /// The order of one pass.
     pub order: Order,
+    /// Which -3 dB point `cutoff_hz` names.
     pub cutoff_point: CutoffPoint,
-    /// How far (relative) a time step may stray from the mean step: filtering assumes uniform
-    /// sampling.
+    /// How far (relative) a time step may stray from the median step: filtering assumes
+    /// uniform sampling.
     pub rate_tolerance: f64,
 }
 

@@ -9,9 +9,13 @@ use std::io::Write;
 /// `qd1..qdn`, `qdd1..qddn`, `tau1..taun`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Layout {
+    /// The joint count n.
     pub dof: usize,
+    /// With `qd1..qdn`.
     pub velocity: bool,
+    /// With `qdd1..qddn`.
     pub acceleration: bool,
+    /// With `tau1..taun` (a log to be read back needs them).
     pub torque: bool,
 }
 
@@ -40,10 +44,15 @@ impl Layout {
 /// One sample to write: the quantities the [`Layout`] has must be `Some`, the others `None`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Row<'a> {
+    /// Time (s).
     pub t: f64,
+    /// Positions, one per joint.
     pub q: &'a [f64],
+    /// Velocities, if the layout has them.
     pub qd: Option<&'a [f64]>,
+    /// Accelerations, if the layout has them.
     pub qdd: Option<&'a [f64]>,
+    /// Torques, if the layout has them.
     pub tau: Option<&'a [f64]>,
 }
 
