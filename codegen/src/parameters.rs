@@ -122,10 +122,12 @@ pub fn value(robot: &Robot, link: usize, p: LinkParameter) -> f64 {
 
 /// Every standard parameter of `robot`, by flat index.
 pub fn values(robot: &Robot) -> Vec<f64> {
-    (0..robot.dof() * PER_LINK).map(|k| {
-        let (link, p) = split(k);
-        value(robot, link, p)
-    }).collect()
+    (0..robot.dof() * PER_LINK)
+        .map(|k| {
+            let (link, p) = split(k);
+            value(robot, link, p)
+        })
+        .collect()
 }
 
 #[cfg(test)]

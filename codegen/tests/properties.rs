@@ -7,9 +7,9 @@
 //!   and `all()` are printed from) equals the numeric reference;
 //! - URDF export and import keep the dynamics.
 
+use codegen::graph::symexec;
 use codegen::model::{JointKind, Robot, to_urdf};
 use codegen::numeric::{Model, Vector};
-use codegen::graph::symexec;
 use proptest::prelude::*;
 use std::fmt::Write as _;
 

@@ -2,10 +2,10 @@
 //! every table of the repository, at random states; a parameter change evaluated through the
 //! same graph; and the operation counts (printed with `--nocapture`).
 
+use codegen::graph::symexec::{self, Dynamics, Kinematics};
 use codegen::graph::{Graph, Id, Input, OpCount};
 use codegen::model::{JointKind, Robot};
 use codegen::numeric::{Model, Vector};
-use codegen::graph::symexec::{self, Dynamics, Kinematics};
 use codegen::parameters::{self, LinkParameter, PER_LINK};
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};

@@ -217,7 +217,8 @@ impl GraphBuilder {
     fn horner_items(&mut self, items: Vec<(Vec<u8>, Id)>) -> Id {
         let Some(first) = items.first() else { return self.graph.zero() };
         let vars = first.0.len();
-        let most_frequent = (0..vars).map(|v| (items.iter().filter(|(m, _)| m[v] > 0).count(), v)).max_by(|a, b| a.0.cmp(&b.0).then(b.1.cmp(&a.1)));
+        let most_frequent =
+            (0..vars).map(|v| (items.iter().filter(|(m, _)| m[v] > 0).count(), v)).max_by(|a, b| a.0.cmp(&b.0).then(b.1.cmp(&a.1)));
         match most_frequent {
             Some((count, v)) if count > 0 => {
                 let (mut with, without): (Vec<_>, Vec<_>) = items.into_iter().partition(|(m, _)| m[v] > 0);
@@ -240,7 +241,12 @@ fn slots(combined: &Combined, variants: &[(usize, f64, String)]) -> Vec<Slot> {
     let mut slots: Vec<Slot> = combined
         .constants
         .iter()
-        .map(|c| Slot { name: c.name.clone(), formula_text: form_formula(&c.form), value: c.value, formula: Formula::Linear(terms(&c.form)) })
+        .map(|c| Slot {
+            name: c.name.clone(),
+            formula_text: form_formula(&c.form),
+            value: c.value,
+            formula: Formula::Linear(terms(&c.form)),
+        })
         .collect();
     let mut uses = vec![0usize; combined.constants.len()];
     for (base, scale, text) in variants {

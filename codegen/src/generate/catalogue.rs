@@ -126,7 +126,8 @@ pub const DYNAMICS: StructDef = StructDef {
     ],
 };
 
-pub const POSE: StructDef = StructDef { name: "Pose", doc: "The end-effector pose of one call to [`pose`].", fields: &[POSITION, ROTATION] };
+pub const POSE: StructDef =
+    StructDef { name: "Pose", doc: "The end-effector pose of one call to [`pose`].", fields: &[POSITION, ROTATION] };
 
 pub const KINEMATICS: StructDef = StructDef {
     name: "Kinematics",

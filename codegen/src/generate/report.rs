@@ -70,7 +70,12 @@ impl Report {
 }
 
 /// The report of a module from its parts.
-pub(super) fn build(robot: &crate::model::Robot, akb: &super::Akb, table: &super::ConstantTable, functions: &[crate::emit::FunctionCode]) -> Report {
+pub(super) fn build(
+    robot: &crate::model::Robot,
+    akb: &super::Akb,
+    table: &super::ConstantTable,
+    functions: &[crate::emit::FunctionCode],
+) -> Report {
     let mut reports: Vec<FunctionReport> = functions
         .iter()
         .map(|f| {

@@ -1,16 +1,20 @@
-//! The robot model: a serial chain described by a Denavit-Hartenberg table and per-link
-//! inertial parameters, loaded from TOML and validated.
+//! The robot model: a serial chain of joints (Denavit-Hartenberg numbers or general joint frames)
+//! and per-link inertial parameters, read from a TOML table or a URDF and validated.
 //!
 //! Two layers:
-//! - [`table`] is the document as written (spanned, in the table's angle unit);
-//! - [`Robot`] is the validated model every algorithm uses: SI units, radians, each joint
-//!   written as `T(i-1, i) = before * joint(q) * after` so that standard and modified D-H (and,
-//!   later, general joint frames) share one code path.
+//! - the documents as written: `table` (TOML, spanned, in the table's angle unit) and `urdf`;
+//! - [`Robot`], the validated model every algorithm uses: SI units, radians, each joint written
+//!   as `T(i-1, i) = before * joint(q) * after` (`joint`) so that standard and modified D-H and
+//!   general joint frames share one code path.
 //!
-//! Conventions (`shared/design/conventions.md`): `theta_i = q_i + offset_i` for revolute joints,
+//! With feature `mesh` (default), [`mesh`] computes a link's mass properties from a closed
+//! triangle mesh, which a table may give instead of numbers.
+//!
+//! Conventions (`docs/conventions.md`): `theta_i = q_i + offset_i` for revolute joints,
 //! `d_i = q_i + offset_i` for prismatic ones; link i is attached to frame i, its centre of mass is
 //! given in frame i and its inertia tensor about the centre of mass, in axes parallel to frame i.
 
+mod joint;
 #[cfg(feature = "mesh")]
 pub mod mesh;
 mod table;

@@ -133,4 +133,3 @@ pub(super) fn cross(a: &[Poly; 3], b: &[Poly; 3]) -> [Poly; 3] {
 pub(super) fn dot3(a: &[Poly; 3], b: &[Poly; 3]) -> Poly {
     &(&(&a[0] * &b[0]) + &(&a[1] * &b[1])) + &(&a[2] * &b[2])
 }
-

@@ -6,7 +6,11 @@ use crate::model::JointKind;
 use symbolica::domains::rational::Rational;
 
 /// `(B, C)`: B is n x n(n-1)/2 in the pair order (1,2), (1,3), ..., C is n x n.
-pub(super) fn coriolis_and_centrifugal(a: &[Vec<TrigSum>], kinds: &[JointKind], angles: &[Vec<usize>]) -> (Vec<Vec<TrigSum>>, Vec<Vec<TrigSum>>) {
+pub(super) fn coriolis_and_centrifugal(
+    a: &[Vec<TrigSum>],
+    kinds: &[JointKind],
+    angles: &[Vec<usize>],
+) -> (Vec<Vec<TrigSum>>, Vec<Vec<TrigSum>>) {
     let n = a.len();
     // da[l][j][k] = dA_jk / dq_l
     let da: Vec<Vec<Vec<TrigSum>>> =
@@ -20,8 +24,7 @@ pub(super) fn coriolis_and_centrifugal(a: &[Vec<TrigSum>], kinds: &[JointKind], 
         e
     };
     // C_ij = dA_ij/dq_j - 1/2 dA_jj/dq_i
-    let centrifugal =
-        (0..n).map(|i| (0..n).map(|j| combination(&[(&da[j][i][j], &one), (&da[i][j][j], &minus_half)])).collect()).collect();
+    let centrifugal = (0..n).map(|i| (0..n).map(|j| combination(&[(&da[j][i][j], &one), (&da[i][j][j], &minus_half)])).collect()).collect();
     // B_i(jk) = dA_ij/dq_k + dA_ik/dq_j - dA_jk/dq_i
     let coriolis = (0..n)
         .map(|i| {

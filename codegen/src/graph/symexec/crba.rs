@@ -1,9 +1,9 @@
 //! The composite-rigid-body algorithm on the graph: A(q), and g(q) from the same composites.
 
+use super::V3;
 use super::chain::{Chain, Motion};
 use super::inertia::Inertia;
 use super::vector::{Signed, VecOps, cross_z};
-use super::V3;
 use crate::graph::{Graph, Id};
 
 /// The composite-rigid-body algorithm for A, and g from the same composites.

@@ -219,4 +219,3 @@ mod tests {
         assert_eq!(par.trig, 0);
     }
 }
-
