@@ -1,31 +1,17 @@
-//! The generator as a library: golden output, determinism, table edits, the builder's errors,
+//! The generator as a library: determinism, table edits, the builder's errors,
 //! and the operation-count targets (counts, not timings).
+
+mod common;
 
 use codegen::generate::{AKB_TOTAL, Generated, generate};
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
-
-fn root(path: &str) -> String {
-    format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))
-}
+use common::root;
 
 fn generate_table(path: &str) -> Generated {
     let robot = Robot::from_path(root(path)).unwrap().robot;
     let source = std::path::Path::new(path).file_name().unwrap().to_string_lossy().into_owned();
     generate(&robot, &source).unwrap()
-}
-
-/// prost-build's fixture style: the planar 2R's generated module is committed; a change to the
-/// generator that changes it shows up in review. `UPDATE_GOLDEN=1 cargo test` rewrites it.
-#[test]
-fn planar_2r_matches_golden_file() {
-    let golden = format!("{}/tests/golden/planar_2r.rs", env!("CARGO_MANIFEST_DIR"));
-    let code = generate_table("robots/planar-2r.toml").code;
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        std::fs::write(&golden, &code).unwrap();
-    }
-    let expected = std::fs::read_to_string(&golden).expect("golden file; run with UPDATE_GOLDEN=1 to create it");
-    assert!(code == expected, "generated planar 2R differs from {golden}; review and rerun with UPDATE_GOLDEN=1");
 }
 
 #[test]

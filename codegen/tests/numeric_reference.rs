@@ -9,10 +9,11 @@
 use codegen::model::{Convention, JointKind, Robot, Transform};
 use codegen::numeric::{DofMismatch, Matrix, Model, Vector};
 use nalgebra::{DMatrix, Matrix3, Matrix4, SMatrix, Vector3, Vector6};
+mod common;
+
+use common::{assert_close, model, random_q, random_state, table, uniform};
+use rand::SeedableRng;
 use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
-use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
 
 /// Random states per table and check.
 const STATES: usize = 200;
@@ -22,70 +23,6 @@ const H: f64 = 1e-5;
 // ---------------------------------------------------------------------------------------------
 // Tables and random states
 
-fn robots_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../robots"))
-}
-
-fn load(path: &Path) -> Robot {
-    Robot::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).robot
-}
-
-/// Every table of the repository, with a short name for messages.
-fn tables() -> Vec<(String, Robot)> {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(robots_dir())
-        .expect("robots/ is listable")
-        .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
-        .collect();
-    paths.sort();
-    assert!(!paths.is_empty(), "no tables found in {}", robots_dir().display());
-    paths.push(PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../js10-dynamics/js10.toml")));
-    paths.iter().map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), load(p))).collect()
-}
-
-fn table(file: &str) -> Robot {
-    load(&robots_dir().join(file))
-}
-
-/// Runs `check::<N>(name, robot)` on every table, with `N` the table's number of joints.
-macro_rules! on_every_table {
-    ($check:ident) => {
-        for (name, robot) in tables() {
-            codegen::with_dof!(robot.dof(), N => $check::<N>(&name, &robot),
-                _ => panic!("{name}: {} joints is more than with_dof! dispatches", robot.dof()))
-        }
-    };
-}
-
-fn model<const N: usize>(name: &str, robot: &Robot) -> Model<N> {
-    Model::<N>::new(robot).unwrap_or_else(|e| panic!("{name}: {e}"))
-}
-
-fn uniform<const N: usize>(rng: &mut SmallRng, lo: f64, hi: f64) -> Vector<N> {
-    Vector::<N>::from_fn(|_, _| rng.gen_range(lo..hi))
-}
-
-/// A random configuration: revolute joints in [-pi, pi], prismatic ones within their limits
-/// (or [0, 0.3] m without limits).
-fn random_q<const N: usize>(robot: &Robot, rng: &mut SmallRng) -> Vector<N> {
-    Vector::<N>::from_fn(|i, _| {
-        let j = &robot.joints[i];
-        match j.kind {
-            JointKind::Revolute => rng.gen_range(-PI..PI),
-            JointKind::Prismatic => {
-                let [lo, hi] = j.limits.position.unwrap_or([0.0, 0.3]);
-                rng.gen_range(lo..=hi)
-            }
-        }
-    })
-}
-
-/// A random state (q, qd, qdd), qd and qdd in [-2, 2].
-fn random_state<const N: usize>(robot: &Robot, rng: &mut SmallRng) -> (Vector<N>, Vector<N>, Vector<N>) {
-    let q = random_q::<N>(robot, rng);
-    (q, uniform::<N>(rng, -2.0, 2.0), uniform::<N>(rng, -2.0, 2.0))
-}
-
 fn unit<const N: usize>(i: usize) -> Vector<N> {
     let mut e = Vector::<N>::zeros();
     e[i] = 1.0;
@@ -94,14 +31,6 @@ fn unit<const N: usize>(i: usize) -> Vector<N> {
 
 // ---------------------------------------------------------------------------------------------
 // Comparisons
-
-/// Asserts `max |actual - expected| <= tol * scale`.
-#[track_caller]
-fn assert_close(what: &str, actual: &[f64], expected: &[f64], tol: f64, scale: f64) {
-    assert_eq!(actual.len(), expected.len(), "{what}: lengths differ");
-    let err = actual.iter().zip(expected).map(|(a, e)| (a - e).abs()).fold(0.0, f64::max);
-    assert!(err <= tol * scale, "{what}: error {err:.3e} exceeds {tol:.0e} x {scale:.3e}\n  actual   {actual:?}\n  expected {expected:?}");
-}
 
 /// The axial vector of the skew-symmetric part of `w` (`w = [v]x` gives `v`).
 fn vee(w: &Matrix3<f64>) -> Vector3<f64> {
@@ -516,7 +445,7 @@ fn planar_2r_matches_closed_form() {
 /// The JS-10 table's comment: at q = 0 the flange is at (0.749, 0, 0.725) m, z axis up.
 #[test]
 fn js10_flange_at_zero() {
-    let robot = load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../js10-dynamics/js10.toml")));
+    let robot = common::load(&common::root("js10-dynamics/js10.toml"));
     let m = Model::<6>::new(&robot).unwrap();
     let flange = m.frames(&Vector::<6>::zeros())[5];
     assert_close("JS-10 flange origin", flange.translation.as_slice(), &[0.749, 0.0, 0.725], 1e-12, 1.0);

@@ -4,67 +4,28 @@
 
 use codegen::graph::symexec::{self, Dynamics, Kinematics};
 use codegen::graph::{Graph, Id, Input, OpCount};
-use codegen::model::{JointKind, Robot};
+use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
 use codegen::parameters::{self, LinkParameter, PER_LINK};
+mod common;
+
+use common::tables;
+use rand::SeedableRng;
 use rand::rngs::SmallRng;
-use rand::{Rng, SeedableRng};
-use std::f64::consts::PI;
-use std::path::PathBuf;
 
 /// Random states per table.
 const STATES: usize = 2000;
 /// `|graph - reference| <= TOL * max(1, |reference|)`, entry by entry.
 const TOL: f64 = 1e-12;
 
-fn tables() -> Vec<(String, Robot)> {
-    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(root.join("robots"))
-        .expect("robots/ is listable")
-        .map(|e| e.expect("directory entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
-        .collect();
-    paths.sort();
-    assert!(!paths.is_empty());
-    paths.push(root.join("js10-dynamics/js10.toml"));
-    paths
-        .iter()
-        .map(|p| {
-            let robot = Robot::from_path(p).unwrap_or_else(|e| panic!("{}: {e}", p.display())).robot;
-            (p.file_name().unwrap().to_string_lossy().into_owned(), robot)
-        })
-        .collect()
-}
-
-macro_rules! on_every_table {
-    ($check:ident) => {
-        for (name, robot) in tables() {
-            codegen::with_dof!(robot.dof(), N => $check::<N>(&name, &robot),
-                _ => panic!("{name}: {} joints is more than with_dof! dispatches", robot.dof()))
-        }
-    };
-}
-
-/// Revolute joints in [-pi, pi], prismatic ones within their limits; qd in [-3, 3].
+/// A random state: q as [`common::random_q`], qd in [-3, 3].
 fn random_state<const N: usize>(robot: &Robot, rng: &mut SmallRng) -> (Vector<N>, Vector<N>) {
-    let q = Vector::<N>::from_fn(|i, _| match robot.joints[i].kind {
-        JointKind::Revolute => rng.gen_range(-PI..PI),
-        JointKind::Prismatic => {
-            let [lo, hi] = robot.joints[i].limits.position.unwrap_or([0.0, 0.3]);
-            rng.gen_range(lo..=hi)
-        }
-    });
-    let qd = Vector::<N>::from_fn(|_, _| rng.gen_range(-3.0..3.0));
-    (q, qd)
+    (common::random_q::<N>(robot, rng), common::uniform::<N>(rng, -3.0, 3.0))
 }
 
 #[track_caller]
 fn assert_close(what: &str, actual: &[f64], expected: &[f64]) {
-    assert_eq!(actual.len(), expected.len(), "{what}: lengths differ");
-    for (k, (a, e)) in actual.iter().zip(expected).enumerate() {
-        let err = (a - e).abs() / e.abs().max(1.0);
-        assert!(err <= TOL, "{what}[{k}]: relative error {err:.3e}\n  actual   {actual:?}\n  expected {expected:?}");
-    }
+    common::assert_relative(what, actual, expected, TOL);
 }
 
 /// Both graphs of a robot in one graph, parameters as table constants.
