@@ -10,7 +10,8 @@
 use codegen::graph::symexec;
 use codegen::model::{JointKind, Robot, to_urdf};
 use codegen::numeric::{Model, Vector};
-use proptest::prelude::*;
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
 use std::fmt::Write as _;
 
 #[derive(Clone, Debug)]
@@ -32,88 +33,109 @@ struct JointSpec {
 }
 
 /// D-H twists are mostly the right angles real arms have, sometimes anything.
-fn angle() -> impl Strategy<Value = f64> {
-    prop_oneof![Just(0.0), Just(90.0), Just(-90.0), Just(180.0), -180.0..180.0f64]
+fn angle(rng: &mut SmallRng) -> f64 {
+    match rng.gen_range(0..5) {
+        0 => 0.0,
+        1 => 90.0,
+        2 => -90.0,
+        3 => 180.0,
+        _ => rng.gen_range(-180.0..180.0),
+    }
 }
 
-fn axis() -> impl Strategy<Value = [f64; 3]> {
-    prop_oneof![
-        Just([0.0, 0.0, 1.0]),
-        Just([0.0, 1.0, 0.0]),
-        Just([-1.0, 0.0, 0.0]),
-        (-1.0..1.0f64, -1.0..1.0f64, 0.2..1.0f64).prop_map(|(x, y, z)| [x, y, z]),
-    ]
+fn axis(rng: &mut SmallRng) -> [f64; 3] {
+    match rng.gen_range(0..4) {
+        0 => [0.0, 0.0, 1.0],
+        1 => [0.0, 1.0, 0.0],
+        2 => [-1.0, 0.0, 0.0],
+        _ => [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(0.2..1.0)],
+    }
 }
 
-fn joint(frames: bool) -> impl Strategy<Value = JointSpec> {
+fn array3(rng: &mut SmallRng, lo: f64, hi: f64) -> [f64; 3] {
+    std::array::from_fn(|_| rng.gen_range(lo..hi))
+}
+
+fn joint(rng: &mut SmallRng, frames: bool) -> JointSpec {
     let geometry = if frames {
-        (prop::array::uniform3(-0.4..0.4f64), prop::array::uniform3(angle()), axis())
-            .prop_map(|(xyz, rpy, axis)| Geometry::Frame { xyz, rpy, axis })
-            .boxed()
+        Geometry::Frame { xyz: array3(rng, -0.4, 0.4), rpy: std::array::from_fn(|_| angle(rng)), axis: axis(rng) }
     } else {
-        (angle(), -0.5..0.5f64, -0.5..0.5f64).prop_map(|(alpha, a, d)| Geometry::Dh { alpha, a, d }).boxed()
+        Geometry::Dh { alpha: angle(rng), a: rng.gen_range(-0.5..0.5), d: rng.gen_range(-0.5..0.5) }
     };
-    (
-        prop::bool::weighted(0.2),
+    JointSpec {
+        prismatic: rng.gen_bool(0.2),
         geometry,
-        0.1..8.0f64,
-        prop::array::uniform3(-0.3..0.3f64),
-        prop::array::uniform3(1e-3..0.2f64),
-        prop::array::uniform3(-3.0..3.0f64),
-    )
-        .prop_map(|(prismatic, geometry, mass, com, moments, axes)| JointSpec { prismatic, geometry, mass, com, moments, axes })
+        mass: rng.gen_range(0.1..8.0),
+        com: array3(rng, -0.3, 0.3),
+        moments: array3(rng, 1e-3, 0.2),
+        axes: array3(rng, -3.0, 3.0),
+    }
 }
 
-/// A robot of 1 to 7 joints as TOML text.
-fn robot() -> impl Strategy<Value = String> {
-    robot_of(1..=7)
-}
-
-/// A robot as TOML text with `joints` joints.
-fn robot_of(joints: std::ops::RangeInclusive<usize>) -> impl Strategy<Value = String> {
-    (prop_oneof![Just("standard"), Just("modified"), Just("frames")], joints, prop::array::uniform3(-0.2..0.2f64))
-        .prop_flat_map(|(convention, n, tool)| (Just(convention), prop::collection::vec(joint(convention == "frames"), n), Just(tool)))
-        .prop_map(|(convention, joints, tool)| {
-            let mut t = format!("name = \"random\"\nconvention = \"{convention}\"\nangle_unit = \"deg\"\n");
-            for j in &joints {
-                let kind = if j.prismatic { "prismatic" } else { "revolute" };
-                let _ = writeln!(t, "[[joints]]\nkind = \"{kind}\"");
-                match &j.geometry {
-                    // A prismatic joint's variable is d; a revolute one's, theta.
-                    Geometry::Dh { alpha, a, d } if j.prismatic => {
-                        let _ = writeln!(t, "alpha = {alpha}\na = {a}\nlimits = {{ position = [-0.3, 0.3] }}\noffset = {d}");
-                    }
-                    Geometry::Dh { alpha, a, d } => {
-                        let _ = writeln!(t, "alpha = {alpha}\na = {a}\nd = {d}");
-                    }
-                    Geometry::Frame { xyz, rpy, axis } => {
-                        let _ = writeln!(t, "origin = {{ xyz = {xyz:?}, rpy = {rpy:?} }}\naxis = {axis:?}");
-                        if j.prismatic {
-                            let _ = writeln!(t, "limits = {{ position = [-0.3, 0.3] }}");
-                        }
-                    }
+/// A random robot with `joints` joints as TOML text.
+fn robot_text(rng: &mut SmallRng, joints: std::ops::RangeInclusive<usize>) -> String {
+    let convention = ["standard", "modified", "frames"][rng.gen_range(0..3)];
+    let n = rng.gen_range(joints);
+    let joints: Vec<JointSpec> = (0..n).map(|_| joint(rng, convention == "frames")).collect();
+    let tool = array3(rng, -0.2, 0.2);
+    let mut t = format!("name = \"random\"\nconvention = \"{convention}\"\nangle_unit = \"deg\"\n");
+    for j in &joints {
+        let kind = if j.prismatic { "prismatic" } else { "revolute" };
+        let _ = writeln!(t, "[[joints]]\nkind = \"{kind}\"");
+        match &j.geometry {
+            // A prismatic joint's variable is d; a revolute one's, theta.
+            Geometry::Dh { alpha, a, d } if j.prismatic => {
+                let _ = writeln!(t, "alpha = {alpha}\na = {a}\nlimits = {{ position = [-0.3, 0.3] }}\noffset = {d}");
+            }
+            Geometry::Dh { alpha, a, d } => {
+                let _ = writeln!(t, "alpha = {alpha}\na = {a}\nd = {d}");
+            }
+            Geometry::Frame { xyz, rpy, axis } => {
+                let _ = writeln!(t, "origin = {{ xyz = {xyz:?}, rpy = {rpy:?} }}\naxis = {axis:?}");
+                if j.prismatic {
+                    let _ = writeln!(t, "limits = {{ position = [-0.3, 0.3] }}");
                 }
             }
-            for j in &joints {
-                let r = nalgebra::Rotation3::from_euler_angles(j.axes[0], j.axes[1], j.axes[2]);
-                let [p1, p2, p3] = j.moments;
-                let i = r * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(p2 + p3, p1 + p3, p1 + p2)) * r.transpose() * j.mass;
-                let _ = writeln!(
-                    t,
-                    "[[links]]\nmass = {}\ncom = {:?}\ninertia = {{ xx = {}, yy = {}, zz = {}, xy = {}, xz = {}, yz = {} }}",
-                    j.mass,
-                    j.com,
-                    i[(0, 0)],
-                    i[(1, 1)],
-                    i[(2, 2)],
-                    i[(0, 1)],
-                    i[(0, 2)],
-                    i[(1, 2)]
-                );
-            }
-            let _ = writeln!(t, "[tool]\ntranslation = {tool:?}");
-            t
-        })
+        }
+    }
+    for j in &joints {
+        let r = nalgebra::Rotation3::from_euler_angles(j.axes[0], j.axes[1], j.axes[2]);
+        let [p1, p2, p3] = j.moments;
+        let i = r * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(p2 + p3, p1 + p3, p1 + p2)) * r.transpose() * j.mass;
+        let _ = writeln!(
+            t,
+            "[[links]]\nmass = {}\ncom = {:?}\ninertia = {{ xx = {}, yy = {}, zz = {}, xy = {}, xz = {}, yz = {} }}",
+            j.mass,
+            j.com,
+            i[(0, 0)],
+            i[(1, 1)],
+            i[(2, 2)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 2)]
+        );
+    }
+    let _ = writeln!(t, "[tool]\ntranslation = {tool:?}");
+    t
+}
+
+/// Runs `check` on `cases` random robots (`PROPERTY_CASES` overrides), each from its own seed;
+/// a failure names the seed, and `PROPERTY_SEED=<seed>` runs that case alone.
+fn for_random_robots(cases: u64, joints: std::ops::RangeInclusive<usize>, check: impl Fn(&Robot, &[f64; 14]) -> Result<(), String>) {
+    let from_env = |name: &str| std::env::var(name).ok().and_then(|v| v.parse::<u64>().ok());
+    let seeds: Vec<u64> = match from_env("PROPERTY_SEED") {
+        Some(seed) => vec![seed],
+        None => (0..from_env("PROPERTY_CASES").unwrap_or(cases)).collect(),
+    };
+    for seed in seeds {
+        let mut rng = SmallRng::seed_from_u64(seed);
+        let text = robot_text(&mut rng, joints.clone());
+        let state: [f64; 14] = std::array::from_fn(|_| rng.gen_range(-10.0..10.0));
+        let robot = Robot::from_toml_str(&text).unwrap_or_else(|e| panic!("seed {seed}: {e}\n{text}")).robot;
+        if let Err(e) = check(&robot, &state) {
+            panic!("seed {seed} (rerun alone with PROPERTY_SEED={seed}): {e}\n{text}");
+        }
+    }
 }
 
 fn state(robot: &Robot, seed: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -124,21 +146,26 @@ fn state(robot: &Robot, seed: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     (q, qd, qdd)
 }
 
-fn close(what: &str, a: &[f64], b: &[f64], tol: f64) -> Result<(), TestCaseError> {
+fn close(what: &str, a: &[f64], b: &[f64], tol: f64) -> Result<(), String> {
     let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
-    for (x, y) in a.iter().zip(b) {
-        prop_assert!((x - y).abs() <= tol * scale, "{what}: {a:?} vs {b:?}");
+    match a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * scale) {
+        true => Ok(()),
+        false => Err(format!("{what}: {a:?} vs {b:?}")),
     }
-    Ok(())
 }
 
-fn numeric_invariants<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), TestCaseError> {
+/// `Err(message)` unless `condition`.
+fn ensure(condition: bool, message: impl FnOnce() -> String) -> Result<(), String> {
+    if condition { Ok(()) } else { Err(message()) }
+}
+
+fn numeric_invariants<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), String> {
     let model = Model::<N>::new(robot).unwrap();
     let (q, qd, qdd) = state(robot, seed);
     let (q, qd, qdd) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd), Vector::<N>::from_column_slice(&qdd));
     let a = model.mass_matrix(&q);
-    prop_assert!((a - a.transpose()).amax() <= 1e-12 * a.amax(), "A not symmetric");
-    prop_assert!(a.cholesky().is_some(), "A not positive definite: {a}");
+    ensure((a - a.transpose()).amax() <= 1e-12 * a.amax(), || "A not symmetric".into())?;
+    ensure(a.cholesky().is_some(), || format!("A not positive definite: {a}"))?;
     let tau = model.rnea(&q, &qd, &qdd);
     close("RNEA = A qdd + b + g", tau.as_slice(), (a * qdd + model.bias(&q, &qd) + model.gravity_torques(&q)).as_slice(), 1e-11)?;
     close("T = 1/2 qd^T A qd", &[model.kinetic_energy(&q, &qd)], &[0.5 * qd.dot(&(a * qd))], 1e-12)?;
@@ -151,11 +178,11 @@ fn numeric_invariants<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(),
     };
     let power = (energy(h) - energy(-h)) / (2.0 * h);
     let scale = tau.abs().dot(&qd.abs()).max(1.0);
-    prop_assert!((power - qd.dot(&tau)).abs() <= 1e-5 * scale, "power {power} vs qd . tau {}", qd.dot(&tau));
+    ensure((power - qd.dot(&tau)).abs() <= 1e-5 * scale, || format!("power {power} vs qd . tau {}", qd.dot(&tau)))?;
     Ok(())
 }
 
-fn graph_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), TestCaseError> {
+fn graph_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), String> {
     let model = Model::<N>::new(robot).unwrap();
     let mut g = codegen::graph::Graph::new();
     let mut param = symexec::table_parameters(robot, &mut g, true);
@@ -172,8 +199,8 @@ fn graph_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<
     Ok(())
 }
 
-fn urdf_round_trip<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), TestCaseError> {
-    let back = Robot::from_urdf_str(&to_urdf(robot), None).map_err(|e| TestCaseError::fail(e.to_string()))?.robot;
+fn urdf_round_trip<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), String> {
+    let back = Robot::from_urdf_str(&to_urdf(robot), None).map_err(|e| e.to_string())?.robot;
     let (ma, mb) = (Model::<N>::new(robot).unwrap(), Model::<N>::new(&back).unwrap());
     let (q, qd, _) = state(robot, seed);
     let (q, qd) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
@@ -184,25 +211,22 @@ fn urdf_round_trip<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), Te
     Ok(())
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
-
-    #[test]
-    fn random_robots_satisfy_the_invariants(text in robot(), seed in prop::array::uniform14(-10.0..10.0f64)) {
-        let robot = Robot::from_toml_str(&text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?.robot;
+#[test]
+fn random_robots_satisfy_the_invariants() {
+    for_random_robots(200, 1..=7, |robot, seed| {
         codegen::with_dof!(robot.dof(), N => {
-            numeric_invariants::<N>(&robot, &seed)?;
-            graph_matches_numeric::<N>(&robot, &seed)?;
-            urdf_round_trip::<N>(&robot, &seed)?;
-        }, _ => unreachable!())
-    }
+            numeric_invariants::<N>(robot, seed)?;
+            graph_matches_numeric::<N>(robot, seed)?;
+            urdf_round_trip::<N>(robot, seed)
+        }, _ => Err(format!("{} joints", robot.dof())))
+    });
 }
 
 /// The Symbolica derivation (A, B, C, g in the AKB form the emitted `mass_matrix`,
 /// `coriolis_matrix`, `centrifugal_matrix` and `gravity` are printed from) against the numeric
 /// reference, for random robots: `b = B [qd qd] + C [qd^2]`.
-fn derivation_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), TestCaseError> {
-    let d = codegen::symbolic::derive(robot).map_err(|e| TestCaseError::fail(e.to_string()))?;
+fn derivation_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Result<(), String> {
+    let d = codegen::symbolic::derive(robot).map_err(|e| e.to_string())?;
     let model = Model::<N>::new(robot).unwrap();
     let (q, qd, _) = state(robot, seed);
     let params: Vec<f64> = d.parameters.iter().map(|r| r.to_f64()).collect();
@@ -235,15 +259,14 @@ fn derivation_matches_numeric<const N: usize>(robot: &Robot, seed: &[f64]) -> Re
     Ok(())
 }
 
-proptest! {
-    // Random twists and axes make dense polynomials: a 7-joint derivation can take seconds, so
-    // these robots have up to 4 joints (the repository's real arms, up to 7, are derived in
-    // the other tests).
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
-
-    #[test]
-    fn random_robots_derive_to_the_numeric_dynamics(text in robot_of(1..=4), seed in prop::array::uniform14(-10.0..10.0f64)) {
-        let robot = Robot::from_toml_str(&text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?.robot;
-        codegen::with_dof!(robot.dof(), N => derivation_matches_numeric::<N>(&robot, &seed)?, _ => unreachable!())
-    }
+/// Random twists and axes make dense polynomials: a 7-joint derivation can take seconds, so
+/// these robots have up to 4 joints (the repository's real arms, up to 7, are derived in the
+/// other tests).
+#[test]
+fn random_robots_derive_to_the_numeric_dynamics() {
+    for_random_robots(
+        64,
+        1..=4,
+        |robot, seed| codegen::with_dof!(robot.dof(), N => derivation_matches_numeric::<N>(robot, seed), _ => Err(format!("{} joints", robot.dof()))),
+    );
 }
