@@ -86,6 +86,30 @@ fn eval_prints_exactly_the_documented_keys() {
     assert_eq!(shape("jdot_qdot"), (6, 0));
 }
 
+/// Without `--json` the same values come as text: every key, then its numbers.
+#[test]
+fn eval_without_json_prints_the_values_as_text() {
+    let args = ["eval", "--table", "js10-dynamics/js10.toml", "--q", Q, "--qd", QD];
+    let text = String::from_utf8(js10(&args).stdout).unwrap();
+    let v = json(&js10(&[&args[..], &["--json"]].concat()));
+    for key in KEYS {
+        let block: Vec<f64> = text
+            .split_once(&format!("{key}:"))
+            .unwrap_or_else(|| panic!("no `{key}:` in\n{text}"))
+            .1
+            .lines()
+            .take_while(|l| !l.contains(':') || l.trim().starts_with(|c: char| c == '-' || c.is_ascii_digit()))
+            .flat_map(|l| l.split_whitespace().filter_map(|w| w.parse::<f64>().ok()).collect::<Vec<_>>())
+            .collect();
+        let mut expected = Vec::new();
+        flatten(&v[key], &mut expected);
+        assert_eq!(block.len(), expected.len(), "{key}: {block:?} vs {expected:?}");
+        for (a, b) in block.iter().zip(&expected) {
+            assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-300), "{key}: {a} vs {b}");
+        }
+    }
+}
+
 /// The generated code through the CLI agrees with the numeric reference through the CLI.
 #[test]
 fn eval_robot_matches_eval_table() {

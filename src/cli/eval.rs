@@ -25,7 +25,7 @@ pub struct EvalArgs {
     /// Joint velocities, comma-separated (rad/s; m/s for prismatic joints).
     #[arg(long, allow_hyphen_values = true)]
     qd: String,
-    /// Print one JSON object (the only output format for now; kept for scripts' clarity).
+    /// Print one JSON object (row-major nested arrays) instead of the readable text.
     #[arg(long)]
     json: bool,
 }
@@ -145,7 +145,36 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         (None, Some(name)) => generated(name, &args.q, &args.qd)?,
         (None, None) => return Err("give --table TABLE or --robot NAME".into()),
     };
-    let _ = args.json;
-    println!("{}", serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&value).map_err(|e| e.to_string())?);
+    } else {
+        print!("{}", text(&value));
+    }
     Ok(())
+}
+
+/// The values for a person: each key, then its number, vector or matrix rows, aligned.
+fn text(value: &Value) -> String {
+    let mut out = String::new();
+    for (key, v) in value.as_object().into_iter().flatten() {
+        match v {
+            Value::Array(items) if items.iter().all(Value::is_array) => {
+                out.push_str(&format!("{key}:\n"));
+                for row in items {
+                    out.push_str(&format!("  {}\n", numbers(row)));
+                }
+            }
+            Value::Array(_) => out.push_str(&format!("{key}: {}\n", numbers(v))),
+            Value::String(s) => out.push_str(&format!("{key}: {s}\n")),
+            Value::Null => out.push_str(&format!("{key}: (none)\n")),
+            other => out.push_str(&format!("{key}: {other}\n")),
+        }
+    }
+    out
+}
+
+/// A vector's numbers in one aligned line.
+fn numbers(v: &Value) -> String {
+    let cell = |x: &Value| x.as_f64().map_or_else(|| format!("{x:>13}"), |f| format!("{f:>13.6e}"));
+    v.as_array().map_or_else(String::new, |items| items.iter().map(cell).collect::<Vec<_>>().join(" "))
 }
