@@ -95,30 +95,7 @@ mod tests {
     use crate::model::Robot;
 
     fn planar(mass_2: f64) -> Robot {
-        let text = format!(
-            r#"
-            name = "planar"
-            convention = "standard"
-            angle_unit = "rad"
-            [[joints]]
-            kind = "revolute"
-            alpha = 0
-            a = 1.0
-            [[joints]]
-            kind = "revolute"
-            alpha = 0
-            a = 0.5
-            [[links]]
-            mass = 1
-            com = [-0.5, 0, 0]
-            inertia = {{ xx = 0.01, yy = 0.01, zz = 0.01 }}
-            [[links]]
-            mass = {mass_2}
-            com = [0, 0, 0]
-            inertia = {{ xx = 0, yy = 0, zz = 0 }}
-        "#
-        );
-        Robot::from_toml_str(&text).unwrap().robot
+        crate::fleet::planar([1.0, mass_2], [-0.5, 0.0], [0.01, 0.0])
     }
 
     #[test]

@@ -70,34 +70,11 @@ impl<const N: usize> Model<N> {
 #[cfg(test)]
 mod tests {
     use super::super::Model;
-    use crate::model::Robot;
     use nalgebra::{Vector2, Vector3};
-
-    const PLANAR: &str = r#"
-        name = "planar"
-        convention = "standard"
-        angle_unit = "rad"
-        [[joints]]
-        kind = "revolute"
-        alpha = 0
-        a = 1.0
-        [[joints]]
-        kind = "revolute"
-        alpha = 0
-        a = 0.5
-        [[links]]
-        mass = 1
-        com = [0, 0, 0]
-        inertia = { xx = 0, yy = 0, zz = 0 }
-        [[links]]
-        mass = 1
-        com = [0, 0, 0]
-        inertia = { xx = 0, yy = 0, zz = 0 }
-    "#;
 
     #[test]
     fn planar_forward_kinematics() {
-        let robot = Robot::from_toml_str(PLANAR).unwrap().robot;
+        let robot = crate::fleet::planar([1.0, 1.0], [0.0, 0.0], [0.0, 0.0]);
         let m = Model::<2>::new(&robot).unwrap();
         let q = Vector2::new(0.3, 0.4);
         let p = m.end_effector(&q).translation;

@@ -1,6 +1,6 @@
 //! A mesh's closedness, orientation and volume: what makes its integrals mass properties.
 
-use super::{Mesh, MeshErrorKind};
+use super::{Edge, Mesh, MeshErrorKind};
 use nalgebra::Vector3;
 use std::collections::HashMap;
 
@@ -43,13 +43,13 @@ impl Mesh {
         if open_edges > 0
             && let Some((triangle, (a, b))) = first(&|e| e.count == 1)
         {
-            return Err(MeshErrorKind::OpenEdge { a, b, pa: corner(a), pb: corner(b), triangle, open_edges });
+            return Err(MeshErrorKind::OpenEdge { edge: Edge { a, b, pa: corner(a), pb: corner(b) }, triangle, open_edges });
         }
         if non_manifold > 0
             && let Some((_, (a, b))) = first(&|e| e.count > 2)
         {
             let count = edges[&(a.min(b), a.max(b))].count;
-            return Err(MeshErrorKind::NonManifoldEdge { a, b, pa: corner(a), pb: corner(b), count });
+            return Err(MeshErrorKind::NonManifoldEdge { edge: Edge { a, b, pa: corner(a), pb: corner(b) }, count });
         }
         if inconsistent > 0
             && let Some((_, (a, b))) = first(&|e| e.forward[0] == e.forward[1])

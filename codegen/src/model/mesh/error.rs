@@ -39,18 +39,12 @@ pub enum MeshErrorKind {
         corners: [[f64; 3]; 3],
     },
     OpenEdge {
-        a: u32,
-        b: u32,
-        pa: [f64; 3],
-        pb: [f64; 3],
+        edge: Edge,
         triangle: usize,
         open_edges: usize,
     },
     NonManifoldEdge {
-        a: u32,
-        b: u32,
-        pa: [f64; 3],
-        pb: [f64; 3],
+        edge: Edge,
         count: usize,
     },
     InconsistentOrientation {
@@ -96,6 +90,21 @@ impl MeshError {
 }
 
 struct Pt([f64; 3]);
+
+/// An edge of the mesh: its vertices' indices and positions (file units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Edge {
+    pub a: u32,
+    pub b: u32,
+    pub pa: [f64; 3],
+    pub pb: [f64; 3],
+}
+
+impl fmt::Display for Edge {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "edge between vertices {} {} and {} {}", self.a, Pt(self.pa), self.b, Pt(self.pb))
+    }
+}
 
 impl fmt::Display for Pt {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -177,20 +186,16 @@ fn fmt_surface(kind: &MeshErrorKind, f: &mut fmt::Formatter<'_>) -> fmt::Result 
             Pt(corners[1]),
             Pt(corners[2])
         ),
-        K::OpenEdge { a, b, pa, pb, triangle, open_edges } => write!(
+        K::OpenEdge { edge, triangle, open_edges } => write!(
             f,
-            "the mesh is not closed: edge between vertices {a} {} and {b} {} belongs to 1 triangle (every edge must belong to \
-             exactly 2): triangle {triangle}; {open_edges} edge{} in all; fill the hole in the CAD tool or export a solid",
-            Pt(*pa),
-            Pt(*pb),
+            "the mesh is not closed: {edge} belongs to 1 triangle (every edge must belong to exactly 2): triangle {triangle}; \
+             {open_edges} edge{} in all; fill the hole in the CAD tool or export a solid",
             if *open_edges == 1 { " is open" } else { "s are open" }
         ),
-        K::NonManifoldEdge { a, b, pa, pb, count } => write!(
+        K::NonManifoldEdge { edge, count } => write!(
             f,
-            "the mesh is not a simple closed surface: edge between vertices {a} {} and {b} {} belongs to {count} triangles (every \
-             edge must belong to exactly 2); separate the solids that touch along it, or remove duplicate or internal faces",
-            Pt(*pa),
-            Pt(*pb)
+            "the mesh is not a simple closed surface: {edge} belongs to {count} triangles (every edge must belong to exactly 2); \
+             separate the solids that touch along it, or remove duplicate or internal faces"
         ),
         K::InconsistentOrientation { triangles, a, b } => write!(
             f,

@@ -17,7 +17,7 @@ mod read;
 #[cfg(test)]
 mod tests;
 
-pub use error::{MeshError, MeshErrorKind};
+pub use error::{Edge, MeshError, MeshErrorKind};
 
 use check::is_degenerate;
 use read::{Format, Welder, obj_index_error, read_obj, read_stl};
