@@ -27,6 +27,14 @@ impl Naming<'_> {
                 let i = index(i);
                 quote!(qd[#i])
             }
+            Input::Qdd(i) => {
+                let i = index(i);
+                quote!(qdd[#i])
+            }
+            Input::Tau(i) => {
+                let i = index(i);
+                quote!(tau[#i])
+            }
             Input::Sin(i) => ident::trig("s", &self.angles[i]).into_token_stream(),
             Input::Cos(i) => ident::trig("c", &self.angles[i]).into_token_stream(),
             Input::Constant(slot) => {
@@ -50,6 +58,8 @@ enum Prec {
     Unary,
     Product,
     Sum,
+    /// An `if` expression: parenthesized wherever it is an operand.
+    Conditional,
 }
 
 impl Prec {
@@ -74,7 +84,7 @@ pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec
     let mut temporaries = 0;
     for &id in &order {
         let e = node_expr(g, id, &exprs, naming);
-        let internal = matches!(g.node(id), Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Neg(..));
+        let internal = g.node(id).is_operation();
         exprs[id.0 as usize] = Some(if internal && uses[id.0 as usize] > 1 {
             let (t, value) = (ident::temporary(temporaries), e.0);
             temporaries += 1;
@@ -92,13 +102,8 @@ pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec
 fn use_counts(g: &Graph, order: &[Id], outputs: &[Id]) -> Vec<usize> {
     let mut uses = vec![0usize; g.len()];
     for &id in order {
-        match g.node(id) {
-            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => {
-                uses[a.0 as usize] += 1;
-                uses[b.0 as usize] += 1;
-            }
-            Node::Neg(a) => uses[a.0 as usize] += 1,
-            Node::Lit(_) | Node::Input(_) => {}
+        for x in g.node(id).operands() {
+            uses[x.0 as usize] += 1;
         }
     }
     for o in outputs {
@@ -153,9 +158,17 @@ fn node_expr(g: &Graph, id: Id, exprs: &[Option<Expr>], naming: &Naming<'_>) -> 
             let (a, b) = binary(a, b, Prec::Product);
             (quote!(#a * #b), Prec::Product)
         }
+        Node::Div(a, b) => {
+            let (a, b) = binary(a, b, Prec::Product);
+            (quote!(#a / #b), Prec::Product)
+        }
         Node::Neg(a) => {
             let a = wrap(operand(a), Prec::Atom);
             (quote!(-#a), Prec::Unary)
+        }
+        Node::Sign(a) => {
+            let a = operand(a).0;
+            (quote!(if #a > 0.0 { 1.0 } else if #a < 0.0 { -1.0 } else { 0.0 }), Prec::Conditional)
         }
     }
 }

@@ -22,6 +22,10 @@ pub enum Input {
     Q(usize),
     /// Joint velocity `qd[i]`.
     Qd(usize),
+    /// Joint acceleration `qdd[i]`.
+    Qdd(usize),
+    /// Joint torque `tau[i]` (force for a prismatic joint).
+    Tau(usize),
     /// `sin(q[i])`, `cos(q[i])`, evaluated once per call.
     Sin(usize),
     Cos(usize),
@@ -41,14 +45,34 @@ pub enum Node {
     Add(Id, Id),
     Sub(Id, Id),
     Mul(Id, Id),
+    Div(Id, Id),
     Neg(Id),
+    /// -1, 0 or 1: the sign of the operand, 0 at 0 (Coulomb friction at rest).
+    Sign(Id),
+}
+
+impl Node {
+    /// The operands of an operation; none for a literal or an input.
+    pub fn operands(&self) -> impl Iterator<Item = Id> {
+        let (a, b) = match *self {
+            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) => (Some(a), Some(b)),
+            Node::Neg(a) | Node::Sign(a) => (Some(a), None),
+            Node::Lit(_) | Node::Input(_) => (None, None),
+        };
+        a.into_iter().chain(b)
+    }
+
+    /// Whether the node is an operation (not a literal or an input).
+    pub fn is_operation(&self) -> bool {
+        !matches!(self, Node::Lit(_) | Node::Input(_))
+    }
 }
 
 /// Operation counts of a set of outputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct OpCount {
     pub multiplications: usize,
-    /// Additions, subtractions and negations.
+    /// Additions, subtractions, negations and sign selections.
     pub additions: usize,
     pub divisions: usize,
     /// sin/cos evaluations (a `sin_cos` pair counts as two).
@@ -56,6 +80,17 @@ pub struct OpCount {
 }
 
 impl OpCount {
+    /// Counts one node.
+    pub fn add(&mut self, node: Node) {
+        match node {
+            Node::Mul(..) => self.multiplications += 1,
+            Node::Div(..) => self.divisions += 1,
+            Node::Add(..) | Node::Sub(..) | Node::Neg(..) | Node::Sign(..) => self.additions += 1,
+            Node::Input(Input::Sin(_) | Input::Cos(_)) => self.trig += 1,
+            Node::Lit(_) | Node::Input(_) => {}
+        }
+    }
+
     /// Arithmetic operations (multiplications, additions, divisions), as AKB count them.
     pub fn arithmetic(&self) -> usize {
         self.multiplications + self.additions + self.divisions
@@ -205,6 +240,46 @@ impl Graph {
         self.intern(Node::Mul(a, b))
     }
 
+    /// `a / b`. Division by a literal becomes a product with its reciprocal only when that is
+    /// exact (a power of two), so that results stay bit-identical to the written formula.
+    pub fn div(&mut self, a: Id, b: Id) -> Id {
+        match (self.literal(a), self.literal(b)) {
+            (Some(x), Some(y)) => return self.lit(x / y),
+            (Some(0.0), _) => return self.zero(),
+            (_, Some(1.0)) => return a,
+            (_, Some(-1.0)) => return self.neg(a),
+            (_, Some(y)) if y.is_finite() && y != 0.0 && (1.0 / y) * y == 1.0 && (1.0 / y).log2().fract() == 0.0 => {
+                let r = self.lit(1.0 / y);
+                return self.mul(a, r);
+            }
+            _ => {}
+        }
+        match (self.node(a), self.node(b)) {
+            (Node::Neg(x), Node::Neg(y)) => self.div(x, y),
+            (Node::Neg(x), _) => {
+                let q = self.div(x, b);
+                self.neg(q)
+            }
+            (_, Node::Neg(y)) => {
+                let q = self.div(a, y);
+                self.neg(q)
+            }
+            _ => self.intern(Node::Div(a, b)),
+        }
+    }
+
+    /// `sign(a)`: -1, 0 or 1.
+    pub fn sign(&mut self, a: Id) -> Id {
+        match self.node(a) {
+            Node::Lit(bits) => self.lit(sign(f64::from_bits(bits))),
+            Node::Neg(x) => {
+                let s = self.sign(x);
+                self.neg(s)
+            }
+            _ => self.intern(Node::Sign(a)),
+        }
+    }
+
     /// `sum_k terms[k]`, zeros dropped.
     pub fn sum(&mut self, terms: impl IntoIterator<Item = Id>) -> Id {
         let mut acc = self.zero();
@@ -234,11 +309,7 @@ impl Graph {
                 continue;
             }
             seen[k] = true;
-            match self.nodes[k] {
-                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => stack.extend([a, b]),
-                Node::Neg(a) => stack.push(a),
-                Node::Lit(_) | Node::Input(_) => {}
-            }
+            stack.extend(self.nodes[k].operands());
         }
         (0..self.nodes.len()).filter(|&k| seen[k]).map(|k| Id(k as u32)).collect()
     }
@@ -248,12 +319,7 @@ impl Graph {
     pub fn count(&self, outputs: &[Id]) -> OpCount {
         let mut c = OpCount::default();
         for id in self.reachable(outputs) {
-            match self.node(id) {
-                Node::Mul(..) => c.multiplications += 1,
-                Node::Add(..) | Node::Sub(..) | Node::Neg(..) => c.additions += 1,
-                Node::Input(Input::Sin(_) | Input::Cos(_)) => c.trig += 1,
-                _ => {}
-            }
+            c.add(self.node(id));
         }
         c
     }
@@ -269,10 +335,23 @@ impl Graph {
                 Node::Add(a, b) => v[a.0 as usize] + v[b.0 as usize],
                 Node::Sub(a, b) => v[a.0 as usize] - v[b.0 as usize],
                 Node::Mul(a, b) => v[a.0 as usize] * v[b.0 as usize],
+                Node::Div(a, b) => v[a.0 as usize] / v[b.0 as usize],
                 Node::Neg(a) => -v[a.0 as usize],
+                Node::Sign(a) => sign(v[a.0 as usize]),
             };
         }
         outputs.iter().map(|o| v[o.0 as usize]).collect()
+    }
+}
+
+/// -1, 0 or 1 (NaN stays NaN).
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        x * 0.0
     }
 }
 
@@ -309,5 +388,24 @@ mod tests {
             _ => 0.0,
         });
         assert_eq!(val, vec![8.0]);
+    }
+
+    #[test]
+    fn division_and_sign() {
+        let mut g = Graph::new();
+        let x = g.input(Input::Q(0));
+        let (one, two, three) = (g.one(), g.lit(2.0), g.lit(3.0));
+        assert_eq!(g.div(x, one), x);
+        let half = g.div(x, two);
+        assert!(matches!(g.node(half), Node::Mul(..)), "x / 2 is the exact product x * 0.5");
+        let third = g.div(x, three);
+        assert!(matches!(g.node(third), Node::Div(..)), "x / 3 stays a division");
+        let nx = g.neg(x);
+        let s = g.sign(nx);
+        assert!(matches!(g.node(s), Node::Neg(_)));
+        let val = g.eval(&[half, third, s], &|_| -6.0);
+        assert_eq!(val, vec![-3.0, -2.0, 1.0]);
+        assert_eq!(sign(0.0), 0.0);
+        assert_eq!(g.count(&[third, s]), OpCount { multiplications: 0, additions: 2, divisions: 1, trig: 0 });
     }
 }

@@ -76,6 +76,8 @@ pub fn input_values(robot: &Robot, q: &[f64], qd: &[f64]) -> impl Fn(Input) -> f
     move |input| match input {
         Input::Q(i) => q[i],
         Input::Qd(i) => qd[i],
+        // The recursive algorithms here take q and qd only.
+        Input::Qdd(_) | Input::Tau(_) => f64::NAN,
         Input::Sin(i) => q[i].sin(),
         Input::Cos(i) => q[i].cos(),
         Input::Parameter(k) => params[k],
@@ -146,17 +148,10 @@ pub fn count_split(g: &Graph, outputs: &[Id]) -> (OpCount, OpCount) {
         let r = match node {
             Node::Lit(_) | Node::Input(Input::Constant(_) | Input::Parameter(_)) => false,
             Node::Input(_) => true,
-            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => runtime[a.0 as usize] || runtime[b.0 as usize],
-            Node::Neg(a) => runtime[a.0 as usize],
+            _ => node.operands().any(|x| runtime[x.0 as usize]),
         };
         runtime[id.0 as usize] = r;
-        let c = if r { &mut run } else { &mut param };
-        match node {
-            Node::Mul(..) => c.multiplications += 1,
-            Node::Add(..) | Node::Sub(..) | Node::Neg(..) => c.additions += 1,
-            Node::Input(Input::Sin(_) | Input::Cos(_)) => c.trig += 1,
-            _ => {}
-        }
+        if r { &mut run } else { &mut param }.add(node);
     }
     (run, param)
 }
