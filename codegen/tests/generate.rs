@@ -89,7 +89,10 @@ fn operation_counts_meet_the_targets() {
 
 /// An arm written as URDF (general joint frames) generates code as compact as the same arm in
 /// D-H: the JS-10 and the PUMA 560 exported to URDF and imported back, and the UR5, whose URDF
-/// writes its right angles with nine decimals.
+/// writes its right angles with nine decimals. A lost exact permutation would cost 2x and more;
+/// what remains is that the export gives each link in its joint frame, where its first moments
+/// have more non-zero components than in the D-H frame (the JS-10's fused functions read 36
+/// parameters instead of 32): 6 % at most.
 #[test]
 fn urdf_defined_arms_generate_code_as_compact_as_dh() {
     for table in ["js10-dynamics/js10.toml", "robots/puma560-akb.toml"] {
@@ -99,7 +102,7 @@ fn urdf_defined_arms_generate_code_as_compact_as_dh() {
         for function in [AKB_TOTAL, "dynamics", "all"] {
             let (ops_dh, ops_urdf) = (a.function(function).unwrap().operations, b.function(function).unwrap().operations);
             eprintln!("{table} {function}: D-H {ops_dh}, URDF {ops_urdf}");
-            assert!(ops_urdf as f64 <= 1.05 * ops_dh as f64, "{table} {function}: {ops_urdf} operations from URDF, {ops_dh} from D-H");
+            assert!(ops_urdf as f64 <= 1.06 * ops_dh as f64, "{table} {function}: {ops_urdf} operations from URDF, {ops_dh} from D-H");
         }
     }
 }

@@ -1,16 +1,25 @@
 //! The parameter items of a generated module: `LinkParameters` and `Parameters` (the table's
 //! numbers), `Constants` (what the functions read) and the structure check.
 
+use super::expr::{Naming, Parameters, body};
 use super::{doc, f64_tokens, index, quiet_code, quiet_item};
 use crate::generate::constant_table::{ConstantTable, Formula};
+use crate::graph::{Graph, Id};
 use crate::model::Robot;
 use crate::parameters::PER_LINK;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
+use std::collections::HashMap;
+
+/// The parameter-only nodes of a graph that `Formula::Derived(k)` slots hold (the `k`-th).
+pub struct Derived<'a> {
+    pub graph: &'a Graph,
+    pub nodes: &'a [Id],
+}
 
 /// `StructureChange`, `LinkParameters`, `Parameters` and `Constants` with their constructors.
-pub fn constants_items(robot: &Robot, table: &ConstantTable) -> TokenStream {
-    let (structure, parameters, constants) = (structure_items(), parameters_items(robot), constants_struct(table));
+pub fn constants_items(robot: &Robot, table: &ConstantTable, derived: &Derived<'_>) -> TokenStream {
+    let (structure, parameters, constants) = (structure_items(), parameters_items(robot), constants_struct(table, derived));
     quote!(#structure #parameters #constants)
 }
 
@@ -152,7 +161,7 @@ fn linear_terms(terms: &[(usize, f64)]) -> Vec<TokenStream> {
     terms.iter().map(term).collect()
 }
 
-fn formula_tokens(table: &ConstantTable, formula: &Formula) -> TokenStream {
+fn formula_tokens(table: &ConstantTable, formula: &Formula, derived: &[TokenStream]) -> TokenStream {
     match formula {
         Formula::Linear(terms) => linear_sum(terms),
         Formula::Scaled { base, scale } => {
@@ -163,6 +172,7 @@ fn formula_tokens(table: &ConstantTable, formula: &Formula) -> TokenStream {
             let p = index(*p);
             quote!(s[#p])
         }
+        Formula::Derived(k) => derived.get(*k).cloned().unwrap_or_else(|| quote!(f64::NAN)),
     }
 }
 
@@ -171,14 +181,19 @@ fn field_doc(slot: &crate::generate::constant_table::Slot) -> String {
         Formula::Linear(_) => format!("`{}`", slot.formula_text),
         Formula::Scaled { .. } => format!("`{}`: a scaled use, folded so it costs no multiplication.", slot.formula_text),
         Formula::Standard(_) => format!("Standard parameter `{}` (fused functions).", slot.name),
+        Formula::Derived(_) => format!("`{}`: computed once per parameter set for the fused functions.", slot.formula_text),
     }
 }
 
-fn constants_struct(table: &ConstantTable) -> TokenStream {
+fn constants_struct(table: &ConstantTable, derived: &Derived<'_>) -> TokenStream {
     let fields: Vec<_> = table.slots.iter().map(|s| format_ident!("{}", s.name)).collect();
     let docs = table.slots.iter().map(|s| doc(&field_doc(s)));
     let values = table.slots.iter().map(|s| f64_tokens(s.value));
-    let formulas = table.slots.iter().map(|s| formula_tokens(table, &s.formula));
+    // The derived fields' shared subexpressions, from the standard parameters `s`.
+    let (none, angles) = (HashMap::new(), Vec::new());
+    let naming = Naming { angles: &angles, constants: &[], precomputed: &none, parameters: Parameters::Standard };
+    let (derived_stmts, derived_exprs) = body(derived.graph, derived.nodes, &naming);
+    let formulas = table.slots.iter().map(|s| formula_tokens(table, &s.formula, &derived_exprs));
     let checks = table.checks.iter().map(|c| {
         let (terms, combination) = (linear_terms(&c.terms), &c.combination);
         quote!(structure_holds(&[#(#terms),*], #combination)?;)
@@ -205,6 +220,7 @@ fn constants_struct(table: &ConstantTable) -> TokenStream {
             /// [`Constants::try_from_parameters`] reports a change that breaks one.
             pub fn from_parameters(p: &Parameters) -> Constants {
                 let s = p.standard();
+                #derived_stmts
                 #(let #fields = #formulas;)*
                 Constants { #(#fields),* }
             }

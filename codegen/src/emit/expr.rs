@@ -6,6 +6,7 @@ use super::ident;
 use crate::graph::{Graph, Id, Input, Node};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
+use std::collections::{HashMap, HashSet};
 
 /// How the inputs of a graph are written.
 pub struct Naming<'a> {
@@ -14,6 +15,19 @@ pub struct Naming<'a> {
     pub angles: &'a [Vec<usize>],
     /// The `Constants` field of `Input::Constant(slot)`, by slot.
     pub constants: &'a [String],
+    /// Nodes computed once per parameter set, by their `Constants` field: read, not recomputed.
+    pub precomputed: &'a HashMap<Id, String>,
+    /// How `Input::Parameter(p)` is written.
+    pub parameters: Parameters,
+}
+
+/// Where standard parameters come from in generated code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parameters {
+    /// The `Constants` field named after the parameter (`k.m2`): in the per-call functions.
+    Fields,
+    /// The standard-parameter array (`s[11]`): while the constants themselves are computed.
+    Standard,
 }
 
 impl Naming<'_> {
@@ -40,6 +54,10 @@ impl Naming<'_> {
             Input::Constant(slot) => {
                 let f = ident::field(&self.constants[slot]);
                 quote!(k.#f)
+            }
+            Input::Parameter(p) if self.parameters == Parameters::Standard => {
+                let p = index(p);
+                quote!(s[#p])
             }
             Input::Parameter(p) => {
                 let f = ident::field(&crate::parameters::name(p));
@@ -77,12 +95,18 @@ type Expr = (TokenStream, Prec);
 
 /// The statements computing `outputs` and the expression of each output.
 pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec<TokenStream>) {
-    let order = g.reachable(outputs);
-    let uses = use_counts(g, &order, outputs);
+    let given: HashSet<Id> = naming.precomputed.keys().copied().collect();
+    let order = g.reachable_given(outputs, &given);
+    let uses = use_counts(g, &order, outputs, &given);
     let mut stmts = trig_preamble(g, &order, naming);
     let mut exprs: Vec<Option<Expr>> = vec![None; g.len()];
     let mut temporaries = 0;
     for &id in &order {
+        if let Some(field) = naming.precomputed.get(&id) {
+            let f = ident::field(field);
+            exprs[id.0 as usize] = Some((quote!(k.#f), Prec::Atom));
+            continue;
+        }
         let e = node_expr(g, id, &exprs, naming);
         let internal = g.node(id).is_operation();
         exprs[id.0 as usize] = Some(if internal && uses[id.0 as usize] > 1 {
@@ -99,9 +123,9 @@ pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec
 }
 
 /// How often each node is an operand or an output.
-fn use_counts(g: &Graph, order: &[Id], outputs: &[Id]) -> Vec<usize> {
+fn use_counts(g: &Graph, order: &[Id], outputs: &[Id], given: &HashSet<Id>) -> Vec<usize> {
     let mut uses = vec![0usize; g.len()];
-    for &id in order {
+    for &id in order.iter().filter(|id| !given.contains(id)) {
         for x in g.node(id).operands() {
             uses[x.0 as usize] += 1;
         }
@@ -182,4 +206,34 @@ pub fn index(i: usize) -> Literal {
 pub fn f64_tokens(v: f64) -> TokenStream {
     let lit = Literal::f64_unsuffixed(v.abs());
     if v < 0.0 { quote!(-#lit) } else { quote!(#lit) }
+}
+
+/// A parameter-only expression written with the parameters' names, for docs: `hx2 + 0.8*m2`
+/// (long ones are cut after about 160 characters).
+pub fn formula_text(g: &Graph, id: Id) -> String {
+    const LONG: usize = 160;
+    let mut texts: HashMap<Id, String> = HashMap::new();
+    for x in g.reachable(&[id]) {
+        let t = |y: Id| texts.get(&y).cloned().unwrap_or_default();
+        let wrapped = |y: Id| match g.node(y) {
+            Node::Add(..) | Node::Sub(..) => format!("({})", t(y)),
+            _ => t(y),
+        };
+        let mut text = match g.node(x) {
+            Node::Lit(bits) => format!("{}", f64::from_bits(bits)),
+            Node::Input(Input::Parameter(p)) => crate::parameters::name(p),
+            Node::Input(other) => format!("{other:?}"),
+            Node::Add(a, b) => format!("{} + {}", t(a), t(b)),
+            Node::Sub(a, b) => format!("{} - {}", t(a), wrapped(b)),
+            Node::Mul(a, b) => format!("{}*{}", wrapped(a), wrapped(b)),
+            Node::Div(a, b) => format!("{}/{}", wrapped(a), wrapped(b)),
+            Node::Neg(a) => format!("-{}", wrapped(a)),
+            Node::Sign(a) => format!("sign({})", t(a)),
+        };
+        if text.len() > LONG {
+            text = format!("{}...", text.chars().take(LONG).collect::<String>());
+        }
+        texts.insert(x, text);
+    }
+    texts.remove(&id).unwrap_or_default()
 }

@@ -7,6 +7,7 @@ use crate::generate::catalogue::{Arg, Function};
 use crate::graph::{Graph, Id, OpCount};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
+use std::collections::HashSet;
 
 /// A catalogue function with the graph and outputs a backend built for it.
 pub struct FunctionCode<'a> {
@@ -15,12 +16,15 @@ pub struct FunctionCode<'a> {
     /// The outputs in the order of the value's shape.
     pub outputs: Vec<Id>,
     pub naming: Naming<'a>,
+    pub backend: crate::generate::catalogue::Backend,
     pub dof: usize,
 }
 
 impl FunctionCode<'_> {
+    /// What one call costs: the nodes computed once per parameter set are not counted.
     pub fn counts(&self) -> OpCount {
-        self.graph.count(&self.outputs)
+        let given: HashSet<Id> = self.naming.precomputed.keys().copied().collect();
+        self.graph.count_given(&self.outputs, &given)
     }
 }
 

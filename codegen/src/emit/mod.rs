@@ -12,8 +12,8 @@ mod function;
 pub mod ident;
 mod items;
 
-pub use constants::constants_items;
-pub use expr::{Naming, body, f64_tokens, index};
+pub use constants::{Derived, constants_items};
+pub use expr::{Naming, Parameters, body, f64_tokens, formula_text, index};
 pub use function::{FunctionCode, function_item};
 pub use items::{header_items, struct_item};
 

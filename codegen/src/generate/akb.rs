@@ -8,6 +8,9 @@
 //! derived and built, and the one with fewer operations for A, B, C and g together is kept; only
 //! that one is emitted.
 
+// Index loops over (symmetric) matrices read as the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use super::constant_table::{Formula, Slot, StructureCheck};
 use super::report::TermCounts;
 use crate::error::GenerateError;

@@ -5,7 +5,8 @@
 //! each a fixed-size array filled row-major from the function's outputs. A backend provides
 //! the graph nodes of each quantity it knows; the emitter turns the tree into the Rust type and
 //! the value expression. The output structs are described once here and emitted from the same
-//! description.
+//! description. A function that both backends can build is built by the one whose code is shorter
+//! for the robot at hand (the report says which).
 
 /// A dimension of a generated array.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,7 +82,7 @@ pub enum Arg {
 }
 
 /// Which backend builds a function.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// Symbolica: derive, combine constants, nested Horner form (Armstrong, Khatib & Burdick).
@@ -97,8 +98,15 @@ pub struct Function {
     pub doc: &'static str,
     pub args: &'static [Arg],
     pub value: Shape,
-    pub backend: Backend,
+    /// The backends that can build it, preferred first: the one whose code takes the fewest
+    /// operations is used (ties go to the first).
+    pub backends: &'static [Backend],
 }
+
+/// A function either backend can build.
+const EITHER: &[Backend] = &[Backend::Akb, Backend::Fused];
+/// A function only the recursive algorithms build.
+const FUSED: &[Backend] = &[Backend::Fused];
 
 const fn vector(quantity: &'static str, len: Dim) -> Shape {
     Shape::Vector { quantity, len }
@@ -170,70 +178,70 @@ pub const FUNCTIONS: [Function; 11] = [
         doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
         args: K_Q,
         value: matrix("mass_matrix", Dim::Dof, Dim::Dof),
-        backend: Backend::Akb,
+        backends: EITHER,
     },
     Function {
         name: "coriolis_matrix",
         doc: "The Coriolis matrix B(q), DOF x PAIRS, columns in the order (1,2), (1,3), ..., (DOF-1,DOF) of eq. (16).",
         args: K_Q,
         value: matrix("coriolis_matrix", Dim::Dof, Dim::Pairs),
-        backend: Backend::Akb,
+        backends: EITHER,
     },
     Function {
         name: "centrifugal_matrix",
         doc: "The centrifugal matrix C(q), DOF x DOF (eq. 17).",
         args: K_Q,
         value: matrix("centrifugal_matrix", Dim::Dof, Dim::Dof),
-        backend: Backend::Akb,
+        backends: EITHER,
     },
     Function {
         name: "gravity",
         doc: "The gravity torques g(q): what the motors supply to hold the arm still.",
         args: K_Q,
         value: vector("gravity", Dim::Dof),
-        backend: Backend::Akb,
+        backends: EITHER,
     },
     Function {
         name: "bias",
         doc: "The Coriolis and centrifugal torques b(q, qd) = B [qd qd] + C [qd^2], by a customized recursive Newton-Euler pass.",
         args: K_Q_QD,
         value: vector("bias", Dim::Dof),
-        backend: Backend::Fused,
+        backends: FUSED,
     },
     Function {
         name: "dynamics",
         doc: "A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.",
         args: K_Q_QD,
         value: Shape::Struct(&DYNAMICS),
-        backend: Backend::Fused,
+        backends: FUSED,
     },
     Function {
         name: "pose",
         doc: "The end-effector pose (tool included) in the base frame.",
         args: &[Arg::Q],
         value: Shape::Struct(&POSE),
-        backend: Backend::Fused,
+        backends: FUSED,
     },
     Function {
         name: "jacobian",
         doc: "The 6 x DOF geometric Jacobian of the end effector: rows (v; w) in base axes.",
         args: &[Arg::Q],
         value: matrix("jacobian", Dim::Fixed(6), Dim::Dof),
-        backend: Backend::Fused,
+        backends: FUSED,
     },
     Function {
         name: "jdot_qdot",
         doc: "`Jdot qd`: the end effector's classical (linear; angular) acceleration when `qdd = 0`.",
         args: &[Arg::Q, Arg::Qd],
         value: vector("jdot_qdot", Dim::Fixed(6)),
-        backend: Backend::Fused,
+        backends: FUSED,
     },
     Function {
         name: "kinematics",
         doc: "The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd.",
         args: &[Arg::Q, Arg::Qd],
         value: Shape::Struct(&KINEMATICS),
-        backend: Backend::Fused,
+        backends: FUSED,
     },
     Function {
         name: "all",
@@ -241,7 +249,7 @@ pub const FUNCTIONS: [Function; 11] = [
               the per-cycle call of an operational-space controller.",
         args: K_Q_QD,
         value: Shape::Struct(&ALL),
-        backend: Backend::Fused,
+        backends: FUSED,
     },
 ];
 

@@ -11,6 +11,9 @@ pub enum Formula {
     Scaled { base: usize, scale: f64 },
     /// The standard parameter `s[p]` itself.
     Standard(usize),
+    /// A parameter-only node of the fused graph (its `k`-th precomputed node), computed once
+    /// per parameter set so that run-time code reads it instead of recomputing it.
+    Derived(usize),
 }
 
 /// One field.
@@ -39,14 +42,15 @@ pub struct ConstantTable {
 }
 
 impl ConstantTable {
-    /// Appends the standard parameters `used` (they keep their parameter names) and the checks that
-    /// the others stay zero.
-    pub fn add_standard(&mut self, used: &[usize], values: &[f64]) {
-        for &p in used {
+    /// Appends the standard parameters that run-time code reads (`fields`, named after the
+    /// parameters) and the checks that the parameters which are zero in the table stay zero
+    /// (the fused backend builds them in as literal zeros).
+    pub fn add_standard(&mut self, fields: &[usize], values: &[f64]) {
+        for &p in fields {
             let name = crate::parameters::name(p);
             self.slots.push(Slot { formula_text: name.clone(), name, value: values[p], formula: Formula::Standard(p) });
         }
-        for p in (0..values.len()).filter(|p| !used.contains(p)) {
+        for (p, _) in values.iter().enumerate().filter(|(_, v)| **v == 0.0) {
             self.add_check(StructureCheck { combination: crate::parameters::name(p), terms: vec![(p, 1.0)] });
         }
     }
@@ -72,10 +76,12 @@ mod tests {
     fn standard_parameters_and_unique_checks() {
         let mut table = ConstantTable::default();
         table.add_check(StructureCheck { combination: "hy2".into(), terms: vec![(13, 1.0)] });
-        table.add_standard(&[0, 12], &[2.0; 22]);
+        let mut values = [0.0; 22];
+        (values[0], values[12], values[5]) = (2.0, 0.5, 0.1);
+        table.add_standard(&[0, 12], &values);
         assert_eq!(table.slots.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["m1", "hx2"]);
         assert_eq!(table.standard_slot(12), Some(1));
         assert_eq!(table.checks.iter().filter(|c| c.combination == "hy2").count(), 1, "no duplicated check");
-        assert_eq!(table.checks.len(), 20);
+        assert_eq!(table.checks.len(), 19, "every zero parameter, once");
     }
 }

@@ -13,8 +13,11 @@ pub struct Fused {
     pub graph: Graph,
     pub dynamics: Dynamics,
     pub kinematics: Kinematics,
-    /// The standard parameters that are run-time inputs (non-zero in the table).
-    pub standard: Vec<usize>,
+    /// B and C from unit-velocity Newton-Euler passes.
+    pub coriolis: Vec<Vec<Id>>,
+    pub centrifugal: Vec<Vec<Id>>,
+    /// The standard parameters that are non-zero in the table (the others are literal zeros).
+    pub nonzero: Vec<usize>,
 }
 
 impl Fused {
@@ -23,8 +26,9 @@ impl Fused {
         let mut param = symexec::table_parameters(robot, &mut graph, true);
         let dynamics = symexec::dynamics(robot, &mut graph, &mut param);
         let kinematics = symexec::kinematics(robot, &mut graph);
-        let standard = parameters::values(robot).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, _)| k).collect();
-        Fused { graph, dynamics, kinematics, standard }
+        let (coriolis, centrifugal) = symexec::coriolis_and_centrifugal(robot, &mut graph, &mut param);
+        let nonzero = parameters::values(robot).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, _)| k).collect();
+        Fused { graph, dynamics, kinematics, coriolis, centrifugal, nonzero }
     }
 
     /// The graph nodes of a quantity this backend knows, row-major.
@@ -34,6 +38,8 @@ impl Fused {
             "mass_matrix" => d.mass_matrix.iter().flatten().copied().collect(),
             "bias" => d.bias.clone(),
             "gravity" => d.gravity.clone(),
+            "coriolis_matrix" => self.coriolis.iter().flatten().copied().collect(),
+            "centrifugal_matrix" => self.centrifugal.iter().flatten().copied().collect(),
             "position" => k.position.to_vec(),
             "rotation" => k.rotation.iter().flatten().copied().collect(),
             "jacobian" => (0..6).flat_map(|r| k.jacobian.iter().map(move |column| column[r])).collect(),

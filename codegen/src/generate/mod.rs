@@ -1,9 +1,9 @@
 //! From a validated robot to the generated module's source and its report. The
-//! [`catalogue`] says what a module contains and which backend builds each function: the
+//! [`catalogue`] says what a module contains and which backends can build each function: the
 //! [`akb`] backend (Symbolica: derive, combine constants, Horner form) for A, B, C and g, the
 //! [`fused`] backend (symbolic execution of the recursive algorithms on the expression graph)
-//! for the per-cycle functions. The [`crate::emit`] stage writes the Rust. This module only
-//! assembles.
+//! for every function. Where both can, the shorter code wins. The [`crate::emit`] stage writes
+//! the Rust. This module only assembles.
 
 pub mod akb;
 pub mod catalogue;
@@ -14,14 +14,15 @@ pub mod report;
 pub use crate::error::GenerateError;
 pub use report::{AKB_TOTAL, ConstantReport, FunctionReport, Report, TermCounts};
 
-use crate::emit::{self, FunctionCode, Naming};
-use crate::graph::Id;
+use crate::emit::{self, Derived, FunctionCode, Naming, Parameters};
+use crate::graph::{Graph, Id};
 use crate::model::Robot;
 use akb::Akb;
-use catalogue::{Backend, FUNCTIONS, STRUCTS};
-use constant_table::ConstantTable;
+use catalogue::{Backend, FUNCTIONS, Function, STRUCTS};
+use constant_table::{ConstantTable, Formula, Slot};
 use fused::Fused;
 use quote::quote;
+use std::collections::{HashMap, HashSet};
 use std::time::Instant;
 
 /// Generated source and report.
@@ -40,51 +41,134 @@ pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError>
     let start = Instant::now();
     let akb = akb::build(robot)?;
     let fused = Fused::build(robot);
-    let table = constant_table(robot, &akb, &fused);
+    let plan = Plan::new(robot, &akb, &fused);
+    let table = constant_table(robot, &akb, &fused, &plan);
     let names: Vec<String> = table.slots.iter().map(|s| s.name.clone()).collect();
     let joint_angles = crate::symbolic::joint_angles(robot);
+    let none = HashMap::new();
     let functions: Vec<FunctionCode> = FUNCTIONS
         .iter()
-        .map(|spec| {
-            let (graph, angles) = match spec.backend {
-                Backend::Akb => (&akb.graph, &akb.angles),
-                Backend::Fused => (&fused.graph, &joint_angles),
+        .zip(&plan.choices)
+        .map(|(spec, (backend, outputs))| {
+            let (graph, angles, precomputed) = match backend {
+                Backend::Akb => (&akb.graph, &akb.angles, &none),
+                Backend::Fused => (&fused.graph, &joint_angles, &plan.precomputed),
             };
-            let outputs = outputs(spec, &akb, &fused);
-            FunctionCode { spec, graph, outputs, naming: Naming { angles, constants: &names }, dof: robot.dof() }
+            let naming = Naming { angles, constants: &names, precomputed, parameters: Parameters::Fields };
+            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, dof: robot.dof() }
         })
         .collect();
-    let code = module_code(robot, source, &table, &functions)?;
+    let derived = Derived { graph: &fused.graph, nodes: &plan.derived };
+    let code = module_code(robot, source, &table, &derived, &functions)?;
     let mut report = report::build(robot, &akb, &table, &functions);
     report.generation_seconds = start.elapsed().as_secs_f64();
     Ok(Generated { code, report })
 }
 
-/// The constants of both backends: the AKB's combined constants and variants (whose slots the
-/// AKB graph reads), then the standard parameters the fused graph reads.
-fn constant_table(robot: &Robot, akb: &Akb, fused: &Fused) -> ConstantTable {
+/// Which backend builds each function, and what the fused functions precompute.
+struct Plan {
+    /// Per catalogue function: its backend and its outputs there.
+    choices: Vec<(Backend, Vec<Id>)>,
+    /// The fused graph's parameter-only nodes that run-time code reads, in evaluation order.
+    derived: Vec<Id>,
+    /// The same, by their `Constants` field.
+    precomputed: HashMap<Id, String>,
+}
+
+impl Plan {
+    fn new(robot: &Robot, akb: &Akb, fused: &Fused) -> Plan {
+        let choices: Vec<(Backend, Vec<Id>)> = FUNCTIONS.iter().map(|f| choose(f, akb, fused)).collect();
+        let fused_outputs: Vec<Id> = choices.iter().filter(|(b, _)| *b == Backend::Fused).flat_map(|(_, o)| o.clone()).collect();
+        let derived = fused.graph.parameter_frontier(&fused_outputs);
+        let precomputed = derived.iter().enumerate().map(|(k, &id)| (id, format!("d{k}"))).collect();
+        let _ = robot;
+        Plan { choices, derived, precomputed }
+    }
+}
+
+/// The backend whose code for `f` takes the fewest run-time operations (ties: the first listed).
+fn choose(f: &Function, akb: &Akb, fused: &Fused) -> (Backend, Vec<Id>) {
+    let cost = |backend: Backend, outputs: &[Id]| match backend {
+        Backend::Akb => akb.graph.count(outputs).arithmetic(),
+        Backend::Fused => runtime_operations(&fused.graph, outputs),
+    };
+    let candidates = f.backends.iter().map(|&b| (b, outputs(f, b, akb, fused)));
+    let mut best: Option<(usize, Backend, Vec<Id>)> = None;
+    for (backend, outs) in candidates {
+        let c = cost(backend, &outs);
+        if best.as_ref().is_none_or(|(bc, _, _)| c < *bc) {
+            best = Some((c, backend, outs));
+        }
+    }
+    best.map_or((Backend::Fused, Vec::new()), |(_, b, o)| (b, o))
+}
+
+/// Run-time operations of fused outputs when their parameter-only parts are precomputed.
+fn runtime_operations(g: &Graph, outputs: &[Id]) -> usize {
+    let given: HashSet<Id> = g.parameter_frontier(outputs).into_iter().collect();
+    g.count_given(outputs, &given).arithmetic()
+}
+
+/// A function's outputs in a backend: its quantities' nodes, in the order of its value's shape.
+fn outputs(spec: &Function, backend: Backend, akb: &Akb, fused: &Fused) -> Vec<Id> {
+    let quantity = |name: &str| match backend {
+        Backend::Akb => akb.quantity(name).map(<[Id]>::to_vec),
+        Backend::Fused => fused.quantity(name),
+    };
+    // The catalogue names only quantities its backends build (a unit test checks every one).
+    spec.value.quantities().into_iter().flat_map(|q| quantity(q).unwrap_or_default()).collect()
+}
+
+/// The constants: the AKB's combined constants and variants (whose slots the AKB graph reads),
+/// the standard parameters the fused functions read at run time, and their precomputed nodes.
+fn constant_table(robot: &Robot, akb: &Akb, fused: &Fused, plan: &Plan) -> ConstantTable {
     let mut table = ConstantTable { slots: akb.slots.clone(), checks: Vec::new() };
     for check in &akb.vanished {
         table.add_check(check.clone());
     }
-    table.add_standard(&fused.standard, &crate::parameters::values(robot));
+    let values = crate::parameters::values(robot);
+    let fields = parameters_read(fused, plan);
+    table.add_standard(&fields, &values);
+    let input = |i: crate::graph::Input| match i {
+        crate::graph::Input::Parameter(p) => values[p],
+        _ => f64::NAN,
+    };
+    let derived_values = fused.graph.eval(&plan.derived, &input);
+    for (k, (&id, value)) in plan.derived.iter().zip(derived_values).enumerate() {
+        let formula_text = emit::formula_text(&fused.graph, id);
+        table.slots.push(Slot { name: format!("d{k}"), formula_text, value, formula: Formula::Derived(k) });
+    }
     table
 }
 
-/// A function's outputs: its quantities' nodes, in the order of its value's shape.
-fn outputs(spec: &catalogue::Function, akb: &Akb, fused: &Fused) -> Vec<Id> {
-    let quantity = |name: &str| match spec.backend {
-        Backend::Akb => akb.quantity(name).map(<[Id]>::to_vec),
-        Backend::Fused => fused.quantity(name),
-    };
-    // The catalogue names only quantities its backend builds (a unit test checks every one).
-    spec.value.quantities().into_iter().flat_map(|q| quantity(q).unwrap_or_default()).collect()
+/// The standard parameters that fused run-time code reads directly (not through a precomputed node).
+fn parameters_read(fused: &Fused, plan: &Plan) -> Vec<usize> {
+    let outputs: Vec<Id> = plan.choices.iter().filter(|(b, _)| *b == Backend::Fused).flat_map(|(_, o)| o.clone()).collect();
+    let given: HashSet<Id> = plan.precomputed.keys().copied().collect();
+    let mut read: Vec<usize> = fused
+        .graph
+        .reachable_given(&outputs, &given)
+        .into_iter()
+        .filter(|id| !given.contains(id))
+        .filter_map(|id| match fused.graph.node(id) {
+            crate::graph::Node::Input(crate::graph::Input::Parameter(p)) => Some(p),
+            _ => None,
+        })
+        .collect();
+    read.sort();
+    read
 }
 
-fn module_code(robot: &Robot, source: &str, table: &ConstantTable, functions: &[FunctionCode]) -> Result<String, GenerateError> {
+fn module_code(
+    robot: &Robot,
+    source: &str,
+    table: &ConstantTable,
+    derived: &Derived,
+    functions: &[FunctionCode],
+) -> Result<String, GenerateError> {
     let header = emit::header_items(&robot.name, source, robot.dof());
     let structs = STRUCTS.iter().map(|s| emit::struct_item(s));
-    let constants = emit::constants_items(robot, table);
+    let constants = emit::constants_items(robot, table, derived);
     let items = functions.iter().map(emit::function_item);
     Ok(emit::format(quote!(#header #(#structs)* #constants #(#items)*))?)
 }
@@ -99,7 +183,9 @@ mod tests {
         for (name, robot) in crate::fleet::tables().into_iter().filter(|(n, _)| n == "planar-2r.toml" || n == "scara.toml") {
             let (akb, fused) = (akb::build(&robot).unwrap(), Fused::build(&robot));
             for f in &FUNCTIONS {
-                assert_eq!(outputs(f, &akb, &fused).len(), f.value.len(robot.dof()), "{name}: {}", f.name);
+                for &backend in f.backends {
+                    assert_eq!(outputs(f, backend, &akb, &fused).len(), f.value.len(robot.dof()), "{name}: {} by {backend:?}", f.name);
+                }
             }
         }
     }

@@ -80,7 +80,7 @@ pub(super) fn build(
         .iter()
         .map(|f| {
             let counts = f.counts();
-            FunctionReport { name: f.spec.name.to_string(), backend: Some(f.spec.backend), operations: counts.arithmetic(), counts }
+            FunctionReport { name: f.spec.name.to_string(), backend: Some(f.backend), operations: counts.arithmetic(), counts }
         })
         .collect();
     let total = akb.graph.count(&akb.outputs());

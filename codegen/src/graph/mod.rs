@@ -9,7 +9,7 @@
 
 pub mod symexec;
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// Index of a node in its [`Graph`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -314,14 +314,72 @@ impl Graph {
         (0..self.nodes.len()).filter(|&k| seen[k]).map(|k| Id(k as u32)).collect()
     }
 
+    /// The nodes `outputs` need when the `precomputed` nodes are given (as values computed once
+    /// per parameter set): reachable without descending into a precomputed node, in evaluation
+    /// order, the precomputed nodes themselves included.
+    pub fn reachable_given(&self, outputs: &[Id], precomputed: &HashSet<Id>) -> Vec<Id> {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<Id> = outputs.to_vec();
+        while let Some(id) = stack.pop() {
+            let k = id.0 as usize;
+            if seen[k] {
+                continue;
+            }
+            seen[k] = true;
+            if !precomputed.contains(&id) {
+                stack.extend(self.nodes[k].operands());
+            }
+        }
+        (0..self.nodes.len()).filter(|&k| seen[k]).map(|k| Id(k as u32)).collect()
+    }
+
     /// Operation counts of everything `outputs` need (each shared node once). Trig inputs count
     /// one evaluation each.
     pub fn count(&self, outputs: &[Id]) -> OpCount {
+        self.count_given(outputs, &HashSet::new())
+    }
+
+    /// [`Graph::count`] when the `precomputed` nodes are given.
+    pub fn count_given(&self, outputs: &[Id], precomputed: &HashSet<Id>) -> OpCount {
         let mut c = OpCount::default();
-        for id in self.reachable(outputs) {
-            c.add(self.node(id));
+        for id in self.reachable_given(outputs, precomputed) {
+            if !precomputed.contains(&id) {
+                c.add(self.node(id));
+            }
         }
         c
+    }
+
+    /// Whether each node depends on nothing but literals, constants and parameters (not on the
+    /// joint state), by node index.
+    pub fn parameter_only(&self) -> Vec<bool> {
+        let mut only = vec![false; self.nodes.len()];
+        for (k, node) in self.nodes.iter().enumerate() {
+            only[k] = match node {
+                Node::Lit(_) | Node::Input(Input::Constant(_) | Input::Parameter(_)) => true,
+                Node::Input(_) => false,
+                _ => node.operands().all(|x| only[x.0 as usize]),
+            };
+        }
+        only
+    }
+
+    /// The parameter-only operations that the run-time part of `outputs` reads (or that are
+    /// outputs themselves), in evaluation order: computed once per parameter set, they cost the
+    /// per-call code nothing.
+    pub fn parameter_frontier(&self, outputs: &[Id]) -> Vec<Id> {
+        let only = self.parameter_only();
+        let is_op = |id: Id| self.node(id).is_operation();
+        let mut frontier = HashSet::new();
+        for id in self.reachable(outputs) {
+            if !only[id.0 as usize] {
+                frontier.extend(self.node(id).operands().filter(|&x| only[x.0 as usize] && is_op(x)));
+            }
+        }
+        frontier.extend(outputs.iter().copied().filter(|&o| only[o.0 as usize] && is_op(o)));
+        let mut frontier: Vec<Id> = frontier.into_iter().collect();
+        frontier.sort();
+        frontier
     }
 
     /// Evaluates `outputs` with the inputs given by `value` (for tests and checks).
@@ -388,6 +446,21 @@ mod tests {
             _ => 0.0,
         });
         assert_eq!(val, vec![8.0]);
+    }
+
+    #[test]
+    fn parameter_only_parts_are_precomputed() {
+        let mut g = Graph::new();
+        let (m, h, q) = (g.input(Input::Parameter(0)), g.input(Input::Parameter(1)), g.input(Input::Sin(0)));
+        let two = g.lit(2.0);
+        let mh = g.mul(two, h);
+        let k = g.add(m, mh);
+        let out = g.mul(k, q);
+        let constant_out = g.add(m, h);
+        assert_eq!(g.parameter_frontier(&[out, constant_out]), vec![k, constant_out]);
+        let given: HashSet<Id> = [k, constant_out].into_iter().collect();
+        assert_eq!(g.count_given(&[out, constant_out], &given).arithmetic(), 1);
+        assert_eq!(g.count(&[out, constant_out]).arithmetic(), 4);
     }
 
     #[test]

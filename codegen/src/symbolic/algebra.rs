@@ -2,6 +2,9 @@
 //! `s_i = sin q_i`, `c_i = cos q_i` (or `q_i` for a prismatic joint), reduced modulo
 //! `s_i^2 + c_i^2 - 1` after every product.
 
+// Index loops over (symmetric) matrices read as the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use super::rational;
 use super::trig::{LinearForm, TrigSum};
 use crate::model::{JointKind, Transform};

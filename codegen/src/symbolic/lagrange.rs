@@ -1,6 +1,9 @@
 //! The energies of the chain in AKB form: A(q) by eq. (18) written in the link frames, which is
 //! linear in the standard parameters, and the potential energy V(q).
 
+// Index loops over (symmetric) matrices read as the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+
 use super::algebra::{Algebra, Poly, SymTransform, cross, dot3};
 use super::trig::TrigSum;
 use crate::model::{JointKind, Robot, Transform};

@@ -183,26 +183,14 @@ pub struct Constants {
     pub k4_1: f64,
     /// `7.848 * k1`: a scaled use, folded so it costs no multiplication.
     pub k1_3: f64,
-    /// Standard parameter `m1` (fused functions).
-    pub m1: f64,
-    /// Standard parameter `hx1` (fused functions).
-    pub hx1: f64,
-    /// Standard parameter `ixx1` (fused functions).
-    pub ixx1: f64,
-    /// Standard parameter `iyy1` (fused functions).
-    pub iyy1: f64,
-    /// Standard parameter `izz1` (fused functions).
-    pub izz1: f64,
-    /// Standard parameter `m2` (fused functions).
-    pub m2: f64,
-    /// Standard parameter `hx2` (fused functions).
-    pub hx2: f64,
-    /// Standard parameter `ixx2` (fused functions).
-    pub ixx2: f64,
-    /// Standard parameter `iyy2` (fused functions).
-    pub iyy2: f64,
-    /// Standard parameter `izz2` (fused functions).
-    pub izz2: f64,
+    /// `hx2 + m2*0.8`: computed once per parameter set for the fused functions.
+    pub d0: f64,
+    /// `izz2 + 0.8*(hx2 + hx2 + m2*0.8)`: computed once per parameter set for the fused functions.
+    pub d1: f64,
+    /// `m2 + izz1 + hx1 + m1 + hx1`: computed once per parameter set for the fused functions.
+    pub d2: f64,
+    /// `m2 + m1 + hx1`: computed once per parameter set for the fused functions.
+    pub d3: f64,
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -219,16 +207,10 @@ impl Constants {
         k3_1: 0.455,
         k4_1: 24.525000000000002,
         k1_3: 7.3575,
-        m1: 2.0,
-        hx1: -1.0,
-        ixx1: 0.01,
-        iyy1: 0.67,
-        izz1: 0.67,
-        m2: 1.5,
-        hx2: -0.44999999999999996,
-        ixx2: 0.01,
-        iyy2: 0.21500000000000002,
-        izz2: 0.21500000000000002,
+        d0: 0.7500000000000002,
+        d1: 0.45500000000000024,
+        d2: 2.17,
+        d3: 2.5,
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
@@ -236,6 +218,8 @@ impl Constants {
     /// [`Constants::try_from_parameters`] reports a change that breaks one.
     pub fn from_parameters(p: &Parameters) -> Constants {
         let s = p.standard();
+        let t0 = s[0] + s[1];
+        let t1 = s[12] + s[11] * 0.8;
         let k0 = s[0] + 2.0 * s[1] + s[6] + s[10] + 1.64 * s[11] + 1.6 * s[12] + s[17];
         let k1 = s[11] + 1.25 * s[12];
         let k2 = s[11] + 2.5 * s[12] + 1.5625 * s[17];
@@ -247,16 +231,10 @@ impl Constants {
         let k3_1 = 0.64 * k3;
         let k4_1 = 9.81 * k4;
         let k1_3 = 7.848 * k1;
-        let m1 = s[0];
-        let hx1 = s[1];
-        let ixx1 = s[4];
-        let iyy1 = s[5];
-        let izz1 = s[6];
-        let m2 = s[11];
-        let hx2 = s[12];
-        let ixx2 = s[15];
-        let iyy2 = s[16];
-        let izz2 = s[17];
+        let d0 = t1;
+        let d1 = s[17] + 0.8 * (s[12] + t1);
+        let d2 = s[11] + (s[6] + (s[1] + t0));
+        let d3 = s[11] + t0;
         Constants {
             k0,
             k1,
@@ -269,16 +247,10 @@ impl Constants {
             k3_1,
             k4_1,
             k1_3,
-            m1,
-            hx1,
-            ixx1,
-            iyy1,
-            izz1,
-            m2,
-            hx2,
-            ixx2,
-            iyy2,
-            izz2,
+            d0,
+            d1,
+            d2,
+            d3,
         }
     }
     /// [`Constants::from_parameters`], after checking that the parameters keep the
@@ -343,37 +315,33 @@ pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
 }
 /// The Coriolis and centrifugal torques b(q, qd) = B [qd qd] + C [qd^2], by a customized recursive Newton-Euler pass.
 ///
-/// Generated: 7 multiplications, 3 additions, 1 trigonometric evaluations.
+/// Generated: 6 multiplications, 2 additions, 1 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     let (s2, _) = libm::sincos(q[1]);
-    let t0 = k.hx2 + k.m2 * 0.8;
-    let t1 = qd[0] + qd[1];
-    let t2 = t0 * (s2 * (qd[0] * qd[0]));
-    [t2 - s2 * (t0 * (t1 * t1)), t2]
+    let t0 = qd[0] + qd[1];
+    let t1 = k.d0 * (s2 * (qd[0] * qd[0]));
+    [t1 - s2 * (k.d0 * (t0 * t0)), t1]
 }
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
-/// Generated: 16 multiplications, 16 additions, 4 trigonometric evaluations.
+/// Generated: 14 multiplications, 8 additions, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = k.m1 + k.hx1;
-    let t1 = k.hx2 + k.m2 * 0.8;
-    let t2 = k.izz2 + 0.8 * (k.hx2 + t1);
-    let t3 = c1 * -9.81;
-    let t4 = c2 * t1;
-    let t5 = s1 * -9.81 * (s2 * t1);
-    let t6 = t2 + t4;
-    let t7 = qd[0] + qd[1];
-    let t8 = t1 * (s2 * (qd[0] * qd[0]));
+    let t0 = c1 * -9.81;
+    let t1 = c2 * k.d0;
+    let t2 = s1 * -9.81 * (s2 * k.d0);
+    let t3 = k.d1 + t1;
+    let t4 = qd[0] + qd[1];
+    let t5 = k.d0 * (s2 * (qd[0] * qd[0]));
     Dynamics {
-        mass_matrix: [[k.m2 + (k.izz1 + (k.hx1 + t0)) + (t2 + t4 * 2.0), t6], [t6, t2]],
-        bias: [t8 - s2 * (t1 * (t7 * t7)), t8],
-        gravity: [t5 - t3 * (k.m2 + t0 + t4), t5 - t3 * t4],
+        mass_matrix: [[k.d2 + (k.d1 + t1 * 2.0), t3], [t3, k.d1]],
+        bias: [t5 - s2 * (k.d0 * (t4 * t4)), t5],
+        gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
     }
 }
 /// The end-effector pose (tool included) in the base frame.
@@ -451,57 +419,44 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
 }
 /// A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
 ///
-/// Generated: 28 multiplications, 28 additions, 4 trigonometric evaluations.
+/// Generated: 26 multiplications, 20 additions, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = k.m1 + k.hx1;
-    let t1 = k.hx2 + k.m2 * 0.8;
-    let t2 = k.izz2 + 0.8 * (k.hx2 + t1);
-    let t3 = c1 * -9.81;
-    let t4 = c2 * t1;
-    let t5 = s1 * -9.81 * (s2 * t1);
-    let t6 = t2 + t4;
-    let t7 = qd[0] * qd[0];
-    let t8 = qd[0] + qd[1];
-    let t9 = s2 * t7;
-    let t10 = t8 * t8;
-    let t11 = t1 * t9;
-    let t12 = c1 * c2 - s1 * s2;
-    let t13 = c1 * s2 + s1 * c2;
-    let t14 = c1 + 0.8 * t12;
-    let t15 = s1 + 0.8 * t13;
-    let t16 = c2 * t7 + 0.8 * t10;
+    let t0 = c1 * -9.81;
+    let t1 = c2 * k.d0;
+    let t2 = s1 * -9.81 * (s2 * k.d0);
+    let t3 = k.d1 + t1;
+    let t4 = qd[0] * qd[0];
+    let t5 = qd[0] + qd[1];
+    let t6 = s2 * t4;
+    let t7 = t5 * t5;
+    let t8 = k.d0 * t6;
+    let t9 = c1 * c2 - s1 * s2;
+    let t10 = c1 * s2 + s1 * c2;
+    let t11 = c1 + 0.8 * t9;
+    let t12 = s1 + 0.8 * t10;
+    let t13 = c2 * t4 + 0.8 * t7;
     All {
         dynamics: Dynamics {
-            mass_matrix: [
-                [k.m2 + (k.izz1 + (k.hx1 + t0)) + (t2 + t4 * 2.0), t6],
-                [t6, t2],
-            ],
-            bias: [t11 - s2 * (t1 * t10), t11],
-            gravity: [t5 - t3 * (k.m2 + t0 + t4), t5 - t3 * t4],
+            mass_matrix: [[k.d2 + (k.d1 + t1 * 2.0), t3], [t3, k.d1]],
+            bias: [t8 - s2 * (k.d0 * t7), t8],
+            gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
         },
         kinematics: Kinematics {
-            position: [t14, t15, 0.0],
-            rotation: [[t12, -t13, 0.0], [t13, t12, 0.0], [0.0, 0.0, 1.0]],
+            position: [t11, t12, 0.0],
+            rotation: [[t9, -t10, 0.0], [t10, t9, 0.0], [0.0, 0.0, 1.0]],
             jacobian: [
-                [-t15, s1 - t15],
-                [t14, t14 - c1],
+                [-t12, s1 - t12],
+                [t11, t11 - c1],
                 [0.0, 0.0],
                 [0.0, 0.0],
                 [0.0, 0.0],
                 [1.0, 1.0],
             ],
-            jdot_qdot: [
-                -(t12 * t16 + t9 * t13),
-                t9 * t12 - t13 * t16,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-            ],
+            jdot_qdot: [-(t9 * t13 + t6 * t10), t6 * t9 - t10 * t13, 0.0, 0.0, 0.0, 0.0],
         },
     }
 }

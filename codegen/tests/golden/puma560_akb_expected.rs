@@ -375,86 +375,60 @@ pub struct Constants {
     pub k23_1: f64,
     /// `9.81 * k24`: a scaled use, folded so it costs no multiplication.
     pub k24_1: f64,
-    /// Standard parameter `ixx1` (fused functions).
-    pub ixx1: f64,
-    /// Standard parameter `iyy1` (fused functions).
-    pub iyy1: f64,
-    /// Standard parameter `izz1` (fused functions).
-    pub izz1: f64,
     /// Standard parameter `ia1` (fused functions).
     pub ia1: f64,
-    /// Standard parameter `m2` (fused functions).
-    pub m2: f64,
-    /// Standard parameter `hx2` (fused functions).
-    pub hx2: f64,
     /// Standard parameter `hy2` (fused functions).
     pub hy2: f64,
-    /// Standard parameter `hz2` (fused functions).
-    pub hz2: f64,
-    /// Standard parameter `ixx2` (fused functions).
-    pub ixx2: f64,
-    /// Standard parameter `iyy2` (fused functions).
-    pub iyy2: f64,
-    /// Standard parameter `izz2` (fused functions).
-    pub izz2: f64,
     /// Standard parameter `ixy2` (fused functions).
     pub ixy2: f64,
-    /// Standard parameter `ixz2` (fused functions).
-    pub ixz2: f64,
     /// Standard parameter `iyz2` (fused functions).
     pub iyz2: f64,
     /// Standard parameter `ia2` (fused functions).
     pub ia2: f64,
-    /// Standard parameter `m3` (fused functions).
-    pub m3: f64,
-    /// Standard parameter `hy3` (fused functions).
-    pub hy3: f64,
-    /// Standard parameter `hz3` (fused functions).
-    pub hz3: f64,
-    /// Standard parameter `ixx3` (fused functions).
-    pub ixx3: f64,
-    /// Standard parameter `iyy3` (fused functions).
-    pub iyy3: f64,
-    /// Standard parameter `izz3` (fused functions).
-    pub izz3: f64,
     /// Standard parameter `iyz3` (fused functions).
     pub iyz3: f64,
     /// Standard parameter `ia3` (fused functions).
     pub ia3: f64,
-    /// Standard parameter `m4` (fused functions).
-    pub m4: f64,
-    /// Standard parameter `hz4` (fused functions).
-    pub hz4: f64,
-    /// Standard parameter `ixx4` (fused functions).
-    pub ixx4: f64,
-    /// Standard parameter `iyy4` (fused functions).
-    pub iyy4: f64,
-    /// Standard parameter `izz4` (fused functions).
-    pub izz4: f64,
     /// Standard parameter `ia4` (fused functions).
     pub ia4: f64,
-    /// Standard parameter `m5` (fused functions).
-    pub m5: f64,
-    /// Standard parameter `ixx5` (fused functions).
-    pub ixx5: f64,
-    /// Standard parameter `iyy5` (fused functions).
-    pub iyy5: f64,
-    /// Standard parameter `izz5` (fused functions).
-    pub izz5: f64,
     /// Standard parameter `ia5` (fused functions).
     pub ia5: f64,
-    /// Standard parameter `m6` (fused functions).
-    pub m6: f64,
     /// Standard parameter `hz6` (fused functions).
     pub hz6: f64,
-    /// Standard parameter `ixx6` (fused functions).
-    pub ixx6: f64,
-    /// Standard parameter `iyy6` (fused functions).
-    pub iyy6: f64,
     /// Standard parameter `izz6` (fused functions).
     pub izz6: f64,
-    /// Standard parameter `ia6` (fused functions).
-    pub ia6: f64,
+    /// `ixx6 - iyy6`: computed once per parameter set for the fused functions.
+    pub d0: f64,
+    /// `izz5 + iyy6`: computed once per parameter set for the fused functions.
+    pub d1: f64,
+    /// `ixx5 + iyy6 - iyy5`: computed once per parameter set for the fused functions.
+    pub d2: f64,
+    /// `izz4 + iyy5`: computed once per parameter set for the fused functions.
+    pub d3: f64,
+    /// `ixx4 + iyy5 - iyy4`: computed once per parameter set for the fused functions.
+    pub d4: f64,
+    /// `-0.0203*(m4 + m5 + m6)`: computed once per parameter set for the fused functions.
+    pub d5: f64,
+    /// `-0.0203*(-0.4331*(m4 + m5 + m6) - hz4)`: computed once per parameter set for the fused functions.
+    pub d6: f64,
+    /// `izz3 + iyy4 + -0.0203*-0.0203*(m4 + m5 + m6) + -0.4331*(-0.4331*(m4 + m5 + m6) - hz4 - hz4)`: computed once per parameter set for the fused functions.
+    pub d7: f64,
+    /// `hy3 + -0.4331*(m4 + m5 + m6) - hz4`: computed once per parameter set for the fused functions.
+    pub d8: f64,
+    /// `ixx3 + iyy4 + -0.4331*(-0.4331*(m4 + m5 + m6) - hz4 - hz4) - (iyy3 + -0.0203*-0.0203*(m4 + m5 + m6))`: computed once per parameter set for the fused functions.
+    pub d9: f64,
+    /// `izz2 + 0.4318*0.4318*(m3 + m4 + m5 + m6)`: computed once per parameter set for the fused functions.
+    pub d10: f64,
+    /// `ixz2 - 0.4318*(hz3 + -0.0934*(m3 + m4 + m5 + m6))`: computed once per parameter set for the fused functions.
+    pub d11: f64,
+    /// `hx2 + 0.4318*(m3 + m4 + m5 + m6)`: computed once per parameter set for the fused functions.
+    pub d12: f64,
+    /// `ixx2 + iyy3 + -0.0203*-0.0203*(m4 + m5 + m6) + -0.0934*(hz3 + hz3 + -0.0934*(m3 + m4 + m5 + m6)) - (iyy2 + iyy3 + -0.0203*-0.0203*(m4 + m5 + m6) + 0.4318*0.4318...`: computed once per parameter set for the fused functions.
+    pub d13: f64,
+    /// `izz1 + iyy2 + iyy3 + -0.0203*-0.0203*(m4 + m5 + m6) + 0.4318*0.4318*(m3 + m4 + m5 + m6) + -0.0934*(hz3 + hz3 + -0.0934*(m3 + m4 + m5 + m6)) + 0.2435*(hz2 + hz3 ...`: computed once per parameter set for the fused functions.
+    pub d14: f64,
+    /// `izz6 + ia6`: computed once per parameter set for the fused functions.
+    pub d15: f64,
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -527,46 +501,33 @@ impl Constants {
         k7_3: -8.45420895,
         k23_1: 37.2347379,
         k24_1: 1.024164,
-        ixx1: 0.175,
-        iyy1: 0.175,
-        izz1: 0.35,
         ia1: 1.14076360437411,
-        m2: 17.4,
-        hx2: 1.1832,
         hy2: 0.10439999999999999,
-        hz2: -0.2784,
-        ixx2: 0.1350808,
-        iyy2: 0.608912,
-        izz2: 0.6200840000000001,
         ixy2: -0.0070992,
-        ixz2: 0.018931200000000002,
         iyz2: 0.0016703999999999998,
         ia2: 4.754246358025,
-        m3: 4.8,
-        hy3: -0.336,
-        hz3: 0.0672,
-        ixx3: 0.09046080000000001,
-        iyy3: 0.013440800000000001,
-        izz3: 0.08952,
         iyz3: 0.004704000000000001,
         ia3: 0.86242563124731,
-        m4: 0.82,
-        hz4: -0.015579999999999998,
-        ixx4: 0.00209602,
-        iyy4: 0.00209602,
-        izz4: 0.0013,
         ia4: 0.20235369437359996,
-        m5: 0.34,
-        ixx5: 0.0003,
-        iyy5: 0.0003,
-        izz5: 0.0004,
         ia5: 0.181052127515,
-        m6: 0.09,
         hz6: 0.0028799999999999997,
-        ixx6: 0.00024216,
-        iyy6: 0.00024216,
         izz6: 0.00004,
-        ia6: 0.20582599086,
+        d0: 0.0,
+        d1: 0.00064216,
+        d2: 0.00024216,
+        d3: 0.0015999999999999999,
+        d4: 0.0002999999999999999,
+        d5: -0.025374999999999998,
+        d6: 0.010673638499999997,
+        d7: 0.3131052489999999,
+        d8: -0.8617949999999999,
+        d9: 0.29957502399999997,
+        d10: 1.7481140020000001,
+        d11: 0.233911466,
+        d12: 3.79559,
+        d13: -1.601861202,
+        d14: 3.1534822649999996,
+        d15: 0.20586599086000001,
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
@@ -574,6 +535,19 @@ impl Constants {
     /// [`Constants::try_from_parameters`] reports a change that breaks one.
     pub fn from_parameters(p: &Parameters) -> Constants {
         let s = p.standard();
+        let t0 = s[33] + (s[44] + s[55]);
+        let t1 = -0.0203 * t0;
+        let t2 = -0.4331 * t0 - s[36];
+        let t3 = -0.0203 * t1;
+        let t4 = -0.4331 * (t2 - s[36]);
+        let t5 = s[27] + t3;
+        let t6 = s[22] + t0;
+        let t7 = 0.4318 * t6;
+        let t8 = s[25] + -0.0934 * t6;
+        let t9 = 0.4318 * t7;
+        let t10 = -0.0934 * (s[25] + t8);
+        let t11 = s[16] + (t5 + (t9 + t10));
+        let t12 = s[14] + t8;
         let k0 = s[6] + s[10] + 0.05929225 * s[11] + 0.487 * s[14] + s[15]
             + 0.02253001 * s[22] + 0.3002 * s[25] + s[26] + 0.21010562 * s[33]
             + 0.8662 * s[36] + s[38] + 0.21010562 * s[44] + s[50] + 0.21010562 * s[55]
@@ -657,46 +631,33 @@ impl Constants {
         let k7_3 = 9.81 * k7;
         let k23_1 = 9.81 * k23;
         let k24_1 = 9.81 * k24;
-        let ixx1 = s[4];
-        let iyy1 = s[5];
-        let izz1 = s[6];
         let ia1 = s[10];
-        let m2 = s[11];
-        let hx2 = s[12];
         let hy2 = s[13];
-        let hz2 = s[14];
-        let ixx2 = s[15];
-        let iyy2 = s[16];
-        let izz2 = s[17];
         let ixy2 = s[18];
-        let ixz2 = s[19];
         let iyz2 = s[20];
         let ia2 = s[21];
-        let m3 = s[22];
-        let hy3 = s[24];
-        let hz3 = s[25];
-        let ixx3 = s[26];
-        let iyy3 = s[27];
-        let izz3 = s[28];
         let iyz3 = s[31];
         let ia3 = s[32];
-        let m4 = s[33];
-        let hz4 = s[36];
-        let ixx4 = s[37];
-        let iyy4 = s[38];
-        let izz4 = s[39];
         let ia4 = s[43];
-        let m5 = s[44];
-        let ixx5 = s[48];
-        let iyy5 = s[49];
-        let izz5 = s[50];
         let ia5 = s[54];
-        let m6 = s[55];
         let hz6 = s[58];
-        let ixx6 = s[59];
-        let iyy6 = s[60];
         let izz6 = s[61];
-        let ia6 = s[65];
+        let d0 = s[59] - s[60];
+        let d1 = s[50] + s[60];
+        let d2 = s[48] + s[60] - s[49];
+        let d3 = s[39] + s[49];
+        let d4 = s[37] + s[49] - s[38];
+        let d5 = t1;
+        let d6 = -0.0203 * t2;
+        let d7 = s[28] + (s[38] + (t3 + t4));
+        let d8 = s[24] + t2;
+        let d9 = s[26] + (s[38] + t4) - t5;
+        let d10 = s[17] + t9;
+        let d11 = s[19] - 0.4318 * t8;
+        let d12 = s[12] + t7;
+        let d13 = s[15] + (t5 + t10) - t11;
+        let d14 = s[6] + (t11 + 0.2435 * (t12 + (t12 + 0.2435 * (s[11] + t6))));
+        let d15 = s[61] + s[65];
         Constants {
             k0,
             k1,
@@ -765,46 +726,33 @@ impl Constants {
             k7_3,
             k23_1,
             k24_1,
-            ixx1,
-            iyy1,
-            izz1,
             ia1,
-            m2,
-            hx2,
             hy2,
-            hz2,
-            ixx2,
-            iyy2,
-            izz2,
             ixy2,
-            ixz2,
             iyz2,
             ia2,
-            m3,
-            hy3,
-            hz3,
-            ixx3,
-            iyy3,
-            izz3,
             iyz3,
             ia3,
-            m4,
-            hz4,
-            ixx4,
-            iyy4,
-            izz4,
             ia4,
-            m5,
-            ixx5,
-            iyy5,
-            izz5,
             ia5,
-            m6,
             hz6,
-            ixx6,
-            iyy6,
             izz6,
-            ia6,
+            d0,
+            d1,
+            d2,
+            d3,
+            d4,
+            d5,
+            d6,
+            d7,
+            d8,
+            d9,
+            d10,
+            d11,
+            d12,
+            d13,
+            d14,
+            d15,
         }
     }
     /// [`Constants::from_parameters`], after checking that the parameters keep the
@@ -1243,7 +1191,7 @@ pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
 }
 /// The Coriolis and centrifugal torques b(q, qd) = B [qd qd] + C [qd^2], by a customized recursive Newton-Euler pass.
 ///
-/// Generated: 195 multiplications, 171 additions, 10 trigonometric evaluations.
+/// Generated: 185 multiplications, 140 additions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
@@ -1252,136 +1200,113 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     let (s4, c4) = libm::sincos(q[3]);
     let (s5, c5) = libm::sincos(q[4]);
     let (s6, c6) = libm::sincos(q[5]);
-    let t0 = k.ixx6 - k.iyy6;
-    let t1 = k.izz5 + k.iyy6;
-    let t2 = k.ixx5 + k.iyy6 - k.iyy5;
-    let t3 = k.izz4 + k.iyy5;
-    let t4 = k.m4 + (k.m5 + k.m6);
-    let t5 = k.ixx4 + k.iyy5 - k.iyy4;
-    let t6 = -0.0203 * t4;
-    let t7 = -0.4331 * t4 - k.hz4;
-    let t8 = -0.0203 * t6;
-    let t9 = -0.4331 * (t7 - k.hz4);
-    let t10 = -0.0203 * t7;
-    let t11 = k.iyy3 + t8;
-    let t12 = k.izz3 + (k.iyy4 + (t8 + t9));
-    let t13 = k.m3 + t4;
-    let t14 = k.hy3 + t7;
-    let t15 = k.ixx3 + (k.iyy4 + t9) - t11;
-    let t16 = 0.4318 * t13;
-    let t17 = k.hz3 + -0.0934 * t13;
-    let t18 = 0.4318 * t16;
-    let t19 = -0.0934 * (k.hz3 + t17);
-    let t20 = k.izz2 + t18;
-    let t21 = k.ixz2 - 0.4318 * t17;
-    let t22 = k.hx2 + t16;
-    let t23 = k.ixx2 + (t11 + t19) - (k.iyy2 + (t11 + (t18 + t19)));
-    let t24 = 0.2435 * (qd[0] * qd[0]);
-    let t25 = qd[0] * s2;
-    let t26 = qd[0] * c2;
-    let t27 = qd[1] * t26;
-    let t28 = qd[1] * t25;
-    let t29 = t25 * t25;
-    let t30 = t26 * t26;
-    let t31 = qd[1] * qd[1];
-    let t32 = t25 * t26;
-    let t33 = t30 + t31;
-    let t34 = t28 + t28;
-    let t35 = 0.4318 * t33;
-    let t36 = 0.4318 * t32;
-    let t37 = t24 + (0.4318 * t34 + -0.0934 * (t29 + t30));
-    let t38 = s3 * t25;
-    let t39 = c3 * t26;
-    let t40 = c3 * t25 + s3 * t26;
-    let t41 = t38 - t39;
-    let t42 = s3 * t28 - c3 * t27 + qd[2] * t41;
-    let t43 = s3 * t27 + c3 * t28 + qd[2] * t40;
-    let t44 = qd[1] + qd[2];
-    let t45 = s3 * t36 - c3 * t35;
-    let t46 = s3 * t35 + c3 * t36;
-    let t47 = t40 * t40;
-    let t48 = t41 * t41;
-    let t49 = t44 * t44;
-    let t50 = t40 * t41;
-    let t51 = t40 * t44;
-    let t52 = t41 * t44;
-    let t53 = t48 + t49;
-    let t54 = t47 + t49;
-    let t55 = t43 + t51;
-    let t56 = t42 + t52;
-    let t57 = t45 - (-0.0203 * t53 + -0.4331 * t50);
-    let t58 = -0.4331 * t56 - -0.0203 * t55 - t37;
-    let t59 = s4 * t44 - c4 * t40;
-    let t60 = s4 * t40 + c4 * t44;
-    let t61 = c4 * t42 + qd[3] * t60;
-    let t62 = s4 * t42 + qd[3] * t59;
-    let t63 = qd[3] + (t39 - t38);
-    let t64 = t59 * t63;
-    let t65 = c5 * t59 - s5 * t63;
-    let t66 = s5 * t59 + c5 * t63;
-    let t67 = c5 * t61 + s5 * t43 - qd[4] * t66;
-    let t68 = qd[4] + t60;
-    let t69 = t65 * t66;
-    let t70 = t65 * t68;
-    let t71 = t66 * t68;
-    let t72 = c6 * t65 + s6 * t68;
-    let t73 = c6 * t68 - s6 * t65;
-    let t74 = qd[5] + t66;
-    let t75 = t72 * t74;
-    let t76 = t0 * (c6 * t67 - s6 * t62 + qd[5] * t73) + k.izz6 * (t73 * t74);
-    let t77 = t0 * t75 - k.izz6 * t75;
-    let t78 = t0 * (t72 * t73);
-    let t79 = k.izz6 * (qd[4] * t65 - (c5 * t43 - s5 * t61));
-    let t80 = k.hz6 * (t62 - t69);
-    let t81 = k.hz6 * (t65 * t65 + t68 * t68);
-    let t82 = k.hz6 * (t67 - t71);
-    let t83 = c6 * t76 - s6 * t77
-        + (t2 * t67 - k.hz6 * (c4 * t58 - s4 * t57) - t1 * t71);
-    let t84 = t78 - t79 + (t2 * t70 - t1 * t70);
-    let t85 = s6 * t76 + c6 * t77
+    let t0 = 0.2435 * (qd[0] * qd[0]);
+    let t1 = qd[0] * s2;
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = t4 + t4;
+    let t11 = 0.4318 * t9;
+    let t12 = 0.4318 * t8;
+    let t13 = t0 + (0.4318 * t10 + -0.0934 * (t5 + t6));
+    let t14 = s3 * t1;
+    let t15 = c3 * t2;
+    let t16 = c3 * t1 + s3 * t2;
+    let t17 = t14 - t15;
+    let t18 = s3 * t4 - c3 * t3 + qd[2] * t17;
+    let t19 = s3 * t3 + c3 * t4 + qd[2] * t16;
+    let t20 = qd[1] + qd[2];
+    let t21 = s3 * t12 - c3 * t11;
+    let t22 = s3 * t11 + c3 * t12;
+    let t23 = t16 * t16;
+    let t24 = t17 * t17;
+    let t25 = t20 * t20;
+    let t26 = t16 * t17;
+    let t27 = t16 * t20;
+    let t28 = t17 * t20;
+    let t29 = t24 + t25;
+    let t30 = t23 + t25;
+    let t31 = t19 + t27;
+    let t32 = t18 + t28;
+    let t33 = t21 - (-0.0203 * t29 + -0.4331 * t26);
+    let t34 = -0.4331 * t32 - -0.0203 * t31 - t13;
+    let t35 = s4 * t20 - c4 * t16;
+    let t36 = s4 * t16 + c4 * t20;
+    let t37 = c4 * t18 + qd[3] * t36;
+    let t38 = s4 * t18 + qd[3] * t35;
+    let t39 = qd[3] + (t15 - t14);
+    let t40 = t35 * t39;
+    let t41 = c5 * t35 - s5 * t39;
+    let t42 = s5 * t35 + c5 * t39;
+    let t43 = c5 * t37 + s5 * t19 - qd[4] * t42;
+    let t44 = qd[4] + t36;
+    let t45 = t41 * t42;
+    let t46 = t41 * t44;
+    let t47 = t42 * t44;
+    let t48 = c6 * t41 + s6 * t44;
+    let t49 = c6 * t44 - s6 * t41;
+    let t50 = qd[5] + t42;
+    let t51 = t48 * t50;
+    let t52 = k.d0 * (c6 * t43 - s6 * t38 + qd[5] * t49) + k.izz6 * (t49 * t50);
+    let t53 = k.d0 * t51 - k.izz6 * t51;
+    let t54 = k.d0 * (t48 * t49);
+    let t55 = k.izz6 * (qd[4] * t41 - (c5 * t19 - s5 * t37));
+    let t56 = k.hz6 * (t38 - t45);
+    let t57 = k.hz6 * (t41 * t41 + t44 * t44);
+    let t58 = k.hz6 * (t43 - t47);
+    let t59 = c6 * t52 - s6 * t53
+        + (k.d2 * t43 - k.hz6 * (c4 * t34 - s4 * t33) - k.d1 * t47);
+    let t60 = t54 - t55 + (k.d2 * t46 - k.d1 * t46);
+    let t61 = s6 * t52 + c6 * t53
         + (k.hz6
-            * (c5 * (c4 * t57 + s4 * t58) + s5 * (t46 - (-0.0203 * t50 + -0.4331 * t54)))
-            + t2 * t69 - t1 * t62);
-    let t86 = c5 * t80 + s5 * t81;
-    let t87 = c5 * t81 - s5 * t80;
-    let t88 = c5 * t83 - s5 * t84 + (t5 * t61 + t3 * (t60 * t63));
-    let t89 = t85 + (t5 * t64 - t3 * t64);
-    let t90 = s5 * t83 + c5 * t84 + (t5 * (t59 * t60) + t3 * t43);
-    let t91 = s4 * t82 - c4 * t86;
-    let t92 = s4 * t86 + c4 * t82;
-    let t93 = t91 - (t6 * t53 + t14 * t50);
-    let t94 = t87 - (t6 * t50 + t14 * t54);
-    let t95 = c4 * t88 - s4 * t89 - -0.4331 * t92
-        + (t15 * t42 - t14 * t37 + t12 * t52 - t10 * t55 + k.iyz3 * (t48 - t49));
-    let t96 = t90 + -0.0203 * t92
-        + (t6 * t37 - t15 * t51 + t12 * t51 - t10 * t56 + k.iyz3 * t50);
-    let t97 = s4 * t88 + c4 * t89 + (-0.0203 * t87 - -0.4331 * t91)
-        + (t6 * t46 - t14 * t45 + t15 * t50 - t10 * (t47 - t48) + k.iyz3 * (t43 - t51));
-    let t98 = c3 * t93 - s3 * t94;
-    let t99 = s3 * t93 + c3 * t94;
+            * (c5 * (c4 * t33 + s4 * t34) + s5 * (t22 - (-0.0203 * t26 + -0.4331 * t30)))
+            + k.d2 * t45 - k.d1 * t38);
+    let t62 = c5 * t56 + s5 * t57;
+    let t63 = c5 * t57 - s5 * t56;
+    let t64 = c5 * t59 - s5 * t60 + (k.d4 * t37 + k.d3 * (t36 * t39));
+    let t65 = t61 + (k.d4 * t40 - k.d3 * t40);
+    let t66 = s5 * t59 + c5 * t60 + (k.d4 * (t35 * t36) + k.d3 * t19);
+    let t67 = s4 * t58 - c4 * t62;
+    let t68 = s4 * t62 + c4 * t58;
+    let t69 = t67 - (k.d5 * t29 + k.d8 * t26);
+    let t70 = t63 - (k.d5 * t26 + k.d8 * t30);
+    let t71 = c4 * t64 - s4 * t65 - -0.4331 * t68
+        + (k.d9 * t18 - k.d8 * t13 + k.d7 * t28 - k.d6 * t31 + k.iyz3 * (t24 - t25));
+    let t72 = t66 + -0.0203 * t68
+        + (k.d5 * t13 - k.d9 * t27 + k.d7 * t27 - k.d6 * t32 + k.iyz3 * t26);
+    let t73 = s4 * t64 + c4 * t65 + (-0.0203 * t63 - -0.4331 * t67)
+        + (k.d5 * t22 - k.d8 * t21 + k.d9 * t26 - k.d6 * (t23 - t24)
+            + k.iyz3 * (t19 - t27));
+    let t74 = c3 * t69 - s3 * t70;
+    let t75 = s3 * t69 + c3 * t70;
     [
         -(s2
-            * (c3 * t95 - s3 * t96 - -0.0934 * t99
-                + (k.ixy2 * t34 - (k.hy2 * t24 + t23 * t27 + t20 * t27) + t21 * t32
-                    + k.iyz2 * (t30 - t31)))
+            * (c3 * t71 - s3 * t72 - -0.0934 * t75
+                + (k.ixy2 * t10 - (k.hy2 * t0 + k.d13 * t3 + k.d10 * t3) + k.d11 * t8
+                    + k.iyz2 * (t6 - t7)))
             + c2
-                * (s3 * t95 + c3 * t96
-                    + (-0.0934 * t98 - 0.4318 * (t14 * t56 - t6 * t55 - t92))
-                    + (t22 * t24 - t23 * t28 + t20 * t28 - k.ixy2 * (t27 + t27)
-                        + t21 * (t31 - t29) - k.iyz2 * t32))
+                * (s3 * t71 + c3 * t72
+                    + (-0.0934 * t74 - 0.4318 * (k.d8 * t32 - k.d5 * t31 - t68))
+                    + (k.d12 * t0 - k.d13 * t4 + k.d10 * t4 - k.ixy2 * (t3 + t3)
+                        + k.d11 * (t7 - t5) - k.iyz2 * t8))
             + 0.2435
-                * (c2 * (t98 + (k.hy2 * t32 - t22 * t33))
-                    - s2 * (t99 + (t22 * t32 - k.hy2 * (t29 + t31))))),
-        t97 + 0.4318 * t99 + (k.ixy2 * (t29 - t30) - t23 * t32),
-        t97,
-        -t90,
-        t85,
-        t79 - t78,
+                * (c2 * (t74 + (k.hy2 * t8 - k.d12 * t9))
+                    - s2 * (t75 + (k.d12 * t8 - k.hy2 * (t5 + t7))))),
+        t73 + 0.4318 * t75 + (k.ixy2 * (t5 - t6) - k.d13 * t8),
+        t73,
+        -t66,
+        t61,
+        t55 - t54,
     ]
 }
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
-/// Generated: 331 multiplications, 300 additions, 10 trigonometric evaluations.
+/// Generated: 319 multiplications, 262 additions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
@@ -1390,246 +1315,220 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let (s4, c4) = libm::sincos(q[3]);
     let (s5, c5) = libm::sincos(q[4]);
     let (s6, c6) = libm::sincos(q[5]);
-    let t0 = k.ixx6 - k.iyy6;
-    let t1 = k.izz5 + k.iyy6;
-    let t2 = k.ixx5 + k.iyy6 - k.iyy5;
-    let t3 = k.izz4 + k.iyy5;
-    let t4 = k.m4 + (k.m5 + k.m6);
-    let t5 = k.ixx4 + k.iyy5 - k.iyy4;
-    let t6 = -0.0203 * t4;
-    let t7 = -0.4331 * t4 - k.hz4;
-    let t8 = -0.0203 * t6;
-    let t9 = -0.4331 * (t7 - k.hz4);
-    let t10 = -0.0203 * t7;
-    let t11 = k.iyy3 + t8;
-    let t12 = k.izz3 + (k.iyy4 + (t8 + t9));
-    let t13 = k.m3 + t4;
-    let t14 = k.hy3 + t7;
-    let t15 = k.ixx3 + (k.iyy4 + t9) - t11;
-    let t16 = 0.4318 * t13;
-    let t17 = k.hz3 + -0.0934 * t13;
-    let t18 = 0.4318 * t16;
-    let t19 = -0.0934 * (k.hz3 + t17);
-    let t20 = k.iyy2 + (t11 + (t18 + t19));
-    let t21 = k.izz2 + t18;
-    let t22 = k.ixz2 - 0.4318 * t17;
-    let t23 = k.hx2 + t16;
-    let t24 = k.hz2 + t17;
-    let t25 = k.ixx2 + (t11 + t19) - t20;
-    let t26 = s2 * 9.81;
-    let t27 = c2 * 9.81;
-    let t28 = c3 * t26 + s3 * t27;
-    let t29 = t0 * (s6 * s6);
-    let t30 = t0 * (c6 * s6);
-    let t31 = k.izz6 * s5;
-    let t32 = k.izz6 * c5;
-    let t33 = c4 * t31;
-    let t34 = s4 * t31;
-    let t35 = -(s2 * (c3 * t33 + s3 * t32) + c2 * (s3 * t33 - c3 * t32));
-    let t36 = t2 + (t0 - t29);
-    let t37 = t1 + t29;
-    let t38 = t36 - k.izz6;
-    let t39 = s5 * s5 * t38;
-    let t40 = c5 * s5 * t38;
-    let t41 = c5 * t30;
-    let t42 = s5 * t30;
-    let t43 = k.hz6 * s5;
-    let t44 = k.hz6 * c5;
-    let t45 = -t42;
-    let t46 = c4 * t44;
-    let t47 = s4 * t44;
-    let t48 = c4 * t41 - s4 * t37 + -0.4331 * t47;
-    let t49 = t42 - -0.0203 * t47;
-    let t50 = s4 * t41 + c4 * t37 + (-0.0203 * t43 - -0.4331 * t46);
-    let t51 = c3 * t46 - s3 * t43;
-    let t52 = s3 * t46 + c3 * t43;
-    let t53 = t50 + 0.4318 * t52;
-    let t54 = -(s2 * (c3 * t48 - s3 * t49 - -0.0934 * t52)
-        + c2 * (s3 * t48 + c3 * t49 + (-0.0934 * t51 - 0.4318 * t47))
-        + 0.2435 * (c2 * t51 - s2 * t52));
-    let t55 = t5 + (t36 - t39);
-    let t56 = t3 + (k.izz6 + t39);
-    let t57 = s4 * s4;
-    let t58 = c4 * s4;
-    let t59 = t55 - t37;
-    let t60 = t57 * t59 + t41 * (t58 + t58);
-    let t61 = c4 * t40;
-    let t62 = s4 * t42;
-    let t63 = s4 * t40 + c4 * t42;
-    let t64 = c4 * t43;
-    let t65 = s4 * t43;
-    let t66 = -0.4331 * t64;
-    let t67 = -0.4331 * t65;
-    let t68 = t62 - t61 + t66;
-    let t69 = t56 + -0.0203 * t64;
-    let t70 = t67 - t63;
-    let t71 = c3 * t65;
-    let t72 = s3 * t65;
-    let t73 = t70 - 0.4318 * t72;
-    let t74 = -(s2 * (c3 * t68 + s3 * t69 + -0.0934 * t72)
-        + c2 * (s3 * t68 - c3 * t69 - (-0.0934 * t71 + 0.4318 * t64))
-        + 0.2435 * (s2 * t72 - c2 * t71));
-    let t75 = t64 * -0.0406;
-    let t76 = t44 * -0.8662;
-    let t77 = t56 + t75;
-    let t78 = t58 * t59 + t41 * (1.0 - (t57 + t57)) - -0.0203 * t65;
-    let t79 = t15 + (t55 - t60 - t76);
-    let t80 = t12 + (t37 + t60 + (t75 - t76));
-    let t81 = t61 - t62 - (t66 - -0.0203 * t44) - t10;
-    let t82 = k.iyz3 + (t63 - t67);
-    let t83 = t6 + t64;
-    let t84 = t14 - t44;
-    let t85 = s3 * s3;
-    let t86 = c3 * s3;
-    let t87 = t79 - t77;
-    let t88 = t85 * t87 + t81 * (t86 + t86);
-    let t89 = c3 * t78 - s3 * t82;
-    let t90 = c3 * t83 - s3 * t84;
-    let t91 = s3 * t83 + c3 * t84;
-    let t92 = -0.0934 * t90;
-    let t93 = s3 * t78 + c3 * t82 - -0.0934 * t91;
-    let t94 = t80 + 0.4318 * t90;
-    let t95 = 0.2435 * (c2 * t91 + s2 * t90) - (s2 * (t89 - t92) + c2 * t93);
-    let t96 = t90 * 0.8636;
-    let t97 = t65 * -0.1868;
-    let t98 = t77 + t88 + (t96 + t97);
-    let t99 = t23 + t90;
-    let t100 = k.hy2 + t91;
-    let t101 = c2 * s2;
-    let t102 = 0.2435 * (s2 * t99 + c2 * t100)
-        - (s2 * (t22 + (t89 - (t92 + 0.4318 * t65))) + c2 * (k.iyz2 + t93));
-    let t103 = 0.2435 * (qd[0] * qd[0]);
-    let t104 = qd[0] * s2;
-    let t105 = qd[0] * c2;
-    let t106 = qd[1] * t105;
-    let t107 = qd[1] * t104;
-    let t108 = t104 * t104;
-    let t109 = t105 * t105;
-    let t110 = qd[1] * qd[1];
-    let t111 = t104 * t105;
-    let t112 = t109 + t110;
-    let t113 = t107 + t107;
-    let t114 = 0.4318 * t112;
-    let t115 = 0.4318 * t111;
-    let t116 = t103 + (0.4318 * t113 + -0.0934 * (t108 + t109));
-    let t117 = s3 * t104;
-    let t118 = c3 * t105;
-    let t119 = c3 * t104 + s3 * t105;
-    let t120 = t117 - t118;
-    let t121 = s3 * t107 - c3 * t106 + qd[2] * t120;
-    let t122 = s3 * t106 + c3 * t107 + qd[2] * t119;
-    let t123 = qd[1] + qd[2];
-    let t124 = s3 * t115 - c3 * t114;
-    let t125 = s3 * t114 + c3 * t115;
-    let t126 = t119 * t119;
-    let t127 = t120 * t120;
-    let t128 = t123 * t123;
-    let t129 = t119 * t120;
-    let t130 = t119 * t123;
-    let t131 = t120 * t123;
-    let t132 = t127 + t128;
-    let t133 = t126 + t128;
-    let t134 = t122 + t130;
-    let t135 = t121 + t131;
-    let t136 = t124 - (-0.0203 * t132 + -0.4331 * t129);
-    let t137 = -0.4331 * t135 - -0.0203 * t134 - t116;
-    let t138 = s4 * t123 - c4 * t119;
-    let t139 = s4 * t119 + c4 * t123;
-    let t140 = c4 * t121 + qd[3] * t139;
-    let t141 = s4 * t121 + qd[3] * t138;
-    let t142 = qd[3] + (t118 - t117);
-    let t143 = t138 * t142;
-    let t144 = c5 * t138 - s5 * t142;
-    let t145 = s5 * t138 + c5 * t142;
-    let t146 = c5 * t140 + s5 * t122 - qd[4] * t145;
-    let t147 = qd[4] + t139;
-    let t148 = t144 * t145;
-    let t149 = t144 * t147;
-    let t150 = t145 * t147;
-    let t151 = c6 * t144 + s6 * t147;
-    let t152 = c6 * t147 - s6 * t144;
-    let t153 = qd[5] + t145;
-    let t154 = t151 * t153;
-    let t155 = t0 * (c6 * t146 - s6 * t141 + qd[5] * t152) + k.izz6 * (t152 * t153);
-    let t156 = t0 * t154 - k.izz6 * t154;
-    let t157 = t0 * (t151 * t152);
-    let t158 = k.izz6 * (qd[4] * t144 - (c5 * t122 - s5 * t140));
-    let t159 = k.hz6 * (t141 - t148);
-    let t160 = k.hz6 * (t144 * t144 + t147 * t147);
-    let t161 = k.hz6 * (t146 - t150);
-    let t162 = c6 * t155 - s6 * t156
-        + (t2 * t146 - k.hz6 * (c4 * t137 - s4 * t136) - t1 * t150);
-    let t163 = t157 - t158 + (t2 * t149 - t1 * t149);
-    let t164 = s6 * t155 + c6 * t156
+    let t0 = s2 * 9.81;
+    let t1 = c2 * 9.81;
+    let t2 = c3 * t0 + s3 * t1;
+    let t3 = k.d0 * (s6 * s6);
+    let t4 = k.d0 * (c6 * s6);
+    let t5 = k.izz6 * s5;
+    let t6 = k.izz6 * c5;
+    let t7 = c4 * t5;
+    let t8 = s4 * t5;
+    let t9 = -(s2 * (c3 * t7 + s3 * t6) + c2 * (s3 * t7 - c3 * t6));
+    let t10 = k.d2 + (k.d0 - t3);
+    let t11 = k.d1 + t3;
+    let t12 = t10 - k.izz6;
+    let t13 = s5 * s5 * t12;
+    let t14 = c5 * s5 * t12;
+    let t15 = c5 * t4;
+    let t16 = s5 * t4;
+    let t17 = k.hz6 * s5;
+    let t18 = k.hz6 * c5;
+    let t19 = -t16;
+    let t20 = c4 * t18;
+    let t21 = s4 * t18;
+    let t22 = c4 * t15 - s4 * t11 + -0.4331 * t21;
+    let t23 = t16 - -0.0203 * t21;
+    let t24 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t20);
+    let t25 = c3 * t20 - s3 * t17;
+    let t26 = s3 * t20 + c3 * t17;
+    let t27 = t24 + 0.4318 * t26;
+    let t28 = -(s2 * (c3 * t22 - s3 * t23 - -0.0934 * t26)
+        + c2 * (s3 * t22 + c3 * t23 + (-0.0934 * t25 - 0.4318 * t21))
+        + 0.2435 * (c2 * t25 - s2 * t26));
+    let t29 = k.d4 + (t10 - t13);
+    let t30 = k.d3 + (k.izz6 + t13);
+    let t31 = s4 * s4;
+    let t32 = c4 * s4;
+    let t33 = t29 - t11;
+    let t34 = t31 * t33 + t15 * (t32 + t32);
+    let t35 = c4 * t14;
+    let t36 = s4 * t16;
+    let t37 = s4 * t14 + c4 * t16;
+    let t38 = c4 * t17;
+    let t39 = s4 * t17;
+    let t40 = -0.4331 * t38;
+    let t41 = -0.4331 * t39;
+    let t42 = t36 - t35 + t40;
+    let t43 = t30 + -0.0203 * t38;
+    let t44 = t41 - t37;
+    let t45 = c3 * t39;
+    let t46 = s3 * t39;
+    let t47 = t44 - 0.4318 * t46;
+    let t48 = -(s2 * (c3 * t42 + s3 * t43 + -0.0934 * t46)
+        + c2 * (s3 * t42 - c3 * t43 - (-0.0934 * t45 + 0.4318 * t38))
+        + 0.2435 * (s2 * t46 - c2 * t45));
+    let t49 = t38 * -0.0406;
+    let t50 = t18 * -0.8662;
+    let t51 = t30 + t49;
+    let t52 = t32 * t33 + t15 * (1.0 - (t31 + t31)) - -0.0203 * t39;
+    let t53 = k.d9 + (t29 - t34 - t50);
+    let t54 = k.d7 + (t11 + t34 + (t49 - t50));
+    let t55 = t35 - t36 - (t40 - -0.0203 * t18) - k.d6;
+    let t56 = k.iyz3 + (t37 - t41);
+    let t57 = k.d5 + t38;
+    let t58 = k.d8 - t18;
+    let t59 = s3 * s3;
+    let t60 = c3 * s3;
+    let t61 = t53 - t51;
+    let t62 = t59 * t61 + t55 * (t60 + t60);
+    let t63 = c3 * t52 - s3 * t56;
+    let t64 = c3 * t57 - s3 * t58;
+    let t65 = s3 * t57 + c3 * t58;
+    let t66 = -0.0934 * t64;
+    let t67 = s3 * t52 + c3 * t56 - -0.0934 * t65;
+    let t68 = t54 + 0.4318 * t64;
+    let t69 = 0.2435 * (c2 * t65 + s2 * t64) - (s2 * (t63 - t66) + c2 * t67);
+    let t70 = t64 * 0.8636;
+    let t71 = t39 * -0.1868;
+    let t72 = t51 + t62 + (t70 + t71);
+    let t73 = k.d12 + t64;
+    let t74 = k.hy2 + t65;
+    let t75 = c2 * s2;
+    let t76 = 0.2435 * (s2 * t73 + c2 * t74)
+        - (s2 * (k.d11 + (t63 - (t66 + 0.4318 * t39))) + c2 * (k.iyz2 + t67));
+    let t77 = 0.2435 * (qd[0] * qd[0]);
+    let t78 = qd[0] * s2;
+    let t79 = qd[0] * c2;
+    let t80 = qd[1] * t79;
+    let t81 = qd[1] * t78;
+    let t82 = t78 * t78;
+    let t83 = t79 * t79;
+    let t84 = qd[1] * qd[1];
+    let t85 = t78 * t79;
+    let t86 = t83 + t84;
+    let t87 = t81 + t81;
+    let t88 = 0.4318 * t86;
+    let t89 = 0.4318 * t85;
+    let t90 = t77 + (0.4318 * t87 + -0.0934 * (t82 + t83));
+    let t91 = s3 * t78;
+    let t92 = c3 * t79;
+    let t93 = c3 * t78 + s3 * t79;
+    let t94 = t91 - t92;
+    let t95 = s3 * t81 - c3 * t80 + qd[2] * t94;
+    let t96 = s3 * t80 + c3 * t81 + qd[2] * t93;
+    let t97 = qd[1] + qd[2];
+    let t98 = s3 * t89 - c3 * t88;
+    let t99 = s3 * t88 + c3 * t89;
+    let t100 = t93 * t93;
+    let t101 = t94 * t94;
+    let t102 = t97 * t97;
+    let t103 = t93 * t94;
+    let t104 = t93 * t97;
+    let t105 = t94 * t97;
+    let t106 = t101 + t102;
+    let t107 = t100 + t102;
+    let t108 = t96 + t104;
+    let t109 = t95 + t105;
+    let t110 = t98 - (-0.0203 * t106 + -0.4331 * t103);
+    let t111 = -0.4331 * t109 - -0.0203 * t108 - t90;
+    let t112 = s4 * t97 - c4 * t93;
+    let t113 = s4 * t93 + c4 * t97;
+    let t114 = c4 * t95 + qd[3] * t113;
+    let t115 = s4 * t95 + qd[3] * t112;
+    let t116 = qd[3] + (t92 - t91);
+    let t117 = t112 * t116;
+    let t118 = c5 * t112 - s5 * t116;
+    let t119 = s5 * t112 + c5 * t116;
+    let t120 = c5 * t114 + s5 * t96 - qd[4] * t119;
+    let t121 = qd[4] + t113;
+    let t122 = t118 * t119;
+    let t123 = t118 * t121;
+    let t124 = t119 * t121;
+    let t125 = c6 * t118 + s6 * t121;
+    let t126 = c6 * t121 - s6 * t118;
+    let t127 = qd[5] + t119;
+    let t128 = t125 * t127;
+    let t129 = k.d0 * (c6 * t120 - s6 * t115 + qd[5] * t126) + k.izz6 * (t126 * t127);
+    let t130 = k.d0 * t128 - k.izz6 * t128;
+    let t131 = k.d0 * (t125 * t126);
+    let t132 = k.izz6 * (qd[4] * t118 - (c5 * t96 - s5 * t114));
+    let t133 = k.hz6 * (t115 - t122);
+    let t134 = k.hz6 * (t118 * t118 + t121 * t121);
+    let t135 = k.hz6 * (t120 - t124);
+    let t136 = c6 * t129 - s6 * t130
+        + (k.d2 * t120 - k.hz6 * (c4 * t111 - s4 * t110) - k.d1 * t124);
+    let t137 = t131 - t132 + (k.d2 * t123 - k.d1 * t123);
+    let t138 = s6 * t129 + c6 * t130
         + (k.hz6
-            * (c5 * (c4 * t136 + s4 * t137)
-                + s5 * (t125 - (-0.0203 * t129 + -0.4331 * t133))) + t2 * t148
-            - t1 * t141);
-    let t165 = c5 * t159 + s5 * t160;
-    let t166 = c5 * t160 - s5 * t159;
-    let t167 = c5 * t162 - s5 * t163 + (t5 * t140 + t3 * (t139 * t142));
-    let t168 = t164 + (t5 * t143 - t3 * t143);
-    let t169 = s5 * t162 + c5 * t163 + (t5 * (t138 * t139) + t3 * t122);
-    let t170 = s4 * t161 - c4 * t165;
-    let t171 = s4 * t165 + c4 * t161;
-    let t172 = t170 - (t6 * t132 + t14 * t129);
-    let t173 = t166 - (t6 * t129 + t14 * t133);
-    let t174 = c4 * t167 - s4 * t168 - -0.4331 * t171
-        + (t15 * t121 - t14 * t116 + t12 * t131 - t10 * t134 + k.iyz3 * (t127 - t128));
-    let t175 = t169 + -0.0203 * t171
-        + (t6 * t116 - t15 * t130 + t12 * t130 - t10 * t135 + k.iyz3 * t129);
-    let t176 = s4 * t167 + c4 * t168 + (-0.0203 * t166 - -0.4331 * t170)
-        + (t6 * t125 - t14 * t124 + t15 * t129 - t10 * (t126 - t127)
-            + k.iyz3 * (t122 - t130));
-    let t177 = c3 * t172 - s3 * t173;
-    let t178 = s3 * t172 + c3 * t173;
+            * (c5 * (c4 * t110 + s4 * t111)
+                + s5 * (t99 - (-0.0203 * t103 + -0.4331 * t107))) + k.d2 * t122
+            - k.d1 * t115);
+    let t139 = c5 * t133 + s5 * t134;
+    let t140 = c5 * t134 - s5 * t133;
+    let t141 = c5 * t136 - s5 * t137 + (k.d4 * t114 + k.d3 * (t113 * t116));
+    let t142 = t138 + (k.d4 * t117 - k.d3 * t117);
+    let t143 = s5 * t136 + c5 * t137 + (k.d4 * (t112 * t113) + k.d3 * t96);
+    let t144 = s4 * t135 - c4 * t139;
+    let t145 = s4 * t139 + c4 * t135;
+    let t146 = t144 - (k.d5 * t106 + k.d8 * t103);
+    let t147 = t140 - (k.d5 * t103 + k.d8 * t107);
+    let t148 = c4 * t141 - s4 * t142 - -0.4331 * t145
+        + (k.d9 * t95 - k.d8 * t90 + k.d7 * t105 - k.d6 * t108 + k.iyz3 * (t101 - t102));
+    let t149 = t143 + -0.0203 * t145
+        + (k.d5 * t90 - k.d9 * t104 + k.d7 * t104 - k.d6 * t109 + k.iyz3 * t103);
+    let t150 = s4 * t141 + c4 * t142 + (-0.0203 * t140 - -0.4331 * t144)
+        + (k.d5 * t99 - k.d8 * t98 + k.d9 * t103 - k.d6 * (t100 - t101)
+            + k.iyz3 * (t96 - t104));
+    let t151 = c3 * t146 - s3 * t147;
+    let t152 = s3 * t146 + c3 * t147;
     Dynamics {
         mass_matrix: [
             [
                 k.ia1
-                    + (k.izz1 + (t20 + 0.2435 * (t24 + (t24 + 0.2435 * (k.m2 + t13))))
-                        + (t98
-                            + (s2 * s2 * (t25 + (t79 - t88 + t97) - t98)
+                    + (k.d14
+                        + (t72
+                            + (s2 * s2 * (k.d13 + (t53 - t62 + t71) - t72)
                                 + (k.ixy2
-                                    + (t86 * t87 + t81 * (1.0 - (t85 + t85)) - 0.4318 * t91))
-                                    * (t101 + t101)) + t65 * 0.487)),
-                t102,
-                t95,
-                t74,
-                t54,
-                t35,
+                                    + (t60 * t61 + t55 * (1.0 - (t59 + t59)) - 0.4318 * t65))
+                                    * (t75 + t75)) + t39 * 0.487)),
+                t76,
+                t69,
+                t48,
+                t28,
+                t9,
             ],
-            [t102, k.ia2 + (t21 + (t80 + t96)), t94, t73, t53, t34],
-            [t95, t94, k.ia3 + t80, t70, t50, t34],
-            [t74, t73, t70, k.ia4 + t56, t45, t32],
-            [t54, t53, t50, t45, k.ia5 + t37, 0.0],
-            [t35, t34, t34, t32, 0.0, k.izz6 + k.ia6],
+            [t76, k.ia2 + (k.d10 + (t54 + t70)), t68, t47, t27, t8],
+            [t69, t68, k.ia3 + t54, t44, t24, t8],
+            [t48, t47, t44, k.ia4 + t30, t19, t6],
+            [t28, t27, t24, t19, k.ia5 + t11, 0.0],
+            [t9, t8, t8, t6, 0.0, k.d15],
         ],
         bias: [
             -(s2
-                * (c3 * t174 - s3 * t175 - -0.0934 * t178
-                    + (k.ixy2 * t113 - (k.hy2 * t103 + t25 * t106 + t21 * t106)
-                        + t22 * t111 + k.iyz2 * (t109 - t110)))
+                * (c3 * t148 - s3 * t149 - -0.0934 * t152
+                    + (k.ixy2 * t87 - (k.hy2 * t77 + k.d13 * t80 + k.d10 * t80)
+                        + k.d11 * t85 + k.iyz2 * (t83 - t84)))
                 + c2
-                    * (s3 * t174 + c3 * t175
-                        + (-0.0934 * t177 - 0.4318 * (t14 * t135 - t6 * t134 - t171))
-                        + (t23 * t103 - t25 * t107 + t21 * t107 - k.ixy2 * (t106 + t106)
-                            + t22 * (t110 - t108) - k.iyz2 * t111))
+                    * (s3 * t148 + c3 * t149
+                        + (-0.0934 * t151 - 0.4318 * (k.d8 * t109 - k.d5 * t108 - t145))
+                        + (k.d12 * t77 - k.d13 * t81 + k.d10 * t81 - k.ixy2 * (t80 + t80)
+                            + k.d11 * (t84 - t82) - k.iyz2 * t85))
                 + 0.2435
-                    * (c2 * (t177 + (k.hy2 * t111 - t23 * t112))
-                        - s2 * (t178 + (t23 * t111 - k.hy2 * (t108 + t110))))),
-            t176 + 0.4318 * t178 + (k.ixy2 * (t108 - t109) - t25 * t111),
-            t176,
-            -t169,
-            t164,
-            t158 - t157,
+                    * (c2 * (t151 + (k.hy2 * t85 - k.d12 * t86))
+                        - s2 * (t152 + (k.d12 * t85 - k.hy2 * (t82 + t84))))),
+            t150 + 0.4318 * t152 + (k.ixy2 * (t82 - t83) - k.d13 * t85),
+            t150,
+            -t143,
+            t138,
+            t132 - t131,
         ],
         gravity: [
             0.0,
-            -(9.81 * (c2 * t99 - s2 * t100)),
-            t26 * t91 - t27 * t90,
-            t28 * t65,
-            -(c4 * t28 * t44 + (c3 * t27 - s3 * t26) * t43),
+            -(9.81 * (c2 * t73 - s2 * t74)),
+            t0 * t65 - t1 * t64,
+            t2 * t39,
+            -(c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17),
             0.0,
         ],
     }
@@ -1933,7 +1832,7 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
 }
 /// A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
 ///
-/// Generated: 429 multiplications, 364 additions, 12 trigonometric evaluations.
+/// Generated: 417 multiplications, 326 additions, 12 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
@@ -1943,323 +1842,297 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let (s4, c4) = libm::sincos(q[3]);
     let (s5, c5) = libm::sincos(q[4]);
     let (s6, c6) = libm::sincos(q[5]);
-    let t0 = k.ixx6 - k.iyy6;
-    let t1 = k.izz5 + k.iyy6;
-    let t2 = k.ixx5 + k.iyy6 - k.iyy5;
-    let t3 = k.izz4 + k.iyy5;
-    let t4 = k.m4 + (k.m5 + k.m6);
-    let t5 = k.ixx4 + k.iyy5 - k.iyy4;
-    let t6 = -0.0203 * t4;
-    let t7 = -0.4331 * t4 - k.hz4;
-    let t8 = -0.0203 * t6;
-    let t9 = -0.4331 * (t7 - k.hz4);
-    let t10 = -0.0203 * t7;
-    let t11 = k.iyy3 + t8;
-    let t12 = k.izz3 + (k.iyy4 + (t8 + t9));
-    let t13 = k.m3 + t4;
-    let t14 = k.hy3 + t7;
-    let t15 = k.ixx3 + (k.iyy4 + t9) - t11;
-    let t16 = 0.4318 * t13;
-    let t17 = k.hz3 + -0.0934 * t13;
-    let t18 = 0.4318 * t16;
-    let t19 = -0.0934 * (k.hz3 + t17);
-    let t20 = k.iyy2 + (t11 + (t18 + t19));
-    let t21 = k.izz2 + t18;
-    let t22 = k.ixz2 - 0.4318 * t17;
-    let t23 = k.hx2 + t16;
-    let t24 = k.hz2 + t17;
-    let t25 = k.ixx2 + (t11 + t19) - t20;
-    let t26 = s2 * 9.81;
-    let t27 = c2 * 9.81;
-    let t28 = c3 * t26 + s3 * t27;
-    let t29 = t0 * (s6 * s6);
-    let t30 = t0 * (c6 * s6);
-    let t31 = k.izz6 * s5;
-    let t32 = k.izz6 * c5;
-    let t33 = c4 * t31;
-    let t34 = s4 * t31;
-    let t35 = -(s2 * (c3 * t33 + s3 * t32) + c2 * (s3 * t33 - c3 * t32));
-    let t36 = t2 + (t0 - t29);
-    let t37 = t1 + t29;
-    let t38 = t36 - k.izz6;
-    let t39 = s5 * s5 * t38;
-    let t40 = c5 * s5 * t38;
-    let t41 = c5 * t30;
-    let t42 = s5 * t30;
-    let t43 = k.hz6 * s5;
-    let t44 = k.hz6 * c5;
-    let t45 = -t42;
-    let t46 = c4 * t44;
-    let t47 = s4 * t44;
-    let t48 = c4 * t41 - s4 * t37 + -0.4331 * t47;
-    let t49 = t42 - -0.0203 * t47;
-    let t50 = s4 * t41 + c4 * t37 + (-0.0203 * t43 - -0.4331 * t46);
-    let t51 = c3 * t46 - s3 * t43;
-    let t52 = s3 * t46 + c3 * t43;
-    let t53 = t50 + 0.4318 * t52;
-    let t54 = -(s2 * (c3 * t48 - s3 * t49 - -0.0934 * t52)
-        + c2 * (s3 * t48 + c3 * t49 + (-0.0934 * t51 - 0.4318 * t47))
-        + 0.2435 * (c2 * t51 - s2 * t52));
-    let t55 = t5 + (t36 - t39);
-    let t56 = t3 + (k.izz6 + t39);
-    let t57 = s4 * s4;
-    let t58 = c4 * s4;
-    let t59 = t55 - t37;
-    let t60 = t57 * t59 + t41 * (t58 + t58);
-    let t61 = c4 * t40;
-    let t62 = s4 * t42;
-    let t63 = s4 * t40 + c4 * t42;
-    let t64 = c4 * t43;
-    let t65 = s4 * t43;
-    let t66 = -0.4331 * t64;
-    let t67 = -0.4331 * t65;
-    let t68 = t62 - t61 + t66;
-    let t69 = t56 + -0.0203 * t64;
-    let t70 = t67 - t63;
-    let t71 = c3 * t65;
-    let t72 = s3 * t65;
-    let t73 = t70 - 0.4318 * t72;
-    let t74 = -(s2 * (c3 * t68 + s3 * t69 + -0.0934 * t72)
-        + c2 * (s3 * t68 - c3 * t69 - (-0.0934 * t71 + 0.4318 * t64))
-        + 0.2435 * (s2 * t72 - c2 * t71));
-    let t75 = t64 * -0.0406;
-    let t76 = t44 * -0.8662;
-    let t77 = t56 + t75;
-    let t78 = t58 * t59 + t41 * (1.0 - (t57 + t57)) - -0.0203 * t65;
-    let t79 = t15 + (t55 - t60 - t76);
-    let t80 = t12 + (t37 + t60 + (t75 - t76));
-    let t81 = t61 - t62 - (t66 - -0.0203 * t44) - t10;
-    let t82 = k.iyz3 + (t63 - t67);
-    let t83 = t6 + t64;
-    let t84 = t14 - t44;
-    let t85 = s3 * s3;
-    let t86 = c3 * s3;
-    let t87 = t79 - t77;
-    let t88 = t85 * t87 + t81 * (t86 + t86);
-    let t89 = c3 * t78 - s3 * t82;
-    let t90 = c3 * t83 - s3 * t84;
-    let t91 = s3 * t83 + c3 * t84;
-    let t92 = -0.0934 * t90;
-    let t93 = s3 * t78 + c3 * t82 - -0.0934 * t91;
-    let t94 = t80 + 0.4318 * t90;
-    let t95 = 0.2435 * (c2 * t91 + s2 * t90) - (s2 * (t89 - t92) + c2 * t93);
-    let t96 = t90 * 0.8636;
-    let t97 = t65 * -0.1868;
-    let t98 = t77 + t88 + (t96 + t97);
-    let t99 = t23 + t90;
-    let t100 = k.hy2 + t91;
-    let t101 = c2 * s2;
-    let t102 = 0.2435 * (s2 * t99 + c2 * t100)
-        - (s2 * (t22 + (t89 - (t92 + 0.4318 * t65))) + c2 * (k.iyz2 + t93));
-    let t103 = 0.2435 * (qd[0] * qd[0]);
-    let t104 = qd[0] * s2;
-    let t105 = qd[0] * c2;
-    let t106 = qd[1] * t105;
-    let t107 = qd[1] * t104;
-    let t108 = t104 * t104;
-    let t109 = t105 * t105;
-    let t110 = qd[1] * qd[1];
-    let t111 = t104 * t105;
-    let t112 = t109 + t110;
-    let t113 = t107 + t107;
-    let t114 = 0.4318 * t112;
-    let t115 = 0.4318 * t111;
-    let t116 = t103 + (0.4318 * t113 + -0.0934 * (t108 + t109));
-    let t117 = s3 * t104;
-    let t118 = c3 * t105;
-    let t119 = c3 * t104 + s3 * t105;
-    let t120 = t117 - t118;
-    let t121 = s3 * t107 - c3 * t106 + qd[2] * t120;
-    let t122 = s3 * t106 + c3 * t107 + qd[2] * t119;
-    let t123 = qd[1] + qd[2];
-    let t124 = s3 * t115 - c3 * t114;
-    let t125 = s3 * t114 + c3 * t115;
-    let t126 = t119 * t119;
-    let t127 = t120 * t120;
-    let t128 = t123 * t123;
-    let t129 = t119 * t120;
-    let t130 = t119 * t123;
-    let t131 = t120 * t123;
-    let t132 = t127 + t128;
-    let t133 = t126 + t128;
-    let t134 = t122 + t130;
-    let t135 = t121 + t131;
-    let t136 = t124 - (-0.0203 * t132 + -0.4331 * t129);
-    let t137 = t125 - (-0.0203 * t129 + -0.4331 * t133);
-    let t138 = -0.4331 * t135 - -0.0203 * t134 - t116;
-    let t139 = s4 * t123 - c4 * t119;
-    let t140 = s4 * t119 + c4 * t123;
-    let t141 = c4 * t121 + qd[3] * t140;
-    let t142 = s4 * t121 + qd[3] * t139;
-    let t143 = qd[3] + (t118 - t117);
-    let t144 = c4 * t136 + s4 * t138;
-    let t145 = c4 * t138 - s4 * t136;
-    let t146 = t139 * t143;
-    let t147 = c5 * t139 - s5 * t143;
-    let t148 = s5 * t139 + c5 * t143;
-    let t149 = c5 * t141 + s5 * t122 - qd[4] * t148;
-    let t150 = qd[4] + t140;
-    let t151 = c5 * t144 + s5 * t137;
-    let t152 = t147 * t148;
-    let t153 = t147 * t150;
-    let t154 = t148 * t150;
-    let t155 = qd[4] * t147 - (c5 * t122 - s5 * t141);
-    let t156 = s5 * t144 - c5 * t137;
-    let t157 = c6 * t147 + s6 * t150;
-    let t158 = c6 * t150 - s6 * t147;
-    let t159 = c6 * t149 - s6 * t142 + qd[5] * t158;
-    let t160 = s6 * t149 + c6 * t142 + qd[5] * t157;
-    let t161 = qd[5] + t148;
-    let t162 = c6 * t151 + s6 * t145;
-    let t163 = c6 * t145 - s6 * t151;
-    let t164 = t157 * t161;
-    let t165 = t0 * t159 + k.izz6 * (t158 * t161);
-    let t166 = t0 * t164 - k.izz6 * t164;
-    let t167 = t0 * (t157 * t158);
-    let t168 = k.izz6 * t155;
-    let t169 = k.hz6 * (t142 - t152);
-    let t170 = k.hz6 * (t147 * t147 + t150 * t150);
-    let t171 = k.hz6 * (t149 - t154);
-    let t172 = c6 * t165 - s6 * t166 + (t2 * t149 - k.hz6 * t145 - t1 * t154);
-    let t173 = t167 - t168 + (t2 * t153 - t1 * t153);
-    let t174 = s6 * t165 + c6 * t166 + (k.hz6 * t151 + t2 * t152 - t1 * t142);
-    let t175 = c5 * t169 + s5 * t170;
-    let t176 = c5 * t170 - s5 * t169;
-    let t177 = c5 * t172 - s5 * t173 + (t5 * t141 + t3 * (t140 * t143));
-    let t178 = t174 + (t5 * t146 - t3 * t146);
-    let t179 = s5 * t172 + c5 * t173 + (t5 * (t139 * t140) + t3 * t122);
-    let t180 = s4 * t171 - c4 * t175;
-    let t181 = s4 * t175 + c4 * t171;
-    let t182 = t180 - (t6 * t132 + t14 * t129);
-    let t183 = t176 - (t6 * t129 + t14 * t133);
-    let t184 = c4 * t177 - s4 * t178 - -0.4331 * t181
-        + (t15 * t121 - t14 * t116 + t12 * t131 - t10 * t134 + k.iyz3 * (t127 - t128));
-    let t185 = t179 + -0.0203 * t181
-        + (t6 * t116 - t15 * t130 + t12 * t130 - t10 * t135 + k.iyz3 * t129);
-    let t186 = s4 * t177 + c4 * t178 + (-0.0203 * t176 - -0.4331 * t180)
-        + (t6 * t125 - t14 * t124 + t15 * t129 - t10 * (t126 - t127)
-            + k.iyz3 * (t122 - t130));
-    let t187 = c3 * t182 - s3 * t183;
-    let t188 = s3 * t182 + c3 * t183;
-    let t189 = -s1;
-    let t190 = s1 * 0.2435;
-    let t191 = c1 * 0.2435;
-    let t192 = c1 * c2;
-    let t193 = c1 * s2;
-    let t194 = s1 * c2;
-    let t195 = s1 * s2;
-    let t196 = s2 * 0.4318;
-    let t197 = 0.4318 * t192 - s1 * -0.0934 - t190;
-    let t198 = t191 + (0.4318 * t194 + c1 * -0.0934);
-    let t199 = c3 * t192 - s3 * t193;
-    let t200 = s3 * t192 + c3 * t193;
-    let t201 = c3 * t194 - s3 * t195;
-    let t202 = s3 * t194 + c3 * t195;
-    let t203 = s2 * s3;
-    let t204 = c2 * c3;
-    let t205 = s2 * c3 + c2 * s3;
-    let t206 = t203 - t204;
-    let t207 = t197 + (-0.0203 * t199 - -0.4331 * t200);
-    let t208 = t198 + (-0.0203 * t201 - -0.4331 * t202);
-    let t209 = -0.4331 * t206 - -0.0203 * t205 - t196;
-    let t210 = c4 * t199 - s1 * s4;
-    let t211 = s4 * t199 + s1 * c4;
-    let t212 = c4 * t201 + c1 * s4;
-    let t213 = c1 * c4 - s4 * t201;
-    let t214 = c4 * t205;
-    let t215 = s4 * t205;
-    let t216 = c5 * t210 - s5 * t200;
-    let t217 = s5 * t210 + c5 * t200;
-    let t218 = c5 * t212 - s5 * t202;
-    let t219 = s5 * t212 + c5 * t202;
-    let t220 = s5 * t206 - c5 * t214;
-    let t221 = s5 * t214 + c5 * t206;
-    let t222 = -t221;
-    let t223 = c6 * t216 - s6 * t211;
-    let t224 = s6 * t216 + c6 * t211;
-    let t225 = c6 * t218 + s6 * t213;
-    let t226 = c6 * t213 - s6 * t218;
-    let t227 = c6 * t220 + s6 * t215;
-    let t228 = c6 * t215 - s6 * t220;
-    let t229 = t196 + t209;
+    let t0 = s2 * 9.81;
+    let t1 = c2 * 9.81;
+    let t2 = c3 * t0 + s3 * t1;
+    let t3 = k.d0 * (s6 * s6);
+    let t4 = k.d0 * (c6 * s6);
+    let t5 = k.izz6 * s5;
+    let t6 = k.izz6 * c5;
+    let t7 = c4 * t5;
+    let t8 = s4 * t5;
+    let t9 = -(s2 * (c3 * t7 + s3 * t6) + c2 * (s3 * t7 - c3 * t6));
+    let t10 = k.d2 + (k.d0 - t3);
+    let t11 = k.d1 + t3;
+    let t12 = t10 - k.izz6;
+    let t13 = s5 * s5 * t12;
+    let t14 = c5 * s5 * t12;
+    let t15 = c5 * t4;
+    let t16 = s5 * t4;
+    let t17 = k.hz6 * s5;
+    let t18 = k.hz6 * c5;
+    let t19 = -t16;
+    let t20 = c4 * t18;
+    let t21 = s4 * t18;
+    let t22 = c4 * t15 - s4 * t11 + -0.4331 * t21;
+    let t23 = t16 - -0.0203 * t21;
+    let t24 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t20);
+    let t25 = c3 * t20 - s3 * t17;
+    let t26 = s3 * t20 + c3 * t17;
+    let t27 = t24 + 0.4318 * t26;
+    let t28 = -(s2 * (c3 * t22 - s3 * t23 - -0.0934 * t26)
+        + c2 * (s3 * t22 + c3 * t23 + (-0.0934 * t25 - 0.4318 * t21))
+        + 0.2435 * (c2 * t25 - s2 * t26));
+    let t29 = k.d4 + (t10 - t13);
+    let t30 = k.d3 + (k.izz6 + t13);
+    let t31 = s4 * s4;
+    let t32 = c4 * s4;
+    let t33 = t29 - t11;
+    let t34 = t31 * t33 + t15 * (t32 + t32);
+    let t35 = c4 * t14;
+    let t36 = s4 * t16;
+    let t37 = s4 * t14 + c4 * t16;
+    let t38 = c4 * t17;
+    let t39 = s4 * t17;
+    let t40 = -0.4331 * t38;
+    let t41 = -0.4331 * t39;
+    let t42 = t36 - t35 + t40;
+    let t43 = t30 + -0.0203 * t38;
+    let t44 = t41 - t37;
+    let t45 = c3 * t39;
+    let t46 = s3 * t39;
+    let t47 = t44 - 0.4318 * t46;
+    let t48 = -(s2 * (c3 * t42 + s3 * t43 + -0.0934 * t46)
+        + c2 * (s3 * t42 - c3 * t43 - (-0.0934 * t45 + 0.4318 * t38))
+        + 0.2435 * (s2 * t46 - c2 * t45));
+    let t49 = t38 * -0.0406;
+    let t50 = t18 * -0.8662;
+    let t51 = t30 + t49;
+    let t52 = t32 * t33 + t15 * (1.0 - (t31 + t31)) - -0.0203 * t39;
+    let t53 = k.d9 + (t29 - t34 - t50);
+    let t54 = k.d7 + (t11 + t34 + (t49 - t50));
+    let t55 = t35 - t36 - (t40 - -0.0203 * t18) - k.d6;
+    let t56 = k.iyz3 + (t37 - t41);
+    let t57 = k.d5 + t38;
+    let t58 = k.d8 - t18;
+    let t59 = s3 * s3;
+    let t60 = c3 * s3;
+    let t61 = t53 - t51;
+    let t62 = t59 * t61 + t55 * (t60 + t60);
+    let t63 = c3 * t52 - s3 * t56;
+    let t64 = c3 * t57 - s3 * t58;
+    let t65 = s3 * t57 + c3 * t58;
+    let t66 = -0.0934 * t64;
+    let t67 = s3 * t52 + c3 * t56 - -0.0934 * t65;
+    let t68 = t54 + 0.4318 * t64;
+    let t69 = 0.2435 * (c2 * t65 + s2 * t64) - (s2 * (t63 - t66) + c2 * t67);
+    let t70 = t64 * 0.8636;
+    let t71 = t39 * -0.1868;
+    let t72 = t51 + t62 + (t70 + t71);
+    let t73 = k.d12 + t64;
+    let t74 = k.hy2 + t65;
+    let t75 = c2 * s2;
+    let t76 = 0.2435 * (s2 * t73 + c2 * t74)
+        - (s2 * (k.d11 + (t63 - (t66 + 0.4318 * t39))) + c2 * (k.iyz2 + t67));
+    let t77 = 0.2435 * (qd[0] * qd[0]);
+    let t78 = qd[0] * s2;
+    let t79 = qd[0] * c2;
+    let t80 = qd[1] * t79;
+    let t81 = qd[1] * t78;
+    let t82 = t78 * t78;
+    let t83 = t79 * t79;
+    let t84 = qd[1] * qd[1];
+    let t85 = t78 * t79;
+    let t86 = t83 + t84;
+    let t87 = t81 + t81;
+    let t88 = 0.4318 * t86;
+    let t89 = 0.4318 * t85;
+    let t90 = t77 + (0.4318 * t87 + -0.0934 * (t82 + t83));
+    let t91 = s3 * t78;
+    let t92 = c3 * t79;
+    let t93 = c3 * t78 + s3 * t79;
+    let t94 = t91 - t92;
+    let t95 = s3 * t81 - c3 * t80 + qd[2] * t94;
+    let t96 = s3 * t80 + c3 * t81 + qd[2] * t93;
+    let t97 = qd[1] + qd[2];
+    let t98 = s3 * t89 - c3 * t88;
+    let t99 = s3 * t88 + c3 * t89;
+    let t100 = t93 * t93;
+    let t101 = t94 * t94;
+    let t102 = t97 * t97;
+    let t103 = t93 * t94;
+    let t104 = t93 * t97;
+    let t105 = t94 * t97;
+    let t106 = t101 + t102;
+    let t107 = t100 + t102;
+    let t108 = t96 + t104;
+    let t109 = t95 + t105;
+    let t110 = t98 - (-0.0203 * t106 + -0.4331 * t103);
+    let t111 = t99 - (-0.0203 * t103 + -0.4331 * t107);
+    let t112 = -0.4331 * t109 - -0.0203 * t108 - t90;
+    let t113 = s4 * t97 - c4 * t93;
+    let t114 = s4 * t93 + c4 * t97;
+    let t115 = c4 * t95 + qd[3] * t114;
+    let t116 = s4 * t95 + qd[3] * t113;
+    let t117 = qd[3] + (t92 - t91);
+    let t118 = c4 * t110 + s4 * t112;
+    let t119 = c4 * t112 - s4 * t110;
+    let t120 = t113 * t117;
+    let t121 = c5 * t113 - s5 * t117;
+    let t122 = s5 * t113 + c5 * t117;
+    let t123 = c5 * t115 + s5 * t96 - qd[4] * t122;
+    let t124 = qd[4] + t114;
+    let t125 = c5 * t118 + s5 * t111;
+    let t126 = t121 * t122;
+    let t127 = t121 * t124;
+    let t128 = t122 * t124;
+    let t129 = qd[4] * t121 - (c5 * t96 - s5 * t115);
+    let t130 = s5 * t118 - c5 * t111;
+    let t131 = c6 * t121 + s6 * t124;
+    let t132 = c6 * t124 - s6 * t121;
+    let t133 = c6 * t123 - s6 * t116 + qd[5] * t132;
+    let t134 = s6 * t123 + c6 * t116 + qd[5] * t131;
+    let t135 = qd[5] + t122;
+    let t136 = c6 * t125 + s6 * t119;
+    let t137 = c6 * t119 - s6 * t125;
+    let t138 = t131 * t135;
+    let t139 = k.d0 * t133 + k.izz6 * (t132 * t135);
+    let t140 = k.d0 * t138 - k.izz6 * t138;
+    let t141 = k.d0 * (t131 * t132);
+    let t142 = k.izz6 * t129;
+    let t143 = k.hz6 * (t116 - t126);
+    let t144 = k.hz6 * (t121 * t121 + t124 * t124);
+    let t145 = k.hz6 * (t123 - t128);
+    let t146 = c6 * t139 - s6 * t140 + (k.d2 * t123 - k.hz6 * t119 - k.d1 * t128);
+    let t147 = t141 - t142 + (k.d2 * t127 - k.d1 * t127);
+    let t148 = s6 * t139 + c6 * t140 + (k.hz6 * t125 + k.d2 * t126 - k.d1 * t116);
+    let t149 = c5 * t143 + s5 * t144;
+    let t150 = c5 * t144 - s5 * t143;
+    let t151 = c5 * t146 - s5 * t147 + (k.d4 * t115 + k.d3 * (t114 * t117));
+    let t152 = t148 + (k.d4 * t120 - k.d3 * t120);
+    let t153 = s5 * t146 + c5 * t147 + (k.d4 * (t113 * t114) + k.d3 * t96);
+    let t154 = s4 * t145 - c4 * t149;
+    let t155 = s4 * t149 + c4 * t145;
+    let t156 = t154 - (k.d5 * t106 + k.d8 * t103);
+    let t157 = t150 - (k.d5 * t103 + k.d8 * t107);
+    let t158 = c4 * t151 - s4 * t152 - -0.4331 * t155
+        + (k.d9 * t95 - k.d8 * t90 + k.d7 * t105 - k.d6 * t108 + k.iyz3 * (t101 - t102));
+    let t159 = t153 + -0.0203 * t155
+        + (k.d5 * t90 - k.d9 * t104 + k.d7 * t104 - k.d6 * t109 + k.iyz3 * t103);
+    let t160 = s4 * t151 + c4 * t152 + (-0.0203 * t150 - -0.4331 * t154)
+        + (k.d5 * t99 - k.d8 * t98 + k.d9 * t103 - k.d6 * (t100 - t101)
+            + k.iyz3 * (t96 - t104));
+    let t161 = c3 * t156 - s3 * t157;
+    let t162 = s3 * t156 + c3 * t157;
+    let t163 = -s1;
+    let t164 = s1 * 0.2435;
+    let t165 = c1 * 0.2435;
+    let t166 = c1 * c2;
+    let t167 = c1 * s2;
+    let t168 = s1 * c2;
+    let t169 = s1 * s2;
+    let t170 = s2 * 0.4318;
+    let t171 = 0.4318 * t166 - s1 * -0.0934 - t164;
+    let t172 = t165 + (0.4318 * t168 + c1 * -0.0934);
+    let t173 = c3 * t166 - s3 * t167;
+    let t174 = s3 * t166 + c3 * t167;
+    let t175 = c3 * t168 - s3 * t169;
+    let t176 = s3 * t168 + c3 * t169;
+    let t177 = s2 * s3;
+    let t178 = c2 * c3;
+    let t179 = s2 * c3 + c2 * s3;
+    let t180 = t177 - t178;
+    let t181 = t171 + (-0.0203 * t173 - -0.4331 * t174);
+    let t182 = t172 + (-0.0203 * t175 - -0.4331 * t176);
+    let t183 = -0.4331 * t180 - -0.0203 * t179 - t170;
+    let t184 = c4 * t173 - s1 * s4;
+    let t185 = s4 * t173 + s1 * c4;
+    let t186 = c4 * t175 + c1 * s4;
+    let t187 = c1 * c4 - s4 * t175;
+    let t188 = c4 * t179;
+    let t189 = s4 * t179;
+    let t190 = c5 * t184 - s5 * t174;
+    let t191 = s5 * t184 + c5 * t174;
+    let t192 = c5 * t186 - s5 * t176;
+    let t193 = s5 * t186 + c5 * t176;
+    let t194 = s5 * t180 - c5 * t188;
+    let t195 = s5 * t188 + c5 * t180;
+    let t196 = -t195;
+    let t197 = c6 * t190 - s6 * t185;
+    let t198 = s6 * t190 + c6 * t185;
+    let t199 = c6 * t192 + s6 * t187;
+    let t200 = c6 * t187 - s6 * t192;
+    let t201 = c6 * t194 + s6 * t189;
+    let t202 = c6 * t189 - s6 * t194;
+    let t203 = t170 + t183;
     All {
         dynamics: Dynamics {
             mass_matrix: [
                 [
                     k.ia1
-                        + (k.izz1
-                            + (t20 + 0.2435 * (t24 + (t24 + 0.2435 * (k.m2 + t13))))
-                            + (t98
-                                + (s2 * s2 * (t25 + (t79 - t88 + t97) - t98)
+                        + (k.d14
+                            + (t72
+                                + (s2 * s2 * (k.d13 + (t53 - t62 + t71) - t72)
                                     + (k.ixy2
-                                        + (t86 * t87 + t81 * (1.0 - (t85 + t85)) - 0.4318 * t91))
-                                        * (t101 + t101)) + t65 * 0.487)),
-                    t102,
-                    t95,
-                    t74,
-                    t54,
-                    t35,
+                                        + (t60 * t61 + t55 * (1.0 - (t59 + t59)) - 0.4318 * t65))
+                                        * (t75 + t75)) + t39 * 0.487)),
+                    t76,
+                    t69,
+                    t48,
+                    t28,
+                    t9,
                 ],
-                [t102, k.ia2 + (t21 + (t80 + t96)), t94, t73, t53, t34],
-                [t95, t94, k.ia3 + t80, t70, t50, t34],
-                [t74, t73, t70, k.ia4 + t56, t45, t32],
-                [t54, t53, t50, t45, k.ia5 + t37, 0.0],
-                [t35, t34, t34, t32, 0.0, k.izz6 + k.ia6],
+                [t76, k.ia2 + (k.d10 + (t54 + t70)), t68, t47, t27, t8],
+                [t69, t68, k.ia3 + t54, t44, t24, t8],
+                [t48, t47, t44, k.ia4 + t30, t19, t6],
+                [t28, t27, t24, t19, k.ia5 + t11, 0.0],
+                [t9, t8, t8, t6, 0.0, k.d15],
             ],
             bias: [
                 -(s2
-                    * (c3 * t184 - s3 * t185 - -0.0934 * t188
-                        + (k.ixy2 * t113 - (k.hy2 * t103 + t25 * t106 + t21 * t106)
-                            + t22 * t111 + k.iyz2 * (t109 - t110)))
+                    * (c3 * t158 - s3 * t159 - -0.0934 * t162
+                        + (k.ixy2 * t87 - (k.hy2 * t77 + k.d13 * t80 + k.d10 * t80)
+                            + k.d11 * t85 + k.iyz2 * (t83 - t84)))
                     + c2
-                        * (s3 * t184 + c3 * t185
-                            + (-0.0934 * t187 - 0.4318 * (t14 * t135 - t6 * t134 - t181))
-                            + (t23 * t103 - t25 * t107 + t21 * t107
-                                - k.ixy2 * (t106 + t106) + t22 * (t110 - t108)
-                                - k.iyz2 * t111))
+                        * (s3 * t158 + c3 * t159
+                            + (-0.0934 * t161
+                                - 0.4318 * (k.d8 * t109 - k.d5 * t108 - t155))
+                            + (k.d12 * t77 - k.d13 * t81 + k.d10 * t81
+                                - k.ixy2 * (t80 + t80) + k.d11 * (t84 - t82)
+                                - k.iyz2 * t85))
                     + 0.2435
-                        * (c2 * (t187 + (k.hy2 * t111 - t23 * t112))
-                            - s2 * (t188 + (t23 * t111 - k.hy2 * (t108 + t110))))),
-                t186 + 0.4318 * t188 + (k.ixy2 * (t108 - t109) - t25 * t111),
-                t186,
-                -t179,
-                t174,
-                t168 - t167,
+                        * (c2 * (t161 + (k.hy2 * t85 - k.d12 * t86))
+                            - s2 * (t162 + (k.d12 * t85 - k.hy2 * (t82 + t84))))),
+                t160 + 0.4318 * t162 + (k.ixy2 * (t82 - t83) - k.d13 * t85),
+                t160,
+                -t153,
+                t148,
+                t142 - t141,
             ],
             gravity: [
                 0.0,
-                -(9.81 * (c2 * t99 - s2 * t100)),
-                t26 * t91 - t27 * t90,
-                t28 * t65,
-                -(c4 * t28 * t44 + (c3 * t27 - s3 * t26) * t43),
+                -(9.81 * (c2 * t73 - s2 * t74)),
+                t0 * t65 - t1 * t64,
+                t2 * t39,
+                -(c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17),
                 0.0,
             ],
         },
         kinematics: Kinematics {
-            position: [t207, t208, t209],
-            rotation: [[t223, -t224, t217], [t225, t226, t219], [t227, t228, t222]],
+            position: [t181, t182, t183],
+            rotation: [[t197, -t198, t191], [t199, t200, t193], [t201, t202, t196]],
             jacobian: [
-                [-t208, c1 * t209, c1 * t229, 0.0, 0.0, 0.0],
-                [t207, s1 * t209, s1 * t229, 0.0, 0.0, 0.0],
+                [-t182, c1 * t183, c1 * t203, 0.0, 0.0, 0.0],
+                [t181, s1 * t183, s1 * t203, 0.0, 0.0, 0.0],
                 [
                     0.0,
-                    -(s1 * (t208 - t191) + c1 * (t190 + t207)),
-                    -(s1 * (t208 - t198) + c1 * (t207 - t197)),
+                    -(s1 * (t182 - t165) + c1 * (t164 + t181)),
+                    -(s1 * (t182 - t172) + c1 * (t181 - t171)),
                     0.0,
                     0.0,
                     0.0,
                 ],
-                [0.0, t189, t189, t200, -t211, t217],
-                [0.0, c1, c1, t202, t213, t219],
-                [1.0, 0.0, 0.0, t204 - t203, t215, t222],
+                [0.0, t163, t163, t174, -t185, t191],
+                [0.0, c1, c1, t176, t187, t193],
+                [1.0, 0.0, 0.0, t178 - t177, t189, t196],
             ],
             jdot_qdot: [
-                t162 * t223 - t163 * t224 + t156 * t217,
-                t162 * t225 + t163 * t226 + t156 * t219,
-                t162 * t227 + t163 * t228 - t156 * t221,
-                t159 * t223 + t160 * t224 + t155 * t217,
-                t159 * t225 - t160 * t226 + t155 * t219,
-                t159 * t227 - t160 * t228 - t155 * t221,
+                t136 * t197 - t137 * t198 + t130 * t191,
+                t136 * t199 + t137 * t200 + t130 * t193,
+                t136 * t201 + t137 * t202 - t130 * t195,
+                t133 * t197 + t134 * t198 + t129 * t191,
+                t133 * t199 - t134 * t200 + t129 * t193,
+                t133 * t201 - t134 * t202 - t129 * t195,
             ],
         },
     }

@@ -235,60 +235,26 @@ pub struct Constants {
     pub k5_1: f64,
     /// `9.81 * k8`: a scaled use, folded so it costs no multiplication.
     pub k8_1: f64,
-    /// Standard parameter `m1` (fused functions).
-    pub m1: f64,
-    /// Standard parameter `hx1` (fused functions).
-    pub hx1: f64,
-    /// Standard parameter `hz1` (fused functions).
-    pub hz1: f64,
-    /// Standard parameter `ixx1` (fused functions).
-    pub ixx1: f64,
-    /// Standard parameter `iyy1` (fused functions).
-    pub iyy1: f64,
-    /// Standard parameter `izz1` (fused functions).
-    pub izz1: f64,
-    /// Standard parameter `ixz1` (fused functions).
-    pub ixz1: f64,
-    /// Standard parameter `m2` (fused functions).
-    pub m2: f64,
-    /// Standard parameter `hx2` (fused functions).
-    pub hx2: f64,
     /// Standard parameter `hy2` (fused functions).
     pub hy2: f64,
-    /// Standard parameter `hz2` (fused functions).
-    pub hz2: f64,
-    /// Standard parameter `ixx2` (fused functions).
-    pub ixx2: f64,
-    /// Standard parameter `iyy2` (fused functions).
-    pub iyy2: f64,
-    /// Standard parameter `izz2` (fused functions).
-    pub izz2: f64,
-    /// Standard parameter `ixy2` (fused functions).
-    pub ixy2: f64,
-    /// Standard parameter `ixz2` (fused functions).
-    pub ixz2: f64,
-    /// Standard parameter `iyz2` (fused functions).
-    pub iyz2: f64,
-    /// Standard parameter `m3` (fused functions).
-    pub m3: f64,
-    /// Standard parameter `hz3` (fused functions).
-    pub hz3: f64,
-    /// Standard parameter `ixx3` (fused functions).
-    pub ixx3: f64,
-    /// Standard parameter `iyy3` (fused functions).
-    pub iyy3: f64,
-    /// Standard parameter `izz3` (fused functions).
-    pub izz3: f64,
-    /// Standard parameter `m4` (fused functions).
-    pub m4: f64,
-    /// Standard parameter `hz4` (fused functions).
-    pub hz4: f64,
-    /// Standard parameter `ixx4` (fused functions).
-    pub ixx4: f64,
-    /// Standard parameter `iyy4` (fused functions).
-    pub iyy4: f64,
     /// Standard parameter `izz4` (fused functions).
     pub izz4: f64,
+    /// `hx2 + m2*0.375`: computed once per parameter set for the fused functions.
+    pub d0: f64,
+    /// `m3 + m4`: computed once per parameter set for the fused functions.
+    pub d1: f64,
+    /// `izz1 + 0.425*(hx1 + hx1 + m1*0.425) + 0.425*m2*0.425`: computed once per parameter set for the fused functions.
+    pub d2: f64,
+    /// `-izz4`: computed once per parameter set for the fused functions.
+    pub d3: f64,
+    /// `-9.81*(m3 + m4)`: computed once per parameter set for the fused functions.
+    pub d4: f64,
+    /// `0.425*(m3 + m4)`: computed once per parameter set for the fused functions.
+    pub d5: f64,
+    /// `izz3 + izz2 + 0.375*(hx2 + hx2 + m2*0.375) + izz4 + 0.375*0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
+    pub d6: f64,
+    /// `hx2 + m2*0.375 + 0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
+    pub d7: f64,
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -311,33 +277,16 @@ impl Constants {
         k2_2: 0.023375,
         k5_1: 0.46988749999999996,
         k8_1: 15.696000000000002,
-        m1: 9.0,
-        hx1: -1.98,
-        hz1: 0.36,
-        ixx1: 0.044399999999999974,
-        iyy1: 0.61,
-        izz1: 0.5856,
-        ixz1: 0.08320000000000001,
-        m2: 5.5,
-        hx2: -1.1,
         hy2: 0.055,
-        hz2: 0.32999999999999996,
-        ixx2: 0.04035000000000001,
-        iyy2: 0.31980000000000003,
-        izz2: 0.29555000000000003,
-        ixy2: 0.009,
-        ixz2: 0.066,
-        iyz2: -0.0032999999999999995,
-        m3: 1.2,
-        hz3: -0.18,
-        ixx3: 0.037,
-        iyy3: 0.037,
-        izz3: 0.0006,
-        m4: 0.4,
-        hz4: 0.008,
-        ixx4: 0.0005600000000000001,
-        iyy4: 0.0005600000000000001,
         izz4: 0.0003,
+        d0: 0.9624999999999999,
+        d1: 1.6,
+        d2: 1.5216625,
+        d3: -0.0003,
+        d4: -15.696000000000002,
+        d5: 0.68,
+        d6: 0.4698875,
+        d7: 1.5625,
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
@@ -345,6 +294,9 @@ impl Constants {
     /// [`Constants::try_from_parameters`] reports a change that breaks one.
     pub fn from_parameters(p: &Parameters) -> Constants {
         let s = p.standard();
+        let t0 = s[12] + s[11] * 0.375;
+        let t1 = s[22] + s[33];
+        let t2 = 0.375 * t1;
         let k0 = s[0] + 4.705882352941177 * s[1] + 5.536332179930795 * s[6]
             + 5.536332179930795 * s[10] + 1.778546712802768 * s[11]
             + 4.1522491349480966 * s[12] + 5.536332179930795 * s[17]
@@ -372,33 +324,16 @@ impl Constants {
         let k2_2 = 0.425 * k2;
         let k5_1 = 0.140625 * k5;
         let k8_1 = 9.81 * k8;
-        let m1 = s[0];
-        let hx1 = s[1];
-        let hz1 = s[3];
-        let ixx1 = s[4];
-        let iyy1 = s[5];
-        let izz1 = s[6];
-        let ixz1 = s[8];
-        let m2 = s[11];
-        let hx2 = s[12];
         let hy2 = s[13];
-        let hz2 = s[14];
-        let ixx2 = s[15];
-        let iyy2 = s[16];
-        let izz2 = s[17];
-        let ixy2 = s[18];
-        let ixz2 = s[19];
-        let iyz2 = s[20];
-        let m3 = s[22];
-        let hz3 = s[25];
-        let ixx3 = s[26];
-        let iyy3 = s[27];
-        let izz3 = s[28];
-        let m4 = s[33];
-        let hz4 = s[36];
-        let ixx4 = s[37];
-        let iyy4 = s[38];
         let izz4 = s[39];
+        let d0 = t0;
+        let d1 = t1;
+        let d2 = s[6] + 0.425 * (s[1] + (s[1] + s[0] * 0.425)) + 0.425 * (s[11] * 0.425);
+        let d3 = -s[39];
+        let d4 = -9.81 * t1;
+        let d5 = 0.425 * t1;
+        let d6 = s[28] + (s[17] + 0.375 * (s[12] + t0)) + (s[39] + 0.375 * t2);
+        let d7 = t0 + t2;
         Constants {
             k0,
             k1,
@@ -417,33 +352,16 @@ impl Constants {
             k2_2,
             k5_1,
             k8_1,
-            m1,
-            hx1,
-            hz1,
-            ixx1,
-            iyy1,
-            izz1,
-            ixz1,
-            m2,
-            hx2,
             hy2,
-            hz2,
-            ixx2,
-            iyy2,
-            izz2,
-            ixy2,
-            ixz2,
-            iyz2,
-            m3,
-            hz3,
-            ixx3,
-            iyy3,
-            izz3,
-            m4,
-            hz4,
-            ixx4,
-            iyy4,
             izz4,
+            d0,
+            d1,
+            d2,
+            d3,
+            d4,
+            d5,
+            d6,
+            d7,
         }
     }
     /// [`Constants::from_parameters`], after checking that the parameters keep the
@@ -518,79 +436,68 @@ pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 }
 /// The gravity torques g(q): what the motors supply to hold the arm still.
 ///
-/// Generated: 0 multiplications, 1 additions, 0 trigonometric evaluations.
+/// Generated: 0 multiplications, 0 additions, 0 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
-    [0.0, 0.0, -k.k8_1, 0.0]
+    [0.0, 0.0, k.d4, 0.0]
 }
 /// The Coriolis and centrifugal torques b(q, qd) = B [qd qd] + C [qd^2], by a customized recursive Newton-Euler pass.
 ///
-/// Generated: 17 multiplications, 10 additions, 2 trigonometric evaluations.
+/// Generated: 16 multiplications, 8 additions, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = k.hx2 + k.m2 * 0.375;
-    let t1 = k.m3 + k.m4;
-    let t2 = 0.425 * (qd[0] * qd[0]);
-    let t3 = qd[0] + qd[1];
-    let t4 = c2 * t2;
-    let t5 = s2 * t2;
-    let t6 = t3 * t3;
-    let t7 = t1 * t5;
-    let t8 = 0.375 * t7 + (t0 * t5 - k.hy2 * t4);
+    let t0 = 0.425 * (qd[0] * qd[0]);
+    let t1 = qd[0] + qd[1];
+    let t2 = c2 * t0;
+    let t3 = s2 * t0;
+    let t4 = t1 * t1;
+    let t5 = k.d1 * t3;
+    let t6 = 0.375 * t5 + (k.d0 * t3 - k.hy2 * t2);
     [
-        t8 + 0.425 * (c2 * (t7 + k.hy2 * t6) - s2 * (t1 * (t4 + 0.375 * t6) + t0 * t6)),
-        t8,
+        t6
+            + 0.425
+                * (c2 * (t5 + k.hy2 * t4) - s2 * (k.d1 * (t2 + 0.375 * t4) + k.d0 * t4)),
+        t6,
         0.0,
         0.0,
     ]
 }
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
-/// Generated: 30 multiplications, 27 additions, 2 trigonometric evaluations.
+/// Generated: 20 multiplications, 14 additions, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = k.hx2 + k.m2 * 0.375;
-    let t1 = k.m3 + k.m4;
-    let t2 = -k.izz4;
-    let t3 = 0.375 * t1;
-    let t4 = k.izz3 + (k.izz2 + 0.375 * (k.hx2 + t0)) + (k.izz4 + 0.375 * t3);
-    let t5 = c2 * (t0 + t3) + k.hy2 * s2;
-    let t6 = t4 + 0.425 * t5;
-    let t7 = 0.425 * (qd[0] * qd[0]);
-    let t8 = qd[0] + qd[1];
-    let t9 = c2 * t7;
-    let t10 = s2 * t7;
-    let t11 = t8 * t8;
-    let t12 = t1 * t10;
-    let t13 = 0.375 * t12 + (t0 * t10 - k.hy2 * t9);
+    let t0 = c2 * k.d7 + k.hy2 * s2;
+    let t1 = k.d6 + 0.425 * t0;
+    let t2 = 0.425 * (qd[0] * qd[0]);
+    let t3 = qd[0] + qd[1];
+    let t4 = c2 * t2;
+    let t5 = s2 * t2;
+    let t6 = t3 * t3;
+    let t7 = k.d1 * t5;
+    let t8 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
     Dynamics {
         mass_matrix: [
-            [
-                k.izz1 + 0.425 * (k.hx1 + (k.hx1 + k.m1 * 0.425))
-                    + 0.425 * (k.m2 * 0.425) + (t4 + 0.425 * (t5 + (0.425 * t1 + t5))),
-                t6,
-                0.0,
-                t2,
-            ],
-            [t6, t4, 0.0, t2],
-            [0.0, 0.0, t1, 0.0],
-            [t2, t2, 0.0, k.izz4],
+            [k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))), t1, 0.0, k.d3],
+            [t1, k.d6, 0.0, k.d3],
+            [0.0, 0.0, k.d1, 0.0],
+            [k.d3, k.d3, 0.0, k.izz4],
         ],
         bias: [
-            t13
+            t8
                 + 0.425
-                    * (c2 * (t12 + k.hy2 * t11)
-                        - s2 * (t1 * (t9 + 0.375 * t11) + t0 * t11)),
-            t13,
+                    * (c2 * (t7 + k.hy2 * t6)
+                        - s2 * (k.d1 * (t4 + 0.375 * t6) + k.d0 * t6)),
+            t8,
             0.0,
             0.0,
         ],
-        gravity: [0.0, 0.0, -9.81 * t1, 0.0],
+        gravity: [0.0, 0.0, k.d4, 0.0],
     }
 }
 /// The end-effector pose (tool included) in the base frame.
@@ -720,80 +627,68 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
 }
 /// A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
 ///
-/// Generated: 52 multiplications, 46 additions, 6 trigonometric evaluations.
+/// Generated: 42 multiplications, 33 additions, 6 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
     let (s4, c4) = libm::sincos(q[3]);
-    let t0 = k.hx2 + k.m2 * 0.375;
-    let t1 = k.m3 + k.m4;
-    let t2 = -k.izz4;
-    let t3 = 0.375 * t1;
-    let t4 = k.izz3 + (k.izz2 + 0.375 * (k.hx2 + t0)) + (k.izz4 + 0.375 * t3);
-    let t5 = c2 * (t0 + t3) + k.hy2 * s2;
-    let t6 = t4 + 0.425 * t5;
-    let t7 = 0.425 * (qd[0] * qd[0]);
-    let t8 = qd[0] + qd[1];
-    let t9 = c2 * t7;
-    let t10 = s2 * t7;
-    let t11 = t8 * t8;
-    let t12 = t9 + 0.375 * t11;
-    let t13 = c4 * t12 + s4 * t10;
-    let t14 = s4 * t12 - c4 * t10;
-    let t15 = t1 * t10;
-    let t16 = 0.375 * t15 + (t0 * t10 - k.hy2 * t9);
-    let t17 = c1 * 0.425;
-    let t18 = s1 * 0.425;
-    let t19 = c1 * c2;
-    let t20 = s1 * s2;
-    let t21 = t19 - t20;
-    let t22 = c1 * s2 + s1 * c2;
-    let t23 = t17 + 0.375 * t21;
-    let t24 = t18 + 0.375 * t22;
-    let t25 = t20 - t19;
-    let t26 = s4 * t22;
-    let t27 = c4 * t22;
-    let t28 = c4 * t21 + t26;
-    let t29 = t27 - s4 * t21;
-    let t30 = t27 + s4 * t25;
-    let t31 = c4 * t25 - t26;
+    let t0 = c2 * k.d7 + k.hy2 * s2;
+    let t1 = k.d6 + 0.425 * t0;
+    let t2 = 0.425 * (qd[0] * qd[0]);
+    let t3 = qd[0] + qd[1];
+    let t4 = c2 * t2;
+    let t5 = s2 * t2;
+    let t6 = t3 * t3;
+    let t7 = t4 + 0.375 * t6;
+    let t8 = c4 * t7 + s4 * t5;
+    let t9 = s4 * t7 - c4 * t5;
+    let t10 = k.d1 * t5;
+    let t11 = 0.375 * t10 + (k.d0 * t5 - k.hy2 * t4);
+    let t12 = c1 * 0.425;
+    let t13 = s1 * 0.425;
+    let t14 = c1 * c2;
+    let t15 = s1 * s2;
+    let t16 = t14 - t15;
+    let t17 = c1 * s2 + s1 * c2;
+    let t18 = t12 + 0.375 * t16;
+    let t19 = t13 + 0.375 * t17;
+    let t20 = t15 - t14;
+    let t21 = s4 * t17;
+    let t22 = c4 * t17;
+    let t23 = c4 * t16 + t21;
+    let t24 = t22 - s4 * t16;
+    let t25 = t22 + s4 * t20;
+    let t26 = c4 * t20 - t21;
     All {
         dynamics: Dynamics {
             mass_matrix: [
-                [
-                    k.izz1 + 0.425 * (k.hx1 + (k.hx1 + k.m1 * 0.425))
-                        + 0.425 * (k.m2 * 0.425)
-                        + (t4 + 0.425 * (t5 + (0.425 * t1 + t5))),
-                    t6,
-                    0.0,
-                    t2,
-                ],
-                [t6, t4, 0.0, t2],
-                [0.0, 0.0, t1, 0.0],
-                [t2, t2, 0.0, k.izz4],
+                [k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))), t1, 0.0, k.d3],
+                [t1, k.d6, 0.0, k.d3],
+                [0.0, 0.0, k.d1, 0.0],
+                [k.d3, k.d3, 0.0, k.izz4],
             ],
             bias: [
-                t16 + 0.425 * (c2 * (t15 + k.hy2 * t11) - s2 * (t1 * t12 + t0 * t11)),
-                t16,
+                t11 + 0.425 * (c2 * (t10 + k.hy2 * t6) - s2 * (k.d1 * t7 + k.d0 * t6)),
+                t11,
                 0.0,
                 0.0,
             ],
-            gravity: [0.0, 0.0, -9.81 * t1, 0.0],
+            gravity: [0.0, 0.0, k.d4, 0.0],
         },
         kinematics: Kinematics {
-            position: [t23, t24, 0.35 - q[2] + -0.05 + -0.08],
-            rotation: [[t28, t29, 0.0], [t30, t31, 0.0], [0.0, 0.0, -1.0]],
+            position: [t18, t19, 0.35 - q[2] + -0.05 + -0.08],
+            rotation: [[t23, t24, 0.0], [t25, t26, 0.0], [0.0, 0.0, -1.0]],
             jacobian: [
-                [-t24, t18 - t24, 0.0, 0.0],
-                [t23, t23 - t17, 0.0, 0.0],
+                [-t19, t13 - t19, 0.0, 0.0],
+                [t18, t18 - t12, 0.0, 0.0],
                 [0.0, 0.0, -1.0, 0.0],
                 [0.0, 0.0, 0.0, 0.0],
                 [0.0, 0.0, 0.0, 0.0],
                 [1.0, 1.0, 0.0, -1.0],
             ],
-            jdot_qdot: [t14 * t29 - t13 * t28, t14 * t31 - t13 * t30, 0.0, 0.0, 0.0, 0.0],
+            jdot_qdot: [t9 * t24 - t8 * t23, t9 * t26 - t8 * t25, 0.0, 0.0, 0.0, 0.0],
         },
     }
 }

@@ -126,6 +126,12 @@ pub(super) struct Chain {
 
 impl Chain {
     pub(super) fn new(robot: &Robot, g: &mut Graph) -> Chain {
+        let qd: Vec<Id> = (0..robot.dof()).map(|i| g.input(Input::Qd(i))).collect();
+        Self::with_velocities(robot, g, &qd)
+    }
+
+    /// The chain with the joint velocities given as nodes (literals for unit-velocity passes).
+    pub(super) fn with_velocities(robot: &Robot, g: &mut Graph, qd: &[Id]) -> Chain {
         let j = &robot.joints;
         let n = j.len();
         assert!(n > 0 && robot.links.len() == n, "a chain needs as many links as joints, at least one");
@@ -136,7 +142,7 @@ impl Chain {
                     JointKind::Revolute => Motion::Revolute(Trig { c: g.input(Input::Cos(i)), s: g.input(Input::Sin(i)) }),
                     JointKind::Prismatic => Motion::Prismatic(g.input(Input::Q(i))),
                 };
-                ChainJoint { motion, qd: g.input(Input::Qd(i)), tree: Rigid::new(g, &tree) }
+                ChainJoint { motion, qd: qd[i], tree: Rigid::new(g, &tree) }
             })
             .collect();
         let after = j.iter().map(|jt| Rigid::new(g, &jt.after)).collect();

@@ -32,12 +32,14 @@
 //!   Jacobian uses the joint axes and origins of the forward kinematics in base axes.
 
 mod chain;
+mod christoffel;
 mod crba;
 mod inertia;
 mod kinematics;
 mod rnea;
 mod vector;
 
+pub use christoffel::coriolis_and_centrifugal;
 pub use kinematics::kinematics;
 
 use crate::graph::{Graph, Id, Input, Node, OpCount};
