@@ -93,6 +93,7 @@ impl Builder {
             let robot = loaded.robot;
             let source = table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
             let generated = generate(&robot, &source).map_err(|source| Error::Generate { table: table.clone(), source })?;
+            say_progress(table, &generated.report);
             let module = module_name(table);
             let code = out_dir.join(format!("{module}.rs"));
             let report_path = out_dir.join(format!("{module}.report.json"));
@@ -112,4 +113,21 @@ fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         return Ok(());
     }
     std::fs::write(path, bytes).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+}
+
+/// Generations this long are worth a line in the build output.
+const NOTICEABLE_SECONDS: f64 = 3.0;
+
+/// One line for a generation that took long enough to notice, or that gave up the symbolic
+/// expansion (so that a slow or different build says why).
+fn say_progress(table: &Path, report: &Report) {
+    let seconds = report.generation_seconds;
+    if seconds >= NOTICEABLE_SECONDS || report.akb != "derived" {
+        let akb = if report.akb == "derived" {
+            format!("symbolic derivation {:.2} s", report.derivation_seconds)
+        } else {
+            format!("AKB {}", report.akb)
+        };
+        crate::symbolic::worker::say(&format!("{}: {} joints generated in {seconds:.2} s ({akb})", table.display(), report.dof));
+    }
 }

@@ -17,6 +17,10 @@ pub enum GenerateError {
     /// The Symbolica worker could not run the job (lock file, thread).
     #[error(transparent)]
     Worker(#[from] WorkerError),
+    /// A derivation asked to run without a budget did not finish within one (not reached).
+    /// The derivation's A(q) is too large for its Christoffel symbols to be derived.
+    #[error("{0}")]
+    Budget(String),
 }
 
 /// Why [`Builder::generate`](crate::Builder::generate) failed.

@@ -106,3 +106,23 @@ fn urdf_defined_arms_generate_code_as_compact_as_dh() {
         }
     }
 }
+
+/// Chains the symbolic expansion cannot afford (twisted frames, many joints) give up AKB within
+/// its budget, say so in the report, and are built by the fused backend alone; an affordable one
+/// keeps the AKB functions where they are shorter.
+#[test]
+fn long_and_twisted_chains_fall_back_to_the_fused_backend() {
+    for (n, twisted) in [(6, true), (7, true), (12, false)] {
+        let robot = Robot::from_toml_str(&common::chain_table(n, twisted)).unwrap().robot;
+        let report = generate(&robot, "chain.toml").unwrap().report;
+        assert!(report.akb.starts_with("not used: the symbolic expansion went over its budget"), "{n} joints: {}", report.akb);
+        assert!(report.function(AKB_TOTAL).is_none());
+        for f in &report.functions {
+            assert_eq!(f.backend, Some(codegen::generate::catalogue::Backend::Fused), "{n} joints: {}", f.name);
+        }
+    }
+    let robot = Robot::from_toml_str(&common::chain_table(6, false)).unwrap().robot;
+    let report = generate(&robot, "chain.toml").unwrap().report;
+    assert_eq!(report.akb, "derived");
+    assert!(report.functions.iter().any(|f| f.backend == Some(codegen::generate::catalogue::Backend::Akb)));
+}

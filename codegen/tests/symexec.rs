@@ -310,3 +310,28 @@ fn operation_counts() {
         }
     }
 }
+
+/// B and C from Newton-Euler passes at unit velocities equal the numeric Christoffel matrices.
+fn coriolis_and_centrifugal_match<const N: usize>(name: &str, robot: &Robot) {
+    let mut g = Graph::new();
+    let mut param = symexec::table_parameters(robot, &mut g, true);
+    let (b, c) = symexec::coriolis_and_centrifugal(robot, &mut g, &mut param);
+    let model = Model::<N>::new(robot).unwrap();
+    let mut rng = SmallRng::seed_from_u64(5);
+    let (b_ids, c_ids): (Vec<Id>, Vec<Id>) = (b.iter().flatten().copied().collect(), c.iter().flatten().copied().collect());
+    for _ in 0..200 {
+        let (q, _) = random_state::<N>(robot, &mut rng);
+        let input = symexec::input_values(robot, q.as_slice(), &[0.0; N]);
+        let coriolis = model.coriolis_matrix(&q);
+        let b_ref: Vec<f64> = (0..N).flat_map(|i| coriolis.row(i).collect::<Vec<_>>()).collect();
+        assert_close(&format!("{name}: B at q = {q:?}"), &g.eval(&b_ids, &input), &b_ref);
+        let centrifugal = model.centrifugal_matrix(&q);
+        let c_ref: Vec<f64> = (0..N).flat_map(|i| (0..N).map(move |j| (i, j))).map(|(i, j)| centrifugal[(i, j)]).collect();
+        assert_close(&format!("{name}: C at q = {q:?}"), &g.eval(&c_ids, &input), &c_ref);
+    }
+}
+
+#[test]
+fn coriolis_and_centrifugal_from_unit_velocities() {
+    on_every_table!(coriolis_and_centrifugal_match);
+}

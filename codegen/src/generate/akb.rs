@@ -18,7 +18,7 @@ use crate::graph::{Graph, Id, Input};
 use crate::model::{JointKind, Robot};
 use crate::symbolic::constants::{Combined, Term, coefficient_text, form_formula};
 use crate::symbolic::trig::{LinearForm, TrigSum};
-use crate::symbolic::{self, Derived, worker};
+use crate::symbolic::{self, Derived, OverBudget, worker};
 use std::time::Instant;
 
 /// What the AKB backend built: A, B, C and g on one graph, and the constants they read.
@@ -40,9 +40,34 @@ pub struct Akb {
     pub vanished_terms: usize,
     /// Seconds spent in the Symbolica derivation, both bases.
     pub derivation_seconds: f64,
+    /// The chosen basis's expansion work (see [`symbolic::BUDGET`]).
+    pub work: u64,
 }
 
 impl Akb {
+    /// The backend when the expansion was given up: it builds nothing.
+    pub fn unavailable() -> Akb {
+        Akb {
+            graph: Graph::new(),
+            mass_matrix: Vec::new(),
+            coriolis_matrix: Vec::new(),
+            centrifugal_matrix: Vec::new(),
+            gravity: Vec::new(),
+            angles: Vec::new(),
+            slots: Vec::new(),
+            vanished: Vec::new(),
+            terms: TermCounts::default(),
+            vanished_terms: 0,
+            derivation_seconds: 0.0,
+            work: 0,
+        }
+    }
+
+    /// Whether the backend built its functions.
+    pub fn is_available(&self) -> bool {
+        !self.mass_matrix.is_empty()
+    }
+
     /// The graph nodes of a quantity this backend knows.
     pub fn quantity(&self, name: &str) -> Option<&[Id]> {
         Some(match name {
@@ -59,38 +84,43 @@ impl Akb {
         [&self.mass_matrix, &self.coriolis_matrix, &self.centrifugal_matrix, &self.gravity].into_iter().flatten().copied().collect()
     }
 
-    fn operations(&self) -> usize {
+    /// A, B, C and g together, shared subexpressions counted once.
+    pub fn operations(&self) -> usize {
         self.graph.count(&self.outputs()).arithmetic()
     }
 }
 
-/// Builds the AKB forms of `robot` (validated) on the Symbolica thread, in the better basis.
-pub fn build(robot: &Robot) -> Result<Akb, GenerateError> {
+/// Builds the AKB forms of `robot` (validated) on the Symbolica thread, in the better basis; or
+/// why the expansion was given up (a chain whose frames are not axis-aligned, a long chain):
+/// then the fused backend builds every function.
+pub fn build(robot: &Robot) -> Result<Result<Akb, OverBudget>, GenerateError> {
     let robot = robot.clone();
     Ok(worker::on_symbolica_thread(move || build_here(&robot), &worker::say_waiting)?)
 }
 
-fn build_here(robot: &Robot) -> Akb {
+fn build_here(robot: &Robot) -> Result<Akb, OverBudget> {
     let (plain, sums) = (symbolic::joint_angles(robot), symbolic::angle_sums(robot));
     let mut seconds = 0.0;
     let mut best = build_basis(robot, plain.clone(), &mut seconds);
     if sums != plain {
         let candidate = build_basis(robot, sums, &mut seconds);
         // Ties keep the angle sums: fewer distinct trigonometric inputs.
-        if candidate.operations() <= best.operations() {
-            best = candidate;
-        }
+        best = match (best, candidate) {
+            (Ok(b), Ok(c)) => Ok(if c.operations() <= b.operations() { c } else { b }),
+            (Ok(b), Err(_)) => Ok(b),
+            (Err(_), c) => c,
+        };
     }
-    best.derivation_seconds = seconds;
-    best
+    best.map(|b| Akb { derivation_seconds: seconds, ..b })
 }
 
-/// Derives, combines and builds the graph in one trigonometric basis; adds the derivation time
-/// to `seconds`.
-fn build_basis(robot: &Robot, angles: Vec<Vec<usize>>, seconds: &mut f64) -> Akb {
+/// Derives, combines and builds the graph in one trigonometric basis, within the expansion's
+/// budget; adds the derivation time to `seconds`.
+fn build_basis(robot: &Robot, angles: Vec<Vec<usize>>, seconds: &mut f64) -> Result<Akb, OverBudget> {
     let start = Instant::now();
-    let derived = symbolic::derive_here(robot, angles);
+    let derived = symbolic::derive_here(robot, angles, symbolic::BUDGET);
     *seconds += start.elapsed().as_secs_f64();
+    let derived = derived?;
     let elements = Elements::combine(&derived);
     let prismatic: Vec<bool> = derived.kinds.iter().map(|k| *k == JointKind::Prismatic).collect();
     let mut builder = GraphBuilder { graph: Graph::new(), variants: Vec::new(), constants: elements.combined.constants.len(), prismatic };
@@ -100,7 +130,7 @@ fn build_basis(robot: &Robot, angles: Vec<Vec<usize>>, seconds: &mut f64) -> Akb
     let gravity = builder.elements(elements.g.iter());
     let slots = slots(&elements.combined, &builder.variants);
     let vanished = elements.combined.vanished_forms.iter().map(check).collect();
-    Akb {
+    Ok(Akb {
         graph: builder.graph,
         mass_matrix,
         coriolis_matrix,
@@ -112,7 +142,8 @@ fn build_basis(robot: &Robot, angles: Vec<Vec<usize>>, seconds: &mut f64) -> Akb
         terms: elements.term_counts(),
         vanished_terms: elements.combined.vanished,
         derivation_seconds: 0.0,
-    }
+        work: derived.work,
+    })
 }
 
 /// The combined terms of every element of A, B, C and g.

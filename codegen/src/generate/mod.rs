@@ -39,7 +39,10 @@ pub struct Generated {
 pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError> {
     robot.validate().map_err(GenerateError::Invalid)?;
     let start = Instant::now();
-    let akb = akb::build(robot)?;
+    let (akb, akb_stopped) = match akb::build(robot)? {
+        Ok(akb) => (akb, None),
+        Err(over) => (Akb::unavailable(), Some(over)),
+    };
     let fused = Fused::build(robot);
     let plan = Plan::new(robot, &akb, &fused);
     let table = constant_table(robot, &akb, &fused, &plan);
@@ -61,6 +64,7 @@ pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError>
     let derived = Derived { graph: &fused.graph, nodes: &plan.derived };
     let code = module_code(robot, source, &table, &derived, &functions)?;
     let mut report = report::build(robot, &akb, &table, &functions);
+    report.akb = akb_stopped.map_or_else(|| "derived".to_string(), |over| format!("not used: {over}"));
     report.generation_seconds = start.elapsed().as_secs_f64();
     Ok(Generated { code, report })
 }
@@ -92,7 +96,8 @@ fn choose(f: &Function, akb: &Akb, fused: &Fused) -> (Backend, Vec<Id>) {
         Backend::Akb => akb.graph.count(outputs).arithmetic(),
         Backend::Fused => runtime_operations(&fused.graph, outputs),
     };
-    let candidates = f.backends.iter().map(|&b| (b, outputs(f, b, akb, fused)));
+    let available = f.backends.iter().filter(|&&b| b != Backend::Akb || akb.is_available());
+    let candidates = available.map(|&b| (b, outputs(f, b, akb, fused)));
     let mut best: Option<(usize, Backend, Vec<Id>)> = None;
     for (backend, outs) in candidates {
         let c = cost(backend, &outs);
@@ -181,7 +186,7 @@ mod tests {
     #[test]
     fn every_function_gets_its_outputs() {
         for (name, robot) in crate::fleet::tables().into_iter().filter(|(n, _)| n == "planar-2r.toml" || n == "scara.toml") {
-            let (akb, fused) = (akb::build(&robot).unwrap(), Fused::build(&robot));
+            let (akb, fused) = (akb::build(&robot).unwrap().unwrap(), Fused::build(&robot));
             for f in &FUNCTIONS {
                 for &backend in f.backends {
                     assert_eq!(outputs(f, backend, &akb, &fused).len(), f.value.len(robot.dof()), "{name}: {} by {backend:?}", f.name);

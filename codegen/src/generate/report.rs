@@ -16,6 +16,9 @@ pub struct Report {
     /// The trigonometric basis of the AKB functions: `"angle sums"` (s23 = sin(q2 + q3) for
     /// parallel axes) or `"joint angles"`.
     pub basis: &'static str,
+    /// `"derived"`, or why the AKB expansion was given up (then the fused backend builds every
+    /// function).
+    pub akb: String,
     pub functions: Vec<FunctionReport>,
     /// Trigonometric-monomial terms of the AKB forms (after combining, zeros removed).
     pub terms: TermCounts,
@@ -83,8 +86,10 @@ pub(super) fn build(
             FunctionReport { name: f.spec.name.to_string(), backend: Some(f.backend), operations: counts.arithmetic(), counts }
         })
         .collect();
-    let total = akb.graph.count(&akb.outputs());
-    reports.push(FunctionReport { name: AKB_TOTAL.to_string(), backend: None, operations: total.arithmetic(), counts: total });
+    if akb.is_available() {
+        let total = akb.graph.count(&akb.outputs());
+        reports.push(FunctionReport { name: AKB_TOTAL.to_string(), backend: None, operations: total.arithmetic(), counts: total });
+    }
     let combined = table.slots.iter().filter(|s| matches!(s.formula, super::constant_table::Formula::Linear(_)));
     Report {
         robot: robot.name.clone(),
@@ -92,6 +97,7 @@ pub(super) fn build(
         derivation_seconds: akb.derivation_seconds,
         generation_seconds: 0.0,
         basis: if akb.angles.iter().any(|a| a.len() > 1) { "angle sums" } else { "joint angles" },
+        akb: String::new(),
         functions: reports,
         terms: akb.terms.clone(),
         constants: combined.map(|s| ConstantReport { name: s.name.clone(), formula: s.formula_text.clone(), value: s.value }).collect(),

@@ -17,6 +17,7 @@
 mod joint;
 #[cfg(feature = "mesh")]
 pub mod mesh;
+pub mod synthetic;
 mod table;
 mod urdf;
 mod validate;

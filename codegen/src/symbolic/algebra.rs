@@ -17,6 +17,9 @@ pub(super) type Poly = MultivariatePolynomial<RationalField, u8>;
 
 pub(super) struct Algebra {
     pub(super) zero: Poly,
+    /// Term products done so far (the work of schoolbook multiplication), against `budget`.
+    work: std::cell::Cell<u64>,
+    budget: u64,
     kinds: Vec<JointKind>,
     angles: Vec<Vec<usize>>,
 }
@@ -28,7 +31,9 @@ pub(super) struct SymTransform {
 }
 
 impl Algebra {
-    pub(super) fn new(kinds: &[JointKind], angles: Vec<Vec<usize>>) -> Self {
+    /// An algebra whose products stop (giving zero) once `budget` term products are done; the
+    /// caller checks [`Algebra::over_budget`] and discards the result.
+    pub(super) fn new(kinds: &[JointKind], angles: Vec<Vec<usize>>, budget: u64) -> Self {
         let names: Vec<String> = (0..kinds.len())
             .flat_map(|i| match kinds[i] {
                 JointKind::Revolute => [format!("s{}", i + 1), format!("c{}", i + 1)],
@@ -36,7 +41,41 @@ impl Algebra {
             })
             .collect();
         let vars: Vec<_> = names.iter().map(|n| symbol!(n).into()).collect();
-        Algebra { zero: Poly::new(&Q, None, Arc::new(vars)), kinds: kinds.to_vec(), angles }
+        Algebra { zero: Poly::new(&Q, None, Arc::new(vars)), work: std::cell::Cell::new(0), budget, kinds: kinds.to_vec(), angles }
+    }
+
+    /// `a * b`, counted against the budget: the expansion of a chain whose frames are not
+    /// axis-aligned grows exponentially with its length, and this is where it shows. The work of
+    /// a product is its term products, weighted by the size of the coefficients (twisted frames
+    /// bring long rationals, whose products cost far more than those of small integers).
+    pub(super) fn mul(&self, a: &Poly, b: &Poly) -> Poly {
+        if self.over_budget() {
+            return self.zero.clone();
+        }
+        let terms = (a.nterms() as u64).saturating_mul(b.nterms() as u64);
+        let weight = 1 + coefficient_digits(a).saturating_mul(coefficient_digits(b)) / 256;
+        self.work.set(self.work.get().saturating_add(terms.saturating_mul(weight)));
+        if self.over_budget() { self.zero.clone() } else { a * b }
+    }
+
+    /// Term products done so far.
+    pub(super) fn work(&self) -> u64 {
+        self.work.get()
+    }
+
+    pub(super) fn over_budget(&self) -> bool {
+        self.work.get() > self.budget
+    }
+
+    /// `a x b`.
+    pub(super) fn cross(&self, a: &[Poly; 3], b: &[Poly; 3]) -> [Poly; 3] {
+        let m = |x: &Poly, y: &Poly| self.mul(x, y);
+        [&m(&a[1], &b[2]) - &m(&a[2], &b[1]), &m(&a[2], &b[0]) - &m(&a[0], &b[2]), &m(&a[0], &b[1]) - &m(&a[1], &b[0])]
+    }
+
+    /// `a . b`.
+    pub(super) fn dot3(&self, a: &[Poly; 3], b: &[Poly; 3]) -> Poly {
+        &(&self.mul(&a[0], &b[0]) + &self.mul(&a[1], &b[1])) + &self.mul(&a[2], &b[2])
     }
 
     pub(super) fn constant(&self, x: f64) -> Poly {
@@ -65,7 +104,7 @@ impl Algebra {
                 let (mut s, mut c) = (self.var(2 * i), self.var(2 * i + 1));
                 if self.angles[i].len() > 1 {
                     let (sp, cp) = (self.var(2 * i - 2), self.var(2 * i - 1));
-                    (s, c) = (&(&s * &cp) - &(&c * &sp), &(&c * &cp) + &(&s * &sp));
+                    (s, c) = (&self.mul(&s, &cp) - &self.mul(&c, &sp), &self.mul(&c, &cp) + &self.mul(&s, &sp));
                 }
                 t.r[0][0] = c.clone();
                 t.r[0][1] = -s.clone();
@@ -109,7 +148,7 @@ impl Algebra {
             let mut acc = self.zero.clone();
             for k in 0..3 {
                 if !row[k].is_zero() {
-                    acc = &acc + &(&row[k] * &col(k));
+                    acc = &acc + &self.mul(&row[k], &col(k));
                 }
             }
             acc
@@ -129,10 +168,8 @@ impl Algebra {
     }
 }
 
-pub(super) fn cross(a: &[Poly; 3], b: &[Poly; 3]) -> [Poly; 3] {
-    [&(&a[1] * &b[2]) - &(&a[2] * &b[1]), &(&a[2] * &b[0]) - &(&a[0] * &b[2]), &(&a[0] * &b[1]) - &(&a[1] * &b[0])]
-}
-
-pub(super) fn dot3(a: &[Poly; 3], b: &[Poly; 3]) -> Poly {
-    &(&(&a[0] * &b[0]) + &(&a[1] * &b[1])) + &(&a[2] * &b[2])
+/// The length of a polynomial's first coefficient written out: a cheap, deterministic measure
+/// of how long its rationals are.
+fn coefficient_digits(p: &Poly) -> u64 {
+    p.into_iter().next().map_or(1, |t| t.coefficient.to_string().len() as u64)
 }

@@ -4,13 +4,15 @@
 // Index loops over (symmetric) matrices read as the formulas they implement.
 #![allow(clippy::needless_range_loop)]
 
-use super::algebra::{Algebra, Poly, SymTransform, cross, dot3};
+use super::OverBudget;
+use super::algebra::{Algebra, Poly, SymTransform};
 use super::trig::TrigSum;
 use crate::model::{JointKind, Robot, Transform};
 use crate::parameters::{LinkParameter, index};
 
-/// A(q) (both triangles filled) and V(q), reduced modulo `s^2 + c^2 - 1`.
-pub(super) fn mass_matrix_and_potential(alg: &Algebra, robot: &Robot) -> (Vec<Vec<TrigSum>>, TrigSum) {
+/// A(q) (both triangles filled) and V(q), reduced modulo `s^2 + c^2 - 1`; or where the
+/// expansion went over the algebra's budget.
+pub(super) fn mass_matrix_and_potential(alg: &Algebra, robot: &Robot) -> Result<(Vec<Vec<TrigSum>>, TrigSum), OverBudget> {
     let n = robot.dof();
     let kinds: Vec<JointKind> = robot.joints.iter().map(|j| j.kind).collect();
     let local = local_transforms(alg, robot);
@@ -22,6 +24,9 @@ pub(super) fn mass_matrix_and_potential(alg: &Algebra, robot: &Robot) -> (Vec<Ve
         let (v, w) = link_jacobians(alg, robot, &local, i);
         add_link_inertia(alg, &mut a, i, &v, &w);
         add_link_potential(alg, &mut potential, i, &world, robot);
+        if alg.over_budget() {
+            return Err(OverBudget { stage: format!("the inertia of link {}", i + 1), work: alg.work() });
+        }
     }
     for j in 0..n {
         for k in j..n {
@@ -29,7 +34,7 @@ pub(super) fn mass_matrix_and_potential(alg: &Algebra, robot: &Robot) -> (Vec<Ve
             a[k][j] = a[j][k].clone();
         }
     }
-    (a, potential.reduce(&kinds))
+    Ok((a, potential.reduce(&kinds)))
 }
 
 /// `T(i-1, i) = before * joint(q) * after` for every joint.
@@ -56,7 +61,7 @@ fn link_jacobians(alg: &Algebra, robot: &Robot, local: &[SymTransform], i: usize
             JointKind::Revolute => {
                 // R_rel^T (e_z x p_rel), with e_z x p = (-p_y, p_x, 0).
                 let zp = [-rel.p[1].clone(), rel.p[0].clone(), alg.zero.clone()];
-                v.push(std::array::from_fn(|a| dot3(&[rel.r[0][a].clone(), rel.r[1][a].clone(), rel.r[2][a].clone()], &zp)));
+                v.push(std::array::from_fn(|a| alg.dot3(&[rel.r[0][a].clone(), rel.r[1][a].clone(), rel.r[2][a].clone()], &zp)));
                 w.push(z_in_i);
             }
             JointKind::Prismatic => {
@@ -75,15 +80,15 @@ fn add_link_inertia(alg: &Algebra, a: &mut [Vec<TrigSum>], i: usize, v: &[[Poly;
     for j in 0..=i {
         for k in j..=i {
             let e = &mut a[j][k];
-            alg.regress(e, &dot3(&v[j], &v[k]), index(i, Mass));
-            let (vw, wv) = (cross(&v[j], &w[k]), cross(&v[k], &w[j]));
+            alg.regress(e, &alg.dot3(&v[j], &v[k]), index(i, Mass));
+            let (vw, wv) = (alg.cross(&v[j], &w[k]), alg.cross(&v[k], &w[j]));
             for (ax, p) in [Hx, Hy, Hz].into_iter().enumerate() {
                 alg.regress(e, &(&vw[ax] + &wv[ax]), index(i, p));
             }
             for (p, x, y) in tensor {
-                let mut term = &w[j][x] * &w[k][y];
+                let mut term = alg.mul(&w[j][x], &w[k][y]);
                 if x != y {
-                    term = &term + &(&w[j][y] * &w[k][x]);
+                    term = &term + &alg.mul(&w[j][y], &w[k][x]);
                 }
                 alg.regress(e, &term, index(i, p));
             }
@@ -96,9 +101,9 @@ fn add_link_inertia(alg: &Algebra, a: &mut [Vec<TrigSum>], i: usize, v: &[[Poly;
 fn add_link_potential(alg: &Algebra, potential: &mut TrigSum, i: usize, world: &SymTransform, robot: &Robot) {
     use LinkParameter::*;
     let gravity: [Poly; 3] = std::array::from_fn(|k| alg.constant(robot.gravity[k]));
-    alg.regress(potential, &-dot3(&gravity, &world.p), index(i, Mass));
+    alg.regress(potential, &-alg.dot3(&gravity, &world.p), index(i, Mass));
     for (ax, p) in [Hx, Hy, Hz].into_iter().enumerate() {
         let column = [world.r[0][ax].clone(), world.r[1][ax].clone(), world.r[2][ax].clone()];
-        alg.regress(potential, &-dot3(&gravity, &column), index(i, p));
+        alg.regress(potential, &-alg.dot3(&gravity, &column), index(i, p));
     }
 }

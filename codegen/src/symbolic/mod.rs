@@ -28,6 +28,32 @@ use crate::parameters::PER_LINK;
 use symbolica::domains::rational::Rational;
 use trig::TrigSum;
 
+/// The work the AKB expansion may take: term products weighted by coefficient length (see
+/// `Algebra::mul`), about 0.3-1 microsecond each here. The fleet's arms take at most 25 000; a
+/// 9-joint axis-aligned chain 2.2 million (seconds, and code ten times longer than the fused
+/// backend's); a 6-joint chain with twisted frames 18 million by its fifth link. Past the
+/// budget the expansion stops and the fused backend builds every function.
+pub const BUDGET: u64 = 300_000;
+
+/// The largest A(q), in trigonometric terms, whose Christoffel symbols are derived: the fleet's
+/// arms have at most 7 000.
+pub const MAX_INERTIA_TERMS: usize = 30_000;
+
+/// Why the AKB expansion stopped.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OverBudget {
+    /// Where it was: `"the inertia of link 5"`, `"the Christoffel symbols"`.
+    pub stage: String,
+    /// The work done when it stopped (see [`BUDGET`]).
+    pub work: u64,
+}
+
+impl std::fmt::Display for OverBudget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the symbolic expansion went over its budget ({} of {BUDGET} term products) at {}", self.work, self.stage)
+    }
+}
+
 /// The derived dynamics of one robot, in AKB form.
 #[derive(Clone, Debug)]
 pub struct Derived {
@@ -44,8 +70,10 @@ pub struct Derived {
     pub centrifugal: Vec<Vec<TrigSum>>,
     /// g(q), n.
     pub gravity: Vec<TrigSum>,
-    /// The table's standard parameters, exact ([`parameters::index`] order).
+    /// The table's standard parameters, exact ([`crate::parameters::index`] order).
     pub parameters: Vec<Rational>,
+    /// The expansion's work (see [`BUDGET`]).
+    pub work: u64,
 }
 
 /// Derives A, B, C and g of a robot with the angle sums of [`angle_sums`].
@@ -54,21 +82,31 @@ pub fn derive(robot: &Robot) -> Result<Derived, GenerateError> {
 }
 
 /// Derives A, B, C and g with the given trigonometric slots (see [`Derived::angles`]), on the
-/// Symbolica thread ([`worker`]). The robot is validated first.
+/// Symbolica thread ([`worker`]), without a budget. The robot is validated first.
 pub fn derive_with_angles(robot: &Robot, angles: Vec<Vec<usize>>) -> Result<Derived, GenerateError> {
     robot.validate().map_err(GenerateError::Invalid)?;
     let robot = robot.clone();
-    Ok(worker::on_symbolica_thread(move || derive_here(&robot, angles), &worker::say_waiting)?)
+    let derived = worker::on_symbolica_thread(move || derive_here(&robot, angles, u64::MAX), &worker::say_waiting)?;
+    // Without a budget the expansion runs to the end.
+    derived.map_err(|e| GenerateError::Budget(e.to_string()))
 }
 
-/// [`derive_with_angles`] on the calling thread, which must be the Symbolica thread.
-pub(crate) fn derive_here(robot: &Robot, angles: Vec<Vec<usize>>) -> Derived {
+/// [`derive_with_angles`] on the calling thread, which must be the Symbolica thread, with at
+/// most `budget` work (see [`BUDGET`]).
+pub(crate) fn derive_here(robot: &Robot, angles: Vec<Vec<usize>>, budget: u64) -> Result<Derived, OverBudget> {
     let kinds: Vec<JointKind> = robot.joints.iter().map(|j| j.kind).collect();
-    let alg = algebra::Algebra::new(&kinds, angles.clone());
-    let (mass_matrix, potential) = lagrange::mass_matrix_and_potential(&alg, robot);
+    let alg = algebra::Algebra::new(&kinds, angles.clone(), budget);
+    let (mass_matrix, potential) = lagrange::mass_matrix_and_potential(&alg, robot)?;
+    let terms: usize = mass_matrix.iter().flatten().map(TrigSum::terms).sum();
+    if terms > MAX_INERTIA_TERMS {
+        return Err(OverBudget {
+            stage: format!("the Christoffel symbols of an A(q) of {terms} terms (at most {MAX_INERTIA_TERMS})"),
+            work: alg.work(),
+        });
+    }
     let gravity = (0..robot.dof()).map(|j| potential.derivative(j, &kinds, &angles)).collect();
     let (coriolis, centrifugal) = christoffel::coriolis_and_centrifugal(&mass_matrix, &kinds, &angles);
-    Derived { kinds, angles, mass_matrix, coriolis, centrifugal, gravity, parameters: exact_parameters(robot) }
+    Ok(Derived { kinds, angles, mass_matrix, coriolis, centrifugal, gravity, parameters: exact_parameters(robot), work: alg.work() })
 }
 
 /// For each joint, the joints whose variables its trigonometric slot sums: `[i]`, or the

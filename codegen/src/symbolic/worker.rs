@@ -64,10 +64,24 @@ fn lock_file(path: &std::path::Path, waiting: &dyn Fn(&std::path::Path)) -> Resu
     Ok(file)
 }
 
-/// The one line a caller prints while it waits: on stderr, which build scripts and the CLI keep
-/// apart from their output.
+/// The one line a caller prints while it waits (see [`say`]).
 pub fn say_waiting(path: &std::path::Path) {
-    eprintln!("waiting for another process's Symbolica work to finish (lock {})", path.display());
+    say(&format!("waiting for another process's Symbolica work to finish (lock {})", path.display()));
+}
+
+/// A progress line: a `cargo:warning` in a build script (cargo shows those; it hides a build
+/// script's stderr), stderr elsewhere (the CLI keeps its output on stdout apart).
+pub fn say(line: &str) {
+    if in_build_script() {
+        println!("cargo:warning=codegen: {line}");
+    } else {
+        eprintln!("{line}");
+    }
+}
+
+/// Cargo sets these for build scripts only.
+fn in_build_script() -> bool {
+    ["OUT_DIR", "TARGET", "NUM_JOBS"].iter().all(|v| std::env::var_os(v).is_some())
 }
 
 /// The per-user lock file: Symbolica's allowance is per user, so is the lock.

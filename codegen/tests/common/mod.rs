@@ -107,3 +107,8 @@ pub fn assert_relative(what: &str, actual: &[f64], expected: &[f64], tol: f64) {
 pub fn amax(x: &[f64]) -> f64 {
     x.iter().fold(0.0, |m, v| v.abs().max(m))
 }
+
+/// The synthetic chain of [`codegen::model::synthetic::chain_table`].
+pub fn chain_table(n: usize, twisted: bool) -> String {
+    codegen::model::synthetic::chain_table(n, twisted)
+}
