@@ -1,8 +1,9 @@
 //! The robot as a chain of joint frames on the graph: constant transforms as literals (snapped,
-//! so that right angles are exact), joint motions as `Rz(q)` or `Tz(q)`.
+//! so that right angles are exact), joint motions as `Rz(q + offset)` or `Tz(q)`.
 
+use super::frames::Frames;
 use super::inertia::Inertia;
-use super::vector::VecOps;
+use super::vector::{Signed, VecOps};
 use super::{M3, V3};
 use crate::graph::{Graph, Id, Input};
 use crate::model::{JointKind, Robot, Transform};
@@ -56,6 +57,20 @@ pub(super) struct Trig {
     pub(super) s: Id,
 }
 
+impl Trig {
+    /// `cos` and `sin` of `q_i + offset`, from those of `q_i`.
+    fn of_joint(g: &mut Graph, i: usize, offset: f64) -> Trig {
+        let (c, s) = (g.input(Input::Cos(i)), g.input(Input::Sin(i)));
+        if offset == 0.0 {
+            return Trig { c, s };
+        }
+        let (co, so) = (g.lit(snap_unit(offset.cos())), g.lit(snap_unit(offset.sin())));
+        let (cc, ss) = (g.mul(c, co), g.mul(s, so));
+        let (sc, cs) = (g.mul(s, co), g.mul(c, so));
+        Trig { c: g.minus(cc, ss), s: g.plus(sc, cs) }
+    }
+}
+
 /// The motion of one joint: `Rz(q)` or `Tz(q)` between its parent-side frame `K_i` and `J_i`.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum Motion {
@@ -67,7 +82,7 @@ pub(super) enum Motion {
 pub(super) struct ChainJoint {
     pub(super) motion: Motion,
     pub(super) qd: Id,
-    /// `K_i` in `J_(i-1)` (the base for i = 0): `after_(i-1) * before_i`.
+    /// `K_i` in `J_(i-1)` (the base for i = 0): `after_(i-1) * before_i` in the table's frames.
     pub(super) tree: Rigid,
 }
 
@@ -112,8 +127,9 @@ impl ChainJoint {
     }
 }
 
-/// The robot as joint frames: per joint the constant `tree` transform and the joint motion, the
-/// D-H frame of each link in its joint frame, and the end effector in the last joint frame.
+/// The robot as joint frames (chosen by [`Frames`]): per joint the constant `tree` transform and
+/// the joint motion, the D-H frame of each link in its joint frame, and the end effector in the
+/// last joint frame.
 pub(super) struct Chain {
     pub(super) joints: Vec<ChainJoint>,
     /// `after_i`: D-H frame i in `J_i`.
@@ -130,23 +146,23 @@ impl Chain {
         Self::with_velocities(robot, g, &qd)
     }
 
-    /// The chain with the joint velocities given as nodes (literals for unit-velocity passes).
+    /// The chain with the joint velocities given as nodes (literals for unit-velocity passes), in
+    /// the sparse joint frames of [`Frames`].
     pub(super) fn with_velocities(robot: &Robot, g: &mut Graph, qd: &[Id]) -> Chain {
-        let j = &robot.joints;
-        let n = j.len();
+        let n = robot.joints.len();
         assert!(n > 0 && robot.links.len() == n, "a chain needs as many links as joints, at least one");
+        let frames = Frames::new(robot);
         let joints = (0..n)
             .map(|i| {
-                let tree = if i == 0 { j[0].before } else { j[i - 1].after.compose(&j[i].before) };
-                let motion = match j[i].kind {
-                    JointKind::Revolute => Motion::Revolute(Trig { c: g.input(Input::Cos(i)), s: g.input(Input::Sin(i)) }),
+                let motion = match robot.joints[i].kind {
+                    JointKind::Revolute => Motion::Revolute(Trig::of_joint(g, i, frames.offsets[i])),
                     JointKind::Prismatic => Motion::Prismatic(g.input(Input::Q(i))),
                 };
-                ChainJoint { motion, qd: qd[i], tree: Rigid::new(g, &tree) }
+                ChainJoint { motion, qd: qd[i], tree: Rigid::new(g, &frames.trees[i]) }
             })
             .collect();
-        let after = j.iter().map(|jt| Rigid::new(g, &jt.after)).collect();
-        let tool = Rigid::new(g, &j[n - 1].after.compose(&robot.tool));
+        let after = frames.after.iter().map(|t| Rigid::new(g, t)).collect();
+        let tool = Rigid::new(g, &frames.tool);
         let gravity = std::array::from_fn(|k| g.lit(robot.gravity[k]));
         Chain { joints, after, tool, gravity }
     }

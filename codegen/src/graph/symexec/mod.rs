@@ -13,8 +13,10 @@
 //!   as in the numeric reference, so the motion subspace is the constant `e_z` and a joint
 //!   torque is one component of a wrench. The constant part of every transform (`after_(i-1) *
 //!   before_i`) is a literal matrix with snapped entries; D-H twists of 0, +-90 and 180 degrees
-//!   make it a signed permutation, which costs nothing. The joint motion is `Rz(q)` (4 products
-//!   per vector) or `Tz(q)`. No 6 x 6 matrix is formed.
+//!   make it a signed permutation, which costs nothing. Where the table's frames are turned about
+//!   their axes (CAD exports, URDF `rpy` on every joint), the frames are re-chosen so that only
+//!   `Tz(d) Tx(a) Rx(alpha)` is left between joints (`frames`). The joint motion is `Rz(q)` (4
+//!   products per vector) or `Tz(q)`. No 6 x 6 matrix is formed.
 //! - Parameters: the standard parameters of link i (D-H frame i) are moved into `J_i` once and
 //!   regrouped (Khalil & Kleinfinger's base-parameter grouping): the part of a link's inertia that
 //!   its own joint motion leaves unchanged moves to the parent, where it costs no run-time
@@ -34,6 +36,7 @@
 mod chain;
 mod christoffel;
 mod crba;
+mod frames;
 mod inertia;
 mod kinematics;
 mod rnea;
