@@ -1,9 +1,13 @@
 //! Generated dynamics against the numeric reference (CRBA + RNEA), for the JS-10 and the
-//! PUMA 560, in one run; and the derivation time per robot. `cargo bench --bench dynamics`.
+//! PUMA 560, over 256 rotating random states (`common`); and the generation time per robot.
+//! `cargo bench --bench dynamics`.
+
+mod common;
 
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
-use divan::{Bencher, black_box};
+use common::{rotating, states};
+use divan::Bencher;
 use js10::fleet::puma560_akb as puma;
 
 fn main() {
@@ -14,38 +18,50 @@ fn table(path: &str) -> Robot {
     Robot::from_path(format!("{}/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap().robot
 }
 
-const Q: [f64; 6] = [0.1, -0.4, 0.7, 0.2, -0.5, 0.3];
-const QD: [f64; 6] = [0.3, -0.2, 0.5, -0.1, 0.4, -0.6];
-
 macro_rules! generated_benches {
     ($group:ident, $m:path) => {
         #[divan::bench_group]
         mod $group {
             use super::*;
             use $m as m;
+            const K: m::Constants = m::Constants::TABLE;
             #[divan::bench]
             fn mass_matrix(b: Bencher) {
-                b.bench(|| m::mass_matrix(&m::Constants::TABLE, black_box(&Q)));
+                rotating(b, &states(), |s| m::mass_matrix(&K, &s.q));
             }
             #[divan::bench]
             fn coriolis_matrix(b: Bencher) {
-                b.bench(|| m::coriolis_matrix(&m::Constants::TABLE, black_box(&Q)));
+                rotating(b, &states(), |s| m::coriolis_matrix(&K, &s.q));
             }
             #[divan::bench]
             fn centrifugal_matrix(b: Bencher) {
-                b.bench(|| m::centrifugal_matrix(&m::Constants::TABLE, black_box(&Q)));
+                rotating(b, &states(), |s| m::centrifugal_matrix(&K, &s.q));
             }
             #[divan::bench]
             fn gravity(b: Bencher) {
-                b.bench(|| m::gravity(&m::Constants::TABLE, black_box(&Q)));
+                rotating(b, &states(), |s| m::gravity(&K, &s.q));
             }
             #[divan::bench]
             fn bias(b: Bencher) {
-                b.bench(|| m::bias(&m::Constants::TABLE, black_box(&Q), black_box(&QD)));
+                rotating(b, &states(), |s| m::bias(&K, &s.q, &s.qd));
+            }
+            /// b + g, as two calls.
+            #[divan::bench]
+            fn bias_and_gravity(b: Bencher) {
+                rotating(b, &states(), |s| (m::bias(&K, &s.q, &s.qd), m::gravity(&K, &s.q)));
             }
             #[divan::bench]
             fn dynamics(b: Bencher) {
-                b.bench(|| m::dynamics(&m::Constants::TABLE, black_box(&Q), black_box(&QD)));
+                rotating(b, &states(), |s| m::dynamics(&K, &s.q, &s.qd));
+            }
+            #[divan::bench]
+            fn kinematics(b: Bencher) {
+                rotating(b, &states(), |s| m::kinematics(&s.q, &s.qd));
+            }
+            /// A, b, g, the pose, J and Jdot qd: what the controller needs per cycle.
+            #[divan::bench]
+            fn all(b: Bencher) {
+                rotating(b, &states(), |s| m::all(&K, &s.q, &s.qd));
             }
         }
     };
@@ -62,26 +78,29 @@ macro_rules! numeric_benches {
             fn model() -> Model<6> {
                 Model::<6>::new(&table($path)).unwrap()
             }
+            fn vectors() -> Vec<(Vector<6>, Vector<6>)> {
+                states().iter().map(|s| (s.q.into(), s.qd.into())).collect()
+            }
             #[divan::bench]
             fn crba(b: Bencher) {
-                let (m, q) = (model(), Vector::<6>::from(Q));
-                b.bench(|| m.mass_matrix(black_box(&q)));
+                let m = model();
+                rotating(b, &vectors(), |(q, _)| m.mass_matrix(q));
             }
             #[divan::bench]
             fn rnea_bias(b: Bencher) {
-                let (m, q, qd) = (model(), Vector::<6>::from(Q), Vector::<6>::from(QD));
-                b.bench(|| m.bias(black_box(&q), black_box(&qd)));
+                let m = model();
+                rotating(b, &vectors(), |(q, qd)| m.bias(q, qd));
             }
             #[divan::bench]
             fn rnea_gravity(b: Bencher) {
-                let (m, q) = (model(), Vector::<6>::from(Q));
-                b.bench(|| m.gravity_torques(black_box(&q)));
+                let m = model();
+                rotating(b, &vectors(), |(q, _)| m.gravity_torques(q));
             }
             /// A, b and g: what the generated `dynamics` returns.
             #[divan::bench]
             fn crba_rnea(b: Bencher) {
-                let (m, q, qd) = (model(), Vector::<6>::from(Q), Vector::<6>::from(QD));
-                b.bench(|| (m.mass_matrix(black_box(&q)), m.bias(black_box(&q), black_box(&qd)), m.gravity_torques(black_box(&q))));
+                let m = model();
+                rotating(b, &vectors(), |(q, qd)| (m.mass_matrix(q), m.bias(q, qd), m.gravity_torques(q)));
             }
         }
     };
