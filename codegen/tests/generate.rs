@@ -126,3 +126,17 @@ fn long_and_twisted_chains_fall_back_to_the_fused_backend() {
     assert_eq!(report.akb, "derived");
     assert!(report.functions.iter().any(|f| f.backend == Some(codegen::generate::catalogue::Backend::Akb)));
 }
+
+/// Joint frames turned about their axes cost the fused `dynamics` less than twice the operations
+/// of the same chain with aligned frames.
+#[test]
+fn twisted_frames_cost_less_than_twice_aligned() {
+    for n in [6, 7, 12] {
+        let ops = |twisted| {
+            let robot = Robot::from_toml_str(&common::chain_table(n, twisted)).unwrap().robot;
+            generate(&robot, "chain.toml").unwrap().report.function("dynamics").unwrap().operations
+        };
+        let (aligned, twisted) = (ops(false), ops(true));
+        assert!(twisted <= 2 * aligned, "{n} joints: twisted {twisted} operations, aligned {aligned}");
+    }
+}

@@ -335,3 +335,44 @@ fn coriolis_and_centrifugal_match<const N: usize>(name: &str, robot: &Robot) {
 fn coriolis_and_centrifugal_from_unit_velocities() {
     on_every_table!(coriolis_and_centrifugal_match);
 }
+
+/// Joint frames turned about their axes, tilted axes, prismatic joints between revolute ones:
+/// the frames the fused backend re-chooses (`Tz Tx Rx` between joints, angle offsets) must give
+/// the table's dynamics and kinematics.
+fn twisted_mixed_chain() -> Robot {
+    let joints = [
+        ("revolute", "[0.1, 0.0, 0.3]", "[0.3, 0.2, 0.1]", "[0, 0, 1]"),
+        ("prismatic", "[0.0, 0.2, 0.1]", "[-0.4, 0.1, 0.7]", "[0.2, 0.3, 0.9]"),
+        ("revolute", "[0.3, -0.1, 0.0]", "[0.0, 0.0, 0.0]", "[0, 0, 1]"),
+        ("revolute", "[0.0, 0.0, 0.25]", "[1.2, -0.3, 0.5]", "[1, 0, 0]"),
+        ("prismatic", "[0.05, 0.05, 0.05]", "[0.1, 0.2, 0.3]", "[0, 1, 0]"),
+        ("revolute", "[0.1, 0.1, 0.0]", "[0.0, 0.0, 0.9]", "[0, 0, 1]"),
+    ];
+    let mut text = String::from("name = \"twisted mixed\"\nconvention = \"frames\"\nangle_unit = \"rad\"\n");
+    for (kind, xyz, rpy, axis) in joints {
+        text += &format!("[[joints]]\nkind = \"{kind}\"\norigin = {{ xyz = {xyz}, rpy = {rpy} }}\naxis = {axis}\n");
+    }
+    for i in 0..joints.len() {
+        text += &format!(
+            "[[links]]\nmass = {}\ncom = [0.02, -0.01, 0.05]\ninertia = {{ xx = 0.03, yy = 0.02, zz = 0.025, xy = 0.002, xz = -0.001, yz = 0.0005 }}\n",
+            1.0 + 0.2 * i as f64
+        );
+    }
+    text += "[tool]\ntranslation = [0.0, 0.0, 0.1]\nrpy = [0.2, 0.0, 0.0]\n";
+    Robot::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}")).robot
+}
+
+#[test]
+fn twisted_frames_match() {
+    let robot = twisted_mixed_chain();
+    for zeros in [true, false] {
+        let (g, dy, ki) = build(&robot, zeros);
+        check_dynamics::<6>("twisted mixed", &g, &dy, &robot, 500, 7);
+        check_kinematics::<6>("twisted mixed", &g, &ki, &robot, 8);
+    }
+    coriolis_and_centrifugal_match::<6>("twisted mixed", &robot);
+    let twisted = Robot::from_toml_str(&common::chain_table(7, true)).unwrap().robot;
+    let (g, dy, ki) = build(&twisted, true);
+    check_dynamics::<7>("twisted 7", &g, &dy, &twisted, 500, 9);
+    check_kinematics::<7>("twisted 7", &g, &ki, &twisted, 10);
+}
