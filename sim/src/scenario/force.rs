@@ -127,6 +127,9 @@ pub struct ForceRun {
     /// lost the sensor (force directions only damping).
     pub sensor_held_cycles: usize,
     pub sensor_lost_cycles: usize,
+    /// The wall the arm touched (its geometry; the stiffness is the final one if a fault plan
+    /// changed it).
+    pub wall: Wall,
     pub log: Log,
     pub timing: Timing,
 }
@@ -142,8 +145,9 @@ impl ForceRun {
 
 /// The force log's columns. `f_n` is the true force along the wall's normal, `f_meas` the
 /// sensor's reading along the estimated normal (0 before the impact), `phase` 0 approach, 1 force
-/// control.
-pub const COLUMNS: [&str; 20] = [
+/// control. `q1..q6` (rad) are the plant's joint positions and `f_x, f_y, f_z` (N, base axes) the
+/// wall's force on the end effector: what the results page replays.
+pub const COLUMNS: [&str; 29] = [
     "t",
     "phase",
     "x",
@@ -164,6 +168,15 @@ pub const COLUMNS: [&str; 20] = [
     "tau5",
     "tau6",
     "saturated",
+    "q1",
+    "q2",
+    "q3",
+    "q4",
+    "q5",
+    "q6",
+    "f_x",
+    "f_y",
+    "f_z",
 ];
 
 pub fn run(scenario: &ForceScenario, options: &RunOptions) -> Result<ForceRun, ScenarioError> {
@@ -285,6 +298,7 @@ impl Contact {
             fault_cycles: self.faults,
             sensor_held_cycles: self.held,
             sensor_lost_cycles: self.lost,
+            wall: self.wall,
             log: self.log,
             timing,
         }
@@ -348,7 +362,7 @@ impl<R: RobotDynamics<6>> Supervisor<R> for Contact {
         self.faults += command.status.fault.is_some() as usize;
         self.held += (command.status.fault == Some(Fault::SensorHeld)) as usize;
         self.lost += (command.status.fault == Some(Fault::SensorLost)) as usize;
-        let (p, tau) = (setpoint.position, command.torque);
+        let (p, tau, q, f) = (setpoint.position, command.torque, sim.q(), contact.force);
         self.log.push(&[
             time,
             phase,
@@ -370,6 +384,15 @@ impl<R: RobotDynamics<6>> Supervisor<R> for Contact {
             tau[4],
             tau[5],
             command.status.is_saturated() as u8 as f64,
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
+            f.x,
+            f.y,
+            f.z,
         ]);
     }
 }

@@ -17,7 +17,7 @@ pub mod robustness;
 mod log;
 mod timing;
 
-pub use log::Log;
+pub use log::{Log, LogError};
 pub use timing::Timing;
 
 use crate::plant::{SimError, Simulator};

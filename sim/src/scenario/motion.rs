@@ -100,8 +100,9 @@ struct Tracker {
     log: Log,
 }
 
-/// The motion log's columns.
-pub const COLUMNS: [&str; 21] = [
+/// The motion log's columns. `q1..q6` (rad), the plant's joint positions, are what the results
+/// page replays the arm from.
+pub const COLUMNS: [&str; 27] = [
     "t",
     "x_d",
     "y_d",
@@ -123,6 +124,12 @@ pub const COLUMNS: [&str; 21] = [
     "saturated",
     "condition",
     "fault",
+    "q1",
+    "q2",
+    "q3",
+    "q4",
+    "q5",
+    "q6",
 ];
 
 impl Tracker {
@@ -165,7 +172,7 @@ impl<R: RobotDynamics<6>> Supervisor<R> for Tracker {
             Some(Conditioning::Regular { condition } | Conditioning::Damped { condition, .. }) => condition,
             _ => f64::INFINITY,
         };
-        let tau = command.torque;
+        let (tau, q) = (command.torque, sim.q());
         let p = setpoint.position;
         self.log.push(&[
             time,
@@ -189,6 +196,12 @@ impl<R: RobotDynamics<6>> Supervisor<R> for Tracker {
             command.status.is_saturated() as u8 as f64,
             condition,
             command.status.fault.is_some() as u8 as f64,
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            q[5],
         ]);
     }
 }
