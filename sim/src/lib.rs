@@ -13,6 +13,8 @@
 //!   ([`torque_limits`]).
 //! - [`scenario`]: the paper's experiments (motion, robustness, force), their numbers, a [`Log`]
 //!   of every signal and the controller's step [`Timing`](scenario::Timing).
+//! - [`report`]: the results page, one self-contained `index.html` that replays the scenarios'
+//!   logs in 3D (three.js, vendored in `assets/viewer/`) beside their numbers and the paper's.
 //! - `plot` (feature `plot`): PNG line and bar charts, with the bundled DejaVu Sans font.
 
 // No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
@@ -22,6 +24,7 @@ pub mod numeric_model;
 pub mod plant;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod report;
 pub mod scenario;
 pub mod sensor;
 pub mod table_limits;
@@ -29,6 +32,6 @@ pub mod table_limits;
 pub use contact::{Contact, Wall, WallError};
 pub use numeric_model::Numeric;
 pub use plant::{SimError, Simulator};
-pub use scenario::Log;
+pub use scenario::{Log, LogError};
 pub use sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
 pub use table_limits::torque_limits;
