@@ -203,8 +203,8 @@ fn assert_png(path: &std::path::Path, height: u32) {
     assert!(w == 1200 && h >= height, "{}: {w} x {h}", path.display());
 }
 
-/// `js10` with no arguments is the main job: every scenario, its report, CSVs, plots and a
-/// summary, into `results/` of the working directory.
+/// `js10` with no arguments is the main job: every scenario, its report, CSVs, plots, a summary
+/// and the results page, into `results/` of the working directory.
 #[test]
 fn no_arguments_runs_every_scenario() {
     let dir = scratch("main");
@@ -219,6 +219,8 @@ fn no_arguments_runs_every_scenario() {
         assert_png(&results.join(png), 380);
     }
     assert_png(&results.join("robustness-table.png"), 500);
+    // The results page (its content: tests/view.rs; in a browser: tests/browser).
+    assert!(std::fs::read_to_string(results.join("index.html")).unwrap().contains(r#""name":"force""#));
     let motion = std::fs::read_to_string(results.join("motion.csv")).unwrap();
     assert!(motion.starts_with("t,x_d,y_d,z_d,x,y,z,") && motion.lines().count() == 3251);
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(results.join("summary.json")).unwrap()).unwrap();

@@ -5,7 +5,9 @@ mod eval;
 mod export;
 mod generate;
 mod inertia;
+mod page;
 mod simulate;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -37,8 +39,10 @@ enum Command {
     Inertia(inertia::InertiaArgs),
     /// Write a table as URDF (for viewers and simulators); importing it back gives the same dynamics.
     ExportUrdf(export::ExportArgs),
-    /// Run a paper experiment in closed loop: report, CSV logs and PNG plots.
+    /// Run a paper experiment in closed loop: report, CSV logs, PNG plots and the results page.
     Simulate(simulate::SimulateArgs),
+    /// Write the results page (a 3D replay) for a log in the scenarios' CSV format.
+    View(view::ViewArgs),
 }
 
 pub fn run(cli: Cli) -> Result<(), String> {
@@ -49,6 +53,7 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Some(Command::ExportUrdf(args)) => export::run(&args),
         Some(Command::Inertia(args)) => inertia::run(&args),
         Some(Command::Simulate(args)) => simulate::run(&args),
+        Some(Command::View(args)) => view::run(&args),
         // The main job: every experiment of the paper, into results/.
         None => simulate::run(&simulate::SimulateArgs::all()),
     }

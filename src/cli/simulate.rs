@@ -1,9 +1,12 @@
-//! `js10 simulate SCENARIO`: the paper's experiments in closed loop, with CSV logs, PNG plots
-//! and a report. Without arguments, `js10` runs them all into `results/`.
+//! `js10 simulate SCENARIO`: the paper's experiments in closed loop, with CSV logs, PNG plots,
+//! a report and the results page (`index.html`). Without arguments, `js10` runs them all into
+//! `results/`.
 
+use super::page;
 use clap::{Args, ValueEnum};
 use js10_sim::Log;
 use js10_sim::plot::{BarChart, Chart, Reference, Series, write_bar_png, write_png};
+use js10_sim::report::Page;
 use js10_sim::scenario::force::{self, ForceRun, ForceScenario};
 use js10_sim::scenario::motion::{self, MotionRun, MotionScenario};
 use js10_sim::scenario::robustness::{self, PAPER_ERRORS, Robustness};
@@ -28,7 +31,7 @@ pub struct SimulateArgs {
     /// Which experiment.
     #[arg(value_enum)]
     scenario: Scenario,
-    /// Where the CSV logs, PNG plots and summary.json go (created if missing).
+    /// Where the CSV logs, PNG plots, summary.json and index.html go (created if missing).
     #[arg(long, default_value = "results")]
     out: PathBuf,
     /// Pace the loop to the wall clock at the control rate (1 kHz) and report step-time
@@ -54,30 +57,50 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     println!("JS-10, generated dynamics in the controller, numeric reference as the plant; home q = ({home}) deg");
     println!("control {:.0} Hz, RK4 physics step {} ms\n", 1.0 / options.control_period, options.physics_step * 1e3);
     let mut summary = serde_json::Map::new();
-    let all = args.scenario == Scenario::All;
+    let mut page = Page::new("JS-10 operational-space control: the paper's experiments", &subtitle(&options));
+    let (all, out) = (args.scenario == Scenario::All, &args.out);
     if all || args.scenario == Scenario::Motion {
         let run = motion::run(&MotionScenario::default(), &options).map_err(|e| e.to_string())?;
         report_motion(&run);
-        write_motion(&args.out, &run)?;
+        write_motion(out, &run)?;
         summary.insert("motion".into(), motion_json(&run));
+        page::add_motion(&mut page, &run)?;
+        page::add_plot(&mut page, out, "motion.png", "Motion, section 4.1")?;
     }
     if all || args.scenario == Scenario::Robustness {
         let table = robustness::run(&options).map_err(|e| e.to_string())?;
         println!("robustness (paper Table 4): maximum position error over the section 4.1 run\n{table}");
-        write_robustness(&args.out, &table)?;
+        write_robustness(out, &table)?;
         summary.insert("robustness".into(), Value::Array(table.runs.iter().map(motion_json).collect()));
+        page::add_robustness(&mut page, &table);
+        page::add_plot(&mut page, out, "robustness-table.png", "Robustness, Table 4: this toolkit beside the paper")?;
+        page::add_plot(&mut page, out, "robustness.png", "Robustness, Table 4: position error over time")?;
     }
     if all || args.scenario == Scenario::Force {
         let run = force::run(&ForceScenario::default(), &options).map_err(|e| e.to_string())?;
         report_force(&run);
-        write_force(&args.out, &run)?;
+        write_force(out, &run)?;
         summary.insert("force".into(), force_json(&run));
+        page::add_force(&mut page, &run)?;
+        page::add_plot(&mut page, out, "force.png", "Force, section 4.2 (cf. Fig. 4)")?;
     }
-    let path = args.out.join("summary.json");
+    let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&Value::Object(summary)).map_err(|e| e.to_string())?;
     std::fs::write(&path, text + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    println!("wrote {}/: *.csv, *.png, summary.json", args.out.display());
+    page.write(&out.join(page::FILE))?;
+    println!("wrote {}/: *.csv, *.png, summary.json, {} (open it in a browser)", out.display(), page::FILE);
     Ok(())
+}
+
+/// The page's subtitle: how the runs were made.
+fn subtitle(options: &RunOptions) -> String {
+    let home = HOME_DEG.map(|d| format!("{d}")).join(", ");
+    format!(
+        "Written by js10 simulate. Generated dynamics in the controller, the numeric reference as the plant; control {:.0} Hz, \
+         RK4 step {} ms; home q = ({home}) deg.",
+        1.0 / options.control_period,
+        options.physics_step * 1e3
+    )
 }
 
 fn report_motion(run: &MotionRun) {
