@@ -77,6 +77,19 @@ async function checkScenario(page, name, log, [t1, t2]) {
   console.log(`ok ${name}: t = ${a.time} s -> ${b.time} s, the drawn end effector moved ${(moved * 1000).toFixed(1)} mm, as logged`);
 }
 
+// Play advances the replay at the chosen speed; pause stops it.
+async function checkPlayback(page) {
+  await page.locator('#speed').selectOption('2');
+  const before = await page.evaluate(() => window.viewer.time());
+  await page.locator('#play').click();
+  await page.waitForFunction((t) => window.viewer.time() > t + 0.2, before, { timeout: 10000 });
+  await page.locator('#play').click();
+  const paused = await page.evaluate(() => window.viewer.time());
+  await page.waitForTimeout(300);
+  assert.equal(await page.evaluate(() => window.viewer.time()), paused, 'pause stops the replay');
+  console.log(`ok playback: play ran from ${before} s to ${paused} s at 2x, pause holds`);
+}
+
 async function checkIdentification(browser, path) {
   const { page, problems } = await open(browser, path);
   const joints = await page.evaluate(() => !document.getElementById('identification').hidden && document.querySelectorAll('#identification canvas').length);
@@ -95,6 +108,7 @@ try {
   const colours = await canvasColours(page);
   assert.ok(colours > 20, `the 3D view shows ${colours} colours: nothing drawn`);
   await checkScenario(page, 'motion', readLog(`${resultsDir}/motion.csv`), [0.5, 2.0]);
+  await checkPlayback(page);
   await checkScenario(page, 'force', readLog(`${resultsDir}/force.csv`), [0.5, 3.0]);
   const tables = await page.locator('#comparisons table').count();
   const plots = await page.locator('#plot-list img').evaluateAll((imgs) => imgs.filter((i) => i.complete && i.naturalWidth > 0).length);
