@@ -152,7 +152,10 @@ mod tests {
         let tip = Model::<2>::new(&robot).unwrap().end_effector(&Vector::<2>::new(0.5, -0.5)).translation;
         assert_eq!(replay.chain[1][3], <[f64; 3]>::from(tip).map(round));
         assert_eq!((round(0.123_456_78), round(-2.5e-7), round(f64::NAN).is_nan()), (0.123_457, -0.0, true));
-        let e = Replay::from_log("r", "R", &Log::new(["t", "q1", "x", "y", "z"]), &robot).unwrap_err();
+        let mut one_joint = Log::new(["t", "q1", "x", "y", "z"]);
+        one_joint.push(&[0.0; 5]);
+        let e = Replay::from_log("r", "R", &one_joint, &robot).unwrap_err();
         assert_eq!(e, ReplayError::MissingColumn { column: "q2".into(), dof: 2 });
+        assert_eq!(Replay::from_log("r", "R", &Log::new(["t"]), &robot), Err(ReplayError::NoRows));
     }
 }
