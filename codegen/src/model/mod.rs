@@ -17,11 +17,13 @@
 mod joint;
 #[cfg(feature = "mesh")]
 pub mod mesh;
+mod size;
 mod table;
 mod urdf;
 mod validate;
 
-pub use urdf::to_urdf;
+pub use size::{MAX_JOINTS_GENERATED, MAX_JOINTS_NUMERIC, Purpose};
+pub use urdf::{MAX_URDF_BYTES, MAX_XML_ATTRIBUTES, MAX_XML_DEPTH, MAX_XML_NODES, RIGHT_ANGLE_SNAP, to_urdf};
 
 pub use table::{AngleUnit, Convention, JointKind};
 pub use validate::{Finding, Item, Location, TableError, ValidationError, ValidationErrorKind, ValidationErrors};
@@ -154,29 +156,84 @@ pub struct Loaded {
     pub sources: Vec<std::path::PathBuf>,
 }
 
+/// How a table or URDF is read.
+///
+/// ```
+/// use codegen::model::{LoadOptions, Robot, TableError};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/ur5.urdf");
+/// // The UR5 writes pi/2 as 1.570796325: read as exact, with a warning, which strict refuses.
+/// assert!(!Robot::from_path(path).unwrap().warnings.is_empty());
+/// let strict = Robot::from_path_with(path, &LoadOptions { strict: true });
+/// assert!(matches!(strict, Err(TableError::Strict { .. })));
+/// ```
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Every warning is an error ([`TableError::Strict`]): snapped right angles, an impossible
+    /// inertia on a link that is merged or dropped, a radius of gyration beyond the reach, ...
+    pub strict: bool,
+}
+
+impl LoadOptions {
+    /// The loaded table, or its warnings as an error in strict mode.
+    fn apply(&self, loaded: Loaded) -> Result<Loaded, TableError> {
+        if self.strict && !loaded.warnings.is_empty() {
+            return Err(TableError::Strict { path: None, warnings: loaded.warnings });
+        }
+        Ok(loaded)
+    }
+}
+
 impl Robot {
-    /// Reads, parses and validates a table file.
     /// Reads, parses and validates a table file: TOML, or URDF for a `.urdf` file (its whole
     /// chain; see [`Robot::from_urdf_str`]).
     pub fn from_path(path: impl AsRef<Path>) -> Result<Loaded, TableError> {
+        Self::from_path_with(path, &LoadOptions::default())
+    }
+
+    /// [`Robot::from_path`] with options (strict mode). A URDF over [`MAX_URDF_BYTES`] is
+    /// refused from its size on disk, before it is read.
+    pub fn from_path_with(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded, TableError> {
         let path = path.as_ref();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| TableError::Io { path: path.display().to_string(), message: e.to_string() })?;
+        let io = |e: std::io::Error| TableError::Io { path: path.display().to_string(), message: e.to_string() };
         let urdf = path.extension().is_some_and(|x| x.eq_ignore_ascii_case("urdf"));
-        let loaded = if urdf { Self::from_urdf_str(&text, None) } else { table::load(&text, path.parent()) };
+        if urdf {
+            let bytes = std::fs::metadata(path).map_err(io)?.len();
+            urdf::check_size(usize::try_from(bytes).unwrap_or(usize::MAX)).map_err(|e| e.with_path(path))?;
+        }
+        let text = std::fs::read_to_string(path).map_err(io)?;
+        let loaded = if urdf { urdf::load(&text, None, options) } else { table::load(&text, path.parent()).and_then(|l| options.apply(l)) };
         loaded.map_err(|e| e.with_path(path))
     }
 
     /// Reads a URDF's serial chain from its root link to `tip` (the chain's last link if
     /// `None`) as a robot with general joint frames. See the `urdf` module for the rules.
     pub fn from_urdf_str(text: &str, tip: Option<&str>) -> Result<Loaded, TableError> {
-        urdf::load(text, tip)
+        Self::from_urdf_str_with(text, tip, &LoadOptions::default())
+    }
+
+    /// [`Robot::from_urdf_str`] with options. The text is first checked against the input
+    /// limits ([`MAX_URDF_BYTES`], [`MAX_XML_DEPTH`], [`MAX_XML_NODES`], [`MAX_XML_ATTRIBUTES`],
+    /// no DTD), so that hostile XML is an error before any parser sees it.
+    ///
+    /// ```
+    /// use codegen::model::{LoadOptions, Robot, TableError};
+    /// let deep = format!("<robot>{}{}</robot>", "<a>".repeat(100), "</a>".repeat(100));
+    /// let e = Robot::from_urdf_str_with(&deep, None, &LoadOptions::default()).unwrap_err();
+    /// assert!(matches!(e, TableError::Limit { found: 101, limit: 64, .. }), "{e}");
+    /// ```
+    pub fn from_urdf_str_with(text: &str, tip: Option<&str>, options: &LoadOptions) -> Result<Loaded, TableError> {
+        urdf::load(text, tip, options)
     }
 
     /// Parses and validates a table given as TOML text. Mesh files are relative to the current
     /// directory (to the table's with [`Robot::from_path`]).
     pub fn from_toml_str(text: &str) -> Result<Loaded, TableError> {
         table::load(text, None)
+    }
+
+    /// [`Robot::from_toml_str`] with options (strict mode).
+    pub fn from_toml_str_with(text: &str, options: &LoadOptions) -> Result<Loaded, TableError> {
+        table::load(text, None).and_then(|l| options.apply(l))
     }
 
     /// Number of joints.

@@ -1,7 +1,7 @@
 //! Validation rules and the errors that name the item, the field and the table line.
 
-use super::{AngleUnit, Convention, JointKind, Robot};
-use nalgebra::SymmetricEigen;
+use super::{AngleUnit, Convention, JointKind, Purpose, Robot};
+use nalgebra::{Matrix3, SymmetricEigen};
 use std::fmt;
 
 /// Which part of the table a message is about (numbered from 1, as in the paper).
@@ -117,57 +117,64 @@ impl fmt::Display for ValidationError {
         if let Some(loc) = self.location {
             write!(f, " ({loc})")?;
         }
+        write!(f, ": {}", self.kind)
+    }
+}
+
+/// The rule's message, with the fix: `mass -1 kg is negative; a mass must be >= 0`.
+impl fmt::Display for ValidationErrorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         use ValidationErrorKind::*;
-        match &self.kind {
-            NonFinite { value } => write!(f, ": {value} is not a finite number; write a finite value"),
-            NegativeMass { value } => write!(f, ": mass {value} kg is negative; a mass must be >= 0"),
+        match self {
+            NonFinite { value } => write!(f, "{value} is not a finite number; write a finite value"),
+            NegativeMass { value } => write!(f, "mass {value} kg is negative; a mass must be >= 0"),
             NegativeRotorInertia { value } => {
-                write!(f, ": rotor inertia {value} kg m^2 is negative; it must be >= 0")
+                write!(f, "rotor inertia {value} kg m^2 is negative; it must be >= 0")
             }
             InertiaNotPositiveSemidefinite { min_eigenvalue } => write!(
                 f,
-                ": the inertia tensor is not positive semi-definite (smallest eigenvalue {min_eigenvalue:.6e}); \
+                "the inertia tensor is not positive semi-definite (smallest eigenvalue {min_eigenvalue:.6e}); \
                  check the signs of the products of inertia (xy, xz, yz)"
             ),
             TriangleInequality { principal: [a, b, c] } => write!(
                 f,
-                ": the principal moments ({a:.6e}, {b:.6e}, {c:.6e}) violate the triangle inequality \
+                "the principal moments ({a:.6e}, {b:.6e}, {c:.6e}) violate the triangle inequality \
                  (each must be <= the sum of the other two), so no mass distribution has this tensor; \
                  check that it is about the centre of mass and in kg m^2"
             ),
             CountMismatch { joints, links } => {
-                write!(f, ": the table has {joints} joints but {links} links; give one [[links]] entry per [[joints]] entry")
+                write!(f, "the table has {joints} joints but {links} links; give one [[links]] entry per [[joints]] entry")
             }
-            NoJoints => write!(f, ": the table has no joints; add at least one [[joints]] entry"),
+            NoJoints => write!(f, "the table has no joints; add at least one [[joints]] entry"),
             JointVariableGiven { kind } => {
                 let (field, var) = match kind {
                     JointKind::Revolute => ("theta", "angle"),
                     JointKind::Prismatic => ("d", "length"),
                 };
-                write!(f, ": `{field}` is the joint variable of a {kind} joint; put a constant {var} in `offset` instead")
+                write!(f, "`{field}` is the joint variable of a {kind} joint; put a constant {var} in `offset` instead")
             }
             LimitOrder { lower, upper } => {
-                write!(f, ": lower limit {lower} is above upper limit {upper}; write [lower, upper]")
+                write!(f, "lower limit {lower} is above upper limit {upper}; write [lower, upper]")
             }
-            NonPositiveLimit { value } => write!(f, ": limit {value} must be > 0"),
-            ZeroGearRatio => write!(f, ": a gear ratio of 0 disconnects the motor; omit it for a direct drive (G = 1)"),
+            NonPositiveLimit { value } => write!(f, "limit {value} must be > 0"),
+            ZeroGearRatio => write!(f, "a gear ratio of 0 disconnects the motor; omit it for a direct drive (G = 1)"),
             NotInConvention { convention: Convention::Frames } => write!(
                 f,
-                ": a `convention = \"frames\"` joint is given by `origin = {{ xyz, rpy }}` and `axis`, not by D-H numbers; \
+                "a `convention = \"frames\"` joint is given by `origin = {{ xyz, rpy }}` and `axis`, not by D-H numbers; \
                  remove this field (or use a D-H convention)"
             ),
             NotInConvention { convention } => {
-                write!(f, ": a {convention} D-H joint is given by alpha, a, d, theta; `origin` and `axis` need `convention = \"frames\"`")
+                write!(f, "a {convention} D-H joint is given by alpha, a, d, theta; `origin` and `axis` need `convention = \"frames\"`")
             }
             MissingField { convention: Convention::Frames } => {
-                write!(f, ": missing; a frames joint needs `axis = [x, y, z]` (its `origin` defaults to the identity)")
+                write!(f, "missing; a frames joint needs `axis = [x, y, z]` (its `origin` defaults to the identity)")
             }
-            MissingField { convention } => write!(f, ": missing; a {convention} D-H joint needs `alpha` and `a`"),
-            ZeroAxis => write!(f, ": the joint axis has zero length; give a direction such as [0, 0, 1]"),
-            Mesh { message } => write!(f, ": {message}"),
-            MeshAndNumbers => write!(f, ": a link takes either `mesh` or `mass`, `com` and `inertia`, not both; remove one"),
+            MissingField { convention } => write!(f, "missing; a {convention} D-H joint needs `alpha` and `a`"),
+            ZeroAxis => write!(f, "the joint axis has zero length; give a direction such as [0, 0, 1]"),
+            Mesh { message } => write!(f, "{message}"),
+            MeshAndNumbers => write!(f, "a link takes either `mesh` or `mass`, `com` and `inertia`, not both; remove one"),
             MissingInertial => {
-                write!(f, ": missing; give `mass`, `com` and `inertia`, or `mesh = {{ file = \"link.stl\", density = ... }}`")
+                write!(f, "missing; give `mass`, `com` and `inertia`, or `mesh = {{ file = \"link.stl\", density = ... }}`")
             }
         }
     }
@@ -233,15 +240,41 @@ pub enum TableError {
         path: Option<String>,
         message: String,
     },
+    /// A document over one of the input limits (size, nesting, nodes, attributes, a DTD),
+    /// found before it is parsed. `limit` 0 means the construct is not allowed at all.
+    Limit {
+        path: Option<String>,
+        what: &'static str,
+        found: usize,
+        limit: usize,
+        location: Option<Location>,
+        fix: &'static str,
+    },
+    /// More joints than `purpose` handles ([`Robot::check_size`]).
+    TooManyJoints {
+        path: Option<String>,
+        joints: usize,
+        limit: usize,
+        purpose: Purpose,
+    },
+    /// Strict loading ([`crate::model::LoadOptions`]): the warnings, which are errors there.
+    Strict {
+        path: Option<String>,
+        warnings: Vec<Finding>,
+    },
 }
 
 impl TableError {
-    pub(crate) fn with_path(self, p: &std::path::Path) -> Self {
+    /// The same error, naming the file it came from.
+    pub fn with_path(self, p: &std::path::Path) -> Self {
         let path = Some(p.display().to_string());
         match self {
             TableError::Parse { location, message, .. } => TableError::Parse { path, location, message },
             TableError::Invalid { errors, .. } => TableError::Invalid { path, errors },
             TableError::Urdf { message, .. } => TableError::Urdf { path, message },
+            TableError::Limit { what, found, limit, location, fix, .. } => TableError::Limit { path, what, found, limit, location, fix },
+            TableError::TooManyJoints { joints, limit, purpose, .. } => TableError::TooManyJoints { path, joints, limit, purpose },
+            TableError::Strict { warnings, .. } => TableError::Strict { path, warnings },
             io => io,
         }
     }
@@ -274,6 +307,42 @@ impl fmt::Display for TableError {
                     write!(f, " {p}")?;
                 }
                 write!(f, ": {message}")
+            }
+            TableError::Limit { path, what, found, limit, location, fix } => {
+                write!(f, "URDF")?;
+                if let Some(p) = path {
+                    write!(f, " {p}")?;
+                }
+                if let Some(loc) = location {
+                    write!(f, " ({loc})")?;
+                }
+                match limit {
+                    0 => write!(f, ": {what} are not allowed (found {found}); {fix}"),
+                    _ => write!(f, ": {what} is {found}, over the limit of {limit}; {fix}"),
+                }
+            }
+            TableError::TooManyJoints { path, joints, limit, purpose } => {
+                write!(f, "table")?;
+                if let Some(p) = path {
+                    write!(f, " {p}")?;
+                }
+                write!(
+                    f,
+                    ": the robot has {joints} joints, but {purpose} handles at most {limit}: {}; model the arm with at most \
+                     {limit} moving joints (make the others fixed, or stop the chain at a tip link)",
+                    purpose.reason()
+                )
+            }
+            TableError::Strict { path, warnings } => {
+                write!(f, "table")?;
+                if let Some(p) = path {
+                    write!(f, " {p}")?;
+                }
+                write!(f, ": {} warning(s), which are errors in strict mode (fix them, or load without strict):", warnings.len())?;
+                for w in warnings {
+                    write!(f, "\n{w}")?;
+                }
+                Ok(())
             }
         }
     }
@@ -313,6 +382,27 @@ impl Checker<'_> {
 
 /// Relative tolerance for the inertia checks: tables are typed with a few digits.
 const INERTIA_TOLERANCE: f64 = 1e-9;
+
+/// A tensor's principal moments, smallest first.
+fn principal_moments(inertia: &Matrix3<f64>) -> [f64; 3] {
+    let mut principal: [f64; 3] = SymmetricEigen::new(*inertia).eigenvalues.into();
+    principal.sort_by(f64::total_cmp);
+    principal
+}
+
+/// Why no mass distribution has this (finite) inertia tensor about its centre of mass, if so:
+/// a negative principal moment, or one larger than the sum of the other two.
+pub(crate) fn inertia_problem(inertia: &Matrix3<f64>) -> Option<ValidationErrorKind> {
+    let tol = INERTIA_TOLERANCE * inertia.abs().max();
+    let principal = principal_moments(inertia);
+    if principal[0] < -tol {
+        Some(ValidationErrorKind::InertiaNotPositiveSemidefinite { min_eigenvalue: principal[0] })
+    } else if principal[2] > principal[0] + principal[1] + tol {
+        Some(ValidationErrorKind::TriangleInequality { principal })
+    } else {
+        None
+    }
+}
 
 /// Checks every rule. `unit` is the table's angle unit, so that limits in messages read as written.
 pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> Result<Vec<Finding>, ValidationErrors> {
@@ -381,14 +471,9 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> 
         if !c.finite(it, "inertia", l.inertia.as_slice()) {
             continue;
         }
-        let scale = l.inertia.abs().max();
-        let tol = INERTIA_TOLERANCE * scale;
-        let mut principal: [f64; 3] = SymmetricEigen::new(l.inertia).eigenvalues.into();
-        principal.sort_by(f64::total_cmp);
-        if principal[0] < -tol {
-            c.error(it, "inertia", InertiaNotPositiveSemidefinite { min_eigenvalue: principal[0] });
-        } else if principal[2] > principal[0] + principal[1] + tol {
-            c.error(it, "inertia", TriangleInequality { principal });
+        let principal = principal_moments(&l.inertia);
+        if let Some(kind) = inertia_problem(&l.inertia) {
+            c.error(it, "inertia", kind);
         }
         if l.mass > 0.0 {
             let gyration = (principal[2] / l.mass).sqrt();

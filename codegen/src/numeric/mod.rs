@@ -36,8 +36,9 @@ use std::fmt;
 pub type Vector<const N: usize> = SVector<f64, N>;
 pub type Matrix<const N: usize> = SMatrix<f64, N, N>;
 
-/// The largest number of joints the CLI dispatches numerically (see [`with_dof!`](crate::with_dof)).
-pub const MAX_DOF: usize = 12;
+/// The largest number of joints the CLI dispatches numerically (see [`with_dof!`](crate::with_dof)):
+/// [`MAX_JOINTS_NUMERIC`](crate::model::MAX_JOINTS_NUMERIC), where the reason is given.
+pub const MAX_DOF: usize = crate::model::MAX_JOINTS_NUMERIC;
 
 /// The robot prepared for the recursive algorithms.
 #[derive(Clone, Debug)]
@@ -122,7 +123,8 @@ impl<const N: usize> Model<N> {
 }
 
 /// Runs `$body` with `$n` bound to a const equal to the runtime `$dof` (1..=MAX_DOF), or
-/// evaluates `$otherwise` when the robot is larger.
+/// evaluates `$otherwise` when the robot is larger. Check [`Robot::check_size`] with
+/// [`Purpose::Numeric`](crate::model::Purpose) first for the error that says why.
 #[macro_export]
 macro_rules! with_dof {
     ($dof:expr, $n:ident => $body:expr, _ => $otherwise:expr) => {
