@@ -13,7 +13,7 @@
 
 use crate::error::BuildError;
 use crate::generate::{Report, generate};
-use crate::model::Robot;
+use crate::model::{LoadOptions, Purpose, Robot};
 use std::path::{Path, PathBuf};
 
 /// Configures and runs code generation for one or more tables.
@@ -22,6 +22,7 @@ pub struct Builder {
     tables: Vec<PathBuf>,
     out_dir: Option<PathBuf>,
     cargo_metadata: bool,
+    options: LoadOptions,
 }
 
 /// What one table produced.
@@ -50,7 +51,7 @@ impl Default for Builder {
 
 impl Builder {
     pub fn new() -> Self {
-        Builder { tables: Vec::new(), out_dir: None, cargo_metadata: true }
+        Builder { tables: Vec::new(), out_dir: None, cargo_metadata: true, options: LoadOptions::default() }
     }
 
     /// Adds a table (TOML).
@@ -71,7 +72,22 @@ impl Builder {
         self
     }
 
-    /// Validates every table, derives and emits `<module>.rs` and `<module>.report.json`.
+    /// Strict mode (default false): a table's warnings are errors, so a build script fails on a
+    /// snapped right angle or an implausible inertia instead of printing it.
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/ur5.urdf");
+    /// let dir = std::env::temp_dir().join(format!("builder-strict-doc-{}", std::process::id()));
+    /// let e = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).strict(true).generate().unwrap_err();
+    /// assert!(e.to_string().contains("strict"), "{e}");
+    /// ```
+    pub fn strict(mut self, on: bool) -> Self {
+        self.options.strict = on;
+        self
+    }
+
+    /// Validates every table (and that the generator takes its joint count,
+    /// [`MAX_JOINTS_GENERATED`](crate::model::MAX_JOINTS_GENERATED)), derives and emits `<module>.rs` and `<module>.report.json`.
     pub fn generate(self) -> Result<Vec<Output>, Error> {
         let out_dir = match self.out_dir.clone().or_else(|| std::env::var_os("OUT_DIR").map(PathBuf::from)) {
             Some(d) => d,
@@ -83,7 +99,9 @@ impl Builder {
             if self.cargo_metadata {
                 println!("cargo:rerun-if-changed={}", table.display());
             }
-            let loaded = Robot::from_path(table)?;
+            let loaded = Robot::from_path_with(table, &self.options)?;
+            // Before any derivation: a robot too large is refused at once, not after hours.
+            loaded.robot.check_size(Purpose::Generate).map_err(|e| e.with_path(table))?;
             if self.cargo_metadata {
                 // A table's meshes are inputs too.
                 for file in &loaded.sources {

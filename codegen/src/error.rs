@@ -11,6 +11,9 @@ pub enum GenerateError {
     /// The robot breaks a table rule (only for robots built in code: tables are validated when read).
     #[error("invalid robot:\n{0}")]
     Invalid(ValidationErrors),
+    /// More joints than the generator takes ([`MAX_JOINTS_GENERATED`](crate::model::MAX_JOINTS_GENERATED)).
+    #[error("{0}")]
+    TooLarge(TableError),
     /// The emitted tokens did not parse as Rust: a generator bug.
     #[error("internal error: the emitted code is not valid Rust: {0}")]
     Emit(#[from] syn::Error),

@@ -37,6 +37,7 @@ pub struct Generated {
 /// The robot is validated first (a robot built in code may hold anything). The Symbolica work
 /// runs on a worker thread, so this may be called from any thread (see [`crate::symbolic::worker`]).
 pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError> {
+    robot.check_size(crate::model::Purpose::Generate).map_err(GenerateError::TooLarge)?;
     robot.validate().map_err(GenerateError::Invalid)?;
     let start = Instant::now();
     let akb = akb::build(robot)?;
