@@ -325,3 +325,55 @@ fn inertia_from_a_mesh() {
     assert!(!o.status.success() && stderr(&o).contains("cube.obj") && stderr(&o).contains("not closed"), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A serial chain of `n` revolute joints as URDF.
+fn urdf_chain(n: usize) -> String {
+    let inertial = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+    let mut out = String::from("<robot name=\"chain\"><link name=\"l0\"/>\n");
+    for i in 1..=n {
+        out += &format!(
+            "<link name=\"l{i}\">{inertial}</link><joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/><child link=\"l{i}\"/>\
+             <origin xyz=\"0 0 0.1\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"1\"/></joint>\n",
+            i - 1
+        );
+    }
+    out + "</robot>\n"
+}
+
+#[test]
+fn check_refuses_hostile_and_oversized_urdf_with_exit_code_1() {
+    let dir = scratch("limits");
+    let deep = dir.join("deep.urdf");
+    std::fs::write(&deep, format!("<robot name=\"deep\">{}{}</robot>", "<a>".repeat(20_000), "</a>".repeat(20_000))).unwrap();
+    let o = js10(&["check", deep.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("deep.urdf") && err.contains("element nesting depth is 20001, over the limit of 64"), "{err}");
+    assert!(!err.contains("panicked") && !err.contains("overflow"), "{err}");
+
+    let laughs = dir.join("laughs.urdf");
+    std::fs::write(&laughs, "<?xml version=\"1.0\"?>\n<!DOCTYPE r [<!ENTITY a \"aaaaaaaaaa\"><!ENTITY b \"&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;\">]>\n<robot name=\"&b;\"/>\n").unwrap();
+    let o = js10(&["check", laughs.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("DTD declarations (<!DOCTYPE, <!ENTITY) are not allowed"), "{}", stderr(&o));
+
+    let many = dir.join("many.urdf");
+    std::fs::write(&many, urdf_chain(5000)).unwrap();
+    for args in [vec!["check"], vec!["generate", "-o", "unused.rs"], vec!["eval", "--q", "0", "--qd", "0", "--table"]] {
+        let o = js10(&[args.as_slice(), &[many.to_str().unwrap()]].concat());
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let err = stderr(&o);
+        assert!(err.contains("5000 joints") && err.contains("at most 12"), "{args:?}: {err}");
+    }
+    assert!(!std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("unused.rs").exists());
+}
+
+#[test]
+fn check_strict_turns_warnings_into_errors() {
+    let o = js10(&["check", "robots/ur5.urdf"]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("warning:"), "{}", stderr(&o));
+    let o = js10(&["check", "--strict", "robots/ur5.urdf"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("errors in strict mode"), "{}", stderr(&o));
+    assert!(js10(&["check", "--strict", "robots/planar-2r.toml"]).status.success());
+}

@@ -2,7 +2,7 @@
 //! operational-space dynamics of the full 6-D task.
 
 use clap::Args;
-use codegen::model::Robot;
+use codegen::model::{LoadOptions, Purpose, Robot};
 use codegen::numeric::{Model, Vector};
 use controller::{CycleState, Regularization, TaskDynamics, TaskRows};
 use nalgebra::{Dim, Matrix, RawStorage};
@@ -28,6 +28,9 @@ pub struct EvalArgs {
     /// Print one JSON object (row-major nested arrays) instead of the readable text.
     #[arg(long)]
     json: bool,
+    /// Treat every warning of the table as an error (with --table).
+    #[arg(long)]
+    strict: bool,
 }
 
 /// Parses a comma-separated vector of `n` finite numbers.
@@ -134,12 +137,13 @@ fn generated(name: &str, q: &str, qd: &str) -> Result<Value, String> {
 pub fn run(args: &EvalArgs) -> Result<(), String> {
     let value = match (&args.table, &args.robot) {
         (Some(table), _) => {
-            let robot = Robot::from_path(table).map_err(|e| e.to_string())?.robot;
+            let robot = Robot::from_path_with(table, &LoadOptions { strict: args.strict }).map_err(|e| e.to_string())?.robot;
+            robot.check_size(Purpose::Numeric).map_err(|e| e.with_path(table).to_string())?;
             let n = robot.dof();
             let q = parse_vector("q", &args.q, n)?;
             let qd = parse_vector("qd", &args.qd, n)?;
             codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd)?, _ => {
-                return Err(format!("{n} joints: the numeric reference handles up to {}", codegen::numeric::MAX_DOF));
+                return Err(format!("{n} joints: the numeric reference handles up to {}", codegen::model::MAX_JOINTS_NUMERIC));
             })
         }
         (None, Some(name)) => generated(name, &args.q, &args.qd)?,

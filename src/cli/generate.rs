@@ -2,7 +2,7 @@
 
 use clap::Args;
 use codegen::generate::generate;
-use codegen::model::Robot;
+use codegen::model::{LoadOptions, Purpose, Robot};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -15,10 +15,14 @@ pub struct GenerateArgs {
     /// Where to write the JSON report (operation counts, constants, derivation time).
     #[arg(long)]
     report: Option<PathBuf>,
+    /// Treat every warning of the table as an error.
+    #[arg(long)]
+    strict: bool,
 }
 
 pub fn run(args: &GenerateArgs) -> Result<(), String> {
-    let loaded = Robot::from_path(&args.table).map_err(|e| e.to_string())?;
+    let loaded = Robot::from_path_with(&args.table, &LoadOptions { strict: args.strict }).map_err(|e| e.to_string())?;
+    loaded.robot.check_size(Purpose::Generate).map_err(|e| e.with_path(&args.table).to_string())?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }

@@ -28,6 +28,9 @@ enum Command {
     Check {
         /// The table (TOML, or URDF with a `.urdf` extension).
         table: PathBuf,
+        /// Treat every warning as an error (snapped right angles, implausible inertias, ...).
+        #[arg(long)]
+        strict: bool,
     },
     /// Evaluate A, B, C, g, b, J, the end-effector pose and Jdot qd at one state.
     Eval(eval::EvalArgs),
@@ -43,7 +46,7 @@ enum Command {
 
 pub fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Some(Command::Check { table }) => check::run(&table),
+        Some(Command::Check { table, strict }) => check::run(&table, strict),
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::Generate(args)) => generate::run(&args),
         Some(Command::ExportUrdf(args)) => export::run(&args),
