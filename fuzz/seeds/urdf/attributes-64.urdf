@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<robot name="chain">
+  <link name="l0"/>
+  <link name="l1"><inertial><origin xyz="0 0 0.05" rpy="1.5708 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="l0"/><child link="l1"/><origin xyz="0 0 0.1" rpy="0 1.570796325 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+<extra a0="0 &gt; 0" a1="1 &gt; 1" a2="2 &gt; 2" a3="3 &gt; 3" a4="4 &gt; 4" a5="5 &gt; 5" a6="6 &gt; 6" a7="7 &gt; 7" a8="8 &gt; 8" a9="9 &gt; 9" a10="10 &gt; 10" a11="11 &gt; 11" a12="12 &gt; 12" a13="13 &gt; 13" a14="14 &gt; 14" a15="15 &gt; 15" a16="16 &gt; 16" a17="17 &gt; 17" a18="18 &gt; 18" a19="19 &gt; 19" a20="20 &gt; 20" a21="21 &gt; 21" a22="22 &gt; 22" a23="23 &gt; 23" a24="24 &gt; 24" a25="25 &gt; 25" a26="26 &gt; 26" a27="27 &gt; 27" a28="28 &gt; 28" a29="29 &gt; 29" a30="30 &gt; 30" a31="31 &gt; 31" a32="32 &gt; 32" a33="33 &gt; 33" a34="34 &gt; 34" a35="35 &gt; 35" a36="36 &gt; 36" a37="37 &gt; 37" a38="38 &gt; 38" a39="39 &gt; 39" a40="40 &gt; 40" a41="41 &gt; 41" a42="42 &gt; 42" a43="43 &gt; 43" a44="44 &gt; 44" a45="45 &gt; 45" a46="46 &gt; 46" a47="47 &gt; 47" a48="48 &gt; 48" a49="49 &gt; 49" a50="50 &gt; 50" a51="51 &gt; 51" a52="52 &gt; 52" a53="53 &gt; 53" a54="54 &gt; 54" a55="55 &gt; 55" a56="56 &gt; 56" a57="57 &gt; 57" a58="58 &gt; 58" a59="59 &gt; 59" a60="60 &gt; 60" a61="61 &gt; 61" a62="62 &gt; 62" a63="63 &gt; 63"/>
+</robot>

@@ -1,0 +1,8 @@
+<?xml version="1.0"?>
+<!DOCTYPE robot>
+<robot name="chain">
+  <link name="l0"/>
+  <link name="l1"><inertial><origin xyz="0 0 0.05" rpy="1.5708 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="l0"/><child link="l1"/><origin xyz="0 0 0.1" rpy="0 1.570796325 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+
+</robot>
