@@ -1,6 +1,6 @@
 //! Validation rules and the errors that name the item, the field and the table line.
 
-use super::{AngleUnit, Convention, JointKind, Purpose, Robot};
+use super::{AngleUnit, Convention, Joint, JointKind, Link, Purpose, Robot};
 use nalgebra::{Matrix3, SymmetricEigen};
 use std::fmt;
 
@@ -417,83 +417,95 @@ pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> 
         c.error(Item::Robot, "links", kind);
     }
     for (i, j) in robot.joints.iter().enumerate() {
-        let it = Item::Joint(i);
-        // Revolute limits are angles: report them in the table's unit.
-        let shown = |v: f64| if j.kind == JointKind::Revolute { unit.from_rad(v) } else { v };
-        for (name, v) in [("alpha", j.alpha), ("a", j.a), ("d", j.d), ("theta", j.theta), ("offset", j.offset)] {
-            c.finite(it, name, &[v]);
-        }
-        if let Some(frame) = &j.frame {
-            let origin_ok =
-                c.finite(it, "origin", frame.origin.translation.as_slice()) && c.finite(it, "origin", frame.origin.rotation.as_slice());
-            if origin_ok && c.finite(it, "axis", frame.axis.as_slice()) && frame.axis.norm() == 0.0 {
-                c.error(it, "axis", ZeroAxis);
-            }
-        }
-        if let Some(p) = j.limits.position
-            && c.finite(it, "limits.position", &p)
-            && p[0] > p[1]
-        {
-            c.error(it, "limits.position", LimitOrder { lower: shown(p[0]), upper: shown(p[1]) });
-        }
-        let velocity = j.limits.velocity.map(shown);
-        for (name, v) in [("limits.velocity", velocity), ("limits.torque", j.limits.torque)] {
-            if let Some(v) = v
-                && c.finite(it, name, &[v])
-                && v <= 0.0
-            {
-                c.error(it, name, NonPositiveLimit { value: v });
-            }
-        }
-        if let Some(jm) = j.rotor_inertia
-            && c.finite(it, "rotor_inertia", &[jm])
-            && jm < 0.0
-        {
-            c.error(it, "rotor_inertia", NegativeRotorInertia { value: jm });
-        }
-        if let Some(g) = j.gear_ratio
-            && c.finite(it, "gear_ratio", &[g])
-            && g == 0.0
-        {
-            c.error(it, "gear_ratio", ZeroGearRatio);
-        }
-        if j.gear_ratio.is_some() && j.rotor_inertia.is_none() {
-            c.warn(it, "gear_ratio", "a gear ratio without `rotor_inertia` has no effect on the dynamics".into());
-        }
+        c.joint(Item::Joint(i), j, unit);
     }
     let reach = robot.reach();
     for (i, l) in robot.links.iter().enumerate() {
-        let it = Item::Link(i);
-        if c.finite(it, "mass", &[l.mass]) && l.mass < 0.0 {
-            c.error(it, "mass", NegativeMass { value: l.mass });
-        }
-        let com_ok = c.finite(it, "com", l.com.as_slice());
-        if !c.finite(it, "inertia", l.inertia.as_slice()) {
-            continue;
-        }
-        let principal = principal_moments(&l.inertia);
-        if let Some(kind) = inertia_problem(&l.inertia) {
-            c.error(it, "inertia", kind);
-        }
-        if l.mass > 0.0 {
-            let gyration = (principal[2] / l.mass).sqrt();
-            if gyration > reach {
-                c.warn(
-                    it,
-                    "inertia",
-                    format!(
-                        "radius of gyration {gyration:.3} m exceeds the arm's reach {reach:.3} m: \
-                         is the mass too small or the inertia in the wrong unit?"
-                    ),
-                );
-            }
-        }
-        if com_ok && l.com.norm() > reach {
-            c.warn(it, "com", format!("centre of mass {:.3} m from its frame exceeds the arm's reach {reach:.3} m", l.com.norm()));
-        }
+        c.link(Item::Link(i), l, reach);
     }
     c.finite(Item::Tool, "translation", robot.tool.translation.as_slice());
     // A table's rpy is checked as written when it is read; a robot built in code has a matrix.
     c.finite(Item::Tool, "rotation", robot.tool.rotation.as_slice());
     if c.errors.is_empty() { Ok(c.findings) } else { Err(ValidationErrors(c.errors)) }
+}
+
+impl Checker<'_> {
+    /// One joint's numbers, limits and drive.
+    fn joint(&mut self, it: Item, j: &Joint, unit: AngleUnit) {
+        use ValidationErrorKind::*;
+        // Revolute limits are angles: report them in the table's unit.
+        let shown = |v: f64| if j.kind == JointKind::Revolute { unit.from_rad(v) } else { v };
+        for (name, v) in [("alpha", j.alpha), ("a", j.a), ("d", j.d), ("theta", j.theta), ("offset", j.offset)] {
+            self.finite(it, name, &[v]);
+        }
+        if let Some(frame) = &j.frame {
+            let origin_ok = self.finite(it, "origin", frame.origin.translation.as_slice())
+                && self.finite(it, "origin", frame.origin.rotation.as_slice());
+            if origin_ok && self.finite(it, "axis", frame.axis.as_slice()) && frame.axis.norm() == 0.0 {
+                self.error(it, "axis", ZeroAxis);
+            }
+        }
+        if let Some(p) = j.limits.position
+            && self.finite(it, "limits.position", &p)
+            && p[0] > p[1]
+        {
+            self.error(it, "limits.position", LimitOrder { lower: shown(p[0]), upper: shown(p[1]) });
+        }
+        let velocity = j.limits.velocity.map(shown);
+        for (name, v) in [("limits.velocity", velocity), ("limits.torque", j.limits.torque)] {
+            if let Some(v) = v
+                && self.finite(it, name, &[v])
+                && v <= 0.0
+            {
+                self.error(it, name, NonPositiveLimit { value: v });
+            }
+        }
+        if let Some(jm) = j.rotor_inertia
+            && self.finite(it, "rotor_inertia", &[jm])
+            && jm < 0.0
+        {
+            self.error(it, "rotor_inertia", NegativeRotorInertia { value: jm });
+        }
+        if let Some(g) = j.gear_ratio
+            && self.finite(it, "gear_ratio", &[g])
+            && g == 0.0
+        {
+            self.error(it, "gear_ratio", ZeroGearRatio);
+        }
+        if j.gear_ratio.is_some() && j.rotor_inertia.is_none() {
+            self.warn(it, "gear_ratio", "a gear ratio without `rotor_inertia` has no effect on the dynamics".into());
+        }
+    }
+
+    /// One link's mass properties, and whether they are plausible for an arm of this reach.
+    fn link(&mut self, it: Item, l: &Link, reach: f64) {
+        use ValidationErrorKind::*;
+        if self.finite(it, "mass", &[l.mass]) && l.mass < 0.0 {
+            self.error(it, "mass", NegativeMass { value: l.mass });
+        }
+        let com_ok = self.finite(it, "com", l.com.as_slice());
+        if !self.finite(it, "inertia", l.inertia.as_slice()) {
+            return;
+        }
+        let principal = principal_moments(&l.inertia);
+        if let Some(kind) = inertia_problem(&l.inertia) {
+            self.error(it, "inertia", kind);
+        }
+        if l.mass > 0.0 {
+            let gyration = (principal[2] / l.mass).sqrt();
+            if gyration > reach {
+                self.warn(
+                    it,
+                    "inertia",
+                    format!(
+                        "radius of gyration {gyration:.3} m exceeds the arm's reach {reach:.3} m: \
+                     is the mass too small or the inertia in the wrong unit?"
+                    ),
+                );
+            }
+        }
+        if com_ok && l.com.norm() > reach {
+            self.warn(it, "com", format!("centre of mass {:.3} m from its frame exceeds the arm's reach {reach:.3} m", l.com.norm()));
+        }
+    }
 }
