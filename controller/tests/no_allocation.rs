@@ -1,9 +1,11 @@
 //! `UnifiedController::step` must not touch the heap: a counting global allocator sees every
-//! allocation of this test binary.
+//! allocation the test's own thread makes while it is watching (the test harness allocates on
+//! other threads now and then, e.g. for its timers, which is not the controller's doing).
 
 use controller::{Config, ForceGains, Measurement, RobotDynamics, Selection, Setpoint, UnifiedController};
 use nalgebra::{SVector, Vector3, Vector6};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 // The JS-10 from the dev-dependency, so that the test does not need the `js10` feature.
@@ -13,9 +15,16 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Set on the thread under test while it is watched (a const initializer: no allocation).
+    static WATCHED: Cell<bool> = const { Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        if WATCHED.try_with(Cell::get).unwrap_or(false) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -43,6 +52,7 @@ fn step_does_not_allocate() {
     let selection = Selection::force_along(&Vector3::new(-1.0, 0.2, 0.0)).unwrap();
 
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    WATCHED.with(|w| w.set(true));
     let mut torque = 0.0;
     for k in 0..1000 {
         if k == 500 {
@@ -52,6 +62,7 @@ fn step_does_not_allocate() {
             torque += controller.step(&setpoint, m).torque[1];
         }
     }
+    WATCHED.with(|w| w.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(torque.is_finite());
     assert_eq!(after - before, 0, "step() allocated {} times", after - before);
