@@ -1,6 +1,7 @@
 //! How the generator's cost grows: derivation and generation time and operation counts for
 //! synthetic chains of 2 to 12 joints, axis-aligned and twisted (`model::synthetic`), as a
-//! Markdown table on stdout (the README's). Symbolica's banner goes to stdout too, so redirect
+//! Markdown table on stdout (the README's). B is the Coriolis matrix (DOF x PAIRS), C the
+//! centrifugal one. Symbolica's banner goes to stdout too, so redirect
 //! and keep the table's lines:
 //! `cargo run --release --example scaling | grep '^|'`.
 
@@ -24,8 +25,8 @@ fn main() {
                 if twisted { "twisted" } else { "aligned" },
                 r.generation_seconds,
                 ops("mass_matrix"),
-                ops("centrifugal_matrix"),
                 ops("coriolis_matrix"),
+                ops("centrifugal_matrix"),
                 ops("gravity"),
                 ops("dynamics"),
                 ops("all"),
