@@ -206,13 +206,21 @@ fn strict_mode_turns_warnings_into_errors() {
 }
 
 #[test]
-fn impossible_inertias_are_errors_on_moving_links_and_warnings_on_merged_parts() {
+fn impossible_inertias_are_warnings_that_strict_mode_refuses() {
     let bad = r#"<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.5"/>"#;
     let good = r#"<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>"#;
-    // A moving link: the table's rule, an error in any mode.
+    // A moving link (like the classic PUMA 560 URDFs' link 1, izz alone): loads with a warning
+    // naming the link, generates, and strict mode refuses it.
     let moving = chain(2).replacen(good, bad, 1);
-    let message = load(&moving).unwrap_err().to_string();
-    assert!(message.contains("link \"l1\"") && message.contains("triangle inequality"), "{message}");
+    let loaded = load(&moving).unwrap();
+    let warning = loaded.warnings.iter().map(ToString::to_string).find(|w| w.contains("triangle inequality")).expect("a warning");
+    assert!(warning.contains("link \"l1\""), "{warning}");
+    assert!(codegen::generate::generate(&loaded.robot, "moving.urdf").is_ok());
+    let e = Robot::from_urdf_str_with(&moving, None, &LoadOptions { strict: true }).unwrap_err();
+    assert!(e.to_string().contains("triangle inequality"), "{e}");
+    // Indefinite tensors stay errors.
+    let indefinite = chain(2).replacen(good, r#"<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="-0.01"/>"#, 1);
+    assert!(load(&indefinite).unwrap_err().to_string().contains("l1"));
     // A camera fixed to the last link: its own tensor is impossible, the merged one is not.
     let small = r#"<inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.001"/>"#;
     let camera = format!(

@@ -247,9 +247,11 @@ impl Robot {
         self.links.iter().map(|l| l.mass).sum()
     }
 
-    /// Checks a robot built in code (no source locations) with the same rules as a table.
+    /// Checks a robot built in code (no source locations) with the rules of a table, except that an
+    /// inertia breaking the triangle inequality is a warning, as for URDF (a URDF robot that
+    /// loaded must also generate).
     pub fn validate(&self) -> Result<Vec<Finding>, ValidationErrors> {
-        validate::validate(self, &|_, _| None, AngleUnit::Radian)
+        validate::validate(self, &|_, _| None, AngleUnit::Radian, validate::InertiaRule::Lenient)
     }
 
     /// A generous bound on the arm's reach: the sum of all D-H lengths (or joint origins) and the

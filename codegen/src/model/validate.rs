@@ -353,8 +353,20 @@ impl std::error::Error for TableError {}
 /// Where a field was written, if known.
 pub(crate) type Locator<'a> = dyn Fn(Item, &str) -> Option<Location> + 'a;
 
+/// How strictly a link's inertia must be physical.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum InertiaRule {
+    /// A tensor that breaks the triangle inequality is an error (a table written by hand).
+    Physical,
+    /// Only a warning: URDF files in the wild carry such tensors (the classic PUMA 560 ones give
+    /// link 1 only `izz`), Pinocchio and ROS load them, and A(q) stays positive semidefinite as
+    /// long as the tensor is. Negative masses and indefinite tensors stay errors.
+    Lenient,
+}
+
 struct Checker<'a> {
     locate: &'a Locator<'a>,
+    rule: InertiaRule,
     errors: Vec<ValidationError>,
     findings: Vec<Finding>,
 }
@@ -405,9 +417,9 @@ pub(crate) fn inertia_problem(inertia: &Matrix3<f64>) -> Option<ValidationErrorK
 }
 
 /// Checks every rule. `unit` is the table's angle unit, so that limits in messages read as written.
-pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit) -> Result<Vec<Finding>, ValidationErrors> {
+pub(crate) fn validate(robot: &Robot, locate: &Locator<'_>, unit: AngleUnit, rule: InertiaRule) -> Result<Vec<Finding>, ValidationErrors> {
     use ValidationErrorKind::*;
-    let mut c = Checker { locate, errors: Vec::new(), findings: Vec::new() };
+    let mut c = Checker { locate, rule, errors: Vec::new(), findings: Vec::new() };
     c.finite(Item::Robot, "gravity", robot.gravity.as_slice());
     if robot.joints.is_empty() {
         c.error(Item::Robot, "joints", NoJoints);
@@ -488,8 +500,12 @@ impl Checker<'_> {
             return;
         }
         let principal = principal_moments(&l.inertia);
-        if let Some(kind) = inertia_problem(&l.inertia) {
-            self.error(it, "inertia", kind);
+        match inertia_problem(&l.inertia) {
+            Some(kind @ TriangleInequality { .. }) if self.rule == InertiaRule::Lenient => {
+                self.warn(it, "inertia", format!("{kind} (loaded as written; `--strict` refuses it)"))
+            }
+            Some(kind) => self.error(it, "inertia", kind),
+            None => {}
         }
         if l.mass > 0.0 {
             let gyration = (principal[2] / l.mass).sqrt();

@@ -216,7 +216,8 @@ pub(super) fn load(text: &str, base: Option<&std::path::Path>) -> Result<Loaded,
     }
     let tool = tool::read(raw.tool.as_ref(), raw.angle_unit, &mut spans, &mut errors);
     let robot = Robot { name: raw.name, convention: raw.convention, gravity, joints, links, tool };
-    let checked = validate::validate(&robot, &|item: Item, field: &str| spans.locate(item, field), raw.angle_unit);
+    let checked =
+        validate::validate(&robot, &|item: Item, field: &str| spans.locate(item, field), raw.angle_unit, validate::InertiaRule::Physical);
     match checked {
         Ok(warnings) if errors.is_empty() => Ok(Loaded { robot, warnings, sources }),
         Ok(_) => Err(TableError::Invalid { path: None, errors: ValidationErrors(errors) }),

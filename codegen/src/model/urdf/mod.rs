@@ -162,7 +162,7 @@ fn checked(robot: &Robot, names: &[(String, String)]) -> Result<Vec<Finding>, Ta
         Item::Link(i) => text.replacen(&item.to_string(), &format!("link \"{}\"", names[i].1), 1),
         _ => text,
     };
-    match validate::validate(robot, &|_, _| None, super::AngleUnit::Radian) {
+    match validate::validate(robot, &|_, _| None, super::AngleUnit::Radian, validate::InertiaRule::Lenient) {
         // Findings keep the chain's numbering; their message says which URDF element it is.
         Ok(findings) => Ok(findings
             .into_iter()
