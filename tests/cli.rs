@@ -1,15 +1,10 @@
 //! The `js10` binary as a user drives it.
 
+mod common;
+
+use common::{js10, scratch, stderr};
 use serde_json::Value;
 use std::process::{Command, Output};
-
-fn js10(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_js10")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 const Q: &str = "0.1,-0.4,0.7,0.2,-0.5,0.3";
 const QD: &str = "0.3,-0.2,0.5,-0.1,0.4,-0.6";
@@ -188,13 +183,6 @@ fn eval_robot_prints_operational_space() {
 }
 
 /// A fresh, empty directory for one test.
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("js10-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 /// A PNG of at least `height` pixels and the CLI's width.
 fn assert_png(path: &std::path::Path, height: u32) {
     let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

@@ -3,23 +3,15 @@
 //! Four `js10 generate` at once all succeed; so does a cargo build whose two build scripts
 //! generate at the same time.
 
+mod common;
+
+use common::scratch;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// A 7-joint axis-aligned chain: its derivation takes about a second, long enough to overlap.
 fn slow_table() -> String {
     codegen::model::synthetic::chain_table(7, false)
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 #[test]
@@ -49,7 +41,7 @@ fn four_generators_at_once_all_succeed() {
 #[test]
 fn two_generating_build_scripts_in_one_build_succeed() {
     let dir = scratch("concurrent-build");
-    let codegen = format!("{:?}", root().join("codegen").display().to_string());
+    let codegen = format!("{:?}", common::root("codegen").display().to_string());
     std::fs::write(
         dir.join("Cargo.toml"),
         "[workspace]\nmembers = [\"a\", \"b\"]\nresolver = \"3\"\n\n[profile.release.build-override]\nopt-level = 3\ncodegen-units = 16\n",
@@ -67,8 +59,8 @@ fn two_generating_build_scripts_in_one_build_succeed() {
             .unwrap();
         std::fs::write(krate.join("src/lib.rs"), "include!(concat!(env!(\"OUT_DIR\"), \"/chain.rs\"));\n").unwrap();
     }
-    std::fs::copy(root().join("Cargo.lock"), dir.join("Cargo.lock")).unwrap();
-    let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root().join("target"), PathBuf::from);
+    std::fs::copy(common::root("Cargo.lock"), dir.join("Cargo.lock")).unwrap();
+    let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| common::root("target"), PathBuf::from);
     let out = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .args(["build", "--release", "--offline", "--jobs", "2"])
         .current_dir(&dir)

@@ -2,8 +2,11 @@
 //! JS-10 and of fleet robots, against a direct dense computation with explicit inverses, and at
 //! the JS-10's wrist singularity `q = 0`.
 
+mod common;
+
 use codegen::model::{JointKind, Robot};
 use codegen::numeric::Model;
+use common::load;
 use controller::operational_space::Input;
 use controller::{Conditioning, CycleState, Error, Js10, Regularization, RobotDynamics, TaskDynamics, TaskRows};
 use js10_sim::Numeric;
@@ -21,10 +24,6 @@ const REG: Regularization = Regularization::DEFAULT;
 /// Well-conditioned states: both computations lose about `cond * EPSILON`.
 const TOLERANCE: f64 = 1e-9;
 const WELL_CONDITIONED: f64 = 1e3;
-
-fn load(path: &str) -> Robot {
-    Robot::from_path(format!("{}/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap().robot
-}
 
 /// Lambda, mu, p and Jbar^T by the textbook formulas, with explicit dense inverses.
 struct Dense {

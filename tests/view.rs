@@ -2,24 +2,12 @@
 //! fetching nothing; malformed logs are refused with a message that says where and how to fix.
 //! (`tests/browser/` opens the page in Chromium.)
 
+mod common;
+
+use common::{js10, scratch, stderr};
 use js10_sim::report::{Identification, IdentifiedParameter, MAX_FRAMES, Page};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn js10(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_js10")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("view-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::path::Path;
 
 /// The JSON the page embeds for its viewer.
 fn page_data(html: &str) -> Value {
