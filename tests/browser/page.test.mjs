@@ -79,15 +79,19 @@ async function checkScenario(page, name, log, [t1, t2]) {
 
 // Play advances the replay at the chosen speed; pause stops it.
 async function checkPlayback(page) {
-  await page.locator('#speed').selectOption('2');
-  const before = await page.evaluate(() => window.viewer.time());
+  // Half speed from the start, so that a slow machine does not reach the run's end (where play
+  // stops, and the next click would start it again) before the pause.
+  await page.locator('#speed').selectOption('0.5');
+  const before = (await drawnAt(page, 0)).time;
   await page.locator('#play').click();
-  await page.waitForFunction((t) => window.viewer.time() > t + 0.2, before, { timeout: 10000 });
+  await page.waitForFunction((t) => window.viewer.time() > t + 0.05, before, { timeout: 10000 });
+  assert.ok(await page.evaluate(() => window.viewer.playing()), 'still playing before the pause');
   await page.locator('#play').click();
+  assert.ok(!(await page.evaluate(() => window.viewer.playing())), 'the second click pauses');
   const paused = await page.evaluate(() => window.viewer.time());
   await page.waitForTimeout(300);
   assert.equal(await page.evaluate(() => window.viewer.time()), paused, 'pause stops the replay');
-  console.log(`ok playback: play ran from ${before} s to ${paused} s at 2x, pause holds`);
+  console.log(`ok playback: play ran from ${before} s to ${paused} s at 0.5x, pause holds`);
 }
 
 async function checkIdentification(browser, path) {

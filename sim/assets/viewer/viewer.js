@@ -372,6 +372,7 @@ function api(viewer) {
     setTime: (t) => viewer && viewer.setTime(t),
     time: () => (viewer ? viewer.replay.time[viewer.index] : null),
     frame: () => (viewer ? viewer.index : null),
+    playing: () => Boolean(viewer && viewer.playing),
     endEffectorPosition: () => (viewer ? viewer.endEffectorPosition() : null),
     render: () => viewer && viewer.tick(0),
   };
