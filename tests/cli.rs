@@ -367,3 +367,21 @@ fn check_strict_turns_warnings_into_errors() {
     assert!(stderr(&o).contains("errors in strict mode"), "{}", stderr(&o));
     assert!(js10(&["check", "--strict", "robots/planar-2r.toml"]).status.success());
 }
+
+/// A robustness sweep beyond Table 4: its cases in the report, in order; bad ranges refused.
+#[test]
+fn robustness_sweeps_take_a_range_of_model_errors() {
+    let dir = scratch("sweep");
+    let out = js10(&["simulate", "robustness", "--errors", "-40:20:30", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = report.lines().filter(|l| l.trim_start().starts_with(['-', '+']) && l.contains('|')).collect();
+    assert_eq!(rows.iter().map(|l| l.split('|').next().unwrap().trim()).collect::<Vec<_>>(), ["-40", "-10", "+20"], "{report}");
+    for path in ["robustness-40.csv", "robustness-10.csv", "robustness+20.csv", "index.html"] {
+        assert!(dir.join(path).exists(), "{path}");
+    }
+    for (spec, message) in [("5:0:1", "START <= STOP"), ("-120:0:10", "above -100 %"), ("1:2", "START:STOP:STEP"), ("x", "not a number")] {
+        let out = js10(&["simulate", "robustness", "--errors", spec, "--out", dir.to_str().unwrap()]);
+        assert!(!out.status.success() && stderr(&out).contains(message), "{spec}: {}", stderr(&out));
+    }
+}

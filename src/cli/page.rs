@@ -4,7 +4,7 @@
 use js10_sim::report::{Comparison, ComparisonRow, Page, Replay};
 use js10_sim::scenario::force::ForceRun;
 use js10_sim::scenario::motion::MotionRun;
-use js10_sim::scenario::robustness::{PAPER_ERRORS, Robustness};
+use js10_sim::scenario::robustness::{Robustness, paper_error};
 use js10_sim::scenario::{ScenarioError, js10_table};
 use std::path::Path;
 
@@ -43,8 +43,8 @@ pub fn add_robustness(page: &mut Page, table: &Robustness) {
     let rows = table
         .runs
         .iter()
-        .zip(PAPER_ERRORS)
-        .map(|(run, paper)| {
+        .map(|run| {
+            let paper = paper_error(run.scenario.mismatch);
             let quantity = format!("max error, model off by {:+.0} %", run.scenario.mismatch * 100.0);
             row(&quantity, format!("{:.4e} m", run.max_error), &paper.map_or(String::new(), |p| format!("{p:.4e} m")))
         })

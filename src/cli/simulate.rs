@@ -9,7 +9,7 @@ use js10_sim::plot::{BarChart, Chart, Reference, Series, write_bar_png, write_pn
 use js10_sim::report::Page;
 use js10_sim::scenario::force::{self, ForceRun, ForceScenario};
 use js10_sim::scenario::motion::{self, MotionRun, MotionScenario};
-use js10_sim::scenario::robustness::{self, PAPER_ERRORS, Robustness};
+use js10_sim::scenario::robustness::{self, MISMATCHES, Robustness, paper_error};
 use js10_sim::scenario::{HOME_DEG, RunOptions, Timing};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -38,12 +38,48 @@ pub struct SimulateArgs {
     /// percentiles and deadline misses.
     #[arg(long)]
     realtime: bool,
+    /// The robustness sweep's model errors in percent: `START:STOP:STEP` (e.g. -50:50:5) or a
+    /// comma-separated list; Table 4's 0, -10, -20, -30 by default. The cases run in parallel.
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_errors)]
+    errors: Option<ModelErrors>,
 }
+
+/// The robustness sweep's model errors, as fractions.
+#[derive(Clone, Debug)]
+pub struct ModelErrors(Vec<f64>);
+
+/// Model errors in percent, as fractions: `START:STOP:STEP` or `A,B,C`.
+fn parse_errors(spec: &str) -> Result<ModelErrors, String> {
+    let number = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{s}` is not a number (percent)"));
+    let percents = match spec.split(':').collect::<Vec<_>>()[..] {
+        [start, stop, step] => {
+            let (start, stop, step) = (number(start)?, number(stop)?, number(step)?);
+            if step <= 0.0 || start > stop {
+                return Err(format!("`{spec}`: write START:STOP:STEP with START <= STOP and STEP > 0, e.g. -50:50:5"));
+            }
+            let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
+            if count > MAX_CASES {
+                return Err(format!("`{spec}` makes {count} cases; at most {MAX_CASES}: use a larger step"));
+            }
+            (0..count).map(|k| start + k as f64 * step).collect()
+        }
+        [_] => spec.split(',').map(number).collect::<Result<Vec<_>, _>>()?,
+        _ => return Err(format!("`{spec}`: write START:STOP:STEP (e.g. -50:50:5) or a list (e.g. -10,-20)")),
+    };
+    match percents.iter().find(|&&p| p <= -100.0) {
+        // A, mu and p scaled by 1 + e <= 0: no controller model is left.
+        Some(p) => Err(format!("a model error of {p} % leaves the controller no model: every error must be above -100 %")),
+        None => Ok(ModelErrors(percents.iter().map(|p| p / 100.0).collect())),
+    }
+}
+
+/// The largest robustness sweep (each case is a 4.5 s closed-loop run).
+const MAX_CASES: usize = 1000;
 
 impl SimulateArgs {
     /// What `js10` with no arguments does.
     pub fn all() -> Self {
-        SimulateArgs { scenario: Scenario::All, out: PathBuf::from("results"), realtime: false }
+        SimulateArgs { scenario: Scenario::All, out: PathBuf::from("results"), realtime: false, errors: None }
     }
 }
 
@@ -68,7 +104,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         page::add_plot(&mut page, out, "motion.png", "Motion, section 4.1")?;
     }
     if all || args.scenario == Scenario::Robustness {
-        let table = robustness::run(&options).map_err(|e| e.to_string())?;
+        let mismatches = args.errors.as_ref().map_or_else(|| MISMATCHES.to_vec(), |e| e.0.clone());
+        let table = robustness::sweep(&mismatches, &options).map_err(|e| e.to_string())?;
         println!("robustness (paper Table 4): maximum position error over the section 4.1 run\n{table}");
         write_robustness(out, &table)?;
         summary.insert("robustness".into(), Value::Array(table.runs.iter().map(motion_json).collect()));
@@ -251,7 +288,8 @@ fn write_motion(out: &Path, run: &MotionRun) -> Result<(), String> {
 
 fn write_robustness(out: &Path, table: &Robustness) -> Result<(), String> {
     let mut rows = Log::new(["mismatch", "max_error_m", "rms_error_m", "paper_m"]);
-    for (run, paper) in table.runs.iter().zip(PAPER_ERRORS) {
+    for run in &table.runs {
+        let paper = paper_error(run.scenario.mismatch);
         rows.push(&[run.scenario.mismatch, run.max_error, run.rms_error, paper.unwrap_or(f64::NAN)]);
     }
     csv(out, "robustness.csv", &rows)?;
@@ -270,7 +308,7 @@ fn write_robustness(out: &Path, table: &Robustness) -> Result<(), String> {
         categories: table.runs.iter().map(|r| format!("{:+.0} %", r.scenario.mismatch * 100.0)).collect(),
         groups: vec![
             ("this toolkit".into(), table.runs.iter().map(|r| Some(r.max_error)).collect()),
-            ("paper, Table 4".into(), PAPER_ERRORS.to_vec()),
+            ("paper, Table 4".into(), table.runs.iter().map(|r| paper_error(r.scenario.mismatch)).collect()),
         ],
         log_y: true,
     };

@@ -16,12 +16,29 @@ pub struct Robustness {
     pub runs: Vec<MotionRun>,
 }
 
+/// Table 4's position error for a model error `mismatch`, when the paper gives one.
+pub fn paper_error(mismatch: f64) -> Option<f64> {
+    MISMATCHES.iter().zip(PAPER_ERRORS).find(|(m, _)| (**m - mismatch).abs() < 1e-9).and_then(|(_, e)| e)
+}
+
+/// Table 4's cases.
 pub fn run(options: &RunOptions) -> Result<Robustness, ScenarioError> {
-    let runs = MISMATCHES
-        .iter()
-        .map(|&mismatch| motion::run(&MotionScenario { mismatch, ..MotionScenario::default() }, options))
-        .collect::<Result<_, _>>()?;
-    Ok(Robustness { runs })
+    sweep(&MISMATCHES, options)
+}
+
+/// The section 4.1 run once per model error in `mismatches` (fractions: -0.1 is -10 %), in that
+/// order. The runs are independent, so they share the machine's cores; with
+/// `options.realtime` (paced to the wall clock) they run one after another.
+pub fn sweep(mismatches: &[f64], options: &RunOptions) -> Result<Robustness, ScenarioError> {
+    let case = |mismatch: f64| motion::run(&MotionScenario { mismatch, ..MotionScenario::default() }, options);
+    let threads = if options.realtime { 1 } else { std::thread::available_parallelism().map_or(1, |n| n.get()) };
+    let chunk = mismatches.len().div_ceil(threads.max(1)).max(1);
+    let runs: Vec<Result<MotionRun, ScenarioError>> = std::thread::scope(|scope| {
+        let workers: Vec<_> =
+            mismatches.chunks(chunk).map(|part| scope.spawn(move || part.iter().map(|&m| case(m)).collect::<Vec<_>>())).collect();
+        workers.into_iter().flat_map(|w| w.join().expect("a robustness case panicked")).collect()
+    });
+    Ok(Robustness { runs: runs.into_iter().collect::<Result<_, _>>()? })
 }
 
 impl Robustness {
@@ -36,8 +53,8 @@ impl fmt::Display for Robustness {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(f, "{:>24} | {:>16} | {:>16} | {:>18}", "error of A, mu, p (%)", "max error (m)", "RMS error (m)", "paper, Table 4 (m)")?;
         writeln!(f, "{:-<24}-+-{:-<16}-+-{:-<16}-+-{:-<18}", "", "", "", "")?;
-        for (run, paper) in self.runs.iter().zip(PAPER_ERRORS) {
-            let paper = paper.map_or("-".to_string(), |p| format!("{p:.4e}"));
+        for run in &self.runs {
+            let paper = paper_error(run.scenario.mismatch).map_or("-".to_string(), |p| format!("{p:.4e}"));
             writeln!(
                 f,
                 "{:>24} | {:>16.4e} | {:>16.4e} | {:>18}",
@@ -48,5 +65,23 @@ impl fmt::Display for Robustness {
             )?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parallel sweep keeps the order asked for and gives each case's own numbers.
+    #[test]
+    fn a_sweep_runs_every_case_in_order() {
+        let options = RunOptions::default();
+        let sweep = sweep(&[-0.4, 0.1, -0.1], &options).unwrap();
+        assert_eq!(sweep.runs.iter().map(|r| r.scenario.mismatch).collect::<Vec<_>>(), [-0.4, 0.1, -0.1]);
+        let alone = motion::run(&MotionScenario { mismatch: 0.1, ..MotionScenario::default() }, &options).unwrap();
+        assert_eq!(sweep.runs[1].max_error, alone.max_error);
+        assert!(sweep.runs[0].max_error > sweep.runs[2].max_error);
+        assert_eq!(paper_error(-0.1), Some(3.2886e-4));
+        assert_eq!(paper_error(0.1), None);
     }
 }
