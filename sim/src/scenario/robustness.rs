@@ -36,7 +36,8 @@ pub fn sweep(mismatches: &[f64], options: &RunOptions) -> Result<Robustness, Sce
     let runs: Vec<Result<MotionRun, ScenarioError>> = std::thread::scope(|scope| {
         let workers: Vec<_> =
             mismatches.chunks(chunk).map(|part| scope.spawn(move || part.iter().map(|&m| case(m)).collect::<Vec<_>>())).collect();
-        workers.into_iter().flat_map(|w| w.join().expect("a robustness case panicked")).collect()
+        // A case that panicked (a bug) panics here, as it would have run alone.
+        workers.into_iter().flat_map(|w| w.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))).collect()
     });
     Ok(Robustness { runs: runs.into_iter().collect::<Result<_, _>>()? })
 }
