@@ -33,8 +33,10 @@ pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
     let (stmts, outs) = body(f.graph, &f.outputs, &f.naming);
     let value = value_tokens(&f.spec.value, f.dof, &mut outs.into_iter());
     let counts = f.counts();
+    // Divisions are named only where there are any (forward dynamics, the inverse).
+    let divisions = if counts.divisions > 0 { format!(" {} divisions,", counts.divisions) } else { String::new() };
     let text = format!(
-        "{}\n\nGenerated: {} multiplications, {} additions, {} trigonometric evaluations.",
+        "{}\n\nGenerated: {} multiplications, {} additions,{divisions} {} trigonometric evaluations.",
         f.spec.doc, counts.multiplications, counts.additions, counts.trig
     );
     let (docs, q, name, ret) = (doc(&text), quiet_code(), format_ident!("{}", f.spec.name), type_tokens(&f.spec.value));
@@ -42,6 +44,7 @@ pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
         Arg::Constants => quote!(k: &Constants),
         Arg::Q => quote!(q: &[f64; DOF]),
         Arg::Qd => quote!(qd: &[f64; DOF]),
+        Arg::Tau => quote!(tau: &[f64; DOF]),
     });
     quote! {
         #docs

@@ -79,6 +79,8 @@ pub enum Arg {
     Q,
     /// `qd: &[f64; DOF]`
     Qd,
+    /// `tau: &[f64; DOF]`: joint torques (forces for prismatic joints).
+    Tau,
 }
 
 /// Which backend builds a function.
@@ -170,9 +172,10 @@ pub const STRUCTS: [&StructDef; 4] = [&DYNAMICS, &POSE, &KINEMATICS, &ALL];
 
 const K_Q: &[Arg] = &[Arg::Constants, Arg::Q];
 const K_Q_QD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd];
+const K_Q_QD_TAU: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Tau];
 
 /// Every generated function, in the order they are emitted.
-pub const FUNCTIONS: [Function; 11] = [
+pub const FUNCTIONS: [Function; 13] = [
     Function {
         name: "mass_matrix",
         doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
@@ -213,6 +216,21 @@ pub const FUNCTIONS: [Function; 11] = [
         doc: "A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.",
         args: K_Q_QD,
         value: Shape::Struct(&DYNAMICS),
+        backends: FUSED,
+    },
+    Function {
+        name: "forward_dynamics",
+        doc: "The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, \
+              one division per pivot).",
+        args: K_Q_QD_TAU,
+        value: vector("qdd", Dim::Dof),
+        backends: FUSED,
+    },
+    Function {
+        name: "mass_matrix_inverse",
+        doc: "The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (one division per pivot).",
+        args: K_Q,
+        value: matrix("mass_matrix_inverse", Dim::Dof, Dim::Dof),
         backends: FUSED,
     },
     Function {

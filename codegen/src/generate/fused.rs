@@ -16,6 +16,9 @@ pub struct Fused {
     /// B and C from unit-velocity Newton-Euler passes.
     pub coriolis: Vec<Vec<Id>>,
     pub centrifugal: Vec<Vec<Id>>,
+    /// `qdd = A^-1 (tau - b - g)` and `A^-1`, from an LDL^T factorization of A.
+    pub forward_dynamics: Vec<Id>,
+    pub mass_matrix_inverse: Vec<Vec<Id>>,
     /// The standard parameters that are non-zero in the table (the others are literal zeros).
     pub nonzero: Vec<usize>,
 }
@@ -27,8 +30,9 @@ impl Fused {
         let dynamics = symexec::dynamics(robot, &mut graph, &mut param);
         let kinematics = symexec::kinematics(robot, &mut graph);
         let (coriolis, centrifugal) = symexec::coriolis_and_centrifugal(robot, &mut graph, &mut param);
+        let (forward_dynamics, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
         let nonzero = parameters::values(robot).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, _)| k).collect();
-        Fused { graph, dynamics, kinematics, coriolis, centrifugal, nonzero }
+        Fused { graph, dynamics, kinematics, coriolis, centrifugal, forward_dynamics, mass_matrix_inverse, nonzero }
     }
 
     /// The graph nodes of a quantity this backend knows, row-major.
@@ -40,6 +44,8 @@ impl Fused {
             "gravity" => d.gravity.clone(),
             "coriolis_matrix" => self.coriolis.iter().flatten().copied().collect(),
             "centrifugal_matrix" => self.centrifugal.iter().flatten().copied().collect(),
+            "qdd" => self.forward_dynamics.clone(),
+            "mass_matrix_inverse" => self.mass_matrix_inverse.iter().flatten().copied().collect(),
             "position" => k.position.to_vec(),
             "rotation" => k.rotation.iter().flatten().copied().collect(),
             "jacobian" => (0..6).flat_map(|r| k.jacobian.iter().map(move |column| column[r])).collect(),

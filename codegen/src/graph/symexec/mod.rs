@@ -39,11 +39,13 @@ mod crba;
 mod frames;
 mod inertia;
 mod kinematics;
+mod ldlt;
 mod rnea;
 mod vector;
 
 pub use christoffel::coriolis_and_centrifugal;
 pub use kinematics::kinematics;
+pub use ldlt::{Ldlt, forward_dynamics};
 
 use crate::graph::{Graph, Id, Input, Node, OpCount};
 use crate::model::Robot;
@@ -76,13 +78,20 @@ pub fn table_parameters(robot: &Robot, g: &mut Graph, propagate_zeros: bool) -> 
 /// The input values for [`Graph::eval`] at state `(q, qd)`: joint values, their sines and
 /// cosines, and the parameters of `robot` for `Input::Parameter(parameters::index(..))`.
 pub fn input_values(robot: &Robot, q: &[f64], qd: &[f64]) -> impl Fn(Input) -> f64 + use<> {
+    input_values_with_torques(robot, q, qd, &[])
+}
+
+/// [`input_values`] with the joint torques `tau` too, for forward dynamics (a torque not given
+/// is NaN).
+pub fn input_values_with_torques(robot: &Robot, q: &[f64], qd: &[f64], tau: &[f64]) -> impl Fn(Input) -> f64 + use<> {
     let params = parameters::values(robot);
-    let (q, qd) = (q.to_vec(), qd.to_vec());
+    let (q, qd, tau) = (q.to_vec(), qd.to_vec(), tau.to_vec());
     move |input| match input {
         Input::Q(i) => q[i],
         Input::Qd(i) => qd[i],
-        // The recursive algorithms here take q and qd only.
-        Input::Qdd(_) | Input::Tau(_) => f64::NAN,
+        Input::Tau(i) => tau.get(i).copied().unwrap_or(f64::NAN),
+        // The recursive algorithms here take no accelerations.
+        Input::Qdd(_) => f64::NAN,
         Input::Sin(i) => q[i].sin(),
         Input::Cos(i) => q[i].cos(),
         Input::Parameter(k) => params[k],
