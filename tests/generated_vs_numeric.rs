@@ -46,7 +46,11 @@ struct Worst(Vec<(String, f64)>);
 
 impl Worst {
     fn check(&mut self, what: &str, generated: f64, reference: f64) {
-        let e = (generated - reference).abs() / reference.abs().max(1.0);
+        self.check_scaled(what, generated, reference, 1.0);
+    }
+    /// As [`Worst::check`], with the error divided by `scale` (a tolerance `scale` times wider).
+    fn check_scaled(&mut self, what: &str, generated: f64, reference: f64, scale: f64) {
+        let e = (generated - reference).abs() / reference.abs().max(1.0) / scale;
         assert!(generated.is_finite(), "{what}: generated value is not finite");
         match self.0.iter_mut().find(|(w, _)| w == what) {
             Some((_, m)) => *m = m.max(e),
@@ -232,4 +236,46 @@ fn fleet_robots_have_controller_models() {
     assert_eq!(state.jacobian[(4, 6)], all.kinematics.jacobian[4][6]);
     let puma = js10::fleet::Puma560Akb::default().cycle(&[0.1; 6].into(), &[0.0; 6].into());
     assert!(puma.mass_matrix[(0, 0)] > 1.0, "PUMA's A[0][0] includes the rotor inertia G^2 Jm = 1.14");
+}
+
+/// Forward dynamics and the inverse inertia matrix (LDL^T on the graph) against the numeric
+/// reference's CRBA + Cholesky, at torques that give accelerations in [-5, 5] (tau = RNEA(q, qd,
+/// qdd)); and `A A^-1 = I`. A solve can lose cond(A) times the rounding of A, b and g, so qdd
+/// is held to `max(TOLERANCE, cond(A) eps)` (the UR5's cond(A) reaches 5e4: 1.2e-11 there); A^-1
+/// and the identity to `TOLERANCE`.
+#[test]
+fn forward_dynamics_matches_numeric_for_every_robot() {
+    for &name in ROBOTS {
+        let robot = load(name);
+        let mut rng = SmallRng::seed_from_u64(0x4644);
+        let mut worst = Worst::default();
+        with_generated_robot!(name, m => {
+            const N: usize = m::DOF;
+            let model = Model::<N>::new(&robot).unwrap();
+            let k = m::Constants::TABLE;
+            for _ in 0..STATES {
+                let (qv, qdv) = random_state(&robot, &mut rng);
+                let q: [f64; N] = std::array::from_fn(|i| qv[i]);
+                let qd: [f64; N] = std::array::from_fn(|i| qdv[i]);
+                let (qn, qdn) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
+                let tau_n = model.rnea(&qn, &qdn, &Vector::<N>::from_fn(|_, _| rng.gen_range(-5.0..5.0)));
+                let tau: [f64; N] = std::array::from_fn(|i| tau_n[i]);
+                let qdd_ref = model.forward_dynamics(&qn, &qdn, &tau_n).unwrap();
+                let a_ref = model.mass_matrix(&qn);
+                let inv_ref = a_ref.cholesky().unwrap().inverse();
+                let eigenvalues = a_ref.symmetric_eigenvalues();
+                let scale = (eigenvalues.max() / eigenvalues.min() * f64::EPSILON / TOLERANCE).max(1.0);
+                let (qdd, inv, a) = (m::forward_dynamics(&k, &q, &qd, &tau), m::mass_matrix_inverse(&k, &q), m::mass_matrix(&k, &q));
+                for i in 0..N {
+                    worst.check_scaled("forward_dynamics", qdd[i], qdd_ref[i], scale);
+                    for j in 0..N {
+                        worst.check("mass_matrix_inverse", inv[i][j], inv_ref[(i, j)]);
+                        let product: f64 = (0..N).map(|l| a[i][l] * inv[l][j]).sum();
+                        worst.check("A * mass_matrix_inverse", product, if i == j { 1.0 } else { 0.0 });
+                    }
+                }
+            }
+        }, _ => panic!("{name} has no generated module"));
+        worst.assert_within(name, TOLERANCE, 3);
+    }
 }

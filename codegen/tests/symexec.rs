@@ -99,6 +99,37 @@ fn dynamics_without_zero_propagation_match() {
     on_every_table!(matches_numeric_all_inputs);
 }
 
+/// Forward dynamics and A^-1 by LDL^T on the graph against the numeric articulated-body
+/// algorithm (a different method) and the Cholesky inverse: qdd within `max(TOL, cond(A) eps)`,
+/// as a solve loses up to cond(A) times the rounding of its inputs (A^-1 likewise); one
+/// division per pivot at most.
+fn forward_dynamics_match<const N: usize>(name: &str, robot: &Robot) {
+    let (mut g, dy, _) = build(robot, true);
+    let (qdd, inverse) = symexec::forward_dynamics(&mut g, &dy);
+    let inverse: Vec<Id> = inverse.into_iter().flatten().collect();
+    assert!(g.count(&qdd).divisions <= N && g.count(&inverse).divisions <= N, "{name}: {:?}", g.count(&qdd));
+    let model = Model::<N>::new(robot).unwrap();
+    let mut rng = SmallRng::seed_from_u64(9);
+    for _ in 0..STATES / 4 {
+        let (q, qd) = random_state::<N>(robot, &mut rng);
+        let tau = common::uniform::<N>(&mut rng, -20.0, 20.0);
+        let input = symexec::input_values_with_torques(robot, q.as_slice(), qd.as_slice(), tau.as_slice());
+        let a = model.mass_matrix(&q);
+        let inv = a.cholesky().unwrap().inverse();
+        // |A|_F |A^-1|_F bounds cond(A) from above (generic N has no symmetric eigenvalues).
+        let tol = TOL.max(a.norm() * inv.norm() * f64::EPSILON);
+        let expected = model.aba(&q, &qd, &tau).unwrap();
+        common::assert_relative(&format!("{name}: qdd at q = {q:?}"), &g.eval(&qdd, &input), expected.as_slice(), tol);
+        // Row-major graph outputs, column-major nalgebra storage: A^-1 is symmetric.
+        common::assert_relative(&format!("{name}: A^-1 at q = {q:?}"), &g.eval(&inverse, &input), inv.as_slice(), tol);
+    }
+}
+
+#[test]
+fn forward_dynamics_by_ldlt_match_the_articulated_body_algorithm() {
+    on_every_table!(forward_dynamics_match);
+}
+
 /// Link masses +10% (and so h and the inertia about the origin change): the graph built for the
 /// table, with the same zero pattern, evaluated with the perturbed parameters, must match the
 /// numeric model of the perturbed robot.

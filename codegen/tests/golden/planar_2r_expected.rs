@@ -344,6 +344,47 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
     }
 }
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one division per pivot).
+///
+/// Generated: 20 multiplications, 15 additions, 2 divisions, 4 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn forward_dynamics(
+    k: &Constants,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    tau: &[f64; DOF],
+) -> [f64; DOF] {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = c1 * -9.81;
+    let t1 = c2 * k.d0;
+    let t2 = s1 * -9.81 * (s2 * k.d0);
+    let t3 = k.d1 + t1;
+    let t4 = qd[0] + qd[1];
+    let t5 = k.d0 * (s2 * (qd[0] * qd[0]));
+    let t6 = 1.0 / (k.d2 + (k.d1 + t1 * 2.0));
+    let t7 = t3 * t6;
+    let t8 = tau[0] - (t5 - s2 * (k.d0 * (t4 * t4))) - (t2 - t0 * (k.d3 + t1));
+    let t9 = 1.0 / (k.d1 - t3 * t7) * (tau[1] - t5 - (t2 - t0 * t1) - t7 * t8);
+    [t6 * t8 - t7 * t9, t9]
+}
+/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (one division per pivot).
+///
+/// Generated: 6 multiplications, 6 additions, 2 divisions, 1 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+    let (_, c2) = libm::sincos(q[1]);
+    let t0 = c2 * k.d0;
+    let t1 = k.d1 + t0;
+    let t2 = 1.0 / (k.d2 + (k.d1 + t0 * 2.0));
+    let t3 = t1 * t2;
+    let t4 = 1.0 / (k.d1 - t1 * t3);
+    let t5 = t3 * t4;
+    let t6 = -t5;
+    [[t2 + t3 * t5, t6], [t6, t4]]
+}
 /// The end-effector pose (tool included) in the base frame.
 ///
 /// Generated: 6 multiplications, 5 additions, 4 trigonometric evaluations.

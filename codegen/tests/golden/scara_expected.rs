@@ -255,6 +255,8 @@ pub struct Constants {
     pub d6: f64,
     /// `hx2 + m2*0.375 + 0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
     pub d7: f64,
+    /// `1/(m3 + m4)`: computed once per parameter set for the fused functions.
+    pub d8: f64,
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -287,6 +289,7 @@ impl Constants {
         d5: 0.68,
         d6: 0.4698875,
         d7: 1.5625,
+        d8: 0.625,
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
@@ -334,6 +337,7 @@ impl Constants {
         let d5 = 0.425 * t1;
         let d6 = s[28] + (s[17] + 0.375 * (s[12] + t0)) + (s[39] + 0.375 * t2);
         let d7 = t0 + t2;
+        let d8 = 1.0 / t1;
         Constants {
             k0,
             k1,
@@ -362,6 +366,7 @@ impl Constants {
             d5,
             d6,
             d7,
+            d8,
         }
     }
     /// [`Constants::from_parameters`], after checking that the parameters keep the
@@ -499,6 +504,73 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         ],
         gravity: [0.0, 0.0, k.d4, 0.0],
     }
+}
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one division per pivot).
+///
+/// Generated: 37 multiplications, 27 additions, 3 divisions, 2 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn forward_dynamics(
+    k: &Constants,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    tau: &[f64; DOF],
+) -> [f64; DOF] {
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = c2 * k.d7 + k.hy2 * s2;
+    let t1 = k.d6 + 0.425 * t0;
+    let t2 = 0.425 * (qd[0] * qd[0]);
+    let t3 = qd[0] + qd[1];
+    let t4 = c2 * t2;
+    let t5 = s2 * t2;
+    let t6 = t3 * t3;
+    let t7 = k.d1 * t5;
+    let t8 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
+    let t9 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))));
+    let t10 = t1 * t9;
+    let t11 = k.izz4 * t9;
+    let t12 = 1.0 / (k.d6 - t1 * t10);
+    let t13 = k.izz4 * t10 - k.izz4;
+    let t14 = t12 * t13;
+    let t15 = tau[0]
+        - (t8
+            + 0.425
+                * (c2 * (t7 + k.hy2 * t6)
+                    - s2 * (k.d1 * (t4 + 0.375 * t6) + k.d0 * t6)));
+    let t16 = tau[1] - t8 - t10 * t15;
+    let t17 = 1.0 / (k.izz4 - k.izz4 * t11 - t13 * t14)
+        * (tau[3] + t11 * t15 - t14 * t16);
+    let t18 = t12 * t16 - t14 * t17;
+    [t9 * t15 - t10 * t18 + t11 * t17, t18, k.d8 * (tau[2] - k.d4), t17]
+}
+/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (one division per pivot).
+///
+/// Generated: 19 multiplications, 17 additions, 3 divisions, 2 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = c2 * k.d7 + k.hy2 * s2;
+    let t1 = k.d6 + 0.425 * t0;
+    let t2 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))));
+    let t3 = t1 * t2;
+    let t4 = k.izz4 * t2;
+    let t5 = 1.0 / (k.d6 - t1 * t3);
+    let t6 = k.izz4 * t3 - k.izz4;
+    let t7 = t5 * t6;
+    let t8 = 1.0 / (k.izz4 - k.izz4 * t4 - t6 * t7);
+    let t9 = t7 * t8;
+    let t10 = -t9;
+    let t11 = t5 + t7 * t9;
+    let t12 = t3 * t9 + t4 * t8;
+    let t13 = t3 * t11 + t4 * t9;
+    let t14 = -t13;
+    [
+        [t2 + t3 * t13 + t4 * t12, t14, 0.0, t12],
+        [t14, t11, 0.0, t10],
+        [0.0, 0.0, k.d8, 0.0],
+        [t12, t10, 0.0, t8],
+    ]
 }
 /// The end-effector pose (tool included) in the base frame.
 ///
