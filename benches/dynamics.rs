@@ -54,6 +54,15 @@ macro_rules! generated_benches {
             fn dynamics(b: Bencher) {
                 rotating(b, &states(), |s| m::dynamics(&K, &s.q, &s.qd));
             }
+            /// qdd = A^-1 (tau - b - g): A, b and g, then LDL^T and its two triangular solves.
+            #[divan::bench]
+            fn forward_dynamics(b: Bencher) {
+                rotating(b, &states(), |s| m::forward_dynamics(&K, &s.q, &s.qd, &s.tau));
+            }
+            #[divan::bench]
+            fn mass_matrix_inverse(b: Bencher) {
+                rotating(b, &states(), |s| m::mass_matrix_inverse(&K, &s.q));
+            }
             #[divan::bench]
             fn kinematics(b: Bencher) {
                 rotating(b, &states(), |s| m::kinematics(&s.q, &s.qd));
@@ -101,6 +110,21 @@ macro_rules! numeric_benches {
             fn crba_rnea(b: Bencher) {
                 let m = model();
                 rotating(b, &vectors(), |(q, qd)| (m.mass_matrix(q), m.bias(q, qd), m.gravity_torques(q)));
+            }
+            fn with_torques() -> Vec<(Vector<6>, Vector<6>, Vector<6>)> {
+                states().iter().map(|s| (s.q.into(), s.qd.into(), s.tau.into())).collect()
+            }
+            /// CRBA, RNEA and a Cholesky solve: what the generated `forward_dynamics` returns.
+            #[divan::bench]
+            fn forward_dynamics(b: Bencher) {
+                let m = model();
+                rotating(b, &with_torques(), |(q, qd, tau)| m.forward_dynamics(q, qd, tau));
+            }
+            /// The articulated-body algorithm: the same qdd in O(N).
+            #[divan::bench]
+            fn forward_dynamics_aba(b: Bencher) {
+                let m = model();
+                rotating(b, &with_torques(), |(q, qd, tau)| m.aba(q, qd, tau));
             }
         }
     };
