@@ -13,7 +13,8 @@ fn stderr(o: &Output) -> String {
 
 const Q: &str = "0.1,-0.4,0.7,0.2,-0.5,0.3";
 const QD: &str = "0.3,-0.2,0.5,-0.1,0.4,-0.6";
-const KEYS: [&str; 9] = ["A", "B", "C", "g", "b", "J", "position", "rotation", "jdot_qdot"];
+const TAU: &str = "20,-35,12,1.5,-0.8,0.4";
+const KEYS: [&str; 10] = ["A", "B", "C", "g", "b", "J", "position", "rotation", "jdot_qdot", "Ainv"];
 
 fn json(o: &Output) -> Value {
     assert!(o.status.success(), "{}", stderr(o));
@@ -80,6 +81,7 @@ fn eval_prints_exactly_the_documented_keys() {
     assert_eq!(keys, expected);
     let shape = |k: &str| (v[k].as_array().unwrap().len(), v[k][0].as_array().map_or(0, |r| r.len()));
     assert_eq!(shape("A"), (6, 6));
+    assert_eq!(shape("Ainv"), (6, 6));
     assert_eq!(shape("B"), (6, 15));
     assert_eq!(shape("J"), (6, 6));
     assert_eq!(shape("rotation"), (3, 3));
@@ -110,17 +112,18 @@ fn eval_without_json_prints_the_values_as_text() {
     }
 }
 
-/// The generated code through the CLI agrees with the numeric reference through the CLI.
+/// The generated code through the CLI agrees with the numeric reference through the CLI, A^-1
+/// and the forward dynamics (`--tau`) included.
 #[test]
 fn eval_robot_matches_eval_table() {
-    for (robot, table, q, qd) in [
-        ("js10", "js10-dynamics/js10.toml", Q, QD),
-        ("puma560-akb", "robots/puma560-akb.toml", Q, QD),
-        ("scara", "robots/scara.toml", "0.3,-0.5,0.12,1.0", "0.2,0.4,-0.1,0.8"),
+    for (robot, table, q, qd, tau) in [
+        ("js10", "js10-dynamics/js10.toml", Q, QD, TAU),
+        ("puma560-akb", "robots/puma560-akb.toml", Q, QD, TAU),
+        ("scara", "robots/scara.toml", "0.3,-0.5,0.12,1.0", "0.2,0.4,-0.1,0.8", "5,-3,40,0.2"),
     ] {
-        let generated = json(&js10(&["eval", "--robot", robot, "--q", q, "--qd", qd, "--json"]));
-        let numeric = json(&js10(&["eval", "--table", table, "--q", q, "--qd", qd, "--json"]));
-        for k in KEYS {
+        let generated = json(&js10(&["eval", "--robot", robot, "--q", q, "--qd", qd, "--tau", tau, "--json"]));
+        let numeric = json(&js10(&["eval", "--table", table, "--q", q, "--qd", qd, "--tau", tau, "--json"]));
+        for k in KEYS.iter().chain(&["qdd"]) {
             let (mut a, mut b) = (Vec::new(), Vec::new());
             flatten(&generated[k], &mut a);
             flatten(&numeric[k], &mut b);
@@ -130,6 +133,36 @@ fn eval_robot_matches_eval_table() {
             }
         }
     }
+}
+
+/// `--tau` adds `qdd`, the generated forward dynamics: `A qdd + b + g = tau` with the printed A,
+/// b and g; `Ainv` (always printed) inverts A; the text output carries the same numbers.
+#[test]
+fn eval_with_tau_prints_the_forward_dynamics() {
+    use nalgebra::{DMatrix, DVector};
+    let args = ["eval", "--robot", "js10", "--q", Q, "--qd", QD, "--tau", TAU];
+    let v = json(&js10(&[&args[..], &["--json"]].concat()));
+    let values = |k: &str| {
+        let mut x = Vec::new();
+        flatten(&v[k], &mut x);
+        x
+    };
+    let (a, a_inv) = (DMatrix::from_row_slice(6, 6, &values("A")), DMatrix::from_row_slice(6, 6, &values("Ainv")));
+    assert!((&a * a_inv - DMatrix::<f64>::identity(6, 6)).amax() < 1e-12);
+    let (qdd, b, g) = (DVector::from_vec(values("qdd")), DVector::from_vec(values("b")), DVector::from_vec(values("g")));
+    let tau = DVector::from_vec(TAU.split(',').map(|t| t.parse().unwrap()).collect());
+    assert!((a * qdd + b + g - tau).amax() < 1e-10);
+    let text = String::from_utf8(js10(&args).stdout).unwrap();
+    let line = text.lines().find_map(|l| l.strip_prefix("qdd:")).unwrap_or_else(|| panic!("no `qdd:` in\n{text}"));
+    let printed: Vec<f64> = line.split_whitespace().map(|w| w.parse().unwrap()).collect();
+    for (p, x) in printed.iter().zip(values("qdd")) {
+        assert!((p - x).abs() <= 1e-6 * x.abs(), "{p} vs {x}");
+    }
+    assert!(text.contains("Ainv:"), "{text}");
+    // Without --tau there is no qdd; a bad torque is named.
+    assert!(json(&js10(&["eval", "--robot", "js10", "--q", Q, "--qd", QD, "--json"])).get("qdd").is_none());
+    let o = js10(&["eval", "--robot", "js10", "--q", Q, "--qd", QD, "--tau", "1,2,x,4,5,6"]);
+    assert!(!o.status.success() && stderr(&o).contains("--tau: element 3"), "{}", stderr(&o));
 }
 
 #[test]

@@ -1,9 +1,9 @@
-//! `js10 eval`: the dynamics and kinematics at one state, as JSON; for generated code also the
-//! operational-space dynamics of the full 6-D task.
+//! `js10 eval`: the dynamics and kinematics at one state, as JSON; A^-1, and with `--tau` the
+//! forward dynamics; for generated code also the operational-space dynamics of the full 6-D task.
 
 use clap::Args;
 use codegen::model::{LoadOptions, Purpose, Robot};
-use codegen::numeric::{Model, Vector};
+use codegen::numeric::{ForwardDynamicsError, Model, Vector};
 use controller::{CycleState, Regularization, TaskDynamics, TaskRows};
 use nalgebra::{Dim, Matrix, RawStorage};
 use serde_json::{Value, json};
@@ -25,6 +25,10 @@ pub struct EvalArgs {
     /// Joint velocities, comma-separated (rad/s; m/s for prismatic joints).
     #[arg(long, allow_hyphen_values = true)]
     qd: String,
+    /// Joint torques, comma-separated (N m; N for prismatic joints): adds `qdd`, the forward
+    /// dynamics A^-1 (tau - b - g).
+    #[arg(long, allow_hyphen_values = true)]
+    tau: Option<String>,
     /// Print one JSON object (row-major nested arrays) instead of the readable text.
     #[arg(long)]
     json: bool,
@@ -54,15 +58,18 @@ pub fn rows<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) 
     Value::from((0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>())
 }
 
-fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64]) -> Result<Value, String> {
+fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64], tau: Option<&[f64]>) -> Result<Value, String> {
     let model = Model::<N>::new(robot).map_err(|e| e.to_string())?;
     let q = Vector::<N>::from_column_slice(q);
     let qd = Vector::<N>::from_column_slice(qd);
     let ee = model.end_effector(&q);
     let b_mat = model.coriolis_matrix(&q);
     let b_rows: Vec<Vec<f64>> = (0..N).map(|i| b_mat.row(i).collect()).collect();
-    Ok(json!({
-        "A": rows(&model.mass_matrix(&q)),
+    let a = model.mass_matrix(&q);
+    let not_positive_definite = || ForwardDynamicsError::NotPositiveDefinite { joint: None }.to_string();
+    let a_inv = a.cholesky().ok_or_else(not_positive_definite)?.inverse();
+    let mut value = json!({
+        "A": rows(&a),
         "B": b_rows,
         "C": rows(&model.centrifugal_matrix(&q)),
         "g": model.gravity_torques(&q).as_slice(),
@@ -71,7 +78,13 @@ fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64]) -> Result<Value
         "position": ee.translation.as_slice(),
         "rotation": rows(&ee.rotation),
         "jdot_qdot": model.jdot_qdot(&q, &qd).as_slice(),
-    }))
+        "Ainv": rows(&a_inv),
+    });
+    if let Some(tau) = tau {
+        let qdd = model.forward_dynamics(&q, &qd, &Vector::<N>::from_column_slice(tau)).map_err(|e| e.to_string())?;
+        value["qdd"] = qdd.as_slice().into();
+    }
+    Ok(value)
 }
 
 /// Lambda, mu and p of the full 6-D task as JSON, `null` unless the task is regular, and the
@@ -104,7 +117,7 @@ fn operational_space<const N: usize>(state: &CycleState<N>) -> OperationalSpace 
 
 /// The generated code's values, with the same keys as the numeric reference's, and the 6-D
 /// task's operational-space dynamics (paper eqs. 9-11).
-fn generated(name: &str, q: &str, qd: &str) -> Result<Value, String> {
+fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>) -> Result<Value, String> {
     js10::with_generated_robot!(name, m => {
         let to_array = |name: &str, text: &str| -> Result<[f64; m::DOF], String> {
             let v = parse_vector(name, text, m::DOF)?;
@@ -116,7 +129,7 @@ fn generated(name: &str, q: &str, qd: &str) -> Result<Value, String> {
         let (d, x) = (&all.dynamics, &all.kinematics);
         let state = CycleState::from_arrays(&d.mass_matrix, &d.bias, &d.gravity, &x.position, &x.rotation, &x.jacobian, &x.jdot_qdot);
         let task = operational_space(&state);
-        Ok(json!({
+        let mut value = json!({
             "A": m::mass_matrix(&k, &q),
             "B": m::coriolis_matrix(&k, &q),
             "C": m::centrifugal_matrix(&k, &q),
@@ -126,11 +139,16 @@ fn generated(name: &str, q: &str, qd: &str) -> Result<Value, String> {
             "position": x.position,
             "rotation": x.rotation,
             "jdot_qdot": x.jdot_qdot,
+            "Ainv": m::mass_matrix_inverse(&k, &q),
             "Lambda": task.lambda,
             "mu": task.mu,
             "p": task.p,
             "status": task.status,
-        }))
+        });
+        if let Some(tau) = tau {
+            value["qdd"] = json!(m::forward_dynamics(&k, &q, &qd, &to_array("tau", tau)?));
+        }
+        Ok(value)
     }, _ => Err(format!("unknown robot `{name}`; the generated robots are: {}", js10::fleet::ROBOTS.join(", "))))
 }
 
@@ -142,11 +160,12 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             let n = robot.dof();
             let q = parse_vector("q", &args.q, n)?;
             let qd = parse_vector("qd", &args.qd, n)?;
-            codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd)?, _ => {
+            let tau = args.tau.as_deref().map(|t| parse_vector("tau", t, n)).transpose()?;
+            codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd, tau.as_deref())?, _ => {
                 return Err(format!("{n} joints: the numeric reference handles up to {}", codegen::model::MAX_JOINTS_NUMERIC));
             })
         }
-        (None, Some(name)) => generated(name, &args.q, &args.qd)?,
+        (None, Some(name)) => generated(name, &args.q, &args.qd, args.tau.as_deref())?,
         (None, None) => return Err("give --table TABLE or --robot NAME".into()),
     };
     if args.json {
