@@ -34,7 +34,11 @@ pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
     let value = value_tokens(&f.spec.value, f.dof, &mut outs.into_iter());
     let counts = f.counts();
     // Divisions are named only where there are any (forward dynamics, the inverse).
-    let divisions = if counts.divisions > 0 { format!(" {} divisions,", counts.divisions) } else { String::new() };
+    let divisions = match counts.divisions {
+        0 => String::new(),
+        1 => " 1 division,".to_string(),
+        d => format!(" {d} divisions,"),
+    };
     let text = format!(
         "{}\n\nGenerated: {} multiplications, {} additions,{divisions} {} trigonometric evaluations.",
         f.spec.doc, counts.multiplications, counts.additions, counts.trig

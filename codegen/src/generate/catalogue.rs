@@ -221,14 +221,15 @@ pub const FUNCTIONS: [Function; 13] = [
     Function {
         name: "forward_dynamics",
         doc: "The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, \
-              one division per pivot).",
+              one reciprocal per pivot).",
         args: K_Q_QD_TAU,
         value: vector("qdd", Dim::Dof),
         backends: FUSED,
     },
     Function {
         name: "mass_matrix_inverse",
-        doc: "The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (one division per pivot).",
+        doc: "The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, \
+              one reciprocal per pivot).",
         args: K_Q,
         value: matrix("mass_matrix_inverse", Dim::Dof, Dim::Dof),
         backends: FUSED,

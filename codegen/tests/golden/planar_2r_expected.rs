@@ -191,6 +191,8 @@ pub struct Constants {
     pub d2: f64,
     /// `m2 + m1 + hx1`: computed once per parameter set for the fused functions.
     pub d3: f64,
+    /// `1/(izz2 + 0.8*(hx2 + hx2 + m2*0.8))`: computed once per parameter set for the fused functions.
+    pub d4: f64,
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -211,6 +213,7 @@ impl Constants {
         d1: 0.45500000000000024,
         d2: 2.17,
         d3: 2.5,
+        d4: 2.1978021978021967,
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
@@ -220,6 +223,7 @@ impl Constants {
         let s = p.standard();
         let t0 = s[0] + s[1];
         let t1 = s[12] + s[11] * 0.8;
+        let t2 = s[17] + 0.8 * (s[12] + t1);
         let k0 = s[0] + 2.0 * s[1] + s[6] + s[10] + 1.64 * s[11] + 1.6 * s[12] + s[17];
         let k1 = s[11] + 1.25 * s[12];
         let k2 = s[11] + 2.5 * s[12] + 1.5625 * s[17];
@@ -232,9 +236,10 @@ impl Constants {
         let k4_1 = 9.81 * k4;
         let k1_3 = 7.848 * k1;
         let d0 = t1;
-        let d1 = s[17] + 0.8 * (s[12] + t1);
+        let d1 = t2;
         let d2 = s[11] + (s[6] + (s[1] + t0));
         let d3 = s[11] + t0;
+        let d4 = 1.0 / t2;
         Constants {
             k0,
             k1,
@@ -251,6 +256,7 @@ impl Constants {
             d1,
             d2,
             d3,
+            d4,
         }
     }
     /// [`Constants::from_parameters`], after checking that the parameters keep the
@@ -344,9 +350,9 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
     }
 }
-/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one division per pivot).
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 20 multiplications, 15 additions, 2 divisions, 4 trigonometric evaluations.
+/// Generated: 20 multiplications, 15 additions, 1 division, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics(
@@ -363,27 +369,26 @@ pub fn forward_dynamics(
     let t3 = k.d1 + t1;
     let t4 = qd[0] + qd[1];
     let t5 = k.d0 * (s2 * (qd[0] * qd[0]));
-    let t6 = 1.0 / (k.d2 + (k.d1 + t1 * 2.0));
-    let t7 = t3 * t6;
-    let t8 = tau[0] - (t5 - s2 * (k.d0 * (t4 * t4))) - (t2 - t0 * (k.d3 + t1));
-    let t9 = 1.0 / (k.d1 - t3 * t7) * (tau[1] - t5 - (t2 - t0 * t1) - t7 * t8);
-    [t6 * t8 - t7 * t9, t9]
+    let t6 = tau[1] - t5 - (t2 - t0 * t1);
+    let t7 = t3 * k.d4;
+    let t8 = 1.0 / (k.d2 + (k.d1 + t1 * 2.0) - t3 * t7)
+        * (tau[0] - (t5 - s2 * (k.d0 * (t4 * t4))) - (t2 - t0 * (k.d3 + t1)) - t6 * t7);
+    [t8, t6 * k.d4 - t7 * t8]
 }
-/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (one division per pivot).
+/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 6 multiplications, 6 additions, 2 divisions, 1 trigonometric evaluations.
+/// Generated: 6 multiplications, 6 additions, 1 division, 1 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let (_, c2) = libm::sincos(q[1]);
     let t0 = c2 * k.d0;
     let t1 = k.d1 + t0;
-    let t2 = 1.0 / (k.d2 + (k.d1 + t0 * 2.0));
-    let t3 = t1 * t2;
-    let t4 = 1.0 / (k.d1 - t1 * t3);
-    let t5 = t3 * t4;
-    let t6 = -t5;
-    [[t2 + t3 * t5, t6], [t6, t4]]
+    let t2 = t1 * k.d4;
+    let t3 = 1.0 / (k.d2 + (k.d1 + t0 * 2.0) - t1 * t2);
+    let t4 = t2 * t3;
+    let t5 = -t4;
+    [[t3, t5], [t5, k.d4 + t2 * t4]]
 }
 /// The end-effector pose (tool included) in the base frame.
 ///

@@ -429,6 +429,8 @@ pub struct Constants {
     pub d14: f64,
     /// `izz6 + ia6`: computed once per parameter set for the fused functions.
     pub d15: f64,
+    /// `1/(izz6 + ia6)`: computed once per parameter set for the fused functions.
+    pub d16: f64,
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -528,6 +530,7 @@ impl Constants {
         d13: -1.601861202,
         d14: 3.1534822649999996,
         d15: 0.20586599086000001,
+        d16: 4.857528899370533,
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
@@ -548,6 +551,7 @@ impl Constants {
         let t10 = -0.0934 * (s[25] + t8);
         let t11 = s[16] + (t5 + (t9 + t10));
         let t12 = s[14] + t8;
+        let t13 = s[61] + s[65];
         let k0 = s[6] + s[10] + 0.05929225 * s[11] + 0.487 * s[14] + s[15]
             + 0.02253001 * s[22] + 0.3002 * s[25] + s[26] + 0.21010562 * s[33]
             + 0.8662 * s[36] + s[38] + 0.21010562 * s[44] + s[50] + 0.21010562 * s[55]
@@ -657,7 +661,8 @@ impl Constants {
         let d12 = s[12] + t7;
         let d13 = s[15] + (t5 + t10) - t11;
         let d14 = s[6] + (t11 + 0.2435 * (t12 + (t12 + 0.2435 * (s[11] + t6))));
-        let d15 = s[61] + s[65];
+        let d15 = t13;
+        let d16 = 1.0 / t13;
         Constants {
             k0,
             k1,
@@ -753,6 +758,7 @@ impl Constants {
             d13,
             d14,
             d15,
+            d16,
         }
     }
     /// [`Constants::from_parameters`], after checking that the parameters keep the
@@ -1533,9 +1539,9 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         ],
     }
 }
-/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one division per pivot).
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 405 multiplications, 328 additions, 6 divisions, 10 trigonometric evaluations.
+/// Generated: 391 multiplications, 322 additions, 5 divisions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics(
@@ -1575,39 +1581,37 @@ pub fn forward_dynamics(
     let t23 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t19);
     let t24 = c3 * t19 - s3 * t17;
     let t25 = s3 * t19 + c3 * t17;
-    let t26 = s2 * (c3 * t21 - s3 * t22 - -0.0934 * t25)
+    let t26 = t23 + 0.4318 * t25;
+    let t27 = s2 * (c3 * t21 - s3 * t22 - -0.0934 * t25)
         + c2 * (s3 * t21 + c3 * t22 + (-0.0934 * t24 - 0.4318 * t20))
         + 0.2435 * (c2 * t24 - s2 * t25);
-    let t27 = k.d4 + (t10 - t13);
-    let t28 = k.d3 + (k.izz6 + t13);
-    let t29 = s4 * s4;
-    let t30 = c4 * s4;
-    let t31 = t27 - t11;
-    let t32 = t29 * t31 + t15 * (t30 + t30);
-    let t33 = c4 * t14;
-    let t34 = s4 * t16;
-    let t35 = s4 * t14 + c4 * t16;
-    let t36 = c4 * t17;
-    let t37 = s4 * t17;
-    let t38 = -0.4331 * t36;
+    let t28 = k.d4 + (t10 - t13);
+    let t29 = k.d3 + (k.izz6 + t13);
+    let t30 = s4 * s4;
+    let t31 = c4 * s4;
+    let t32 = t28 - t11;
+    let t33 = t30 * t32 + t15 * (t31 + t31);
+    let t34 = c4 * t14;
+    let t35 = s4 * t16;
+    let t36 = s4 * t14 + c4 * t16;
+    let t37 = c4 * t17;
+    let t38 = s4 * t17;
     let t39 = -0.4331 * t37;
-    let t40 = t34 - t33 + t38;
-    let t41 = t28 + -0.0203 * t36;
-    let t42 = t39 - t35;
-    let t43 = c3 * t37;
-    let t44 = s3 * t37;
-    let t45 = s2 * (c3 * t40 + s3 * t41 + -0.0934 * t44)
-        + c2 * (s3 * t40 - c3 * t41 - (-0.0934 * t43 + 0.4318 * t36))
-        + 0.2435 * (s2 * t44 - c2 * t43);
-    let t46 = t36 * -0.0406;
+    let t40 = -0.4331 * t38;
+    let t41 = t35 - t34 + t39;
+    let t42 = t29 + -0.0203 * t37;
+    let t43 = t40 - t36;
+    let t44 = c3 * t38;
+    let t45 = s3 * t38;
+    let t46 = t37 * -0.0406;
     let t47 = t18 * -0.8662;
-    let t48 = t28 + t46;
-    let t49 = t30 * t31 + t15 * (1.0 - (t29 + t29)) - -0.0203 * t37;
-    let t50 = k.d9 + (t27 - t32 - t47);
-    let t51 = k.d7 + (t11 + t32 + (t46 - t47));
-    let t52 = t33 - t34 - (t38 - -0.0203 * t18) - k.d6;
-    let t53 = k.iyz3 + (t35 - t39);
-    let t54 = k.d5 + t36;
+    let t48 = t29 + t46;
+    let t49 = t31 * t32 + t15 * (1.0 - (t30 + t30)) - -0.0203 * t38;
+    let t50 = k.d9 + (t28 - t33 - t47);
+    let t51 = k.d7 + (t11 + t33 + (t46 - t47));
+    let t52 = t34 - t35 - (t39 - -0.0203 * t18) - k.d6;
+    let t53 = k.iyz3 + (t36 - t40);
+    let t54 = k.d5 + t37;
     let t55 = k.d8 - t18;
     let t56 = s3 * s3;
     let t57 = c3 * s3;
@@ -1618,178 +1622,176 @@ pub fn forward_dynamics(
     let t62 = s3 * t54 + c3 * t55;
     let t63 = -0.0934 * t61;
     let t64 = s3 * t49 + c3 * t53 - -0.0934 * t62;
-    let t65 = 0.2435 * (c2 * t62 + s2 * t61) - (s2 * (t60 - t63) + c2 * t64);
-    let t66 = t61 * 0.8636;
-    let t67 = t37 * -0.1868;
-    let t68 = t48 + t59 + (t66 + t67);
-    let t69 = k.d12 + t61;
-    let t70 = k.hy2 + t62;
-    let t71 = c2 * s2;
-    let t72 = 0.2435 * (s2 * t69 + c2 * t70)
-        - (s2 * (k.d11 + (t60 - (t63 + 0.4318 * t37))) + c2 * (k.iyz2 + t64));
-    let t73 = 0.2435 * (qd[0] * qd[0]);
-    let t74 = qd[0] * s2;
-    let t75 = qd[0] * c2;
-    let t76 = qd[1] * t75;
-    let t77 = qd[1] * t74;
-    let t78 = t74 * t74;
-    let t79 = t75 * t75;
-    let t80 = qd[1] * qd[1];
-    let t81 = t74 * t75;
-    let t82 = t79 + t80;
-    let t83 = t77 + t77;
-    let t84 = 0.4318 * t82;
-    let t85 = 0.4318 * t81;
-    let t86 = t73 + (0.4318 * t83 + -0.0934 * (t78 + t79));
-    let t87 = s3 * t74;
-    let t88 = c3 * t75;
-    let t89 = c3 * t74 + s3 * t75;
-    let t90 = t87 - t88;
-    let t91 = s3 * t77 - c3 * t76 + qd[2] * t90;
-    let t92 = s3 * t76 + c3 * t77 + qd[2] * t89;
-    let t93 = qd[1] + qd[2];
-    let t94 = s3 * t85 - c3 * t84;
-    let t95 = s3 * t84 + c3 * t85;
-    let t96 = t89 * t89;
-    let t97 = t90 * t90;
-    let t98 = t93 * t93;
-    let t99 = t89 * t90;
-    let t100 = t89 * t93;
-    let t101 = t90 * t93;
-    let t102 = t97 + t98;
-    let t103 = t96 + t98;
-    let t104 = t92 + t100;
-    let t105 = t91 + t101;
-    let t106 = t94 - (-0.0203 * t102 + -0.4331 * t99);
-    let t107 = -0.4331 * t105 - -0.0203 * t104 - t86;
-    let t108 = s4 * t93 - c4 * t89;
-    let t109 = s4 * t89 + c4 * t93;
-    let t110 = c4 * t91 + qd[3] * t109;
-    let t111 = s4 * t91 + qd[3] * t108;
-    let t112 = qd[3] + (t88 - t87);
-    let t113 = t108 * t112;
-    let t114 = c5 * t108 - s5 * t112;
-    let t115 = s5 * t108 + c5 * t112;
-    let t116 = c5 * t110 + s5 * t92 - qd[4] * t115;
-    let t117 = qd[4] + t109;
-    let t118 = t114 * t115;
-    let t119 = t114 * t117;
-    let t120 = t115 * t117;
-    let t121 = c6 * t114 + s6 * t117;
-    let t122 = c6 * t117 - s6 * t114;
-    let t123 = qd[5] + t115;
-    let t124 = t121 * t123;
-    let t125 = k.d0 * (c6 * t116 - s6 * t111 + qd[5] * t122) + k.izz6 * (t122 * t123);
-    let t126 = k.d0 * t124 - k.izz6 * t124;
-    let t127 = k.d0 * (t121 * t122);
-    let t128 = k.izz6 * (qd[4] * t114 - (c5 * t92 - s5 * t110));
-    let t129 = k.hz6 * (t111 - t118);
-    let t130 = k.hz6 * (t114 * t114 + t117 * t117);
-    let t131 = k.hz6 * (t116 - t120);
-    let t132 = c6 * t125 - s6 * t126
-        + (k.d2 * t116 - k.hz6 * (c4 * t107 - s4 * t106) - k.d1 * t120);
-    let t133 = t127 - t128 + (k.d2 * t119 - k.d1 * t119);
-    let t134 = s6 * t125 + c6 * t126
+    let t65 = t61 * 0.8636;
+    let t66 = t38 * -0.1868;
+    let t67 = t48 + t59 + (t65 + t66);
+    let t68 = k.d12 + t61;
+    let t69 = k.hy2 + t62;
+    let t70 = c2 * s2;
+    let t71 = 0.2435 * (qd[0] * qd[0]);
+    let t72 = qd[0] * s2;
+    let t73 = qd[0] * c2;
+    let t74 = qd[1] * t73;
+    let t75 = qd[1] * t72;
+    let t76 = t72 * t72;
+    let t77 = t73 * t73;
+    let t78 = qd[1] * qd[1];
+    let t79 = t72 * t73;
+    let t80 = t77 + t78;
+    let t81 = t75 + t75;
+    let t82 = 0.4318 * t80;
+    let t83 = 0.4318 * t79;
+    let t84 = t71 + (0.4318 * t81 + -0.0934 * (t76 + t77));
+    let t85 = s3 * t72;
+    let t86 = c3 * t73;
+    let t87 = c3 * t72 + s3 * t73;
+    let t88 = t85 - t86;
+    let t89 = s3 * t75 - c3 * t74 + qd[2] * t88;
+    let t90 = s3 * t74 + c3 * t75 + qd[2] * t87;
+    let t91 = qd[1] + qd[2];
+    let t92 = s3 * t83 - c3 * t82;
+    let t93 = s3 * t82 + c3 * t83;
+    let t94 = t87 * t87;
+    let t95 = t88 * t88;
+    let t96 = t91 * t91;
+    let t97 = t87 * t88;
+    let t98 = t87 * t91;
+    let t99 = t88 * t91;
+    let t100 = t95 + t96;
+    let t101 = t94 + t96;
+    let t102 = t90 + t98;
+    let t103 = t89 + t99;
+    let t104 = t92 - (-0.0203 * t100 + -0.4331 * t97);
+    let t105 = -0.4331 * t103 - -0.0203 * t102 - t84;
+    let t106 = s4 * t91 - c4 * t87;
+    let t107 = s4 * t87 + c4 * t91;
+    let t108 = c4 * t89 + qd[3] * t107;
+    let t109 = s4 * t89 + qd[3] * t106;
+    let t110 = qd[3] + (t86 - t85);
+    let t111 = t106 * t110;
+    let t112 = c5 * t106 - s5 * t110;
+    let t113 = s5 * t106 + c5 * t110;
+    let t114 = c5 * t108 + s5 * t90 - qd[4] * t113;
+    let t115 = qd[4] + t107;
+    let t116 = t112 * t113;
+    let t117 = t112 * t115;
+    let t118 = t113 * t115;
+    let t119 = c6 * t112 + s6 * t115;
+    let t120 = c6 * t115 - s6 * t112;
+    let t121 = qd[5] + t113;
+    let t122 = t119 * t121;
+    let t123 = k.d0 * (c6 * t114 - s6 * t109 + qd[5] * t120) + k.izz6 * (t120 * t121);
+    let t124 = k.d0 * t122 - k.izz6 * t122;
+    let t125 = k.d0 * (t119 * t120);
+    let t126 = k.izz6 * (qd[4] * t112 - (c5 * t90 - s5 * t108));
+    let t127 = k.hz6 * (t109 - t116);
+    let t128 = k.hz6 * (t112 * t112 + t115 * t115);
+    let t129 = k.hz6 * (t114 - t118);
+    let t130 = c6 * t123 - s6 * t124
+        + (k.d2 * t114 - k.hz6 * (c4 * t105 - s4 * t104) - k.d1 * t118);
+    let t131 = t125 - t126 + (k.d2 * t117 - k.d1 * t117);
+    let t132 = s6 * t123 + c6 * t124
         + (k.hz6
-            * (c5 * (c4 * t106 + s4 * t107)
-                + s5 * (t95 - (-0.0203 * t99 + -0.4331 * t103))) + k.d2 * t118
-            - k.d1 * t111);
-    let t135 = c5 * t129 + s5 * t130;
-    let t136 = c5 * t130 - s5 * t129;
-    let t137 = c5 * t132 - s5 * t133 + (k.d4 * t110 + k.d3 * (t109 * t112));
-    let t138 = t134 + (k.d4 * t113 - k.d3 * t113);
-    let t139 = s5 * t132 + c5 * t133 + (k.d4 * (t108 * t109) + k.d3 * t92);
-    let t140 = s4 * t131 - c4 * t135;
-    let t141 = s4 * t135 + c4 * t131;
-    let t142 = t140 - (k.d5 * t102 + k.d8 * t99);
-    let t143 = t136 - (k.d5 * t99 + k.d8 * t103);
-    let t144 = c4 * t137 - s4 * t138 - -0.4331 * t141
-        + (k.d9 * t91 - k.d8 * t86 + k.d7 * t101 - k.d6 * t104 + k.iyz3 * (t97 - t98));
-    let t145 = t139 + -0.0203 * t141
-        + (k.d5 * t86 - k.d9 * t100 + k.d7 * t100 - k.d6 * t105 + k.iyz3 * t99);
-    let t146 = s4 * t137 + c4 * t138 + (-0.0203 * t136 - -0.4331 * t140)
-        + (k.d5 * t95 - k.d8 * t94 + k.d9 * t99 - k.d6 * (t96 - t97)
-            + k.iyz3 * (t92 - t100));
-    let t147 = c3 * t142 - s3 * t143;
-    let t148 = s3 * t142 + c3 * t143;
-    let t149 = 1.0
+            * (c5 * (c4 * t104 + s4 * t105)
+                + s5 * (t93 - (-0.0203 * t97 + -0.4331 * t101))) + k.d2 * t116
+            - k.d1 * t109);
+    let t133 = c5 * t127 + s5 * t128;
+    let t134 = c5 * t128 - s5 * t127;
+    let t135 = c5 * t130 - s5 * t131 + (k.d4 * t108 + k.d3 * (t107 * t110));
+    let t136 = t132 + (k.d4 * t111 - k.d3 * t111);
+    let t137 = s5 * t130 + c5 * t131 + (k.d4 * (t106 * t107) + k.d3 * t90);
+    let t138 = s4 * t129 - c4 * t133;
+    let t139 = s4 * t133 + c4 * t129;
+    let t140 = t138 - (k.d5 * t100 + k.d8 * t97);
+    let t141 = t134 - (k.d5 * t97 + k.d8 * t101);
+    let t142 = c4 * t135 - s4 * t136 - -0.4331 * t139
+        + (k.d9 * t89 - k.d8 * t84 + k.d7 * t99 - k.d6 * t102 + k.iyz3 * (t95 - t96));
+    let t143 = t137 + -0.0203 * t139
+        + (k.d5 * t84 - k.d9 * t98 + k.d7 * t98 - k.d6 * t103 + k.iyz3 * t97);
+    let t144 = s4 * t135 + c4 * t136 + (-0.0203 * t134 - -0.4331 * t138)
+        + (k.d5 * t93 - k.d8 * t92 + k.d9 * t97 - k.d6 * (t94 - t95)
+            + k.iyz3 * (t90 - t98));
+    let t145 = c3 * t140 - s3 * t141;
+    let t146 = s3 * t140 + c3 * t141;
+    let t147 = c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17 + (tau[4] - t132);
+    let t148 = tau[5] - (t126 - t125);
+    let t149 = t6 * k.d16;
+    let t150 = t8 * k.d16;
+    let t151 = t9 * k.d16;
+    let t152 = 1.0 / (k.ia5 + t11);
+    let t153 = t16 * t152;
+    let t154 = t23 * t152;
+    let t155 = t26 * t152;
+    let t156 = t27 * t152;
+    let t157 = 1.0 / (k.ia4 + t29 - t6 * t149 - t16 * t153);
+    let t158 = t8 * t149;
+    let t159 = t43 - t158 + t23 * t153;
+    let t160 = t157 * t159;
+    let t161 = t43 - 0.4318 * t45 - t158 + t26 * t153;
+    let t162 = t157 * t161;
+    let t163 = t9 * t149
+        - (s2 * (c3 * t41 + s3 * t42 + -0.0934 * t45)
+            + c2 * (s3 * t41 - c3 * t42 - (-0.0934 * t44 + 0.4318 * t37))
+            + 0.2435 * (s2 * t45 - c2 * t44)) - t27 * t153;
+    let t164 = t157 * t163;
+    let t165 = t8 * t150;
+    let t166 = 1.0 / (k.ia3 + t51 - t165 - t23 * t154 - t159 * t160);
+    let t167 = t51 + 0.4318 * t61 - t165 - t26 * t154 - t160 * t161;
+    let t168 = t166 * t167;
+    let t169 = t9 * t150;
+    let t170 = 0.2435 * (c2 * t62 + s2 * t61) - (s2 * (t60 - t63) + c2 * t64) + t169
+        + t27 * t154 - t160 * t163;
+    let t171 = t166 * t170;
+    let t172 = 1.0
+        / (k.ia2 + (k.d10 + (t51 + t65)) - t165 - t26 * t155 - t161 * t162
+            - t167 * t168);
+    let t173 = 0.2435 * (s2 * t68 + c2 * t69)
+        - (s2 * (k.d11 + (t60 - (t63 + 0.4318 * t38))) + c2 * (k.iyz2 + t64)) + t169
+        + t27 * t155 - t162 * t163 - t168 * t170;
+    let t174 = t172 * t173;
+    let t175 = t137 + tau[3] - t2 * t38 - t148 * t149 + t147 * t153;
+    let t176 = t148 * t150;
+    let t177 = tau[2] - t144 - (t0 * t62 - t1 * t61) - t176 - t147 * t154 - t160 * t175;
+    let t178 = 9.81 * (c2 * t68 - s2 * t69)
+        + (tau[1] - (t144 + 0.4318 * t146 + (k.ixy2 * (t76 - t77) - k.d13 * t79))) - t176
+        - t147 * t155 - t162 * t175 - t168 * t177;
+    let t179 = 1.0
         / (k.ia1
             + (k.d14
-                + (t68
-                    + (s2 * s2 * (k.d13 + (t50 - t59 + t67) - t68)
+                + (t67
+                    + (s2 * s2 * (k.d13 + (t50 - t59 + t66) - t67)
                         + (k.ixy2
                             + (t57 * t58 + t52 * (1.0 - (t56 + t56)) - 0.4318 * t62))
-                            * (t71 + t71)) + t37 * 0.487)));
-    let t150 = t72 * t149;
-    let t151 = t65 * t149;
-    let t152 = t45 * t149;
-    let t153 = t26 * t149;
-    let t154 = t9 * t149;
-    let t155 = 1.0 / (k.ia2 + (k.d10 + (t51 + t66)) - t72 * t150);
-    let t156 = t51 + 0.4318 * t61 - t65 * t150;
-    let t157 = t155 * t156;
-    let t158 = t42 - 0.4318 * t44 + t45 * t150;
-    let t159 = t155 * t158;
-    let t160 = t23 + 0.4318 * t25 + t26 * t150;
-    let t161 = t155 * t160;
-    let t162 = t8 + t9 * t150;
-    let t163 = t155 * t162;
-    let t164 = 1.0 / (k.ia3 + t51 - t65 * t151 - t156 * t157);
-    let t165 = t42 + t45 * t151 - t157 * t158;
-    let t166 = t164 * t165;
-    let t167 = t23 + t26 * t151 - t157 * t160;
-    let t168 = t164 * t167;
-    let t169 = t8 + t9 * t151 - t157 * t162;
-    let t170 = t164 * t169;
-    let t171 = 1.0 / (k.ia4 + t28 - t45 * t152 - t158 * t159 - t165 * t166);
-    let t172 = t16 + t26 * t152 + t159 * t160 + t166 * t167;
-    let t173 = t171 * t172;
-    let t174 = t6 - t9 * t152 - t159 * t162 - t166 * t169;
-    let t175 = t171 * t174;
-    let t176 = 1.0
-        / (k.ia5 + t11 - t26 * t153 - t160 * t161 - t167 * t168 - t172 * t173);
-    let t177 = t173 * t174 - (t9 * t153 + t161 * t162 + t168 * t169);
-    let t178 = t176 * t177;
-    let t179 = s2
-        * (c3 * t144 - s3 * t145 - -0.0934 * t148
-            + (k.ixy2 * t83 - (k.hy2 * t73 + k.d13 * t76 + k.d10 * t76) + k.d11 * t81
-                + k.iyz2 * (t79 - t80)))
-        + c2
-            * (s3 * t144 + c3 * t145
-                + (-0.0934 * t147 - 0.4318 * (k.d8 * t105 - k.d5 * t104 - t141))
-                + (k.d12 * t73 - k.d13 * t77 + k.d10 * t77 - k.ixy2 * (t76 + t76)
-                    + k.d11 * (t80 - t78) - k.iyz2 * t81))
-        + 0.2435
-            * (c2 * (t147 + (k.hy2 * t81 - k.d12 * t82))
-                - s2 * (t148 + (k.d12 * t81 - k.hy2 * (t78 + t80)))) + tau[0];
-    let t180 = 9.81 * (c2 * t69 - s2 * t70)
-        + (tau[1] - (t146 + 0.4318 * t148 + (k.ixy2 * (t78 - t79) - k.d13 * t81)))
-        - t150 * t179;
-    let t181 = tau[2] - t146 - (t0 * t62 - t1 * t61) - t151 * t179 - t157 * t180;
-    let t182 = t139 + tau[3] - t2 * t37 + t152 * t179 - t159 * t180 - t166 * t181;
-    let t183 = c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17 + (tau[4] - t134) + t153 * t179
-        - t161 * t180 - t168 * t181 + t173 * t182;
-    let t184 = 1.0
-        / (k.d15 - t9 * t154 - t162 * t163 - t169 * t170 - t174 * t175 - t177 * t178)
-        * (tau[5] - (t128 - t127) + t154 * t179 - t163 * t180 - t170 * t181 - t175 * t182
-            - t178 * t183);
-    let t185 = t176 * t183 - t178 * t184;
-    let t186 = t171 * t182 + t173 * t185 - t175 * t184;
-    let t187 = t164 * t181 - t166 * t186 - t168 * t185 - t170 * t184;
-    let t188 = t155 * t180 - t157 * t187 - t159 * t186 - t161 * t185 - t163 * t184;
+                            * (t70 + t70)) + t38 * 0.487)) - t9 * t151 - t27 * t156
+            - t163 * t164 - t170 * t171 - t173 * t174)
+        * (s2
+            * (c3 * t142 - s3 * t143 - -0.0934 * t146
+                + (k.ixy2 * t81 - (k.hy2 * t71 + k.d13 * t74 + k.d10 * t74) + k.d11 * t79
+                    + k.iyz2 * (t77 - t78)))
+            + c2
+                * (s3 * t142 + c3 * t143
+                    + (-0.0934 * t145 - 0.4318 * (k.d8 * t103 - k.d5 * t102 - t139))
+                    + (k.d12 * t71 - k.d13 * t75 + k.d10 * t75 - k.ixy2 * (t74 + t74)
+                        + k.d11 * (t78 - t76) - k.iyz2 * t79))
+            + 0.2435
+                * (c2 * (t145 + (k.hy2 * t79 - k.d12 * t80))
+                    - s2 * (t146 + (k.d12 * t79 - k.hy2 * (t76 + t78)))) + tau[0]
+            + t148 * t151 + t147 * t156 - t164 * t175 - t171 * t177 - t174 * t178);
+    let t180 = t172 * t178 - t174 * t179;
+    let t181 = t166 * t177 - t168 * t180 - t171 * t179;
+    let t182 = t157 * t175 - t160 * t181 - t162 * t180 - t164 * t179;
     [
-        t149 * t179 - t150 * t188 - t151 * t187 + t152 * t186 + t153 * t185
-            + t154 * t184,
-        t188,
-        t187,
-        t186,
-        t185,
-        t184,
+        t179,
+        t180,
+        t181,
+        t182,
+        t147 * t152 + t153 * t182 - t154 * t181 - t155 * t180 + t156 * t179,
+        t148 * k.d16 - t149 * t182 - t150 * t181 - t150 * t180 + t151 * t179,
     ]
 }
-/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (one division per pivot).
+/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 239 multiplications, 203 additions, 6 divisions, 10 trigonometric evaluations.
+/// Generated: 221 multiplications, 193 additions, 5 divisions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
@@ -1821,39 +1823,37 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let t20 = s4 * t12 + c4 * t8 + (-0.0203 * t14 - -0.4331 * t16);
     let t21 = c3 * t16 - s3 * t14;
     let t22 = s3 * t16 + c3 * t14;
-    let t23 = s2 * (c3 * t18 - s3 * t19 - -0.0934 * t22)
+    let t23 = t20 + 0.4318 * t22;
+    let t24 = s2 * (c3 * t18 - s3 * t19 - -0.0934 * t22)
         + c2 * (s3 * t18 + c3 * t19 + (-0.0934 * t21 - 0.4318 * t17))
         + 0.2435 * (c2 * t21 - s2 * t22);
-    let t24 = k.d4 + (t7 - t10);
-    let t25 = k.d3 + (k.izz6 + t10);
-    let t26 = s4 * s4;
-    let t27 = c4 * s4;
-    let t28 = t24 - t8;
-    let t29 = t26 * t28 + t12 * (t27 + t27);
-    let t30 = c4 * t11;
-    let t31 = s4 * t13;
-    let t32 = s4 * t11 + c4 * t13;
-    let t33 = c4 * t14;
-    let t34 = s4 * t14;
-    let t35 = -0.4331 * t33;
+    let t25 = k.d4 + (t7 - t10);
+    let t26 = k.d3 + (k.izz6 + t10);
+    let t27 = s4 * s4;
+    let t28 = c4 * s4;
+    let t29 = t25 - t8;
+    let t30 = t27 * t29 + t12 * (t28 + t28);
+    let t31 = c4 * t11;
+    let t32 = s4 * t13;
+    let t33 = s4 * t11 + c4 * t13;
+    let t34 = c4 * t14;
+    let t35 = s4 * t14;
     let t36 = -0.4331 * t34;
-    let t37 = t31 - t30 + t35;
-    let t38 = t25 + -0.0203 * t33;
-    let t39 = t36 - t32;
-    let t40 = c3 * t34;
-    let t41 = s3 * t34;
-    let t42 = s2 * (c3 * t37 + s3 * t38 + -0.0934 * t41)
-        + c2 * (s3 * t37 - c3 * t38 - (-0.0934 * t40 + 0.4318 * t33))
-        + 0.2435 * (s2 * t41 - c2 * t40);
-    let t43 = t33 * -0.0406;
+    let t37 = -0.4331 * t35;
+    let t38 = t32 - t31 + t36;
+    let t39 = t26 + -0.0203 * t34;
+    let t40 = t37 - t33;
+    let t41 = c3 * t35;
+    let t42 = s3 * t35;
+    let t43 = t34 * -0.0406;
     let t44 = t15 * -0.8662;
-    let t45 = t25 + t43;
-    let t46 = t27 * t28 + t12 * (1.0 - (t26 + t26)) - -0.0203 * t34;
-    let t47 = k.d9 + (t24 - t29 - t44);
-    let t48 = k.d7 + (t8 + t29 + (t43 - t44));
-    let t49 = t30 - t31 - (t35 - -0.0203 * t15) - k.d6;
-    let t50 = k.iyz3 + (t32 - t36);
-    let t51 = k.d5 + t33;
+    let t45 = t26 + t43;
+    let t46 = t28 * t29 + t12 * (1.0 - (t27 + t27)) - -0.0203 * t35;
+    let t47 = k.d9 + (t25 - t30 - t44);
+    let t48 = k.d7 + (t8 + t30 + (t43 - t44));
+    let t49 = t31 - t32 - (t36 - -0.0203 * t15) - k.d6;
+    let t50 = k.iyz3 + (t33 - t37);
+    let t51 = k.d5 + t34;
     let t52 = k.d8 - t15;
     let t53 = s3 * s3;
     let t54 = c3 * s3;
@@ -1864,87 +1864,95 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let t59 = s3 * t51 + c3 * t52;
     let t60 = -0.0934 * t58;
     let t61 = s3 * t46 + c3 * t50 - -0.0934 * t59;
-    let t62 = 0.2435 * (c2 * t59 + s2 * t58) - (s2 * (t57 - t60) + c2 * t61);
-    let t63 = t58 * 0.8636;
-    let t64 = t34 * -0.1868;
-    let t65 = t45 + t56 + (t63 + t64);
-    let t66 = c2 * s2;
-    let t67 = 0.2435 * (s2 * (k.d12 + t58) + c2 * (k.hy2 + t59))
-        - (s2 * (k.d11 + (t57 - (t60 + 0.4318 * t34))) + c2 * (k.iyz2 + t61));
-    let t68 = 1.0
+    let t62 = t58 * 0.8636;
+    let t63 = t35 * -0.1868;
+    let t64 = t45 + t56 + (t62 + t63);
+    let t65 = c2 * s2;
+    let t66 = t3 * k.d16;
+    let t67 = t5 * k.d16;
+    let t68 = t6 * k.d16;
+    let t69 = 1.0 / (k.ia5 + t8);
+    let t70 = t13 * t69;
+    let t71 = t20 * t69;
+    let t72 = t23 * t69;
+    let t73 = t24 * t69;
+    let t74 = 1.0 / (k.ia4 + t26 - t3 * t66 - t13 * t70);
+    let t75 = t5 * t66;
+    let t76 = t40 - t75 + t20 * t70;
+    let t77 = t74 * t76;
+    let t78 = t40 - 0.4318 * t42 - t75 + t23 * t70;
+    let t79 = t74 * t78;
+    let t80 = t6 * t66
+        - (s2 * (c3 * t38 + s3 * t39 + -0.0934 * t42)
+            + c2 * (s3 * t38 - c3 * t39 - (-0.0934 * t41 + 0.4318 * t34))
+            + 0.2435 * (s2 * t42 - c2 * t41)) - t24 * t70;
+    let t81 = t74 * t80;
+    let t82 = t5 * t67;
+    let t83 = 1.0 / (k.ia3 + t48 - t82 - t20 * t71 - t76 * t77);
+    let t84 = t48 + 0.4318 * t58 - t82 - t23 * t71 - t77 * t78;
+    let t85 = t83 * t84;
+    let t86 = t6 * t67;
+    let t87 = 0.2435 * (c2 * t59 + s2 * t58) - (s2 * (t57 - t60) + c2 * t61) + t86
+        + t24 * t71 - t77 * t80;
+    let t88 = t83 * t87;
+    let t89 = 1.0
+        / (k.ia2 + (k.d10 + (t48 + t62)) - t82 - t23 * t72 - t78 * t79 - t84 * t85);
+    let t90 = 0.2435 * (s2 * (k.d12 + t58) + c2 * (k.hy2 + t59))
+        - (s2 * (k.d11 + (t57 - (t60 + 0.4318 * t35))) + c2 * (k.iyz2 + t61)) + t86
+        + t24 * t72 - t79 * t80 - t85 * t87;
+    let t91 = t89 * t90;
+    let t92 = 1.0
         / (k.ia1
             + (k.d14
-                + (t65
-                    + (s2 * s2 * (k.d13 + (t47 - t56 + t64) - t65)
+                + (t64
+                    + (s2 * s2 * (k.d13 + (t47 - t56 + t63) - t64)
                         + (k.ixy2
                             + (t54 * t55 + t49 * (1.0 - (t53 + t53)) - 0.4318 * t59))
-                            * (t66 + t66)) + t34 * 0.487)));
-    let t69 = t67 * t68;
-    let t70 = t62 * t68;
-    let t71 = t42 * t68;
-    let t72 = t23 * t68;
-    let t73 = t6 * t68;
-    let t74 = 1.0 / (k.ia2 + (k.d10 + (t48 + t63)) - t67 * t69);
-    let t75 = t48 + 0.4318 * t58 - t62 * t69;
-    let t76 = t74 * t75;
-    let t77 = t39 - 0.4318 * t41 + t42 * t69;
-    let t78 = t74 * t77;
-    let t79 = t20 + 0.4318 * t22 + t23 * t69;
-    let t80 = t74 * t79;
-    let t81 = t5 + t6 * t69;
-    let t82 = t74 * t81;
-    let t83 = 1.0 / (k.ia3 + t48 - t62 * t70 - t75 * t76);
-    let t84 = t39 + t42 * t70 - t76 * t77;
-    let t85 = t83 * t84;
-    let t86 = t20 + t23 * t70 - t76 * t79;
-    let t87 = t83 * t86;
-    let t88 = t5 + t6 * t70 - t76 * t81;
-    let t89 = t83 * t88;
-    let t90 = 1.0 / (k.ia4 + t25 - t42 * t71 - t77 * t78 - t84 * t85);
-    let t91 = t13 + t23 * t71 + t78 * t79 + t85 * t86;
-    let t92 = t90 * t91;
-    let t93 = t3 - t6 * t71 - t78 * t81 - t85 * t88;
-    let t94 = t90 * t93;
-    let t95 = 1.0 / (k.ia5 + t8 - t23 * t72 - t79 * t80 - t86 * t87 - t91 * t92);
-    let t96 = t92 * t93 - (t6 * t72 + t80 * t81 + t87 * t88);
-    let t97 = t95 * t96;
-    let t98 = 1.0 / (k.d15 - t6 * t73 - t81 * t82 - t88 * t89 - t93 * t94 - t96 * t97);
-    let t99 = t97 * t98;
-    let t100 = -t99;
-    let t101 = t95 + t97 * t99;
-    let t102 = t92 * t99 + t94 * t98;
-    let t103 = -t102;
-    let t104 = t92 * t101 + t94 * t99;
-    let t105 = t90 + t92 * t104 + t94 * t102;
-    let t106 = t85 * t102 + t87 * t99 - t89 * t98;
-    let t107 = t89 * t99 - (t85 * t104 + t87 * t101);
-    let t108 = t89 * t102 - (t85 * t105 + t87 * t104);
-    let t109 = t83 - t85 * t108 - t87 * t107 - t89 * t106;
-    let t110 = t78 * t102 - t76 * t106 + t80 * t99 - t82 * t98;
-    let t111 = t82 * t99 - (t76 * t107 + t78 * t104 + t80 * t101);
-    let t112 = t82 * t102 - (t76 * t108 + t78 * t105 + t80 * t104);
-    let t113 = t76 * t109 + t78 * t108 + t80 * t107 + t82 * t106;
-    let t114 = -t113;
-    let t115 = t74 + t76 * t113 - t78 * t112 - t80 * t111 - t82 * t110;
-    let t116 = t73 * t98 - (t69 * t110 + t70 * t106 + t71 * t102 + t72 * t99);
-    let t117 = t71 * t104 - (t69 * t111 + t70 * t107) + t72 * t101 - t73 * t99;
-    let t118 = t71 * t105 - (t69 * t112 + t70 * t108) + t72 * t104 - t73 * t102;
-    let t119 = t69 * t113 - t70 * t109 + t71 * t108 + t72 * t107 + t73 * t106;
-    let t120 = t70 * t113 - t69 * t115 + t71 * t112 + t72 * t111 + t73 * t110;
+                            * (t65 + t65)) + t35 * 0.487)) - t6 * t68 - t24 * t73
+            - t80 * t81 - t87 * t88 - t90 * t91);
+    let t93 = t91 * t92;
+    let t94 = -t93;
+    let t95 = t89 + t91 * t93;
+    let t96 = t85 * t93 - t88 * t92;
+    let t97 = t88 * t93 - t85 * t95;
+    let t98 = t83 - t85 * t97 - t88 * t96;
+    let t99 = t79 * t93 - t77 * t96 - t81 * t92;
+    let t100 = t81 * t93 - (t77 * t97 + t79 * t95);
+    let t101 = t77 * t98 + t79 * t97 + t81 * t96;
+    let t102 = -t101;
+    let t103 = t74 + t77 * t101 - t79 * t100 - t81 * t99;
+    let t104 = t70 * t99 - t71 * t96 + t72 * t93 + t73 * t92;
+    let t105 = t70 * t100 - t71 * t97 - t72 * t95 - t73 * t93;
+    let t106 = t73 * t96 - (t70 * t101 + t71 * t98 + t72 * t97);
+    let t107 = t70 * t103 + t71 * t101 - t72 * t100 + t73 * t99;
+    let t108 = t67 * t93 - (t66 * t99 + t67 * t96) + t68 * t92;
+    let t109 = t67 * t97;
+    let t110 = t66 * t100 + t109 + t67 * t95 + t68 * t93;
+    let t111 = -t110;
+    let t112 = t66 * t101 - t67 * t98 - t109 + t68 * t96;
+    let t113 = t67 * t101 - t66 * t103 - t67 * t100 + t68 * t99;
+    let t114 = t68 * t104 - (t66 * t107 + t67 * t106 + t67 * t105);
     [
+        [t92, t94, t96, t99, t104, t108],
+        [t94, t95, t97, t100, t105, t111],
+        [t96, t97, t98, t102, t106, t112],
+        [t99, t100, t102, t103, t107, t113],
         [
-            t68 - t69 * t120 - t70 * t119 + t71 * t118 + t72 * t117 + t73 * t116,
-            t120,
-            t119,
-            t118,
-            t117,
-            t116,
+            t104,
+            t105,
+            t106,
+            t107,
+            t69 + t70 * t107 - t71 * t106 - t72 * t105 + t73 * t104,
+            t114,
         ],
-        [t120, t115, t114, t112, t111, t110],
-        [t119, t114, t109, t108, t107, t106],
-        [t118, t112, t108, t105, t104, t103],
-        [t117, t111, t107, t104, t101, t100],
-        [t116, t110, t106, t103, t100, t98],
+        [
+            t108,
+            t111,
+            t112,
+            t113,
+            t114,
+            k.d16 - t66 * t113 - t67 * t112 + t67 * t110 + t68 * t108,
+        ],
     ]
 }
 /// The end-effector pose (tool included) in the base frame.

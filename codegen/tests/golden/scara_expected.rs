@@ -257,6 +257,14 @@ pub struct Constants {
     pub d7: f64,
     /// `1/(m3 + m4)`: computed once per parameter set for the fused functions.
     pub d8: f64,
+    /// `1/izz4`: computed once per parameter set for the fused functions.
+    pub d9: f64,
+    /// `izz4*1/izz4`: computed once per parameter set for the fused functions.
+    pub d10: f64,
+    /// `izz4*izz4*1/izz4`: computed once per parameter set for the fused functions.
+    pub d11: f64,
+    /// `1/(izz3 + izz2 + 0.375*(hx2 + hx2 + m2*0.375) + izz4 + 0.375*0.375*(m3 + m4) - izz4*izz4*1/izz4)`: computed once per parameter set for the fused functions.
+    pub d12: f64,
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -290,6 +298,10 @@ impl Constants {
         d6: 0.4698875,
         d7: 1.5625,
         d8: 0.625,
+        d9: 3333.3333333333335,
+        d10: 1.0,
+        d11: 0.0003,
+        d12: 2.129528575611574,
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
@@ -300,6 +312,10 @@ impl Constants {
         let t0 = s[12] + s[11] * 0.375;
         let t1 = s[22] + s[33];
         let t2 = 0.375 * t1;
+        let t3 = s[28] + (s[17] + 0.375 * (s[12] + t0)) + (s[39] + 0.375 * t2);
+        let t4 = 1.0 / s[39];
+        let t5 = s[39] * t4;
+        let t6 = s[39] * t5;
         let k0 = s[0] + 4.705882352941177 * s[1] + 5.536332179930795 * s[6]
             + 5.536332179930795 * s[10] + 1.778546712802768 * s[11]
             + 4.1522491349480966 * s[12] + 5.536332179930795 * s[17]
@@ -335,9 +351,13 @@ impl Constants {
         let d3 = -s[39];
         let d4 = -9.81 * t1;
         let d5 = 0.425 * t1;
-        let d6 = s[28] + (s[17] + 0.375 * (s[12] + t0)) + (s[39] + 0.375 * t2);
+        let d6 = t3;
         let d7 = t0 + t2;
         let d8 = 1.0 / t1;
+        let d9 = t4;
+        let d10 = t5;
+        let d11 = t6;
+        let d12 = 1.0 / (t3 - t6);
         Constants {
             k0,
             k1,
@@ -367,6 +387,10 @@ impl Constants {
             d6,
             d7,
             d8,
+            d9,
+            d10,
+            d11,
+            d12,
         }
     }
     /// [`Constants::from_parameters`], after checking that the parameters keep the
@@ -505,9 +529,9 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         gravity: [0.0, 0.0, k.d4, 0.0],
     }
 }
-/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one division per pivot).
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 37 multiplications, 27 additions, 3 divisions, 2 trigonometric evaluations.
+/// Generated: 31 multiplications, 26 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics(
@@ -518,58 +542,49 @@ pub fn forward_dynamics(
 ) -> [f64; DOF] {
     let (s2, c2) = libm::sincos(q[1]);
     let t0 = c2 * k.d7 + k.hy2 * s2;
-    let t1 = k.d6 + 0.425 * t0;
-    let t2 = 0.425 * (qd[0] * qd[0]);
-    let t3 = qd[0] + qd[1];
-    let t4 = c2 * t2;
-    let t5 = s2 * t2;
-    let t6 = t3 * t3;
-    let t7 = k.d1 * t5;
-    let t8 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
-    let t9 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))));
-    let t10 = t1 * t9;
-    let t11 = k.izz4 * t9;
-    let t12 = 1.0 / (k.d6 - t1 * t10);
-    let t13 = k.izz4 * t10 - k.izz4;
-    let t14 = t12 * t13;
-    let t15 = tau[0]
-        - (t8
-            + 0.425
-                * (c2 * (t7 + k.hy2 * t6)
-                    - s2 * (k.d1 * (t4 + 0.375 * t6) + k.d0 * t6)));
-    let t16 = tau[1] - t8 - t10 * t15;
-    let t17 = 1.0 / (k.izz4 - k.izz4 * t11 - t13 * t14)
-        * (tau[3] + t11 * t15 - t14 * t16);
-    let t18 = t12 * t16 - t14 * t17;
-    [t9 * t15 - t10 * t18 + t11 * t17, t18, k.d8 * (tau[2] - k.d4), t17]
+    let t1 = 0.425 * (qd[0] * qd[0]);
+    let t2 = qd[0] + qd[1];
+    let t3 = c2 * t1;
+    let t4 = s2 * t1;
+    let t5 = t2 * t2;
+    let t6 = k.d1 * t4;
+    let t7 = 0.375 * t6 + (k.d0 * t4 - k.hy2 * t3);
+    let t8 = k.d6 + 0.425 * t0 - k.d11;
+    let t9 = k.d12 * t8;
+    let t10 = tau[3] * k.d10;
+    let t11 = tau[1] - t7 + t10;
+    let t12 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))) - k.d11 - t8 * t9)
+        * (tau[0]
+            - (t7
+                + 0.425
+                    * (c2 * (t6 + k.hy2 * t5)
+                        - s2 * (k.d1 * (t3 + 0.375 * t5) + k.d0 * t5))) + t10
+            - t9 * t11);
+    let t13 = k.d12 * t11 - t9 * t12;
+    [t12, t13, (tau[2] - k.d4) * k.d8, tau[3] * k.d9 + k.d10 * t13 + k.d10 * t12]
 }
-/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (one division per pivot).
+/// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 19 multiplications, 17 additions, 3 divisions, 2 trigonometric evaluations.
+/// Generated: 13 multiplications, 15 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let (s2, c2) = libm::sincos(q[1]);
     let t0 = c2 * k.d7 + k.hy2 * s2;
-    let t1 = k.d6 + 0.425 * t0;
-    let t2 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))));
-    let t3 = t1 * t2;
-    let t4 = k.izz4 * t2;
-    let t5 = 1.0 / (k.d6 - t1 * t3);
-    let t6 = k.izz4 * t3 - k.izz4;
-    let t7 = t5 * t6;
-    let t8 = 1.0 / (k.izz4 - k.izz4 * t4 - t6 * t7);
-    let t9 = t7 * t8;
-    let t10 = -t9;
-    let t11 = t5 + t7 * t9;
-    let t12 = t3 * t9 + t4 * t8;
-    let t13 = t3 * t11 + t4 * t9;
-    let t14 = -t13;
+    let t1 = k.d6 + 0.425 * t0 - k.d11;
+    let t2 = k.d12 * t1;
+    let t3 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))) - k.d11 - t1 * t2);
+    let t4 = t2 * t3;
+    let t5 = -t4;
+    let t6 = k.d12 + t2 * t4;
+    let t7 = k.d10 * t4;
+    let t8 = k.d10 * t3 - t7;
+    let t9 = k.d10 * t6 - t7;
     [
-        [t2 + t3 * t13 + t4 * t12, t14, 0.0, t12],
-        [t14, t11, 0.0, t10],
+        [t3, t5, 0.0, t8],
+        [t5, t6, 0.0, t9],
         [0.0, 0.0, k.d8, 0.0],
-        [t12, t10, 0.0, t8],
+        [t8, t9, 0.0, k.d9 + k.d10 * t9 + k.d10 * t8],
     ]
 }
 /// The end-effector pose (tool included) in the base frame.

@@ -3,7 +3,8 @@
 //! A(q) is symmetric positive definite, so `A = L D L^T` (L unit lower triangular, D diagonal)
 //! exists without pivoting and without square roots. Executed on the graph, the factorization
 //! keeps A's structural zeros (a decoupled prismatic joint, a constant row) out of L, and its
-//! only divisions are the reciprocals `1/D_i`, each computed once and then multiplied.
+//! only divisions are the reciprocals `1/D_i`, each computed once and then multiplied. Which end
+//! of the chain pivots first changes how many structural zeros survive, so both are tried.
 
 use super::Dynamics;
 use crate::graph::{Graph, Id, Input};
@@ -88,17 +89,48 @@ fn minus_dot(g: &mut Graph, start: Id, a: &[Id], b: &[Id]) -> Id {
 }
 
 /// Forward dynamics on the graph: `qdd = A^-1 (tau - b - g)` with `tau` as `Input::Tau` nodes,
-/// and `A^-1` (n x n), both from one factorization of `dynamics.mass_matrix`.
+/// and `A^-1` (n x n), each from a factorization of `dynamics.mass_matrix`.
+///
+/// The pivots run in both orders, base to tip and tip to base (`A = L^T D L`, Featherstone's
+/// order for kinematic trees), and each output takes the one with fewer run-time operations:
+/// tip first is as short or shorter on every table of the repository (the PUMA 560's qdd: 718
+/// against 739), but nothing guarantees that for every robot.
 pub fn forward_dynamics(g: &mut Graph, dynamics: &Dynamics) -> (Vec<Id>, Vec<Vec<Id>>) {
-    let ldlt = Ldlt::factor(g, &dynamics.mass_matrix);
-    let rhs: Vec<Id> = (0..dynamics.bias.len())
+    let n = dynamics.bias.len();
+    let rhs: Vec<Id> = (0..n)
         .map(|i| {
             let tau = g.input(Input::Tau(i));
             let t = g.sub(tau, dynamics.bias[i]);
             g.sub(t, dynamics.gravity[i])
         })
         .collect();
-    (ldlt.solve(g, &rhs), ldlt.inverse(g))
+    let base_first: Vec<usize> = (0..n).collect();
+    let tip_first: Vec<usize> = (0..n).rev().collect();
+    let (qdd_a, inverse_a) = in_order(g, &dynamics.mass_matrix, &rhs, &base_first);
+    let (qdd_b, inverse_b) = in_order(g, &dynamics.mass_matrix, &rhs, &tip_first);
+    let cost = |g: &Graph, outputs: &[Id]| super::count_split(g, outputs).0.arithmetic();
+    let flat = |m: &[Vec<Id>]| m.iter().flatten().copied().collect::<Vec<Id>>();
+    let qdd = if cost(g, &qdd_b) <= cost(g, &qdd_a) { qdd_b } else { qdd_a };
+    let inverse = if cost(g, &flat(&inverse_b)) <= cost(g, &flat(&inverse_a)) { inverse_b } else { inverse_a };
+    (qdd, inverse)
+}
+
+/// `A^-1 r` and `A^-1` from the factorization of `A` with its rows and columns taken in `order`
+/// (`P A P^T`), returned in the joints' order.
+fn in_order(g: &mut Graph, a: &[Vec<Id>], r: &[Id], order: &[usize]) -> (Vec<Id>, Vec<Vec<Id>>) {
+    let permuted: Vec<Vec<Id>> = order.iter().map(|&i| order.iter().map(|&j| a[i][j]).collect()).collect();
+    let ldlt = Ldlt::factor(g, &permuted);
+    let r: Vec<Id> = order.iter().map(|&i| r[i]).collect();
+    let (x, s) = (ldlt.solve(g, &r), ldlt.inverse(g));
+    let zero = g.zero();
+    let (mut qdd, mut inverse) = (vec![zero; order.len()], vec![vec![zero; order.len()]; order.len()]);
+    for (k, &i) in order.iter().enumerate() {
+        qdd[i] = x[k];
+        for (l, &j) in order.iter().enumerate() {
+            inverse[i][j] = s[k][l];
+        }
+    }
+    (qdd, inverse)
 }
 
 #[cfg(test)]
