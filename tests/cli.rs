@@ -418,3 +418,21 @@ fn robustness_sweeps_take_a_range_of_model_errors() {
         assert!(!out.status.success() && stderr(&out).contains(message), "{spec}: {}", stderr(&out));
     }
 }
+
+/// The plant on the generated forward dynamics: the same section 4.1 numbers, and it says which.
+#[test]
+fn simulate_runs_on_the_generated_plant_when_asked() {
+    let (a, b) = (scratch("plant-numeric"), scratch("plant-generated"));
+    let numeric = js10(&["simulate", "motion", "--out", a.to_str().unwrap()]);
+    let generated = js10(&["simulate", "motion", "--plant", "generated", "--out", b.to_str().unwrap()]);
+    assert!(numeric.status.success() && generated.status.success(), "{}", stderr(&generated));
+    let max_error = |o: &Output| {
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        let line = text.lines().find(|l| l.contains("position error: max")).unwrap_or_else(|| panic!("{text}")).to_string();
+        line.split_whitespace().nth(3).unwrap().parse::<f64>().unwrap()
+    };
+    assert!((max_error(&numeric) - max_error(&generated)).abs() < 1e-9);
+    assert!(String::from_utf8_lossy(&generated.stdout).contains("the generated forward dynamics as the plant"));
+    let bad = js10(&["simulate", "motion", "--plant", "fast"]);
+    assert!(!bad.status.success() && stderr(&bad).contains("generated"), "{}", stderr(&bad));
+}

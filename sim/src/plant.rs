@@ -40,10 +40,16 @@ impl fmt::Display for SimError {
 
 impl std::error::Error for SimError {}
 
+/// Forward dynamics `qdd(q, qd, tau)` from generated code (e.g. `js10_dynamics::forward_dynamics`
+/// with the table's constants), for a plant that runs on it instead of the numeric reference.
+pub type ForwardDynamics<const N: usize> = fn(&[f64; N], &[f64; N], &[f64; N]) -> [f64; N];
+
 /// The plant, its environment and its sensor.
 #[derive(Clone, Debug)]
 pub struct Simulator<const N: usize> {
     model: Model<N>,
+    /// `None`: the numeric reference's forward dynamics (CRBA + Cholesky).
+    forward_dynamics: Option<ForwardDynamics<N>>,
     q: Vector<N>,
     qd: Vector<N>,
     time: f64,
@@ -68,6 +74,7 @@ impl<const N: usize> Simulator<N> {
         }
         Ok(Simulator {
             model,
+            forward_dynamics: None,
             q: q0,
             qd: Vector::zeros(),
             time: 0.0,
@@ -81,6 +88,14 @@ impl<const N: usize> Simulator<N> {
     pub fn with_wall(mut self, wall: Wall) -> Self {
         self.wall = Some(wall);
         self.contact = self.contact_at(&self.q.clone(), &self.qd.clone());
+        self
+    }
+
+    /// The plant's joint accelerations from `f` (generated code) instead of the numeric
+    /// reference; the contact's kinematics stay the model's. A non-finite result (A not positive
+    /// definite) stops the run as a divergence.
+    pub fn with_forward_dynamics(mut self, f: ForwardDynamics<N>) -> Self {
+        self.forward_dynamics = Some(f);
         self
     }
 
@@ -131,7 +146,10 @@ impl<const N: usize> Simulator<N> {
             let j = self.model.jacobian(q);
             tau += j.fixed_rows::<3>(0).transpose() * contact.force;
         }
-        let qdd = self.model.forward_dynamics(q, qd, &tau).map_err(|_| SimError::Diverged { time: self.time })?;
+        let qdd = match self.forward_dynamics {
+            Some(f) => Vector::from(f(&(*q).into(), &(*qd).into(), &tau.into())),
+            None => self.model.forward_dynamics(q, qd, &tau).map_err(|_| SimError::Diverged { time: self.time })?,
+        };
         Ok((*qd, qdd, contact))
     }
 

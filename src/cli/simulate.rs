@@ -10,7 +10,7 @@ use js10_sim::report::Page;
 use js10_sim::scenario::force::{self, ForceRun, ForceScenario};
 use js10_sim::scenario::motion::{self, MotionRun, MotionScenario};
 use js10_sim::scenario::robustness::{self, MISMATCHES, Robustness, paper_error};
-use js10_sim::scenario::{HOME_DEG, RunOptions, Timing};
+use js10_sim::scenario::{HOME_DEG, PlantDynamics, RunOptions, Timing};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -42,6 +42,16 @@ pub struct SimulateArgs {
     /// comma-separated list; Table 4's 0, -10, -20, -30 by default. The cases run in parallel.
     #[arg(long, allow_hyphen_values = true, value_parser = parse_errors)]
     errors: Option<ModelErrors>,
+    /// The plant's forward dynamics: the numeric reference (independent of the controller's
+    /// generated model), or the generated `forward_dynamics` (faster).
+    #[arg(long, value_enum, default_value = "numeric")]
+    plant: Plant,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Plant {
+    Numeric,
+    Generated,
 }
 
 /// The robustness sweep's model errors, as fractions.
@@ -79,7 +89,7 @@ const MAX_CASES: usize = 1000;
 impl SimulateArgs {
     /// What `js10` with no arguments does.
     pub fn all() -> Self {
-        SimulateArgs { scenario: Scenario::All, out: PathBuf::from("results"), realtime: false, errors: None }
+        SimulateArgs { scenario: Scenario::All, out: PathBuf::from("results"), realtime: false, errors: None, plant: Plant::Numeric }
     }
 }
 
@@ -88,9 +98,13 @@ const PANEL: u32 = 380;
 
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
     std::fs::create_dir_all(&args.out).map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
-    let options = RunOptions { realtime: args.realtime, ..RunOptions::default() };
+    let plant = match args.plant {
+        Plant::Numeric => PlantDynamics::Numeric,
+        Plant::Generated => PlantDynamics::Generated,
+    };
+    let options = RunOptions { realtime: args.realtime, plant, ..RunOptions::default() };
     let home = HOME_DEG.map(|d| format!("{d}")).join(", ");
-    println!("JS-10, generated dynamics in the controller, numeric reference as the plant; home q = ({home}) deg");
+    println!("JS-10, generated dynamics in the controller, {} as the plant; home q = ({home}) deg", plant_name(&options));
     println!("control {:.0} Hz, RK4 physics step {} ms\n", 1.0 / options.control_period, options.physics_step * 1e3);
     let mut summary = serde_json::Map::new();
     let mut page = Page::new("JS-10 operational-space control: the paper's experiments", &subtitle(&options));
@@ -130,11 +144,19 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
 }
 
 /// The page's subtitle: how the runs were made.
+fn plant_name(options: &RunOptions) -> &'static str {
+    match options.plant {
+        PlantDynamics::Numeric => "the numeric reference",
+        PlantDynamics::Generated => "the generated forward dynamics",
+    }
+}
+
 fn subtitle(options: &RunOptions) -> String {
     let home = HOME_DEG.map(|d| format!("{d}")).join(", ");
     format!(
-        "Written by js10 simulate. Generated dynamics in the controller, the numeric reference as the plant; control {:.0} Hz, \
+        "Written by js10 simulate. Generated dynamics in the controller, {} as the plant; control {:.0} Hz, \
          RK4 step {} ms; home q = ({home}) deg.",
+        plant_name(options),
         1.0 / options.control_period,
         options.physics_step * 1e3
     )

@@ -49,12 +49,29 @@ pub struct RunOptions {
     pub physics_step: f64,
     /// Pace the loop to the wall clock at the control rate.
     pub realtime: bool,
+    /// What computes the plant's forward dynamics.
+    pub plant: PlantDynamics,
+}
+
+/// The plant's forward dynamics: the numeric reference by default, so that the controller's model
+/// (generated code) and the plant stay independent.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PlantDynamics {
+    #[default]
+    Numeric,
+    /// The generated `forward_dynamics` of the JS-10 (about ten times faster).
+    Generated,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { control_period: 1e-3, physics_step: 1e-4, realtime: false }
+        RunOptions { control_period: 1e-3, physics_step: 1e-4, realtime: false, plant: PlantDynamics::Numeric }
     }
+}
+
+/// The generated JS-10 forward dynamics with the table's constants.
+fn js10_forward_dynamics(q: &[f64; 6], qd: &[f64; 6], tau: &[f64; 6]) -> [f64; 6] {
+    js10_dynamics::forward_dynamics(&js10_dynamics::Constants::TABLE, q, qd, tau)
 }
 
 /// Why a scenario could not run.
@@ -97,10 +114,15 @@ pub fn js10_table() -> Result<Robot, ScenarioError> {
     Robot::from_toml_str(js10_dynamics::TABLE_TOML).map(|l| l.robot).map_err(|e| ScenarioError::Table(e.to_string()))
 }
 
-/// The plant: the numeric reference of the JS-10 table, at rest at the home.
+/// The plant: the JS-10 table's dynamics (numeric reference or generated, `options.plant`), at
+/// rest at the home.
 pub fn js10_plant(options: &RunOptions) -> Result<Simulator<6>, ScenarioError> {
     let model = Model::new(&js10_table()?).map_err(|e| ScenarioError::Table(format!("{e:?}")))?;
-    Ok(Simulator::new(model, home(), options.physics_step)?)
+    let sim = Simulator::new(model, home(), options.physics_step)?;
+    Ok(match options.plant {
+        PlantDynamics::Numeric => sim,
+        PlantDynamics::Generated => sim.with_forward_dynamics(js10_forward_dynamics),
+    })
 }
 
 /// The controller's configuration every scenario starts from: the control period and the JS-10
@@ -198,6 +220,17 @@ impl Pacer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The plant on the generated forward dynamics follows the numeric one: the section 4.1 run's
+    /// errors agree to far below their size.
+    #[test]
+    fn the_generated_plant_runs_the_motion_scenario_as_the_numeric_one() {
+        let scenario = motion::MotionScenario::default();
+        let numeric = motion::run(&scenario, &RunOptions::default()).unwrap();
+        let generated = motion::run(&scenario, &RunOptions { plant: PlantDynamics::Generated, ..RunOptions::default() }).unwrap();
+        assert!((numeric.max_error - generated.max_error).abs() < 1e-9, "{} vs {}", numeric.max_error, generated.max_error);
+        assert!((numeric.rms_error - generated.rms_error).abs() < 1e-9);
+    }
 
     /// One overrun is one miss; the schedule then slips instead of bursting to catch up.
     #[test]
