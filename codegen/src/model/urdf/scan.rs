@@ -36,34 +36,34 @@ const DTD_FIX: &str = "remove the <!DOCTYPE> (and any <!ENTITY>): a robot descri
 pub(crate) fn scan(text: &str) -> Result<(), Exceeded> {
     check_size(text.len())?;
     let stats = Stats::of(text.as_bytes())?;
-    if stats.depth > MAX_XML_DEPTH {
-        return Err(Exceeded {
+    let limits = [
+        Exceeded {
             what: "element nesting depth",
             found: stats.depth,
             limit: MAX_XML_DEPTH,
             offset: stats.depth_at,
             fix: "a URDF nests at most a few elements (robot > link > inertial > origin); this document is not a robot description",
-        });
-    }
-    if stats.nodes > MAX_XML_NODES {
-        return Err(Exceeded {
+        },
+        Exceeded {
             what: "number of XML nodes (elements, comments, processing instructions, CDATA)",
             found: stats.nodes,
             limit: MAX_XML_NODES,
             offset: stats.nodes_at,
             fix: "a serial arm needs a few dozen elements per joint; split the file or remove what is not the robot",
-        });
-    }
-    if stats.attributes > MAX_XML_ATTRIBUTES {
-        return Err(Exceeded {
+        },
+        Exceeded {
             what: "attributes on one element",
             found: stats.attributes,
             limit: MAX_XML_ATTRIBUTES,
             offset: stats.attributes_at,
             fix: "URDF elements have at most six attributes (<inertia>); remove the others",
-        });
+        },
+    ];
+    // The first limit broken, in that order.
+    match limits.into_iter().find(|e| e.found > e.limit) {
+        Some(exceeded) => Err(exceeded),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// The size limit alone, so that a file can be refused before it is read whole.
