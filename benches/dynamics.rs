@@ -67,6 +67,10 @@ macro_rules! generated_benches {
             fn kinematics(b: Bencher) {
                 rotating(b, &states(), |s| m::kinematics(&s.q, &s.qd));
             }
+            #[divan::bench]
+            fn rnea_derivatives(b: Bencher) {
+                rotating(b, &states(), |s| m::rnea_derivatives(&K, &s.q, &s.qd, &s.qdd));
+            }
             /// A, b, g, the pose, J and Jdot qd: what the controller needs per cycle.
             #[divan::bench]
             fn all(b: Bencher) {

@@ -279,3 +279,36 @@ fn forward_dynamics_matches_numeric_for_every_robot() {
         worst.assert_within(name, TOLERANCE, 3);
     }
 }
+
+/// The inverse-dynamics derivatives (forward-mode differentiation on the graph) against the
+/// numeric reference's (differentiation of the recursions, itself checked against central
+/// differences), to 1e-10 of max(1, |reference|), at qdd in [-5, 5].
+#[test]
+fn rnea_derivatives_match_numeric_for_every_robot() {
+    for &name in ROBOTS {
+        let robot = load(name);
+        let mut rng = SmallRng::seed_from_u64(0x5244);
+        let mut worst = Worst::default();
+        with_generated_robot!(name, m => {
+            const N: usize = m::DOF;
+            let model = Model::<N>::new(&robot).unwrap();
+            let k = m::Constants::TABLE;
+            for _ in 0..STATES {
+                let (qv, qdv) = random_state(&robot, &mut rng);
+                let q: [f64; N] = std::array::from_fn(|i| qv[i]);
+                let qd: [f64; N] = std::array::from_fn(|i| qdv[i]);
+                let qdd: [f64; N] = std::array::from_fn(|_| rng.gen_range(-5.0..5.0));
+                let v = |x: &[f64; N]| Vector::<N>::from_column_slice(x);
+                let (dq_ref, dqd_ref) = model.rnea_derivatives(&v(&q), &v(&qd), &v(&qdd));
+                let d = m::rnea_derivatives(&k, &q, &qd, &qdd);
+                for i in 0..N {
+                    for j in 0..N {
+                        worst.check("dtau_dq", d.dtau_dq[i][j], dq_ref[(i, j)]);
+                        worst.check("dtau_dqd", d.dtau_dqd[i][j], dqd_ref[(i, j)]);
+                    }
+                }
+            }
+        }, _ => panic!("{name} has no generated module"));
+        worst.assert_within(name, 1e-10, 2);
+    }
+}

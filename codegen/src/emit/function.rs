@@ -49,6 +49,7 @@ pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
         Arg::Q => quote!(q: &[f64; DOF]),
         Arg::Qd => quote!(qd: &[f64; DOF]),
         Arg::Tau => quote!(tau: &[f64; DOF]),
+        Arg::Qdd => quote!(qdd: &[f64; DOF]),
     });
     quote! {
         #docs

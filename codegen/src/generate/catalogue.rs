@@ -81,6 +81,8 @@ pub enum Arg {
     Qd,
     /// `tau: &[f64; DOF]`: joint torques (forces for prismatic joints).
     Tau,
+    /// `qdd: &[f64; DOF]`
+    Qdd,
 }
 
 /// Which backend builds a function.
@@ -167,15 +169,25 @@ pub const ALL: StructDef = StructDef {
     ],
 };
 
+pub const RNEA_DERIVATIVES: StructDef = StructDef {
+    name: "RneaDerivatives",
+    doc: "The derivatives of the joint torques tau(q, qd, qdd) of one call to [`rnea_derivatives`]; d tau / d qdd is A(q).",
+    fields: &[
+        Field { name: "dtau_dq", doc: "`[i][j]` = d tau_i / d q_j.", shape: matrix("dtau_dq", Dim::Dof, Dim::Dof) },
+        Field { name: "dtau_dqd", doc: "`[i][j]` = d tau_i / d qd_j.", shape: matrix("dtau_dqd", Dim::Dof, Dim::Dof) },
+    ],
+};
+
 /// The output structs, in the order they are emitted.
-pub const STRUCTS: [&StructDef; 4] = [&DYNAMICS, &POSE, &KINEMATICS, &ALL];
+pub const STRUCTS: [&StructDef; 5] = [&DYNAMICS, &POSE, &KINEMATICS, &ALL, &RNEA_DERIVATIVES];
 
 const K_Q: &[Arg] = &[Arg::Constants, Arg::Q];
 const K_Q_QD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd];
 const K_Q_QD_TAU: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Tau];
+const K_Q_QD_QDD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Qdd];
 
 /// Every generated function, in the order they are emitted.
-pub const FUNCTIONS: [Function; 13] = [
+pub const FUNCTIONS: [Function; 14] = [
     Function {
         name: "mass_matrix",
         doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
@@ -232,6 +244,14 @@ pub const FUNCTIONS: [Function; 13] = [
               one reciprocal per pivot).",
         args: K_Q,
         value: matrix("mass_matrix_inverse", Dim::Dof, Dim::Dof),
+        backends: FUSED,
+    },
+    Function {
+        name: "rnea_derivatives",
+        doc: "The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode \
+              differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).",
+        args: K_Q_QD_QDD,
+        value: Shape::Struct(&RNEA_DERIVATIVES),
         backends: FUSED,
     },
     Function {

@@ -19,6 +19,9 @@ pub struct Fused {
     /// `qdd = A^-1 (tau - b - g)` and `A^-1`, from an LDL^T factorization of A.
     pub forward_dynamics: Vec<Id>,
     pub mass_matrix_inverse: Vec<Vec<Id>>,
+    /// `dtau/dq` and `dtau/dqd` of `tau = A qdd + b + g`, by differentiation on the graph.
+    pub dtau_dq: Vec<Vec<Id>>,
+    pub dtau_dqd: Vec<Vec<Id>>,
     /// The standard parameters that are non-zero in the table (the others are literal zeros).
     pub nonzero: Vec<usize>,
 }
@@ -31,8 +34,9 @@ impl Fused {
         let kinematics = symexec::kinematics(robot, &mut graph);
         let (coriolis, centrifugal) = symexec::coriolis_and_centrifugal(robot, &mut graph, &mut param);
         let (forward_dynamics, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
+        let (dtau_dq, dtau_dqd) = symexec::rnea_derivatives(&mut graph, &dynamics);
         let nonzero = parameters::values(robot).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, _)| k).collect();
-        Fused { graph, dynamics, kinematics, coriolis, centrifugal, forward_dynamics, mass_matrix_inverse, nonzero }
+        Fused { graph, dynamics, kinematics, coriolis, centrifugal, forward_dynamics, mass_matrix_inverse, dtau_dq, dtau_dqd, nonzero }
     }
 
     /// The graph nodes of a quantity this backend knows, row-major.
@@ -46,6 +50,8 @@ impl Fused {
             "centrifugal_matrix" => self.centrifugal.iter().flatten().copied().collect(),
             "qdd" => self.forward_dynamics.clone(),
             "mass_matrix_inverse" => self.mass_matrix_inverse.iter().flatten().copied().collect(),
+            "dtau_dq" => self.dtau_dq.iter().flatten().copied().collect(),
+            "dtau_dqd" => self.dtau_dqd.iter().flatten().copied().collect(),
             "position" => k.position.to_vec(),
             "rotation" => k.rotation.iter().flatten().copied().collect(),
             "jacobian" => (0..6).flat_map(|r| k.jacobian.iter().map(move |column| column[r])).collect(),

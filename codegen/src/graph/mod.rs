@@ -7,6 +7,7 @@
 //! vanishing inertia constant) costs nothing at run time. Nodes are created after their operands,
 //! so the node list is already in evaluation order.
 
+pub mod diff;
 pub mod symexec;
 
 use std::collections::{HashMap, HashSet};

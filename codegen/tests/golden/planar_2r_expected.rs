@@ -52,6 +52,15 @@ pub struct All {
     /// The pose, J and Jdot qd.
     pub kinematics: Kinematics,
 }
+/// The derivatives of the joint torques tau(q, qd, qdd) of one call to [`rnea_derivatives`]; d tau / d qdd is A(q).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(dead_code)]
+pub struct RneaDerivatives {
+    /// `[i][j]` = d tau_i / d q_j.
+    pub dtau_dq: [[f64; DOF]; DOF],
+    /// `[i][j]` = d tau_i / d qd_j.
+    pub dtau_dqd: [[f64; DOF]; DOF],
+}
 /// A parameter change that the generated code cannot follow: it makes non-zero a
 /// combination of standard parameters that is exactly zero for the table (a structural
 /// zero, removed at generation time). Regenerate from the edited table instead.
@@ -389,6 +398,39 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let t4 = t2 * t3;
     let t5 = -t4;
     [[t3, t5], [t5, k.d4 + t2 * t4]]
+}
+/// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
+///
+/// Generated: 21 multiplications, 14 additions, 4 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn rnea_derivatives(
+    k: &Constants,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+) -> RneaDerivatives {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = s1 * -9.81;
+    let t1 = c2 * k.d0;
+    let t2 = s2 * k.d0;
+    let t3 = qd[0] + qd[1];
+    let t4 = c1 * -9.81 * t2;
+    let t5 = t4 + t0 * t1;
+    let t6 = k.d0 * (c2 * (qd[0] * qd[0]));
+    let t7 = k.d0 * (s2 * (qd[0] + qd[0]));
+    let t8 = s2 * (k.d0 * (t3 + t3));
+    RneaDerivatives {
+        dtau_dq: [
+            [
+                t4 + t0 * (k.d3 + t1),
+                t5 + (t6 - c2 * (k.d0 * (t3 * t3))) - (qdd[0] * (t2 * 2.0) + t2 * qdd[1]),
+            ],
+            [t5, t5 + t6 - t2 * qdd[0]],
+        ],
+        dtau_dqd: [[t7 - t8, -t8], [t7, 0.0]],
+    }
 }
 /// The end-effector pose (tool included) in the base frame.
 ///

@@ -52,6 +52,15 @@ pub struct All {
     /// The pose, J and Jdot qd.
     pub kinematics: Kinematics,
 }
+/// The derivatives of the joint torques tau(q, qd, qdd) of one call to [`rnea_derivatives`]; d tau / d qdd is A(q).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(dead_code)]
+pub struct RneaDerivatives {
+    /// `[i][j]` = d tau_i / d q_j.
+    pub dtau_dq: [[f64; DOF]; DOF],
+    /// `[i][j]` = d tau_i / d qd_j.
+    pub dtau_dqd: [[f64; DOF]; DOF],
+}
 /// A parameter change that the generated code cannot follow: it makes non-zero a
 /// combination of standard parameters that is exactly zero for the table (a structural
 /// zero, removed at generation time). Regenerate from the edited table instead.
@@ -586,6 +595,66 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         [0.0, 0.0, k.d8, 0.0],
         [t8, t9, 0.0, k.d9 + k.d10 * t9 + k.d10 * t8],
     ]
+}
+/// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
+///
+/// Generated: 44 multiplications, 26 additions, 2 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn rnea_derivatives(
+    k: &Constants,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+) -> RneaDerivatives {
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = k.hy2 * c2 - s2 * k.d7;
+    let t1 = 0.425 * (qd[0] * qd[0]);
+    let t2 = qd[0] + qd[1];
+    let t3 = c2 * t1;
+    let t4 = s2 * t1;
+    let t5 = t2 * t2;
+    let t6 = k.d1 * t4;
+    let t7 = 0.425 * t0;
+    let t8 = k.d1 * t3;
+    let t9 = 0.375 * t8 + (k.d0 * t3 + k.hy2 * t4);
+    let t10 = 0.425 * (qd[0] + qd[0]);
+    let t11 = c2 * t10;
+    let t12 = s2 * t10;
+    let t13 = t2 + t2;
+    let t14 = 0.375 * t13;
+    let t15 = k.d1 * t12;
+    let t16 = k.d0 * t13;
+    let t17 = k.hy2 * t13;
+    let t18 = 0.375 * t15 + (k.d0 * t12 - k.hy2 * t11);
+    RneaDerivatives {
+        dtau_dq: [
+            [
+                0.0,
+                t9
+                    + 0.425
+                        * (c2 * t8 - s2 * (t6 + k.hy2 * t5)
+                            - (c2 * (k.d1 * (t3 + 0.375 * t5) + k.d0 * t5) - s2 * t6))
+                    + (qdd[0] * (0.425 * (t0 + t0)) + qdd[1] * t7),
+                0.0,
+                0.0,
+            ],
+            [0.0, t9 + qdd[0] * t7, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+        ],
+        dtau_dqd: [
+            [
+                t18 + 0.425 * (c2 * (t15 + t17) - s2 * (k.d1 * (t11 + t14) + t16)),
+                0.425 * (c2 * t17 - s2 * (t16 + k.d1 * t14)),
+                0.0,
+                0.0,
+            ],
+            [t18, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+        ],
+    }
 }
 /// The end-effector pose (tool included) in the base frame.
 ///

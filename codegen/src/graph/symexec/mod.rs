@@ -36,6 +36,7 @@
 mod chain;
 mod christoffel;
 mod crba;
+mod derivatives;
 mod frames;
 mod inertia;
 mod kinematics;
@@ -44,6 +45,7 @@ mod rnea;
 mod vector;
 
 pub use christoffel::coriolis_and_centrifugal;
+pub use derivatives::{inverse_dynamics, rnea_derivatives};
 pub use kinematics::kinematics;
 pub use ldlt::{Ldlt, forward_dynamics};
 

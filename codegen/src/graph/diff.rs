@@ -1,0 +1,95 @@
+//! Forward-mode differentiation on the expression graph: the derivative of a set of outputs
+//! with respect to one joint input, built as new nodes of the same graph.
+//!
+//! Each node's tangent is formed from its operands' tangents by the rule of its operation, in
+//! evaluation order. The derivative nodes reuse the primal nodes (the products `a' b + a b'`
+//! read `a` and `b` themselves), and the graph's folding makes every tangent that is
+//! structurally zero a literal 0 that costs nothing downstream, so a derivative costs what the
+//! robot's structure needs.
+
+use super::{Graph, Id, Input, Node};
+
+/// What to differentiate by: a joint position (through its sine and cosine too) or a joint
+/// velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wrt {
+    Q(usize),
+    Qd(usize),
+}
+
+/// `d outputs / d wrt`, one node per output.
+pub fn derivative(g: &mut Graph, outputs: &[Id], wrt: Wrt) -> Vec<Id> {
+    let order = g.reachable(outputs);
+    let mut tangent = std::collections::HashMap::with_capacity(order.len());
+    for id in order {
+        let d = tangent_of(g, id, wrt, &tangent);
+        tangent.insert(id, d);
+    }
+    outputs.iter().map(|o| tangent[o]).collect()
+}
+
+/// The tangent of node `id`, its operands' tangents known.
+fn tangent_of(g: &mut Graph, id: Id, wrt: Wrt, tangent: &std::collections::HashMap<Id, Id>) -> Id {
+    let t = |x: &Id| tangent[x];
+    match g.node(id) {
+        Node::Lit(_) | Node::Sign(_) => g.zero(),
+        Node::Input(input) => input_tangent(g, input, wrt),
+        Node::Add(a, b) => g.add(t(&a), t(&b)),
+        Node::Sub(a, b) => g.sub(t(&a), t(&b)),
+        Node::Neg(a) => g.neg(t(&a)),
+        Node::Mul(a, b) => {
+            let (x, y) = (g.mul(t(&a), b), g.mul(a, t(&b)));
+            g.add(x, y)
+        }
+        // (a / b)' = (a' - (a / b) b') / b
+        Node::Div(a, b) => {
+            let qb = g.mul(id, t(&b));
+            let top = g.sub(t(&a), qb);
+            g.div(top, b)
+        }
+    }
+}
+
+fn input_tangent(g: &mut Graph, input: Input, wrt: Wrt) -> Id {
+    match (input, wrt) {
+        (Input::Q(i), Wrt::Q(j)) | (Input::Qd(i), Wrt::Qd(j)) if i == j => g.one(),
+        (Input::Sin(i), Wrt::Q(j)) if i == j => g.input(Input::Cos(i)),
+        (Input::Cos(i), Wrt::Q(j)) if i == j => {
+            let s = g.input(Input::Sin(i));
+            g.neg(s)
+        }
+        _ => g.zero(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// d/dq (s^2 q / (1 + c)) against a central difference.
+    #[test]
+    fn products_quotients_and_trigonometric_inputs() {
+        let mut g = Graph::new();
+        let (q, s, c) = (g.input(Input::Q(0)), g.input(Input::Sin(0)), g.input(Input::Cos(0)));
+        let (one, ss) = (g.one(), g.mul(s, s));
+        let (top, bottom) = (g.mul(ss, q), g.add(one, c));
+        let f = g.div(top, bottom);
+        let df = derivative(&mut g, &[f], Wrt::Q(0));
+        let value = |x: f64| {
+            move |i: Input| match i {
+                Input::Q(_) => x,
+                Input::Sin(_) => x.sin(),
+                Input::Cos(_) => x.cos(),
+                _ => f64::NAN,
+            }
+        };
+        let x = 0.7;
+        let h = 1e-6;
+        let numeric = (g.eval(&[f], &value(x + h))[0] - g.eval(&[f], &value(x - h))[0]) / (2.0 * h);
+        let exact = g.eval(&df, &value(x))[0];
+        assert!((exact - numeric).abs() < 1e-8, "{exact} vs {numeric}");
+        // Nothing depends on qd: a literal zero.
+        let by_velocity = derivative(&mut g, &[f], Wrt::Qd(0))[0];
+        assert!(g.is_zero(by_velocity));
+    }
+}
