@@ -107,8 +107,8 @@ fn eval_without_json_prints_the_values_as_text() {
     }
 }
 
-/// The generated code through the CLI agrees with the numeric reference through the CLI, A^-1
-/// and the forward dynamics (`--tau`) included.
+/// The generated code through the CLI agrees with the numeric reference through the CLI, A^-1,
+/// the forward dynamics (`--tau`) and the inverse-dynamics derivatives (`--qdd`) included.
 #[test]
 fn eval_robot_matches_eval_table() {
     for (robot, table, q, qd, tau) in [
@@ -116,15 +116,17 @@ fn eval_robot_matches_eval_table() {
         ("puma560-akb", "robots/puma560-akb.toml", Q, QD, TAU),
         ("scara", "robots/scara.toml", "0.3,-0.5,0.12,1.0", "0.2,0.4,-0.1,0.8", "5,-3,40,0.2"),
     ] {
-        let generated = json(&js10(&["eval", "--robot", robot, "--q", q, "--qd", qd, "--tau", tau, "--json"]));
-        let numeric = json(&js10(&["eval", "--table", table, "--q", q, "--qd", qd, "--tau", tau, "--json"]));
-        for k in KEYS.iter().chain(&["qdd"]) {
+        // The torques' numbers double as accelerations for the derivatives.
+        let generated = json(&js10(&["eval", "--robot", robot, "--q", q, "--qd", qd, "--tau", tau, "--qdd", tau, "--json"]));
+        let numeric = json(&js10(&["eval", "--table", table, "--q", q, "--qd", qd, "--tau", tau, "--qdd", tau, "--json"]));
+        for k in KEYS.iter().chain(&["qdd", "dtau_dq", "dtau_dqd"]) {
             let (mut a, mut b) = (Vec::new(), Vec::new());
             flatten(&generated[k], &mut a);
             flatten(&numeric[k], &mut b);
-            assert_eq!(a.len(), b.len(), "{robot} {k}");
+            assert!(!a.is_empty() && a.len() == b.len(), "{robot} {k}: {} vs {} numbers", a.len(), b.len());
+            let tolerance = if k.starts_with("dtau") { 1e-10 } else { 1e-12 };
             for (x, y) in a.iter().zip(&b) {
-                assert!((x - y).abs() <= 1e-12 * y.abs().max(1.0), "{robot} {k}: {x} vs {y}");
+                assert!((x - y).abs() <= tolerance * y.abs().max(1.0), "{robot} {k}: {x} vs {y}");
             }
         }
     }

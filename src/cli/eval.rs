@@ -1,5 +1,6 @@
-//! `js10 eval`: the dynamics and kinematics at one state, as JSON; A^-1, and with `--tau` the
-//! forward dynamics; for generated code also the operational-space dynamics of the full 6-D task.
+//! `js10 eval`: the dynamics and kinematics at one state, as JSON; A^-1, with `--tau` the
+//! forward dynamics, with `--qdd` the inverse-dynamics derivatives; for generated code also the
+//! operational-space dynamics of the full 6-D task.
 
 use clap::Args;
 use codegen::model::{LoadOptions, Purpose, Robot};
@@ -29,6 +30,10 @@ pub struct EvalArgs {
     /// dynamics A^-1 (tau - b - g).
     #[arg(long, allow_hyphen_values = true)]
     tau: Option<String>,
+    /// Joint accelerations, comma-separated (rad/s^2; m/s^2 for prismatic joints): adds
+    /// `dtau_dq` and `dtau_dqd`, the derivatives of the inverse dynamics at (q, qd, qdd).
+    #[arg(long, allow_hyphen_values = true)]
+    qdd: Option<String>,
     /// Print one JSON object (row-major nested arrays) instead of the readable text.
     #[arg(long)]
     json: bool,
@@ -58,7 +63,7 @@ pub fn rows<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) 
     Value::from((0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>())
 }
 
-fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64], tau: Option<&[f64]>) -> Result<Value, String> {
+fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64], tau: Option<&[f64]>, qdd: Option<&[f64]>) -> Result<Value, String> {
     let model = Model::<N>::new(robot).map_err(|e| e.to_string())?;
     let q = Vector::<N>::from_column_slice(q);
     let qd = Vector::<N>::from_column_slice(qd);
@@ -83,6 +88,11 @@ fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64], tau: Option<&[f
     if let Some(tau) = tau {
         let qdd = model.forward_dynamics(&q, &qd, &Vector::<N>::from_column_slice(tau)).map_err(|e| e.to_string())?;
         value["qdd"] = qdd.as_slice().into();
+    }
+    if let Some(qdd) = qdd {
+        let (dq, dqd) = model.rnea_derivatives(&q, &qd, &Vector::<N>::from_column_slice(qdd));
+        value["dtau_dq"] = rows(&dq);
+        value["dtau_dqd"] = rows(&dqd);
     }
     Ok(value)
 }
@@ -117,7 +127,7 @@ fn operational_space<const N: usize>(state: &CycleState<N>) -> OperationalSpace 
 
 /// The generated code's values, with the same keys as the numeric reference's, and the 6-D
 /// task's operational-space dynamics (paper eqs. 9-11).
-fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>) -> Result<Value, String> {
+fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>, qdd: Option<&str>) -> Result<Value, String> {
     js10::with_generated_robot!(name, m => {
         let to_array = |name: &str, text: &str| -> Result<[f64; m::DOF], String> {
             let v = parse_vector(name, text, m::DOF)?;
@@ -148,6 +158,11 @@ fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>) -> Result<Value, 
         if let Some(tau) = tau {
             value["qdd"] = json!(m::forward_dynamics(&k, &q, &qd, &to_array("tau", tau)?));
         }
+        if let Some(qdd) = qdd {
+            let d = m::rnea_derivatives(&k, &q, &qd, &to_array("qdd", qdd)?);
+            value["dtau_dq"] = json!(d.dtau_dq);
+            value["dtau_dqd"] = json!(d.dtau_dqd);
+        }
         Ok(value)
     }, _ => Err(format!("unknown robot `{name}`; the generated robots are: {}", js10::fleet::ROBOTS.join(", "))))
 }
@@ -161,11 +176,12 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             let q = parse_vector("q", &args.q, n)?;
             let qd = parse_vector("qd", &args.qd, n)?;
             let tau = args.tau.as_deref().map(|t| parse_vector("tau", t, n)).transpose()?;
-            codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd, tau.as_deref())?, _ => {
+            let qdd = args.qdd.as_deref().map(|t| parse_vector("qdd", t, n)).transpose()?;
+            codegen::with_dof!(n, N => numeric::<N>(&robot, &q, &qd, tau.as_deref(), qdd.as_deref())?, _ => {
                 return Err(format!("{n} joints: the numeric reference handles up to {}", codegen::model::MAX_JOINTS_NUMERIC));
             })
         }
-        (None, Some(name)) => generated(name, &args.q, &args.qd, args.tau.as_deref())?,
+        (None, Some(name)) => generated(name, &args.q, &args.qd, args.tau.as_deref(), args.qdd.as_deref())?,
         (None, None) => return Err("give --table TABLE or --robot NAME".into()),
     };
     if args.json {
