@@ -71,6 +71,10 @@ macro_rules! generated_benches {
             fn rnea_derivatives(b: Bencher) {
                 rotating(b, &states(), |s| m::rnea_derivatives(&K, &s.q, &s.qd, &s.qdd));
             }
+            #[divan::bench]
+            fn forward_dynamics_derivatives(b: Bencher) {
+                rotating(b, &states(), |s| m::forward_dynamics_derivatives(&K, &s.q, &s.qd, &s.tau));
+            }
             /// A, b, g, the pose, J and Jdot qd: what the controller needs per cycle.
             #[divan::bench]
             fn all(b: Bencher) {

@@ -119,12 +119,12 @@ fn eval_robot_matches_eval_table() {
         // The torques' numbers double as accelerations for the derivatives.
         let generated = json(&js10(&["eval", "--robot", robot, "--q", q, "--qd", qd, "--tau", tau, "--qdd", tau, "--json"]));
         let numeric = json(&js10(&["eval", "--table", table, "--q", q, "--qd", qd, "--tau", tau, "--qdd", tau, "--json"]));
-        for k in KEYS.iter().chain(&["qdd", "dtau_dq", "dtau_dqd"]) {
+        for k in KEYS.iter().chain(&["qdd", "dtau_dq", "dtau_dqd", "dqdd_dq", "dqdd_dqd"]) {
             let (mut a, mut b) = (Vec::new(), Vec::new());
             flatten(&generated[k], &mut a);
             flatten(&numeric[k], &mut b);
             assert!(!a.is_empty() && a.len() == b.len(), "{robot} {k}: {} vs {} numbers", a.len(), b.len());
-            let tolerance = if k.starts_with("dtau") { 1e-10 } else { 1e-12 };
+            let tolerance = if k.starts_with("dtau") || k.starts_with("dqdd") { 1e-10 } else { 1e-12 };
             for (x, y) in a.iter().zip(&b) {
                 assert!((x - y).abs() <= tolerance * y.abs().max(1.0), "{robot} {k}: {x} vs {y}");
             }

@@ -312,3 +312,40 @@ fn rnea_derivatives_match_numeric_for_every_robot() {
         worst.assert_within(name, 1e-10, 2);
     }
 }
+
+/// The forward-dynamics derivatives (differentiation of the LDL^T solve on the graph) against the
+/// numeric reference's (-A^-1 dtau/dx, A^-1), at torques that give accelerations in [-5, 5]. Like
+/// qdd itself, they can lose cond(A) times the rounding: held to max(1e-10, cond(A) eps).
+#[test]
+fn forward_dynamics_derivatives_match_numeric_for_every_robot() {
+    for &name in ROBOTS {
+        let robot = load(name);
+        let mut rng = SmallRng::seed_from_u64(0x4644_4444);
+        let mut worst = Worst::default();
+        with_generated_robot!(name, m => {
+            const N: usize = m::DOF;
+            let model = Model::<N>::new(&robot).unwrap();
+            let k = m::Constants::TABLE;
+            for _ in 0..STATES {
+                let (qv, qdv) = random_state(&robot, &mut rng);
+                let q: [f64; N] = std::array::from_fn(|i| qv[i]);
+                let qd: [f64; N] = std::array::from_fn(|i| qdv[i]);
+                let (qn, qdn) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
+                let tau_n = model.rnea(&qn, &qdn, &Vector::<N>::from_fn(|_, _| rng.gen_range(-5.0..5.0)));
+                let tau: [f64; N] = std::array::from_fn(|i| tau_n[i]);
+                let (dq_ref, dqd_ref, dtau_ref) = model.forward_dynamics_derivatives(&qn, &qdn, &tau_n).unwrap();
+                let eigenvalues = model.mass_matrix(&qn).symmetric_eigenvalues();
+                let scale = (eigenvalues.max() / eigenvalues.min() * f64::EPSILON / 1e-10).max(1.0);
+                let d = m::forward_dynamics_derivatives(&k, &q, &qd, &tau);
+                for i in 0..N {
+                    for j in 0..N {
+                        worst.check_scaled("dqdd_dq", d.dqdd_dq[i][j], dq_ref[(i, j)], scale);
+                        worst.check_scaled("dqdd_dqd", d.dqdd_dqd[i][j], dqd_ref[(i, j)], scale);
+                        worst.check_scaled("dqdd_dtau", d.dqdd_dtau[i][j], dtau_ref[(i, j)], scale);
+                    }
+                }
+            }
+        }, _ => panic!("{name} has no generated module"));
+        worst.assert_within(name, 1e-10, 3);
+    }
+}

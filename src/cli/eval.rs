@@ -27,7 +27,7 @@ pub struct EvalArgs {
     #[arg(long, allow_hyphen_values = true)]
     qd: String,
     /// Joint torques, comma-separated (N m; N for prismatic joints): adds `qdd`, the forward
-    /// dynamics A^-1 (tau - b - g).
+    /// dynamics A^-1 (tau - b - g), and its derivatives `dqdd_dq` and `dqdd_dqd`.
     #[arg(long, allow_hyphen_values = true)]
     tau: Option<String>,
     /// Joint accelerations, comma-separated (rad/s^2; m/s^2 for prismatic joints): adds
@@ -86,8 +86,12 @@ fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64], tau: Option<&[f
         "Ainv": rows(&a_inv),
     });
     if let Some(tau) = tau {
-        let qdd = model.forward_dynamics(&q, &qd, &Vector::<N>::from_column_slice(tau)).map_err(|e| e.to_string())?;
+        let tau = Vector::<N>::from_column_slice(tau);
+        let qdd = model.forward_dynamics(&q, &qd, &tau).map_err(|e| e.to_string())?;
         value["qdd"] = qdd.as_slice().into();
+        let (dq, dqd, _) = model.forward_dynamics_derivatives(&q, &qd, &tau).map_err(|e| e.to_string())?;
+        value["dqdd_dq"] = rows(&dq);
+        value["dqdd_dqd"] = rows(&dqd);
     }
     if let Some(qdd) = qdd {
         let (dq, dqd) = model.rnea_derivatives(&q, &qd, &Vector::<N>::from_column_slice(qdd));
@@ -156,7 +160,11 @@ fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>, qdd: Option<&str>
             "status": task.status,
         });
         if let Some(tau) = tau {
-            value["qdd"] = json!(m::forward_dynamics(&k, &q, &qd, &to_array("tau", tau)?));
+            let tau = to_array("tau", tau)?;
+            value["qdd"] = json!(m::forward_dynamics(&k, &q, &qd, &tau));
+            let d = m::forward_dynamics_derivatives(&k, &q, &qd, &tau);
+            value["dqdd_dq"] = json!(d.dqdd_dq);
+            value["dqdd_dqd"] = json!(d.dqdd_dqd);
         }
         if let Some(qdd) = qdd {
             let d = m::rnea_derivatives(&k, &q, &qd, &to_array("qdd", qdd)?);

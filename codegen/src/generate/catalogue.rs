@@ -178,8 +178,18 @@ pub const RNEA_DERIVATIVES: StructDef = StructDef {
     ],
 };
 
+pub const FORWARD_DYNAMICS_DERIVATIVES: StructDef = StructDef {
+    name: "ForwardDynamicsDerivatives",
+    doc: "The derivatives of the joint accelerations qdd(q, qd, tau) of one call to [`forward_dynamics_derivatives`].",
+    fields: &[
+        Field { name: "dqdd_dq", doc: "`[i][j]` = d qdd_i / d q_j.", shape: matrix("dqdd_dq", Dim::Dof, Dim::Dof) },
+        Field { name: "dqdd_dqd", doc: "`[i][j]` = d qdd_i / d qd_j.", shape: matrix("dqdd_dqd", Dim::Dof, Dim::Dof) },
+        Field { name: "dqdd_dtau", doc: "`[i][j]` = d qdd_i / d tau_j: A(q)^-1.", shape: matrix("dqdd_dtau", Dim::Dof, Dim::Dof) },
+    ],
+};
+
 /// The output structs, in the order they are emitted.
-pub const STRUCTS: [&StructDef; 5] = [&DYNAMICS, &POSE, &KINEMATICS, &ALL, &RNEA_DERIVATIVES];
+pub const STRUCTS: [&StructDef; 6] = [&DYNAMICS, &POSE, &KINEMATICS, &ALL, &RNEA_DERIVATIVES, &FORWARD_DYNAMICS_DERIVATIVES];
 
 const K_Q: &[Arg] = &[Arg::Constants, Arg::Q];
 const K_Q_QD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd];
@@ -187,7 +197,7 @@ const K_Q_QD_TAU: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Tau];
 const K_Q_QD_QDD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Qdd];
 
 /// Every generated function, in the order they are emitted.
-pub const FUNCTIONS: [Function; 14] = [
+pub const FUNCTIONS: [Function; 15] = [
     Function {
         name: "mass_matrix",
         doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
@@ -252,6 +262,14 @@ pub const FUNCTIONS: [Function; 14] = [
               differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).",
         args: K_Q_QD_QDD,
         value: Shape::Struct(&RNEA_DERIVATIVES),
+        backends: FUSED,
+    },
+    Function {
+        name: "forward_dynamics_derivatives",
+        doc: "The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode \
+              differentiation of the LDL^T solve on the expression graph.",
+        args: K_Q_QD_TAU,
+        value: Shape::Struct(&FORWARD_DYNAMICS_DERIVATIVES),
         backends: FUSED,
     },
     Function {

@@ -22,6 +22,9 @@ pub struct Fused {
     /// `dtau/dq` and `dtau/dqd` of `tau = A qdd + b + g`, by differentiation on the graph.
     pub dtau_dq: Vec<Vec<Id>>,
     pub dtau_dqd: Vec<Vec<Id>>,
+    /// `dqdd/dq` and `dqdd/dqd` of the forward dynamics (`dqdd/dtau` is A^-1).
+    pub dqdd_dq: Vec<Vec<Id>>,
+    pub dqdd_dqd: Vec<Vec<Id>>,
     /// The standard parameters that are non-zero in the table (the others are literal zeros).
     pub nonzero: Vec<usize>,
 }
@@ -35,8 +38,22 @@ impl Fused {
         let (coriolis, centrifugal) = symexec::coriolis_and_centrifugal(robot, &mut graph, &mut param);
         let (forward_dynamics, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
         let (dtau_dq, dtau_dqd) = symexec::rnea_derivatives(&mut graph, &dynamics);
+        let (dqdd_dq, dqdd_dqd) = symexec::forward_dynamics_derivatives(&mut graph, &forward_dynamics);
         let nonzero = parameters::values(robot).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, _)| k).collect();
-        Fused { graph, dynamics, kinematics, coriolis, centrifugal, forward_dynamics, mass_matrix_inverse, dtau_dq, dtau_dqd, nonzero }
+        Fused {
+            graph,
+            dynamics,
+            kinematics,
+            coriolis,
+            centrifugal,
+            forward_dynamics,
+            mass_matrix_inverse,
+            dtau_dq,
+            dtau_dqd,
+            dqdd_dq,
+            dqdd_dqd,
+            nonzero,
+        }
     }
 
     /// The graph nodes of a quantity this backend knows, row-major.
@@ -52,6 +69,9 @@ impl Fused {
             "mass_matrix_inverse" => self.mass_matrix_inverse.iter().flatten().copied().collect(),
             "dtau_dq" => self.dtau_dq.iter().flatten().copied().collect(),
             "dtau_dqd" => self.dtau_dqd.iter().flatten().copied().collect(),
+            "dqdd_dq" => self.dqdd_dq.iter().flatten().copied().collect(),
+            "dqdd_dqd" => self.dqdd_dqd.iter().flatten().copied().collect(),
+            "dqdd_dtau" => self.mass_matrix_inverse.iter().flatten().copied().collect(),
             "position" => k.position.to_vec(),
             "rotation" => k.rotation.iter().flatten().copied().collect(),
             "jacobian" => (0..6).flat_map(|r| k.jacobian.iter().map(move |column| column[r])).collect(),

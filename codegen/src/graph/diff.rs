@@ -41,11 +41,18 @@ fn tangent_of(g: &mut Graph, id: Id, wrt: Wrt, tangent: &std::collections::HashM
             let (x, y) = (g.mul(t(&a), b), g.mul(a, t(&b)));
             g.add(x, y)
         }
-        // (a / b)' = (a' - (a / b) b') / b
+        // (a / b)' = (a' - (a / b) b') (1 / b), with 1 / b the node itself when a = 1 (the
+        // pivots' reciprocals of a factorization), so that a derivative adds no division.
         Node::Div(a, b) => {
             let qb = g.mul(id, t(&b));
             let top = g.sub(t(&a), qb);
-            g.div(top, b)
+            let reciprocal = if g.literal(a) == Some(1.0) {
+                id
+            } else {
+                let one = g.one();
+                g.div(one, b)
+            };
+            g.mul(top, reciprocal)
         }
     }
 }

@@ -61,6 +61,17 @@ pub struct RneaDerivatives {
     /// `[i][j]` = d tau_i / d qd_j.
     pub dtau_dqd: [[f64; DOF]; DOF],
 }
+/// The derivatives of the joint accelerations qdd(q, qd, tau) of one call to [`forward_dynamics_derivatives`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(dead_code)]
+pub struct ForwardDynamicsDerivatives {
+    /// `[i][j]` = d qdd_i / d q_j.
+    pub dqdd_dq: [[f64; DOF]; DOF],
+    /// `[i][j]` = d qdd_i / d qd_j.
+    pub dqdd_dqd: [[f64; DOF]; DOF],
+    /// `[i][j]` = d qdd_i / d tau_j: A(q)^-1.
+    pub dqdd_dtau: [[f64; DOF]; DOF],
+}
 /// A parameter change that the generated code cannot follow: it makes non-zero a
 /// combination of standard parameters that is exactly zero for the table (a structural
 /// zero, removed at generation time). Regenerate from the edited table instead.
@@ -430,6 +441,57 @@ pub fn rnea_derivatives(
             [t5, t5 + t6 - t2 * qdd[0]],
         ],
         dtau_dqd: [[t7 - t8, -t8], [t7, 0.0]],
+    }
+}
+/// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
+///
+/// Generated: 53 multiplications, 39 additions, 1 division, 4 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn forward_dynamics_derivatives(
+    k: &Constants,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    tau: &[f64; DOF],
+) -> ForwardDynamicsDerivatives {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = s1 * -9.81;
+    let t1 = c1 * -9.81;
+    let t2 = c2 * k.d0;
+    let t3 = s2 * k.d0;
+    let t4 = t0 * t3;
+    let t5 = k.d1 + t2;
+    let t6 = k.d3 + t2;
+    let t7 = qd[0] * qd[0];
+    let t8 = qd[0] + qd[1];
+    let t9 = k.d0 * (t8 * t8);
+    let t10 = k.d0 * (s2 * t7);
+    let t11 = tau[1] - t10 - (t4 - t1 * t2);
+    let t12 = t5 * k.d4;
+    let t13 = 1.0 / (k.d2 + (k.d1 + t2 * 2.0) - t5 * t12);
+    let t14 = tau[0] - (t10 - s2 * t9) - (t4 - t1 * t6) - t11 * t12;
+    let t15 = t12 * t13;
+    let t16 = -t15;
+    let t17 = t1 * t3;
+    let t18 = t17 + t0 * t2;
+    let t19 = k.d0 * (c2 * t7);
+    let t20 = t18 + t19;
+    let t21 = k.d0 * (s2 * (qd[0] + qd[0]));
+    let t22 = s2 * (k.d0 * (t8 + t8));
+    let t23 = t13 * (t12 * t18 - (t17 + t0 * t6));
+    let t24 = t3 * k.d4;
+    let t25 = t13 * (c2 * t9 - t19 - t18 + (t12 * t20 + t11 * t24))
+        - t14 * (t13 * (t13 * (t3 * t12 + t5 * t24 - t3 * 2.0)));
+    let t26 = t13 * (t22 - t21 + t12 * t21);
+    let t27 = t13 * t22;
+    ForwardDynamicsDerivatives {
+        dqdd_dq: [
+            [t23, t25],
+            [-(k.d4 * t18 + t12 * t23), -(k.d4 * t20 + (t12 * t25 - t13 * t14 * t24))],
+        ],
+        dqdd_dqd: [[t26, t27], [-(k.d4 * t21 + t12 * t26), -(t12 * t27)]],
+        dqdd_dtau: [[t13, t16], [t16, k.d4 + t12 * t15]],
     }
 }
 /// The end-effector pose (tool included) in the base frame.

@@ -61,6 +61,17 @@ pub struct RneaDerivatives {
     /// `[i][j]` = d tau_i / d qd_j.
     pub dtau_dqd: [[f64; DOF]; DOF],
 }
+/// The derivatives of the joint accelerations qdd(q, qd, tau) of one call to [`forward_dynamics_derivatives`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(dead_code)]
+pub struct ForwardDynamicsDerivatives {
+    /// `[i][j]` = d qdd_i / d q_j.
+    pub dqdd_dq: [[f64; DOF]; DOF],
+    /// `[i][j]` = d qdd_i / d qd_j.
+    pub dqdd_dqd: [[f64; DOF]; DOF],
+    /// `[i][j]` = d qdd_i / d tau_j: A(q)^-1.
+    pub dqdd_dtau: [[f64; DOF]; DOF],
+}
 /// A parameter change that the generated code cannot follow: it makes non-zero a
 /// combination of standard parameters that is exactly zero for the table (a structural
 /// zero, removed at generation time). Regenerate from the edited table instead.
@@ -2930,6 +2941,1313 @@ pub fn rnea_derivatives(
             [-t587, -t647, -t674, -t696, -t719, -t734],
             [t582, t637, t671, t693, t711, t732],
             [-t576, t625, t625, t687 - t686, t710 - t709, 0.0],
+        ],
+    }
+}
+/// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
+///
+/// Generated: 2276 multiplications, 1902 additions, 5 divisions, 10 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn forward_dynamics_derivatives(
+    k: &Constants,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    tau: &[f64; DOF],
+) -> ForwardDynamicsDerivatives {
+    let (s2, c2) = libm::sincos(q[1]);
+    let (s3, c3) = libm::sincos(q[2]);
+    let (s4, c4) = libm::sincos(q[3]);
+    let (s5, c5) = libm::sincos(q[4]);
+    let (s6, c6) = libm::sincos(q[5]);
+    let t0 = s2 * 9.81;
+    let t1 = c2 * 9.81;
+    let t2 = c3 * t0 + s3 * t1;
+    let t3 = c3 * t1 - s3 * t0;
+    let t4 = c4 * t2;
+    let t5 = s6 * s6;
+    let t6 = c6 * s6;
+    let t7 = k.d0 * t5;
+    let t8 = k.d0 * t6;
+    let t9 = k.izz6 * s5;
+    let t10 = k.izz6 * c5;
+    let t11 = c4 * t9;
+    let t12 = s4 * t9;
+    let t13 = s3 * t11;
+    let t14 = c3 * t10;
+    let t15 = c3 * t11 + s3 * t10;
+    let t16 = t13 - t14;
+    let t17 = c2 * t15;
+    let t18 = t17 - s2 * t16;
+    let t19 = s2 * t15 + c2 * t16;
+    let t20 = k.d2 + (k.d0 - t7);
+    let t21 = k.d1 + t7;
+    let t22 = s5 * s5;
+    let t23 = c5 * s5;
+    let t24 = t20 - k.izz6;
+    let t25 = t22 * t24;
+    let t26 = t23 * t24;
+    let t27 = c5 * t8;
+    let t28 = s5 * t8;
+    let t29 = k.hz6 * s5;
+    let t30 = k.hz6 * c5;
+    let t31 = c4 * t30;
+    let t32 = s4 * t30;
+    let t33 = c4 * t27;
+    let t34 = s4 * t27;
+    let t35 = t34 + c4 * t21;
+    let t36 = -0.4331 * t32;
+    let t37 = -0.0203 * t32;
+    let t38 = -0.0203 * t29;
+    let t39 = -0.4331 * t31;
+    let t40 = t33 - s4 * t21 + t36;
+    let t41 = t28 - t37;
+    let t42 = t35 + (t38 - t39);
+    let t43 = c3 * t31 - s3 * t29;
+    let t44 = s3 * t31 + c3 * t29;
+    let t45 = s3 * t40 + c3 * t41;
+    let t46 = -0.0934 * t44;
+    let t47 = -0.0934 * t43;
+    let t48 = 0.4318 * t32;
+    let t49 = 0.4318 * t44;
+    let t50 = c3 * t40 - s3 * t41 - t46;
+    let t51 = t45 + (t47 - t48);
+    let t52 = t42 + t49;
+    let t53 = c2 * t43 - s2 * t44;
+    let t54 = c2 * t50;
+    let t55 = 0.2435 * (s2 * t43 + c2 * t44);
+    let t56 = t54 - s2 * t51 - t55;
+    let t57 = s2 * t50 + c2 * t51 + 0.2435 * t53;
+    let t58 = k.d4 + (t20 - t25);
+    let t59 = k.d3 + (k.izz6 + t25);
+    let t60 = s4 * s4;
+    let t61 = c4 * s4;
+    let t62 = t61 + t61;
+    let t63 = 1.0 - (t60 + t60);
+    let t64 = t58 - t21;
+    let t65 = t60 * t64 + t27 * t62;
+    let t66 = c4 * t26;
+    let t67 = s4 * t28;
+    let t68 = c4 * t28;
+    let t69 = s4 * t26 + t68;
+    let t70 = c4 * t29;
+    let t71 = s4 * t29;
+    let t72 = -0.4331 * t70;
+    let t73 = -0.0203 * t70;
+    let t74 = -0.4331 * t71;
+    let t75 = t67 - t66 + t72;
+    let t76 = t59 + t73;
+    let t77 = t74 - t69;
+    let t78 = c3 * t71;
+    let t79 = s3 * t71;
+    let t80 = s3 * t75;
+    let t81 = c3 * t76;
+    let t82 = -0.0934 * t79;
+    let t83 = -0.0934 * t78;
+    let t84 = 0.4318 * t70;
+    let t85 = 0.4318 * t79;
+    let t86 = c3 * t75 + s3 * t76 + t82;
+    let t87 = t80 - t81 - (t83 + t84);
+    let t88 = s2 * t79 - c2 * t78;
+    let t89 = c2 * t86;
+    let t90 = 0.2435 * (s2 * t78 + c2 * t79);
+    let t91 = t66 - t67;
+    let t92 = t70 * -0.0406;
+    let t93 = t30 * -0.8662;
+    let t94 = t59 + t92;
+    let t95 = -0.0203 * t30;
+    let t96 = -0.0203 * t71;
+    let t97 = t61 * t64 + t27 * t63 - t96;
+    let t98 = t69 - t74;
+    let t99 = k.d9 + (t58 - t65 - t93);
+    let t100 = k.d7 + (t21 + t65 + (t92 - t93));
+    let t101 = t91 - (t72 - t95) - k.d6;
+    let t102 = k.iyz3 + t98;
+    let t103 = k.d5 + t70;
+    let t104 = k.d8 - t30;
+    let t105 = s3 * s3;
+    let t106 = c3 * s3;
+    let t107 = t106 + t106;
+    let t108 = 1.0 - (t105 + t105);
+    let t109 = t99 - t94;
+    let t110 = t105 * t109 + t101 * t107;
+    let t111 = c3 * t97 - s3 * t102;
+    let t112 = s3 * t97 + c3 * t102;
+    let t113 = c3 * t103 - s3 * t104;
+    let t114 = s3 * t103 + c3 * t104;
+    let t115 = -0.0934 * t113;
+    let t116 = -0.0934 * t114;
+    let t117 = 0.4318 * t113;
+    let t118 = t111 - t115;
+    let t119 = t112 - t116;
+    let t120 = c2 * t114 + s2 * t113;
+    let t121 = c2 * t118;
+    let t122 = t113 * 0.8636;
+    let t123 = t71 * -0.1868;
+    let t124 = t94 + t110 + (t122 + t123);
+    let t125 = 0.4318 * t114;
+    let t126 = 0.4318 * t71;
+    let t127 = k.ixy2 + (t106 * t109 + t101 * t108 - t125);
+    let t128 = k.d11 + (t111 - (t115 + t126));
+    let t129 = k.iyz2 + t119;
+    let t130 = k.d12 + t113;
+    let t131 = k.hy2 + t114;
+    let t132 = s2 * s2;
+    let t133 = c2 * s2;
+    let t134 = t133 + t133;
+    let t135 = k.d13 + (t99 - t110 + t123) - t124;
+    let t136 = c2 * t130 - s2 * t131;
+    let t137 = s2 * t130 + c2 * t131;
+    let t138 = 0.2435 * (qd[0] * qd[0]);
+    let t139 = qd[0] * s2;
+    let t140 = qd[0] * c2;
+    let t141 = qd[1] * t140;
+    let t142 = qd[1] * t139;
+    let t143 = t139 * t139;
+    let t144 = t140 * t140;
+    let t145 = qd[1] * qd[1];
+    let t146 = t139 * t140;
+    let t147 = t144 + t145;
+    let t148 = t142 + t142;
+    let t149 = t141 + t141;
+    let t150 = 0.4318 * t147;
+    let t151 = 0.4318 * t146;
+    let t152 = t138 + (0.4318 * t148 + -0.0934 * (t143 + t144));
+    let t153 = s3 * t139;
+    let t154 = c3 * t140;
+    let t155 = c3 * t139 + s3 * t140;
+    let t156 = t153 - t154;
+    let t157 = c3 * t141;
+    let t158 = s3 * t142;
+    let t159 = t158 - t157 + qd[2] * t156;
+    let t160 = s3 * t141 + c3 * t142 + qd[2] * t155;
+    let t161 = qd[1] + qd[2];
+    let t162 = c3 * t150;
+    let t163 = s3 * t151;
+    let t164 = t163 - t162;
+    let t165 = s3 * t150 + c3 * t151;
+    let t166 = t155 * t155;
+    let t167 = t156 * t156;
+    let t168 = t161 * t161;
+    let t169 = t155 * t156;
+    let t170 = t155 * t161;
+    let t171 = t156 * t161;
+    let t172 = t167 + t168;
+    let t173 = t166 + t168;
+    let t174 = t160 + t170;
+    let t175 = t159 + t171;
+    let t176 = t164 - (-0.0203 * t172 + -0.4331 * t169);
+    let t177 = t165 - (-0.0203 * t169 + -0.4331 * t173);
+    let t178 = -0.4331 * t175 - -0.0203 * t174 - t152;
+    let t179 = t154 - t153;
+    let t180 = c4 * t155;
+    let t181 = s4 * t161;
+    let t182 = t181 - t180;
+    let t183 = s4 * t155 + c4 * t161;
+    let t184 = s4 * t159;
+    let t185 = c4 * t159 + qd[3] * t183;
+    let t186 = t184 + qd[3] * t182;
+    let t187 = qd[3] + t179;
+    let t188 = c4 * t176 + s4 * t178;
+    let t189 = c4 * t178 - s4 * t176;
+    let t190 = t182 * t187;
+    let t191 = t183 * t187;
+    let t192 = c5 * t182 - s5 * t187;
+    let t193 = s5 * t182 + c5 * t187;
+    let t194 = c5 * t160 - s5 * t185;
+    let t195 = qd[4] * t192;
+    let t196 = c5 * t185 + s5 * t160 - qd[4] * t193;
+    let t197 = t194 - t195;
+    let t198 = qd[4] + t183;
+    let t199 = t192 * t192;
+    let t200 = t193 * t193;
+    let t201 = t192 * t193;
+    let t202 = t192 * t198;
+    let t203 = t193 * t198;
+    let t204 = c6 * t192 + s6 * t198;
+    let t205 = c6 * t198 - s6 * t192;
+    let t206 = qd[5] + t193;
+    let t207 = t204 * t206;
+    let t208 = t205 * t206;
+    let t209 = k.izz6 * t208;
+    let t210 = k.d0 * (c6 * t196 - s6 * t186 + qd[5] * t205) + t209;
+    let t211 = k.izz6 * t207;
+    let t212 = k.d0 * t207 - t211;
+    let t213 = k.d0 * (t204 * t205);
+    let t214 = k.izz6 * (t195 - t194);
+    let t215 = c6 * t210;
+    let t216 = s6 * t212;
+    let t217 = s6 * t210;
+    let t218 = c6 * t212;
+    let t219 = k.hz6 * (t186 - t201);
+    let t220 = k.hz6 * (t199 + t198 * t198);
+    let t221 = k.hz6 * (t196 - t203);
+    let t222 = k.d1 * t203;
+    let t223 = k.d1 * t202;
+    let t224 = t215 - t216 + (k.d2 * t196 - k.hz6 * t189 - t222);
+    let t225 = t213 - t214 + (k.d2 * t202 - t223);
+    let t226 = t217 + t218
+        + (k.hz6 * (c5 * t188 + s5 * t177) + k.d2 * t201 - k.d1 * t186);
+    let t227 = c5 * t219;
+    let t228 = s5 * t220;
+    let t229 = s5 * t219;
+    let t230 = c5 * t220;
+    let t231 = t227 + t228;
+    let t232 = t230 - t229;
+    let t233 = c5 * t224;
+    let t234 = s5 * t225;
+    let t235 = s5 * t224;
+    let t236 = c5 * t225;
+    let t237 = k.d3 * t191;
+    let t238 = t233 - t234 + (k.d4 * t185 + t237);
+    let t239 = t226 + (k.d4 * t190 - k.d3 * t190);
+    let t240 = t235 + t236 + (k.d4 * (t182 * t183) + k.d3 * t160);
+    let t241 = c4 * t231;
+    let t242 = s4 * t221;
+    let t243 = s4 * t231;
+    let t244 = c4 * t221;
+    let t245 = t242 - t241;
+    let t246 = t243 + t244;
+    let t247 = c4 * t238;
+    let t248 = s4 * t239;
+    let t249 = s4 * t238;
+    let t250 = c4 * t239;
+    let t251 = k.d6 * t174;
+    let t252 = k.d7 * t170;
+    let t253 = t245 - (k.d5 * t172 + k.d8 * t169);
+    let t254 = t232 - (k.d5 * t169 + k.d8 * t173);
+    let t255 = t247 - t248 - -0.4331 * t246
+        + (k.d9 * t159 - k.d8 * t152 + k.d7 * t171 - t251 + k.iyz3 * (t167 - t168));
+    let t256 = t240 + -0.0203 * t246
+        + (k.d5 * t152 - k.d9 * t170 + t252 - k.d6 * t175 + k.iyz3 * t169);
+    let t257 = t249 + t250 + (-0.0203 * t232 - -0.4331 * t245)
+        + (k.d5 * t165 - k.d8 * t164 + k.d9 * t169 - k.d6 * (t166 - t167)
+            + k.iyz3 * (t160 - t170));
+    let t258 = c3 * t253;
+    let t259 = s3 * t254;
+    let t260 = s3 * t253;
+    let t261 = c3 * t254;
+    let t262 = t258 - t259;
+    let t263 = t260 + t261;
+    let t264 = c3 * t255;
+    let t265 = s3 * t256;
+    let t266 = s3 * t255;
+    let t267 = c3 * t256;
+    let t268 = k.d13 * t141;
+    let t269 = k.d10 * t141;
+    let t270 = k.ixy2 * t148;
+    let t271 = k.d13 * t142;
+    let t272 = k.d10 * t142;
+    let t273 = k.ixy2 * t149;
+    let t274 = t262 + (k.hy2 * t146 - k.d12 * t147);
+    let t275 = t263 + (k.d12 * t146 - k.hy2 * (t143 + t145));
+    let t276 = t264 - t265 - -0.0934 * t263
+        + (t270 - (k.hy2 * t138 + t268 + t269) + k.d11 * t146 + k.iyz2 * (t144 - t145));
+    let t277 = t266 + t267
+        + (-0.0934 * t262 - 0.4318 * (k.d8 * t175 - k.d5 * t174 - t246))
+        + (k.d12 * t138 - t271 + t272 - t273 + k.d11 * (t145 - t143) - k.iyz2 * t146);
+    let t278 = s2 * s3;
+    let t279 = c2 * c3;
+    let t280 = s2 * c3 + c2 * s3;
+    let t281 = t278 - t279;
+    let t282 = t279 - t278;
+    let t283 = c4 * t280;
+    let t284 = s4 * t280;
+    let t285 = s4 * c5;
+    let t286 = s4 * s5;
+    let t287 = c6 * t285 + c4 * s6;
+    let t288 = c4 * c6 - s6 * t285;
+    let t289 = s5 * c6;
+    let t290 = s5 * s6;
+    let t291 = t68 + t74;
+    let t292 = t27 + t96;
+    let t293 = t72 + t95 - t67;
+    let t294 = c3 * t70;
+    let t295 = s3 * t70;
+    let t296 = t294 + s3 * t30;
+    let t297 = c3 * t30 - t295;
+    let t298 = t293 + 0.4318 * t297;
+    let t299 = t4 * t30 + t3 * t29 + (tau[4] - t226);
+    let t300 = tau[5] - (t214 - t213);
+    let t301 = t10 * k.d16;
+    let t302 = t12 * k.d16;
+    let t303 = t19 * k.d16;
+    let t304 = 1.0 / (k.ia5 + t21);
+    let t305 = t28 * t304;
+    let t306 = t42 * t304;
+    let t307 = t52 * t304;
+    let t308 = t57 * t304;
+    let t309 = 1.0 / (k.ia4 + t59 - t10 * t301 - t28 * t305);
+    let t310 = t12 * t301;
+    let t311 = t77 - t310 + t42 * t305;
+    let t312 = t309 * t311;
+    let t313 = t77 - t85 - t310 + t52 * t305;
+    let t314 = t309 * t313;
+    let t315 = t19 * t301 - (s2 * t86 + c2 * t87 + 0.2435 * t88) - t57 * t305;
+    let t316 = t309 * t315;
+    let t317 = t12 * t302;
+    let t318 = 1.0 / (k.ia3 + t100 - t317 - t42 * t306 - t311 * t312);
+    let t319 = t100 + t117 - t317 - t52 * t306 - t312 * t313;
+    let t320 = t318 * t319;
+    let t321 = t19 * t302;
+    let t322 = 0.2435 * t120 - (s2 * t118 + c2 * t119) + t321 + t57 * t306 - t312 * t315;
+    let t323 = t318 * t322;
+    let t324 = 1.0
+        / (k.ia2 + (k.d10 + (t100 + t122)) - t317 - t52 * t307 - t313 * t314
+            - t319 * t320);
+    let t325 = 0.2435 * t137 - (s2 * t128 + c2 * t129) + t321 + t57 * t307 - t314 * t315
+        - t320 * t322;
+    let t326 = t324 * t325;
+    let t327 = 1.0
+        / (k.ia1 + (k.d14 + (t124 + (t132 * t135 + t127 * t134) + t71 * 0.487))
+            - t19 * t303 - t57 * t308 - t315 * t316 - t322 * t323 - t325 * t326);
+    let t328 = t240 + tau[3] - t2 * t71 - t300 * t301 + t299 * t305;
+    let t329 = t300 * t302;
+    let t330 = tau[2] - t257 - (t0 * t114 - t1 * t113) - t329 - t299 * t306
+        - t312 * t328;
+    let t331 = 9.81 * t136
+        + (tau[1] - (t257 + 0.4318 * t263 + (k.ixy2 * (t143 - t144) - k.d13 * t146)))
+        - t329 - t299 * t307 - t314 * t328 - t320 * t330;
+    let t332 = s2 * t276 + c2 * t277 + 0.2435 * (c2 * t274 - s2 * t275) + tau[0]
+        + t300 * t303 + t299 * t308 - t316 * t328 - t323 * t330 - t326 * t331;
+    let t333 = t327 * t332;
+    let t334 = t324 * t331 - t326 * t333;
+    let t335 = t318 * t330 - t320 * t334 - t323 * t333;
+    let t336 = t309 * t328 - t312 * t335 - t314 * t334 - t316 * t333;
+    let t337 = t326 * t327;
+    let t338 = -t337;
+    let t339 = t324 + t326 * t337;
+    let t340 = t320 * t337 - t323 * t327;
+    let t341 = t323 * t337 - t320 * t339;
+    let t342 = t318 - t320 * t341 - t323 * t340;
+    let t343 = t314 * t337 - t312 * t340 - t316 * t327;
+    let t344 = t316 * t337 - (t312 * t341 + t314 * t339);
+    let t345 = t312 * t342 + t314 * t341 + t316 * t340;
+    let t346 = -t345;
+    let t347 = t309 + t312 * t345 - t314 * t344 - t316 * t343;
+    let t348 = t305 * t343 - t306 * t340 + t307 * t337 + t308 * t327;
+    let t349 = t305 * t344 - t306 * t341 - t307 * t339 - t308 * t337;
+    let t350 = t308 * t340 - (t305 * t345 + t306 * t342 + t307 * t341);
+    let t351 = t305 * t347 + t306 * t345 - t307 * t344 + t308 * t343;
+    let t352 = t302 * t337 - (t301 * t343 + t302 * t340) + t303 * t327;
+    let t353 = t302 * t341;
+    let t354 = t301 * t344 + t353 + t302 * t339 + t303 * t337;
+    let t355 = -t354;
+    let t356 = t301 * t345 - t302 * t342 - t353 + t303 * t340;
+    let t357 = t302 * t345 - t301 * t347 - t302 * t344 + t303 * t343;
+    let t358 = t303 * t348 - (t301 * t351 + t302 * t350 + t302 * t349);
+    let t359 = t30 * (c4 * t3) - t2 * t29;
+    let t360 = t3 * t71;
+    let t361 = t1 * t114 + t0 * t113;
+    let t362 = 0.2435 * (c2 * t113 - s2 * t114);
+    let t363 = c2 * c2 - t132;
+    let t364 = t146 + t146;
+    let t365 = t144 - t143;
+    let t366 = 0.4318 * t364;
+    let t367 = 0.4318 * t365;
+    let t368 = 0.4318 * t149;
+    let t369 = t157 - t158 + qd[2] * t179;
+    let t370 = c3 * t366 + s3 * t367;
+    let t371 = c3 * t367 - s3 * t366;
+    let t372 = t155 * t179;
+    let t373 = t372 + t372;
+    let t374 = t169 + t169;
+    let t375 = t166 + t156 * t179;
+    let t376 = t161 * t179;
+    let t377 = t369 + t376;
+    let t378 = -0.0203 * t374 + -0.4331 * t375;
+    let t379 = -0.0203 * t375 + -0.4331 * t373;
+    let t380 = -0.4331 * t174 - -0.0203 * t377;
+    let t381 = t370 - t378;
+    let t382 = t380 - t368;
+    let t383 = c4 * t179;
+    let t384 = s4 * t179;
+    let t385 = c4 * t160 + qd[3] * t384;
+    let t386 = s4 * t160 - qd[3] * t383;
+    let t387 = t187 * t383 + t155 * t182;
+    let t388 = s5 * t155;
+    let t389 = c5 * t155;
+    let t390 = t388 - c5 * t383;
+    let t391 = s5 * t383 + t389;
+    let t392 = c5 * t385 + s5 * t369 + qd[4] * t391;
+    let t393 = t192 * t390;
+    let t394 = t198 * t384;
+    let t395 = t193 * t390 - t192 * t391;
+    let t396 = t198 * t390 + t192 * t384;
+    let t397 = t193 * t384 - t198 * t391;
+    let t398 = c6 * t390 + s6 * t384;
+    let t399 = c6 * t384 - s6 * t390;
+    let t400 = t206 * t398 - t204 * t391;
+    let t401 = k.d0 * (c6 * t392 - s6 * t386 + qd[5] * t399)
+        + k.izz6 * (t206 * t399 - t205 * t391);
+    let t402 = k.d0 * t400 - k.izz6 * t400;
+    let t403 = c6 * t401 - s6 * t402;
+    let t404 = s6 * t401 + c6 * t402;
+    let t405 = k.d0 * (t205 * t398 + t204 * t399)
+        - k.izz6 * (qd[4] * t390 - (c5 * t369 - s5 * t385));
+    let t406 = k.hz6 * (t386 - t395);
+    let t407 = k.hz6 * (t393 + t393 + (t394 + t394));
+    let t408 = k.hz6 * (t392 - t397);
+    let t409 = k.d2 * t392;
+    let t410 = k.d1 * t397;
+    let t411 = k.d2 * t395;
+    let t412 = k.d1 * t386;
+    let t413 = t403 + (t409 - k.hz6 * (c4 * t382 - s4 * t381) - t410);
+    let t414 = t405 + (k.d2 * t396 - k.d1 * t396);
+    let t415 = t404
+        + (k.hz6 * (c5 * (c4 * t381 + s4 * t382) + s5 * (t371 - t379)) + t411 - t412);
+    let t416 = c5 * t406 + s5 * t407;
+    let t417 = c5 * t407 - s5 * t406;
+    let t418 = s5 * t414;
+    let t419 = c5 * t414;
+    let t420 = k.d4 * t385 + k.d3 * (t187 * t384 - t155 * t183);
+    let t421 = k.d3 * t387 - k.d4 * t387;
+    let t422 = k.d4 * (t182 * t384 - t183 * t383) + k.d3 * t369;
+    let t423 = c5 * t413 - t418 + t420;
+    let t424 = t415 + t421;
+    let t425 = s5 * t413 + t419 + t422;
+    let t426 = s4 * t408 - c4 * t416;
+    let t427 = s4 * t416 + c4 * t408;
+    let t428 = -0.4331 * t427;
+    let t429 = -0.0203 * t427;
+    let t430 = -0.0203 * t417 - -0.4331 * t426;
+    let t431 = k.d9 * t160;
+    let t432 = k.d6 * t377;
+    let t433 = k.iyz3 * t374;
+    let t434 = k.d9 * t376;
+    let t435 = k.d7 * t376;
+    let t436 = k.iyz3 * t375;
+    let t437 = k.d9 * t375;
+    let t438 = k.d6 * (t373 - t374);
+    let t439 = k.iyz3 * (t369 - t376);
+    let t440 = t426 - (k.d5 * t374 + k.d8 * t375);
+    let t441 = t417 - (k.d5 * t375 + k.d8 * t373);
+    let t442 = c4 * t423 - s4 * t424 - t428
+        + (t252 + (t431 - k.d8 * t368) - t432 + t433);
+    let t443 = t425 + t429 + (k.d5 * t368 - t434 + t435 - t251 + t436);
+    let t444 = s4 * t423 + c4 * t424 + t430
+        + (k.d5 * t371 - k.d8 * t370 + t437 - t438 + t439);
+    let t445 = c3 * t440;
+    let t446 = s3 * t441;
+    let t447 = s3 * t440;
+    let t448 = c3 * t441;
+    let t449 = t445 - t446;
+    let t450 = t447 + t448;
+    let t451 = 0.4318 * (k.d8 * t174 - k.d5 * t377 - t427);
+    let t452 = t17 + s2 * (t14 - t13);
+    let t453 = 0.4318 * t43;
+    let t454 = t54 - s2 * (t45 + t47) - t55;
+    let t455 = 0.4318 * t78;
+    let t456 = c3 * c3 - t105;
+    let t457 = t107 * t109 + t101 * (t456 + t456);
+    let t458 = t114 * 0.8636;
+    let t459 = t457 - t458;
+    let t460 = t162 - t163;
+    let t461 = t165 - t378;
+    let t462 = t403 + (t409 - k.hz6 * (c4 * t380 - s4 * t461) - t410);
+    let t463 = t404
+        + (t411 + k.hz6 * (c5 * (c4 * t461 + s4 * t380) + s5 * (t460 - t379)) - t412);
+    let t464 = t420 + (c5 * t462 - t418);
+    let t465 = t421 + t463;
+    let t466 = t422 + (t419 + s5 * t462);
+    let t467 = c4 * t464 - s4 * t465 - t428 + (t433 + (t252 + t431 - t432));
+    let t468 = t429 + t466 + (t436 + (t435 - t434 - t251));
+    let t469 = t430 + (s4 * t464 + c4 * t465)
+        + (t439 + (t437 + (k.d5 * t460 - k.d8 * t165) - t438));
+    let t470 = t445 - t260 - (t261 + t446);
+    let t471 = t258 + t447 + (t448 - t259);
+    let t472 = s2 * (c3 * t12) + c2 * (s3 * t12);
+    let t473 = -0.0203 * t31;
+    let t474 = t39 - t35;
+    let t475 = c3 * t32;
+    let t476 = s3 * t32;
+    let t477 = -0.0934 * t476;
+    let t478 = -0.0934 * t475 + 0.4318 * t31;
+    let t479 = 0.4318 * t476;
+    let t480 = t40 - t479;
+    let t481 = 0.2435 * (s2 * t476 - c2 * t475);
+    let t482 = s2 * (c3 * t474 + s3 * t473 + t477) + c2 * (s3 * t474 - c3 * t473 - t478)
+        + t481;
+    let t483 = c4 * c4 - t60;
+    let t484 = t62 * t64 + t27 * (t483 + t483);
+    let t485 = t72 - t91;
+    let t486 = t71 * -0.0406;
+    let t487 = t484 - t486;
+    let t488 = t64 * t483 - t27 * (t62 + t62) - t73;
+    let t489 = t91 - t72;
+    let t490 = t486 - t484;
+    let t491 = t105 * t490 + t77 * t107;
+    let t492 = c3 * t488 - s3 * t489;
+    let t493 = c2 * (t82 + (s3 * t488 + c3 * t489));
+    let t494 = t78 * 0.8636;
+    let t495 = t70 * -0.1868;
+    let t496 = t491 - t486 + (t495 - t494);
+    let t497 = t180 - t181;
+    let t498 = qd[3] * t497 - t184;
+    let t499 = c5 * t183;
+    let t500 = s5 * t183;
+    let t501 = c5 * t498 - qd[4] * t500;
+    let t502 = t192 * t499;
+    let t503 = t198 * t497;
+    let t504 = t193 * t499 + t192 * t500;
+    let t505 = t198 * t499 + t192 * t497;
+    let t506 = t198 * t500 + t193 * t497;
+    let t507 = c6 * t499 + s6 * t497;
+    let t508 = c6 * t497 - s6 * t499;
+    let t509 = t206 * t507 + t204 * t500;
+    let t510 = k.d0 * (c6 * t501 - s6 * t185 + qd[5] * t508)
+        + k.izz6 * (t206 * t508 + t205 * t500);
+    let t511 = k.d0 * t509 - k.izz6 * t509;
+    let t512 = k.d0 * (t205 * t507 + t204 * t508) - k.izz6 * (s5 * t498 + qd[4] * t499);
+    let t513 = k.hz6 * (t185 - t504);
+    let t514 = k.hz6 * (t502 + t502 + (t503 + t503));
+    let t515 = k.hz6 * (t501 - t506);
+    let t516 = c6 * t510 - s6 * t511 + (k.hz6 * t188 + k.d2 * t501 - k.d1 * t506);
+    let t517 = t512 + (k.d2 * t505 - k.d1 * t505);
+    let t518 = s6 * t510 + c6 * t511 + (k.hz6 * (c5 * t189) + k.d2 * t504 - k.d1 * t185);
+    let t519 = c5 * t513 + s5 * t514;
+    let t520 = c5 * t514 - s5 * t513;
+    let t521 = c5 * t516 - s5 * t517 + (k.d4 * t498 + k.d3 * (t187 * t497));
+    let t522 = t518 + (k.d4 * t191 - t237);
+    let t523 = s5 * t516 + c5 * t517 + k.d4 * (t183 * t183 + t182 * t497);
+    let t524 = t244 + s4 * t515 - (c4 * t519 - t243);
+    let t525 = t241 + s4 * t519 + (c4 * t515 - t242);
+    let t526 = c4 * t521 - t249 - (t250 + s4 * t522) - -0.4331 * t525;
+    let t527 = t523 + -0.0203 * t525;
+    let t528 = t247 + s4 * t521 + (c4 * t522 - t248) + (-0.0203 * t520 - -0.4331 * t524);
+    let t529 = c3 * t524 - s3 * t520;
+    let t530 = s3 * t524 + c3 * t520;
+    let t531 = s4 * t2 * t30 + t518;
+    let t532 = c4 * t10;
+    let t533 = s4 * t10;
+    let t534 = s2 * (c3 * t532 - s3 * t9) + c2 * (s3 * t532 + c3 * t9);
+    let t535 = (t23 + t23) * t24;
+    let t536 = t24 * (c5 * c5 - t22);
+    let t537 = c2 * (c3 * t292 - s3 * t291 + (t126 - -0.0934 * t296))
+        - s2 * (c3 * t291 + s3 * t292 + -0.0934 * t297)
+        - 0.2435 * (c2 * t296 + s2 * t297);
+    let t538 = t60 * t535 + t28 * t62;
+    let t539 = c4 * t536;
+    let t540 = t33 + s4 * t536;
+    let t541 = t39 + (t34 - t539);
+    let t542 = t473 + t535;
+    let t543 = t36 - t540;
+    let t544 = t31 * -0.0406;
+    let t545 = t29 * -0.8662;
+    let t546 = t538 - t535 + t545;
+    let t547 = t535 + t544;
+    let t548 = t544 + t545 - t538;
+    let t549 = t539 - t34 - (t38 + t39);
+    let t550 = t37 + (t61 * t535 + t28 * t63);
+    let t551 = t540 - t36;
+    let t552 = t546 - t547;
+    let t553 = t105 * t552 + t107 * t549;
+    let t554 = c3 * t550 + s3 * t551;
+    let t555 = c2 * (c3 * t551 - s3 * t550 - t46);
+    let t556 = t43 * 0.8636;
+    let t557 = t32 * -0.1868;
+    let t558 = t547 + t553 + (t556 + t557);
+    let t559 = c6 * t193;
+    let t560 = s6 * t193;
+    let t561 = t192 * t204 - t206 * t559;
+    let t562 = k.d0 * (c6 * t197 + qd[5] * t560) + k.izz6 * (t206 * t560 + t192 * t205);
+    let t563 = k.d0 * t561 - k.izz6 * t561;
+    let t564 = k.d0 * (t204 * t560 - t205 * t559) - k.izz6 * t196;
+    let t565 = k.hz6 * (t200 - t199);
+    let t566 = k.hz6 * (t201 + t201);
+    let t567 = k.hz6 * (t197 - t202);
+    let t568 = c6 * t562 - s6 * t563 + (k.d2 * t197 - t223);
+    let t569 = t564 + (t222 - k.d2 * t203);
+    let t570 = s6 * t562 + c6 * t563
+        + (k.hz6 * (c5 * t177 - s5 * t188) + k.d2 * (t199 - t200));
+    let t571 = c5 * t565 - t229 + (t230 - s5 * t566);
+    let t572 = t227 + s5 * t565 + (t228 + c5 * t566);
+    let t573 = c5 * t568 - t235 - (t236 + s5 * t569);
+    let t574 = t233 + s5 * t568 + (c5 * t569 - t234);
+    let t575 = s4 * t567 - c4 * t571;
+    let t576 = s4 * t571 + c4 * t567;
+    let t577 = s4 * t573 + c4 * t570;
+    let t578 = -0.0203 * t572 + -0.4331 * t575;
+    let t579 = c4 * t573 - s4 * t570 - -0.4331 * t576;
+    let t580 = t574 + -0.0203 * t576;
+    let t581 = c3 * t575 + s3 * t572;
+    let t582 = s3 * t575 - c3 * t572;
+    let t583 = k.d0 * (t6 + t6);
+    let t584 = k.d0 * (c6 * c6 - t5);
+    let t585 = t22 * t583;
+    let t586 = t585 - t583;
+    let t587 = t23 * t583;
+    let t588 = c5 * t584;
+    let t589 = s5 * t584;
+    let t590 = c4 * t588 - s4 * t583;
+    let t591 = s4 * t588 + c4 * t583;
+    let t592 = s2 * (c3 * t590 - s3 * t589) + c2 * (s3 * t590 + c3 * t589);
+    let t593 = t586 - t583;
+    let t594 = t60 * t593 + t62 * t588;
+    let t595 = t586 - t594;
+    let t596 = t583 + t594;
+    let t597 = t61 * t593 + t63 * t588;
+    let t598 = s4 * t587;
+    let t599 = c4 * t589;
+    let t600 = c4 * t587 + s4 * t589;
+    let t601 = t599 - t598;
+    let t602 = t598 - t599;
+    let t603 = t585 + t595;
+    let t604 = t105 * t603 - t107 * t600;
+    let t605 = t604 - t585;
+    let t606 = s2 * (c3 * t597 - s3 * t601) + c2 * (s3 * t597 + c3 * t601);
+    let t607 = t211 + k.d0 * (s6 * t196 + c6 * t186 + qd[5] * t204);
+    let t608 = k.d0 * t208 - t209;
+    let t609 = k.d0 * (t205 * t205 - t204 * t204);
+    let t610 = t217 + c6 * t607 + (t218 + s6 * t608);
+    let t611 = t215 - s6 * t607 + (c6 * t608 - t216);
+    let t612 = c5 * t610 + s5 * t609;
+    let t613 = c5 * t609 - s5 * t610;
+    let t614 = c4 * t612 + s4 * t611;
+    let t615 = 0.2435 * (qd[0] + qd[0]);
+    let t616 = qd[1] * c2;
+    let t617 = qd[1] * s2;
+    let t618 = s2 * t139;
+    let t619 = t618 + t618;
+    let t620 = c2 * t140;
+    let t621 = t620 + t620;
+    let t622 = s2 * t140 + c2 * t139;
+    let t623 = t617 + t617;
+    let t624 = 0.4318 * t621;
+    let t625 = 0.4318 * t622;
+    let t626 = t615 + (0.4318 * t623 + -0.0934 * (t619 + t621));
+    let t627 = s3 * t617 - c3 * t616 + qd[2] * t281;
+    let t628 = s3 * t616 + c3 * t617 + qd[2] * t280;
+    let t629 = s3 * t625 - c3 * t624;
+    let t630 = s3 * t624 + c3 * t625;
+    let t631 = t155 * t280;
+    let t632 = t631 + t631;
+    let t633 = t156 * t281;
+    let t634 = t633 + t633;
+    let t635 = t156 * t280 + t155 * t281;
+    let t636 = t161 * t280;
+    let t637 = t161 * t281;
+    let t638 = t628 + t636;
+    let t639 = t627 + t637;
+    let t640 = t629 - (-0.0203 * t634 + -0.4331 * t635);
+    let t641 = -0.4331 * t639 - -0.0203 * t638 - t626;
+    let t642 = c4 * t627 + qd[3] * t284;
+    let t643 = s4 * t627 - qd[3] * t283;
+    let t644 = t182 * t282 - t187 * t283;
+    let t645 = c5 * t283 + s5 * t282;
+    let t646 = c5 * t282 - s5 * t283;
+    let t647 = c5 * t642 + s5 * t628 - qd[4] * t646;
+    let t648 = t192 * t645;
+    let t649 = t198 * t284;
+    let t650 = t192 * t646 - t193 * t645;
+    let t651 = t192 * t284 - t198 * t645;
+    let t652 = t198 * t646 + t193 * t284;
+    let t653 = s6 * t284 - c6 * t645;
+    let t654 = c6 * t284 + s6 * t645;
+    let t655 = t206 * t653 + t204 * t646;
+    let t656 = k.d0 * (c6 * t647 - s6 * t643 + qd[5] * t654)
+        + k.izz6 * (t206 * t654 + t205 * t646);
+    let t657 = k.d0 * t655 - k.izz6 * t655;
+    let t658 = k.d0 * (t205 * t653 + t204 * t654)
+        + k.izz6 * (c5 * t628 - s5 * t642 + qd[4] * t645);
+    let t659 = k.hz6 * (t643 - t650);
+    let t660 = k.hz6 * (t649 + t649 - (t648 + t648));
+    let t661 = k.hz6 * (t647 - t652);
+    let t662 = c6 * t656 - s6 * t657
+        + (k.d2 * t647 - k.hz6 * (c4 * t641 - s4 * t640) - k.d1 * t652);
+    let t663 = t658 + (k.d2 * t651 - k.d1 * t651);
+    let t664 = s6 * t656 + c6 * t657
+        + (k.hz6
+            * (c5 * (c4 * t640 + s4 * t641)
+                + s5 * (t630 - (-0.0203 * t635 + -0.4331 * t632))) + k.d2 * t650
+            - k.d1 * t643);
+    let t665 = c5 * t659 + s5 * t660;
+    let t666 = c5 * t660 - s5 * t659;
+    let t667 = c5 * t662 - s5 * t663
+        + (k.d4 * t642 + k.d3 * (t187 * t284 + t183 * t282));
+    let t668 = t664 + (k.d4 * t644 - k.d3 * t644);
+    let t669 = s5 * t662 + c5 * t663
+        + (k.d4 * (t182 * t284 - t183 * t283) + k.d3 * t628);
+    let t670 = s4 * t661 - c4 * t665;
+    let t671 = s4 * t665 + c4 * t661;
+    let t672 = t670 - (k.d5 * t634 + k.d8 * t635);
+    let t673 = t666 - (k.d5 * t635 + k.d8 * t632);
+    let t674 = c4 * t667 - s4 * t668 - -0.4331 * t671
+        + (k.d9 * t627 - k.d8 * t626 + k.d7 * t637 - k.d6 * t638 + k.iyz3 * t634);
+    let t675 = t669 + -0.0203 * t671
+        + (k.d5 * t626 - k.d9 * t636 + k.d7 * t636 - k.d6 * t639 + k.iyz3 * t635);
+    let t676 = s4 * t667 + c4 * t668 + (-0.0203 * t666 - -0.4331 * t670)
+        + (k.d5 * t630 - k.d8 * t629 + k.d9 * t635 - k.d6 * (t632 - t634)
+            + k.iyz3 * (t628 - t636));
+    let t677 = c3 * t672 - s3 * t673;
+    let t678 = s3 * t672 + c3 * t673;
+    let t679 = qd[1] + qd[1];
+    let t680 = t139 + t139;
+    let t681 = 0.4318 * t679;
+    let t682 = 0.4318 * t680;
+    let t683 = c3 * t681;
+    let t684 = s3 * t681;
+    let t685 = t161 + t161;
+    let t686 = t155 + t155;
+    let t687 = t156 + t156;
+    let t688 = -0.0203 * t685;
+    let t689 = -0.4331 * t685;
+    let t690 = -0.4331 * t687 - -0.0203 * t686;
+    let t691 = t683 + t688;
+    let t692 = t690 - t682;
+    let t693 = c4 * t156 + qd[3] * c4;
+    let t694 = s4 * t156 + qd[3] * s4;
+    let t695 = s4 * t187;
+    let t696 = t388 + c5 * t693 - qd[4] * t286;
+    let t697 = t192 * t285;
+    let t698 = c4 * t198;
+    let t699 = t193 * t285 + t192 * t286;
+    let t700 = t198 * t285 + c4 * t192;
+    let t701 = t198 * t286 + c4 * t193;
+    let t702 = t206 * t287 + t204 * t286;
+    let t703 = k.d0 * (c6 * t696 - s6 * t694 + qd[5] * t288)
+        + k.izz6 * (t206 * t288 + t205 * t286);
+    let t704 = k.d0 * t702 - k.izz6 * t702;
+    let t705 = c6 * t703 - s6 * t704;
+    let t706 = s6 * t703 + c6 * t704;
+    let t707 = k.d0 * (t205 * t287 + t204 * t288)
+        - k.izz6 * (qd[4] * t285 - (t389 - s5 * t693));
+    let t708 = k.hz6 * (t694 - t699);
+    let t709 = k.hz6 * (t697 + t697 + (t698 + t698));
+    let t710 = k.hz6 * (t696 - t701);
+    let t711 = k.d2 * t696;
+    let t712 = k.d1 * t701;
+    let t713 = k.d2 * t699;
+    let t714 = k.d1 * t694;
+    let t715 = t705 + (t711 - k.hz6 * (s4 * t691 + c4 * t692) - t712);
+    let t716 = t707 + (k.d2 * t700 - k.d1 * t700);
+    let t717 = t706
+        + (k.hz6 * (c5 * (s4 * t692 - c4 * t691) + s5 * (t684 - t689)) + t713 - t714);
+    let t718 = c5 * t708 + s5 * t709;
+    let t719 = c5 * t709 - s5 * t708;
+    let t720 = s5 * t716;
+    let t721 = c5 * t716;
+    let t722 = k.d4 * t693 + k.d3 * (c4 * t187);
+    let t723 = k.d4 * t695 - k.d3 * t695;
+    let t724 = k.d4 * (s4 * t183 + c4 * t182) + k.d3 * t155;
+    let t725 = c5 * t715 - t720 + t722;
+    let t726 = t717 + t723;
+    let t727 = s5 * t715 + t721 + t724;
+    let t728 = s4 * t710 - c4 * t718;
+    let t729 = s4 * t718 + c4 * t710;
+    let t730 = -0.4331 * t729;
+    let t731 = -0.0203 * t729;
+    let t732 = -0.0203 * t719 - -0.4331 * t728;
+    let t733 = k.d9 * t156;
+    let t734 = k.d7 * t156;
+    let t735 = k.d6 * t686;
+    let t736 = k.iyz3 * t685;
+    let t737 = k.d9 * t155;
+    let t738 = k.d7 * t155;
+    let t739 = k.d6 * t687;
+    let t740 = t728 - k.d5 * t685;
+    let t741 = t719 - k.d8 * t685;
+    let t742 = c4 * t725 - s4 * t726 - t730 + (t733 - k.d8 * t682 + t734 - t735 - t736);
+    let t743 = t727 + t731 + (k.d5 * t682 - t737 + t738 - t739);
+    let t744 = s4 * t725 + c4 * t726 + t732 + (k.d5 * t684 + k.d8 * t683);
+    let t745 = c3 * t740 - s3 * t741;
+    let t746 = s3 * t740 + c3 * t741;
+    let t747 = -0.0934 * t746;
+    let t748 = -0.0934 * t745 - 0.4318 * (k.d8 * t687 - k.d5 * t686 - t729);
+    let t749 = 0.4318 * t746;
+    let t750 = t705 + (t711 - k.hz6 * (s4 * t688 + c4 * t690) - t712);
+    let t751 = t706 + (t713 + k.hz6 * (c5 * (s4 * t690 - c4 * t688) - s5 * t689) - t714);
+    let t752 = t722 + (c5 * t750 - t720);
+    let t753 = t723 + t751;
+    let t754 = t724 + (t721 + s5 * t750);
+    let t755 = t732 + (s4 * t752 + c4 * t753);
+    let t756 = c4 * t752 - s4 * t753 - t730 + (t733 + t734 - t735 - t736);
+    let t757 = t731 + t754 + (t738 - t737 - t739);
+    let t758 = t499 - qd[4] * c5;
+    let t759 = s5 * t192;
+    let t760 = c5 * t192 - s5 * t193;
+    let t761 = s5 * t198;
+    let t762 = c5 * t198;
+    let t763 = c5 * t204 - t206 * t289;
+    let t764 = k.d0 * (c6 * t758 - s6 * t182 + qd[5] * t290)
+        + k.izz6 * (t206 * t290 + c5 * t205);
+    let t765 = k.d0 * t763 - k.izz6 * t763;
+    let t766 = k.d0 * (t204 * t290 - t205 * t289) - k.izz6 * (t500 - qd[4] * s5);
+    let t767 = k.hz6 * (t182 - t760);
+    let t768 = k.hz6 * (t759 + t759);
+    let t769 = k.hz6 * (t758 - t762);
+    let t770 = c6 * t764 - s6 * t765 + (k.d2 * t758 - k.d1 * t762);
+    let t771 = t766 + (k.d1 * t761 - k.d2 * t761);
+    let t772 = s6 * t764 + c6 * t765 + (k.d2 * t760 - k.d1 * t182);
+    let t773 = c5 * t767 - s5 * t768;
+    let t774 = s5 * t767 + c5 * t768;
+    let t775 = s5 * t770 + c5 * t771;
+    let t776 = c5 * t770 - s5 * t771 + (k.d4 * t183 + k.d3 * t183);
+    let t777 = t772 + (k.d4 * t182 - k.d3 * t182);
+    let t778 = s4 * t769 - c4 * t773;
+    let t779 = s4 * t773 + c4 * t769;
+    let t780 = s4 * t776 + c4 * t777;
+    let t781 = -0.0203 * t774 + -0.4331 * t778;
+    let t782 = c4 * t776 - s4 * t777 - -0.4331 * t779;
+    let t783 = t775 + -0.0203 * t779;
+    let t784 = c3 * t778 + s3 * t774;
+    let t785 = s3 * t778 - c3 * t774;
+    let t786 = s6 * t206;
+    let t787 = k.d0 * (qd[5] * c6 - t559) + k.izz6 * (c6 * t206);
+    let t788 = k.d0 * t786 - k.izz6 * t786;
+    let t789 = s6 * t787 + c6 * t788;
+    let t790 = k.d0 * (s6 * t205 + c6 * t204) - k.izz6 * t192;
+    let t791 = k.hz6 * (t198 + t198);
+    let t792 = k.hz6 * (t193 + t193);
+    let t793 = c6 * t787 - s6 * t788 - (k.d2 * t193 + k.d1 * t193);
+    let t794 = t790 + (k.d2 * t192 - k.d1 * t192);
+    let t795 = s5 * t791;
+    let t796 = c5 * t791;
+    let t797 = c5 * t793 - s5 * t794;
+    let t798 = s5 * t793 + c5 * t794;
+    let t799 = s4 * t795;
+    let t800 = c4 * t792;
+    let t801 = c4 * t795 + s4 * t792;
+    let t802 = t799 - t800;
+    let t803 = c4 * t797 - s4 * t789 - -0.4331 * t802;
+    let t804 = t798 + -0.0203 * t802;
+    let t805 = s4 * t797 + c4 * t789 + (-0.0203 * t796 + -0.4331 * t801);
+    let t806 = c3 * t801 + s3 * t796;
+    let t807 = c3 * t796 - s3 * t801;
+    let t808 = k.d0 * t205 + k.izz6 * t205;
+    let t809 = k.d0 * t204 - k.izz6 * t204;
+    let t810 = c6 * t808 - s6 * t809;
+    let t811 = s6 * t808 + c6 * t809;
+    let t812 = c5 * t810;
+    let t813 = s5 * t810;
+    let t814 = c4 * t812 - s4 * t811;
+    let t815 = s4 * t812 + c4 * t811;
+    let t816 = t359 - t415;
+    let t817 = t18 * k.d16;
+    let t818 = t56 * t304;
+    let t819 = t18 * t301 - (t89 - s2 * t87 + t90) - t56 * t305;
+    let t820 = t309 * t819;
+    let t821 = t18 * t302;
+    let t822 = t362 - (t121 - s2 * t119) + t821 + t56 * t306 - t312 * t819;
+    let t823 = t318 * t822;
+    let t824 = 0.2435 * t136 - (c2 * t128 - s2 * t129) + t821 + t56 * t307 - t314 * t819
+        - t320 * t822;
+    let t825 = t324 * t824;
+    let t826 = t301 * t405;
+    let t827 = t425 - t360 - t826 + t305 * t816;
+    let t828 = t302 * t405;
+    let t829 = t361 + t444 + t828 + t306 * t816 + t312 * t827;
+    let t830 = t320 * t829
+        - (9.81 * t137 + (t444 + 0.4318 * t450 + (k.ixy2 * (t364 + t364) - k.d13 * t365))
+            + t828 + t307 * t816 + t314 * t827);
+    let t831 = t303 * t405;
+    let t832 = k.d16 * t405;
+    let t833 = t327
+        * (c2 * t276
+            + s2
+                * (c3 * t442 - s3 * t443 - -0.0934 * t450
+                    + (t273 + (t271 + t272) + k.d11 * t365 - k.iyz2 * t364))
+            + (c2
+                * (s3 * t442 + c3 * t443 + (-0.0934 * t449 - t451)
+                    + (t270 + (t269 - t268) - k.d11 * t364 - k.iyz2 * t365)) - s2 * t277)
+            + 0.2435
+                * (c2 * (t449 + (k.d12 * t364 + k.hy2 * t365)) - s2 * t274
+                    - (c2 * t275 + s2 * (t450 + (k.d12 * t365 - k.hy2 * t364))))
+            + (t831 + t300 * t817) + (t308 * t816 + t299 * t818)
+            - (t328 * t820 + t316 * t827) - (t330 * t823 - t323 * t829)
+            - (t331 * t825 + t326 * t830))
+        - t332
+            * (t327
+                * (t327
+                    * (t134 * t135 + t127 * (t363 + t363) - (t18 * t303 + t19 * t817)
+                        - (t56 * t308 + t57 * t818) - (t316 * t819 + t315 * t820)
+                        - (t323 * t822 + t322 * t823) - (t326 * t824 + t325 * t825))));
+    let t834 = t324 * t830 - (t333 * t825 + t326 * t833);
+    let t835 = t318 * t829 + t320 * t834 + (t333 * t823 + t323 * t833);
+    let t836 = t309 * t827 + t312 * t835 - t314 * t834 - (t333 * t820 + t316 * t833);
+    let t837 = t359 - t463;
+    let t838 = k.d16 * t452;
+    let t839 = t304 * t453;
+    let t840 = t304 * t454;
+    let t841 = t305 * t453 - t455;
+    let t842 = t309 * t841;
+    let t843 = t301 * t452 - (t90 + (t89 + s2 * (t83 + (t81 - t80)))) - t305 * t454;
+    let t844 = t309 * t843;
+    let t845 = t125 + t306 * t453 + t312 * t841;
+    let t846 = t318 * t845;
+    let t847 = t362 - (t121 + s2 * (t116 - t112)) + t302 * t452;
+    let t848 = t847 + t306 * t454 - t312 * t843;
+    let t849 = t318 * t848;
+    let t850 = t324
+        * (t324
+            * (t320 * t845 + t319 * t846
+                - (t458 + (t307 * t453 + t52 * t839) + (t314 * t841 + t313 * t842))));
+    let t851 = t847 + (t307 * t454 + t57 * t839) - (t315 * t842 + t314 * t843)
+        - (t320 * t848 - t322 * t846);
+    let t852 = t324 * t851 - t325 * t850;
+    let t853 = t466 - t360 - t826 + t305 * t837;
+    let t854 = t361 + t469 + t828 + t306 * t837 + t312 * t853;
+    let t855 = t330 * t846 + t320 * t854
+        - (9.81 * t120 + (t469 + 0.4318 * t471) + t828 + (t307 * t837 + t299 * t839)
+            + (t328 * t842 + t314 * t853));
+    let t856 = t327
+        * (s2 * (c3 * t467 - t266 - (t267 + s3 * t468) - -0.0934 * t471)
+            + c2 * (t264 + s3 * t467 + (c3 * t468 - t265) + (-0.0934 * t470 - t451))
+            + 0.2435 * (c2 * t470 - s2 * t471) + (t831 + t300 * t838)
+            + (t308 * t837 + t299 * t840) - (t328 * t844 + t316 * t853)
+            - (t330 * t849 - t323 * t854) - (t331 * t852 + t326 * t855))
+        - t332
+            * (t327
+                * (t327
+                    * (t459
+                        + (t134 * (t109 * t456 - t101 * (t107 + t107) - t117)
+                            - t132 * (t457 + t459)) - (t303 * t452 + t19 * t838)
+                        - (t308 * t454 + t57 * t840) - (t316 * t843 + t315 * t844)
+                        - (t323 * t848 + t322 * t849) - (t326 * t851 + t325 * t852))));
+    let t857 = t324 * t855 - t331 * t850 - (t333 * t852 + t326 * t856);
+    let t858 = t318 * t854 + (t320 * t857 - t334 * t846) + (t333 * t849 + t323 * t856);
+    let t859 = t309 * t853 + t312 * t858 - (t334 * t842 + t314 * t857)
+        - (t333 * t844 + t316 * t856);
+    let t860 = t11 * k.d16;
+    let t861 = k.d16 * t472;
+    let t862 = t40 * t304;
+    let t863 = t304 * t480;
+    let t864 = t304 * t482;
+    let t865 = t11 * t301;
+    let t866 = t485 - t865 + t40 * t305;
+    let t867 = t309 * t866;
+    let t868 = t485 - 0.4318 * t295 - t865 + t305 * t480;
+    let t869 = t309 * t868;
+    let t870 = s2 * (c3 * t98 - s3 * t96 + -0.0934 * t295)
+        + c2 * (s3 * t98 + c3 * t96 - (-0.0934 * t294 - t126))
+        + 0.2435 * (s2 * t295 - c2 * t294) + t301 * t472 + t305 * t482;
+    let t871 = t309 * t870;
+    let t872 = t11 * t302 + t12 * t860;
+    let t873 = t318
+        * (t318
+            * (t487 - t872 - (t40 * t306 + t42 * t862) - (t312 * t866 + t311 * t867)));
+    let t874 = t487 - t455 - t872 - (t306 * t480 + t52 * t862)
+        - (t313 * t867 + t312 * t868);
+    let t875 = t318 * t874 - t319 * t873;
+    let t876 = t19 * t860 - t302 * t472;
+    let t877 = t876 - (t90 + (s2 * (t83 + t492) + t493)) + (t306 * t482 + t57 * t862)
+        - (t315 * t867 - t312 * t870);
+    let t878 = t318 * t877 - t322 * t873;
+    let t879 = t324
+        * (t324
+            * (t487 - t494 - t872 - (t307 * t480 + t52 * t863)
+                - (t314 * t868 + t313 * t869) - (t320 * t874 + t319 * t875)));
+    let t880 = t876 - (t90 + (t493 + s2 * (t492 - (t84 - t83))))
+        + (t307 * t482 + t57 * t863) - (t315 * t869 - t314 * t870)
+        - (t322 * t875 + t320 * t877);
+    let t881 = t324 * t880 - t325 * t879;
+    let t882 = t523 - t2 * t70 - t301 * t512 - t305 * t531;
+    let t883 = t302 * t512 + t300 * t860;
+    let t884 = t1 * t78 - t0 * t79 + t528 + t883 + (t299 * t862 - t306 * t531)
+        + (t328 * t867 + t312 * t882);
+    let t885 = 9.81 * t88 - (t528 + 0.4318 * t530) - t883 - (t299 * t863 - t307 * t531)
+        - (t328 * t869 + t314 * t882) - (t330 * t875 - t320 * t884);
+    let t886 = t327
+        * (s2 * (c3 * t526 - s3 * t527 - -0.0934 * t530)
+            + c2 * (s3 * t526 + c3 * t527 + (-0.0934 * t529 + 0.4318 * t525))
+            + 0.2435 * (c2 * t529 - s2 * t530) + (t303 * t512 - t300 * t861)
+            + (t299 * t864 - t308 * t531) - (t316 * t882 - t328 * t871)
+            - (t330 * t878 - t323 * t884) - (t331 * t881 + t326 * t885))
+        - t332
+            * (t327
+                * (t327
+                    * (t496
+                        + (t132 * (t495 - (t484 + t491) - t496)
+                            + t134 * (t85 + (t106 * t490 + t77 * t108))) + t70 * 0.487
+                        + (t303 * t472 + t19 * t861) - (t308 * t482 + t57 * t864)
+                        + (t316 * t870 + t315 * t871) - (t323 * t877 + t322 * t878)
+                        - (t326 * t880 + t325 * t881))));
+    let t887 = t324 * t885 - t331 * t879 - (t333 * t881 + t326 * t886);
+    let t888 = t330 * t873 + t318 * t884 + (t334 * t875 + t320 * t887)
+        + (t333 * t878 + t323 * t886);
+    let t889 = t309 * t882 - (t335 * t867 - t312 * t888) - (t334 * t869 + t314 * t887)
+        - (t316 * t886 - t333 * t871);
+    let t890 = t3 * t30 - t4 * t29 - t570;
+    let t891 = t9 * k.d16;
+    let t892 = k.d16 * t533;
+    let t893 = k.d16 * t534;
+    let t894 = t27 * t304;
+    let t895 = t293 * t304;
+    let t896 = t298 * t304;
+    let t897 = t304 * t537;
+    let t898 = t309
+        * (t309 * (t535 + (t9 * t301 + t10 * t891) - (t27 * t305 + t28 * t894)));
+    let t899 = t301 * t533 - t12 * t891;
+    let t900 = t543 - t899 + (t293 * t305 + t42 * t894);
+    let t901 = t309 * t900 - t311 * t898;
+    let t902 = t543 - t479 - t899 + (t298 * t305 + t52 * t894);
+    let t903 = t309 * t902 - t313 * t898;
+    let t904 = t301 * t534 - t19 * t891
+        - (t481
+            + (s2 * (t477 + (c3 * t541 + s3 * t542))
+                + c2 * (s3 * t541 - c3 * t542 - t478))) - (t305 * t537 + t57 * t894);
+    let t905 = t309 * t904 - t315 * t898;
+    let t906 = t302 * t533 + t12 * t892;
+    let t907 = t318
+        * (t318
+            * (t548 - t906 - (t293 * t306 + t42 * t895) - (t312 * t900 + t311 * t901)));
+    let t908 = t453 + t548 - t906 - (t298 * t306 + t52 * t895)
+        - (t313 * t901 + t312 * t902);
+    let t909 = t318 * t908 - t319 * t907;
+    let t910 = t302 * t534 + t19 * t892;
+    let t911 = t55 - (t555 - s2 * (t47 + t554)) + t910 + (t306 * t537 + t57 * t895)
+        - (t315 * t901 + t312 * t904);
+    let t912 = t318 * t911 - t322 * t907;
+    let t913 = t324
+        * (t324
+            * (t548 + t556 - t906 - (t298 * t307 + t52 * t896)
+                - (t314 * t902 + t313 * t903) - (t320 * t908 + t319 * t909)));
+    let t914 = t55 - (t555 - s2 * (t554 + (t47 + t48))) + t910
+        + (t307 * t537 + t57 * t896) - (t315 * t903 + t314 * t904)
+        - (t322 * t909 + t320 * t911);
+    let t915 = t324 * t914 - t325 * t913;
+    let t916 = t574 - t2 * t32 - (t301 * t564 - t300 * t891)
+        + (t305 * t890 + t299 * t894);
+    let t917 = t302 * t564 + t300 * t892;
+    let t918 = t578 - t577 - (t0 * t44 - t1 * t43) - t917 - (t306 * t890 + t299 * t895)
+        - (t328 * t901 + t312 * t916);
+    let t919 = 9.81 * t53 - (t577 - t578 + 0.4318 * t582) - t917
+        - (t307 * t890 + t299 * t896) - (t328 * t903 + t314 * t916)
+        - (t330 * t909 + t320 * t918);
+    let t920 = t327
+        * (s2 * (c3 * t579 - s3 * t580 - -0.0934 * t582)
+            + c2 * (s3 * t579 + c3 * t580 + (-0.0934 * t581 + 0.4318 * t576))
+            + 0.2435 * (c2 * t581 - s2 * t582) + (t303 * t564 + t300 * t893)
+            + (t308 * t890 + t299 * t897) - (t328 * t905 + t316 * t916)
+            - (t330 * t912 + t323 * t918) - (t331 * t915 + t326 * t919))
+        - t332
+            * (t327
+                * (t327
+                    * (t558
+                        + (t132 * (t546 - t553 + t557 - t558)
+                            + t134 * (t106 * t552 + t108 * t549 - t49)) + t32 * 0.487
+                        - (t303 * t534 + t19 * t893) - (t308 * t537 + t57 * t897)
+                        - (t316 * t904 + t315 * t905) - (t323 * t911 + t322 * t912)
+                        - (t326 * t914 + t325 * t915))));
+    let t921 = t324 * t919 - t331 * t913 - (t333 * t915 + t326 * t920);
+    let t922 = t318 * t918 - t330 * t907 - (t334 * t909 + t320 * t921)
+        - (t333 * t912 + t323 * t920);
+    let t923 = t309 * t916 - t328 * t898 - (t335 * t901 + t312 * t922)
+        - (t334 * t903 + t314 * t921) - (t333 * t905 + t316 * t920);
+    let t924 = t304 * (t304 * t583);
+    let t925 = t304 * t589 - t28 * t924;
+    let t926 = t304 * t591;
+    let t927 = t926 - t42 * t924;
+    let t928 = t926 - t52 * t924;
+    let t929 = t304 * t592 - t57 * t924;
+    let t930 = t309 * (t309 * (t585 + (t305 * t589 + t28 * t925)));
+    let t931 = t305 * t591;
+    let t932 = t602 + (t931 + t42 * t925);
+    let t933 = t311 * t930 + t309 * t932;
+    let t934 = t602 + (t931 + t52 * t925);
+    let t935 = t313 * t930 + t309 * t934;
+    let t936 = s2 * (c3 * t600 - s3 * t585) + c2 * (s3 * t600 + c3 * t585)
+        + (t305 * t592 + t57 * t925);
+    let t937 = t315 * t930 - t309 * t936;
+    let t938 = t306 * t591;
+    let t939 = t318
+        * (t318 * (t596 - (t938 + t42 * t927) - (t312 * t932 + t311 * t933)));
+    let t940 = t596 - (t938 + t52 * t927) - (t313 * t933 + t312 * t934);
+    let t941 = t318 * t940 - t319 * t939;
+    let t942 = t306 * t592 + t57 * t927 - t606 - (t315 * t933 - t312 * t936);
+    let t943 = t318 * t942 - t322 * t939;
+    let t944 = t324
+        * (t324
+            * (t596 - (t307 * t591 + t52 * t928) - (t314 * t934 + t313 * t935)
+                - (t320 * t940 + t319 * t941)));
+    let t945 = t307 * t592 + t57 * t928 - t606 - (t315 * t935 - t314 * t936)
+        - (t322 * t941 + t320 * t942);
+    let t946 = t324 * t945 - t325 * t944;
+    let t947 = t613 - t301 * t609 + (t299 * t925 - t305 * t611);
+    let t948 = s4 * t612 - c4 * t611 - t302 * t609;
+    let t949 = t948 - (t299 * t927 - t306 * t611) - (t328 * t933 + t312 * t947);
+    let t950 = t948 - (t299 * t928 - t307 * t611) - (t328 * t935 + t314 * t947)
+        - (t330 * t941 + t320 * t949);
+    let t951 = t327
+        * (c2 * (c3 * t613 - s3 * t614) - s2 * (c3 * t614 + s3 * t613) + t303 * t609
+            + (t299 * t929 - t308 * t611) - (t328 * t937 + t316 * t947)
+            - (t330 * t943 + t323 * t949) - (t331 * t946 + t326 * t950))
+        - t332
+            * (t327
+                * (t327
+                    * (t605
+                        + (t132 * (t595 - t604 - t605)
+                            + t134 * (t106 * t603 - t108 * t600))
+                        - (t308 * t592 + t57 * t929) - (t315 * t937 - t316 * t936)
+                        - (t323 * t942 + t322 * t943) - (t326 * t945 + t325 * t946))));
+    let t952 = t324 * t950 - t331 * t944 - (t333 * t946 + t326 * t951);
+    let t953 = t318 * t949 - t330 * t939 - (t334 * t941 + t320 * t952)
+        - (t333 * t943 + t323 * t951);
+    let t954 = t328 * t930 + t309 * t947 - (t335 * t933 + t312 * t953)
+        - (t334 * t935 + t314 * t952) - (t333 * t937 + t316 * t951);
+    let t955 = t669 - t301 * t658 - t305 * t664;
+    let t956 = t302 * t658;
+    let t957 = t306 * t664 - (t676 + t956) - t312 * t955;
+    let t958 = t307 * t664
+        - (t676 + 0.4318 * t678 + (k.ixy2 * (t619 - t621) - k.d13 * t622) + t956)
+        - t314 * t955 - t320 * t957;
+    let t959 = t327
+        * (s2
+            * (c3 * t674 - s3 * t675 - -0.0934 * t678
+                + (k.ixy2 * t623 - (k.hy2 * t615 + k.d13 * t616 + k.d10 * t616)
+                    + k.d11 * t622 + k.iyz2 * t621))
+            + c2
+                * (s3 * t674 + c3 * t675
+                    + (-0.0934 * t677 - 0.4318 * (k.d8 * t639 - k.d5 * t638 - t671))
+                    + (k.d12 * t615 - k.d13 * t617 + k.d10 * t617
+                        - k.ixy2 * (t616 + t616) - k.d11 * t619 - k.iyz2 * t622))
+            + 0.2435
+                * (c2 * (t677 + (k.hy2 * t622 - k.d12 * t621))
+                    - s2 * (t678 + (k.d12 * t622 - k.hy2 * t619))) + t303 * t658
+            - t308 * t664 - t316 * t955 - t323 * t957 - t326 * t958);
+    let t960 = t324 * t958 - t326 * t959;
+    let t961 = t318 * t957 - t320 * t960 - t323 * t959;
+    let t962 = t309 * t955 - t312 * t961 - t314 * t960 - t316 * t959;
+    let t963 = t301 * t707;
+    let t964 = t727 - t963 - t305 * t717;
+    let t965 = t302 * t707;
+    let t966 = t306 * t717 - (t744 + t965) - t312 * t964;
+    let t967 = t307 * t717 - (t744 + t749 + t965) - t314 * t964 - t320 * t966;
+    let t968 = t303 * t707;
+    let t969 = k.d16 * t707;
+    let t970 = t327
+        * (s2
+            * (c3 * t742 - s3 * t743 - t747
+                + (k.ixy2 * t680 - (k.d13 * t140 + k.d10 * t140) - k.iyz2 * t679))
+            + c2
+                * (s3 * t742 + c3 * t743 + t748
+                    + (k.d10 * t139 - k.d13 * t139 - k.ixy2 * (t140 + t140)
+                        + k.d11 * t679))
+            + 0.2435 * (c2 * (t745 - k.d12 * t679) - s2 * (t746 - k.hy2 * t679)) + t968
+            - t308 * t717 - t316 * t964 - t323 * t966 - t326 * t967);
+    let t971 = t324 * t967 - t326 * t970;
+    let t972 = t318 * t966 - t320 * t971 - t323 * t970;
+    let t973 = t309 * t964 - t312 * t972 - t314 * t971 - t316 * t970;
+    let t974 = t754 - t963 - t305 * t751;
+    let t975 = t306 * t751 - (t755 + t965) - t312 * t974;
+    let t976 = t307 * t751 - (t749 + t755 + t965) - t314 * t974 - t320 * t975;
+    let t977 = t327
+        * (s2 * (c3 * t756 - s3 * t757 - t747) + c2 * (t748 + (s3 * t756 + c3 * t757))
+            + 0.2435 * (c2 * t745 - s2 * t746) + t968 - t308 * t751 - t316 * t974
+            - t323 * t975 - t326 * t976);
+    let t978 = t324 * t976 - t326 * t977;
+    let t979 = t318 * t975 - t320 * t978 - t323 * t977;
+    let t980 = t309 * t974 - t312 * t979 - t314 * t978 - t316 * t977;
+    let t981 = t775 - t301 * t766 - t305 * t772;
+    let t982 = t302 * t766;
+    let t983 = t781 - t780 - t982 + t306 * t772 - t312 * t981;
+    let t984 = t307 * t772 - (t780 - t781 + 0.4318 * t785 + t982) - t314 * t981
+        - t320 * t983;
+    let t985 = t327
+        * (s2 * (c3 * t782 - s3 * t783 - -0.0934 * t785)
+            + c2 * (s3 * t782 + c3 * t783 + (-0.0934 * t784 + 0.4318 * t779))
+            + 0.2435 * (c2 * t784 - s2 * t785) + t303 * t766 - t308 * t772 - t316 * t981
+            - t323 * t983 - t326 * t984);
+    let t986 = t324 * t984 - t326 * t985;
+    let t987 = t318 * t983 - t320 * t986 - t323 * t985;
+    let t988 = t309 * t981 - t312 * t987 - t314 * t986 - t316 * t985;
+    let t989 = t798 - t301 * t790 - t305 * t789;
+    let t990 = t302 * t790;
+    let t991 = t306 * t789 - (t805 + t990) - t312 * t989;
+    let t992 = t307 * t789 - (t805 + 0.4318 * t807 + t990) - t314 * t989 - t320 * t991;
+    let t993 = t327
+        * (s2 * (c3 * t803 - s3 * t804 - -0.0934 * t807)
+            + c2 * (s3 * t803 + c3 * t804 - (-0.0934 * t806 + 0.4318 * (t800 - t799)))
+            - 0.2435 * (c2 * t806 + s2 * t807) + t303 * t790 - t308 * t789 - t316 * t989
+            - t323 * t991 - t326 * t992);
+    let t994 = t324 * t992 - t326 * t993;
+    let t995 = t318 * t991 - t320 * t994 - t323 * t993;
+    let t996 = t309 * t989 - t312 * t995 - t314 * t994 - t316 * t993;
+    let t997 = t813 - t305 * t811;
+    let t998 = t306 * t811 - t815 - t312 * t997;
+    let t999 = t307 * t811 - t815 - t314 * t997 - t320 * t998;
+    let t1000 = t327
+        * (s2 * (c3 * t814 - s3 * t813) + c2 * (s3 * t814 + c3 * t813) - t308 * t811
+            - t316 * t997 - t323 * t998 - t326 * t999);
+    let t1001 = t324 * t999 - t326 * t1000;
+    let t1002 = t318 * t998 - t320 * t1001 - t323 * t1000;
+    let t1003 = t309 * t997 - t312 * t1002 - t314 * t1001 - t316 * t1000;
+    ForwardDynamicsDerivatives {
+        dqdd_dq: [
+            [0.0, t833, t856, t886, t920, t951],
+            [0.0, t834, t857, t887, t921, t952],
+            [0.0, -t835, -t858, -t888, t922, t953],
+            [0.0, t836, t859, t889, t923, t954],
+            [
+                0.0,
+                t304 * t816 + t305 * t836 + t306 * t835 - t307 * t834
+                    + (t333 * t818 + t308 * t833),
+                t304 * t837 + t305 * t859 + t306 * t858 - (t334 * t839 + t307 * t857)
+                    + (t333 * t840 + t308 * t856),
+                t305 * t889 - t304 * t531 - (t335 * t862 - t306 * t888)
+                    - (t334 * t863 + t307 * t887) + (t333 * t864 + t308 * t886),
+                t304 * t890 + (t336 * t894 + t305 * t923) - (t335 * t895 + t306 * t922)
+                    - (t334 * t896 + t307 * t921) + (t333 * t897 + t308 * t920),
+                t336 * t925 + t305 * t954 - (t304 * t611 + t299 * t924)
+                    - (t335 * t927 + t306 * t953) - (t334 * t928 + t307 * t952)
+                    + (t333 * t929 + t308 * t951),
+            ],
+            [
+                0.0,
+                t832 - t301 * t836 + t302 * t835 - t302 * t834
+                    + (t333 * t817 + t303 * t833),
+                t832 - t301 * t859 + t302 * t858 - t302 * t857
+                    + (t333 * t838 + t303 * t856),
+                k.d16 * t512 - t301 * t889 - (t335 * t860 - t302 * t888)
+                    - (t334 * t860 + t302 * t887) + (t303 * t886 - t333 * t861),
+                k.d16 * t564 - (t301 * t923 - t336 * t891) - (t335 * t892 + t302 * t922)
+                    - (t334 * t892 + t302 * t921) + (t333 * t893 + t303 * t920),
+                k.d16 * t609 - t301 * t954 - t302 * t953 - t302 * t952 + t303 * t951,
+            ],
+        ],
+        dqdd_dqd: [
+            [t959, t970, t977, t985, t993, t1000],
+            [t960, t971, t978, t986, t994, t1001],
+            [t961, t972, t979, t987, t995, t1002],
+            [t962, t973, t980, t988, t996, t1003],
+            [
+                t305 * t962 - t304 * t664 - t306 * t961 - t307 * t960 + t308 * t959,
+                t305 * t973 - t304 * t717 - t306 * t972 - t307 * t971 + t308 * t970,
+                t305 * t980 - t304 * t751 - t306 * t979 - t307 * t978 + t308 * t977,
+                t305 * t988 - t304 * t772 - t306 * t987 - t307 * t986 + t308 * t985,
+                t305 * t996 - t304 * t789 - t306 * t995 - t307 * t994 + t308 * t993,
+                t305 * t1003 - t304 * t811 - t306 * t1002 - t307 * t1001 + t308 * t1000,
+            ],
+            [
+                k.d16 * t658 - t301 * t962 - t302 * t961 - t302 * t960 + t303 * t959,
+                t969 - t301 * t973 - t302 * t972 - t302 * t971 + t303 * t970,
+                t969 - t301 * t980 - t302 * t979 - t302 * t978 + t303 * t977,
+                k.d16 * t766 - t301 * t988 - t302 * t987 - t302 * t986 + t303 * t985,
+                k.d16 * t790 - t301 * t996 - t302 * t995 - t302 * t994 + t303 * t993,
+                t303 * t1000 - (t301 * t1003 + t302 * t1002 + t302 * t1001),
+            ],
+        ],
+        dqdd_dtau: [
+            [t327, t338, t340, t343, t348, t352],
+            [t338, t339, t341, t344, t349, t355],
+            [t340, t341, t342, t346, t350, t356],
+            [t343, t344, t346, t347, t351, t357],
+            [
+                t348,
+                t349,
+                t350,
+                t351,
+                t304 + t305 * t351 - t306 * t350 - t307 * t349 + t308 * t348,
+                t358,
+            ],
+            [
+                t352,
+                t355,
+                t356,
+                t357,
+                t358,
+                k.d16 - t301 * t357 - t302 * t356 + t302 * t354 + t303 * t352,
+            ],
         ],
     }
 }

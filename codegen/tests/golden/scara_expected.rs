@@ -61,6 +61,17 @@ pub struct RneaDerivatives {
     /// `[i][j]` = d tau_i / d qd_j.
     pub dtau_dqd: [[f64; DOF]; DOF],
 }
+/// The derivatives of the joint accelerations qdd(q, qd, tau) of one call to [`forward_dynamics_derivatives`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(dead_code)]
+pub struct ForwardDynamicsDerivatives {
+    /// `[i][j]` = d qdd_i / d q_j.
+    pub dqdd_dq: [[f64; DOF]; DOF],
+    /// `[i][j]` = d qdd_i / d qd_j.
+    pub dqdd_dqd: [[f64; DOF]; DOF],
+    /// `[i][j]` = d qdd_i / d tau_j: A(q)^-1.
+    pub dqdd_dtau: [[f64; DOF]; DOF],
+}
 /// A parameter change that the generated code cannot follow: it makes non-zero a
 /// combination of standard parameters that is exactly zero for the table (a structural
 /// zero, removed at generation time). Regenerate from the edited table instead.
@@ -653,6 +664,86 @@ pub fn rnea_derivatives(
             [t18, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
+        ],
+    }
+}
+/// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
+///
+/// Generated: 87 multiplications, 64 additions, 1 division, 2 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn forward_dynamics_derivatives(
+    k: &Constants,
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    tau: &[f64; DOF],
+) -> ForwardDynamicsDerivatives {
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = c2 * k.d7 + k.hy2 * s2;
+    let t1 = k.hy2 * c2 - s2 * k.d7;
+    let t2 = 0.425 * (qd[0] * qd[0]);
+    let t3 = qd[0] + qd[1];
+    let t4 = c2 * t2;
+    let t5 = s2 * t2;
+    let t6 = t3 * t3;
+    let t7 = k.d1 * t5;
+    let t8 = k.d1 * (t4 + 0.375 * t6) + k.d0 * t6;
+    let t9 = t7 + k.hy2 * t6;
+    let t10 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
+    let t11 = k.d6 + 0.425 * t0 - k.d11;
+    let t12 = k.d12 * t11;
+    let t13 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))) - k.d11 - t11 * t12);
+    let t14 = tau[3] * k.d10;
+    let t15 = tau[1] - t10 + t14;
+    let t16 = tau[0] - (t10 + 0.425 * (c2 * t9 - s2 * t8)) + t14 - t12 * t15;
+    let t17 = t12 * t13;
+    let t18 = -t17;
+    let t19 = k.d12 + t12 * t17;
+    let t20 = k.d10 * t17;
+    let t21 = k.d10 * t13 - t20;
+    let t22 = k.d10 * t19 - t20;
+    let t23 = 0.425 * t1;
+    let t24 = k.d1 * t4;
+    let t25 = 0.375 * t24 + (k.d0 * t4 + k.hy2 * t5);
+    let t26 = 0.425 * (qd[0] + qd[0]);
+    let t27 = c2 * t26;
+    let t28 = s2 * t26;
+    let t29 = t3 + t3;
+    let t30 = 0.375 * t29;
+    let t31 = k.d1 * t28;
+    let t32 = k.d0 * t29;
+    let t33 = k.hy2 * t29;
+    let t34 = 0.375 * t31 + (k.d0 * t28 - k.hy2 * t27);
+    let t35 = k.d12 * t23;
+    let t36 = t16 * (t13 * (t13 * (0.425 * (t1 + t1) - (t12 * t23 + t11 * t35))))
+        + t13
+            * (t25 + 0.425 * (c2 * t24 - s2 * t9 - (c2 * t8 - s2 * t7))
+                + (t15 * t35 - t12 * t25));
+    let t37 = k.d12 * t25 + (t13 * t16 * t35 - t12 * t36);
+    let t38 = t13
+        * (t12 * t34
+            - (t34 + 0.425 * (c2 * (t31 + t33) - s2 * (k.d1 * (t27 + t30) + t32))));
+    let t39 = k.d12 * t34 + t12 * t38;
+    let t40 = t13 * (0.425 * (c2 * t33 - s2 * (t32 + k.d1 * t30)));
+    let t41 = t12 * t40;
+    ForwardDynamicsDerivatives {
+        dqdd_dq: [
+            [0.0, -t36, 0.0, 0.0],
+            [0.0, -t37, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+            [0.0, -(k.d10 * t37 + k.d10 * t36), 0.0, 0.0],
+        ],
+        dqdd_dqd: [
+            [t38, -t40, 0.0, 0.0],
+            [-t39, t41, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0],
+            [k.d10 * t38 - k.d10 * t39, k.d10 * t41 - k.d10 * t40, 0.0, 0.0],
+        ],
+        dqdd_dtau: [
+            [t13, t18, 0.0, t21],
+            [t18, t19, 0.0, t22],
+            [0.0, 0.0, k.d8, 0.0],
+            [t21, t22, 0.0, k.d9 + k.d10 * t22 + k.d10 * t21],
         ],
     }
 }

@@ -1,5 +1,6 @@
 //! The derivatives of the inverse dynamics, `dtau/dq` and `dtau/dqd`, by differentiating
-//! `tau = A(q) qdd + b(q, qd) + g(q)` on the graph (`graph::diff`); `dtau/dqdd` is A itself.
+//! `tau = A(q) qdd + b(q, qd) + g(q)` on the graph (`graph::diff`), `dtau/dqdd` being A itself;
+//! and those of the forward dynamics, by differentiating the LDL^T solve.
 
 use super::Dynamics;
 use crate::graph::diff::{Wrt, derivative};
@@ -21,10 +22,18 @@ pub fn inverse_dynamics(g: &mut Graph, dynamics: &Dynamics) -> Vec<Id> {
 /// `(dtau/dq, dtau/dqd)`, each `[i][j] = d tau_i / d x_j`.
 pub fn rnea_derivatives(g: &mut Graph, dynamics: &Dynamics) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
     let tau = inverse_dynamics(g, dynamics);
-    let n = tau.len();
-    let jacobian = |g: &mut Graph, wrt: fn(usize) -> Wrt| {
-        let columns: Vec<Vec<Id>> = (0..n).map(|j| derivative(g, &tau, wrt(j))).collect();
-        (0..n).map(|i| (0..n).map(|j| columns[j][i]).collect()).collect()
-    };
-    (jacobian(g, Wrt::Q), jacobian(g, Wrt::Qd))
+    (jacobian(g, &tau, Wrt::Q), jacobian(g, &tau, Wrt::Qd))
+}
+
+/// `(dqdd/dq, dqdd/dqd)` of the forward dynamics `qdd` (graph nodes of q, qd and tau); `dqdd/dtau`
+/// is A^-1.
+pub fn forward_dynamics_derivatives(g: &mut Graph, qdd: &[Id]) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    (jacobian(g, qdd, Wrt::Q), jacobian(g, qdd, Wrt::Qd))
+}
+
+/// `[i][j] = d f_i / d x_j` with `x_j = wrt(j)`.
+fn jacobian(g: &mut Graph, f: &[Id], wrt: fn(usize) -> Wrt) -> Vec<Vec<Id>> {
+    let n = f.len();
+    let columns: Vec<Vec<Id>> = (0..n).map(|j| derivative(g, f, wrt(j))).collect();
+    (0..n).map(|i| (0..n).map(|j| columns[j][i]).collect()).collect()
 }
