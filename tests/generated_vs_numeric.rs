@@ -238,6 +238,21 @@ fn fleet_robots_have_controller_models() {
     assert!(puma.mass_matrix[(0, 0)] > 1.0, "PUMA's A[0][0] includes the rotor inertia G^2 Jm = 1.14");
 }
 
+/// A random state and the torques that give it accelerations in [-5, 5] (tau = RNEA(q, qd, qdd)).
+fn state_and_torques<const N: usize>(robot: &Robot, model: &Model<N>, rng: &mut SmallRng) -> ([f64; N], [f64; N], [f64; N]) {
+    let (qv, qdv) = random_state(robot, rng);
+    let (q, qd) = (Vector::<N>::from_column_slice(&qv), Vector::<N>::from_column_slice(&qdv));
+    let tau = model.rnea(&q, &qd, &Vector::<N>::from_fn(|_, _| rng.gen_range(-5.0..5.0)));
+    (q.into(), qd.into(), tau.into())
+}
+
+/// How much wider than `tolerance` a solve with a matrix of these eigenvalues may be off: it can
+/// lose cond(A) times the rounding of its inputs.
+fn conditioning_scale(eigenvalues: &[f64], tolerance: f64) -> f64 {
+    let (max, min) = eigenvalues.iter().fold((f64::MIN, f64::MAX), |(hi, lo), &e| (hi.max(e), lo.min(e)));
+    (max / min * f64::EPSILON / tolerance).max(1.0)
+}
+
 /// Forward dynamics and the inverse inertia matrix (LDL^T on the graph) against the numeric
 /// reference's CRBA + Cholesky, at torques that give accelerations in [-5, 5] (tau = RNEA(q, qd,
 /// qdd)); and `A A^-1 = I`. A solve can lose cond(A) times the rounding of A, b and g, so qdd
@@ -254,17 +269,12 @@ fn forward_dynamics_matches_numeric_for_every_robot() {
             let model = Model::<N>::new(&robot).unwrap();
             let k = m::Constants::TABLE;
             for _ in 0..STATES {
-                let (qv, qdv) = random_state(&robot, &mut rng);
-                let q: [f64; N] = std::array::from_fn(|i| qv[i]);
-                let qd: [f64; N] = std::array::from_fn(|i| qdv[i]);
-                let (qn, qdn) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
-                let tau_n = model.rnea(&qn, &qdn, &Vector::<N>::from_fn(|_, _| rng.gen_range(-5.0..5.0)));
-                let tau: [f64; N] = std::array::from_fn(|i| tau_n[i]);
+                let (q, qd, tau) = state_and_torques(&robot, &model, &mut rng);
+                let (qn, qdn, tau_n) = (Vector::from(q), Vector::from(qd), Vector::from(tau));
                 let qdd_ref = model.forward_dynamics(&qn, &qdn, &tau_n).unwrap();
                 let a_ref = model.mass_matrix(&qn);
                 let inv_ref = a_ref.cholesky().unwrap().inverse();
-                let eigenvalues = a_ref.symmetric_eigenvalues();
-                let scale = (eigenvalues.max() / eigenvalues.min() * f64::EPSILON / TOLERANCE).max(1.0);
+                let scale = conditioning_scale(a_ref.symmetric_eigenvalues().as_slice(), TOLERANCE);
                 let (qdd, inv, a) = (m::forward_dynamics(&k, &q, &qd, &tau), m::mass_matrix_inverse(&k, &q), m::mass_matrix(&k, &q));
                 for i in 0..N {
                     worst.check_scaled("forward_dynamics", qdd[i], qdd_ref[i], scale);
@@ -327,15 +337,10 @@ fn forward_dynamics_derivatives_match_numeric_for_every_robot() {
             let model = Model::<N>::new(&robot).unwrap();
             let k = m::Constants::TABLE;
             for _ in 0..STATES {
-                let (qv, qdv) = random_state(&robot, &mut rng);
-                let q: [f64; N] = std::array::from_fn(|i| qv[i]);
-                let qd: [f64; N] = std::array::from_fn(|i| qdv[i]);
-                let (qn, qdn) = (Vector::<N>::from_column_slice(&q), Vector::<N>::from_column_slice(&qd));
-                let tau_n = model.rnea(&qn, &qdn, &Vector::<N>::from_fn(|_, _| rng.gen_range(-5.0..5.0)));
-                let tau: [f64; N] = std::array::from_fn(|i| tau_n[i]);
+                let (q, qd, tau) = state_and_torques(&robot, &model, &mut rng);
+                let (qn, qdn, tau_n) = (Vector::from(q), Vector::from(qd), Vector::from(tau));
                 let (dq_ref, dqd_ref, dtau_ref) = model.forward_dynamics_derivatives(&qn, &qdn, &tau_n).unwrap();
-                let eigenvalues = model.mass_matrix(&qn).symmetric_eigenvalues();
-                let scale = (eigenvalues.max() / eigenvalues.min() * f64::EPSILON / 1e-10).max(1.0);
+                let scale = conditioning_scale(model.mass_matrix(&qn).symmetric_eigenvalues().as_slice(), 1e-10);
                 let d = m::forward_dynamics_derivatives(&k, &q, &qd, &tau);
                 for i in 0..N {
                     for j in 0..N {
