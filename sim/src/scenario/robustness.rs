@@ -32,7 +32,8 @@ pub fn run(options: &RunOptions) -> Result<Robustness, ScenarioError> {
 pub fn sweep(mismatches: &[f64], options: &RunOptions) -> Result<Robustness, ScenarioError> {
     let case = |mismatch: f64| motion::run(&MotionScenario { mismatch, ..MotionScenario::default() }, options);
     let threads = if options.realtime { 1 } else { std::thread::available_parallelism().map_or(1, |n| n.get()) };
-    let chunk = mismatches.len().div_ceil(threads.max(1)).max(1);
+    // At least one case per worker (`chunks` takes no zero), also for an empty list.
+    let chunk = mismatches.len().div_ceil(threads).max(1);
     let runs: Vec<Result<MotionRun, ScenarioError>> = std::thread::scope(|scope| {
         let workers: Vec<_> =
             mismatches.chunks(chunk).map(|part| scope.spawn(move || part.iter().map(|&m| case(m)).collect::<Vec<_>>())).collect();
