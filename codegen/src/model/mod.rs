@@ -100,11 +100,51 @@ pub struct Joint {
     /// Gear ratio `G` (motor turns per joint turn; sign allowed). Defaults to 1 when a rotor
     /// inertia is given without it.
     pub gear_ratio: Option<f64>,
+    /// Joint friction, `fv qd + fc sign(qd)` (zero when the table gives none).
+    pub friction: Friction,
     pub before: Transform,
     pub after: Transform,
     /// For a joint given by a fixed transform and an axis (`convention = "frames"`, URDF), as
     /// given (the axis normalized); `None` for a D-H joint.
     pub frame: Option<JointFrame>,
+}
+
+/// Friction of one joint: the torque `fv qd + fc sign(qd)` that opposes its motion, on top of
+/// the rigid-body dynamics. N m s/rad and N m for a revolute joint; N s/m and N for a prismatic
+/// one. Both are zero when the table gives none, and both must be >= 0.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Friction {
+    /// Viscous coefficient `fv`.
+    pub viscous: f64,
+    /// Coulomb (dry) friction `fc`.
+    pub coulomb: f64,
+}
+
+impl Friction {
+    /// The friction torque at joint velocity `qd`, with the exact sign (0 at rest).
+    ///
+    /// ```
+    /// use codegen::model::Friction;
+    /// let f = Friction { viscous: 0.5, coulomb: 2.0 };
+    /// assert_eq!(f.torque(2.0), 3.0);
+    /// assert_eq!(f.torque(-2.0), -3.0);
+    /// assert_eq!(f.torque(0.0), 0.0);
+    /// ```
+    pub fn torque(&self, qd: f64) -> f64 {
+        let sign = if qd > 0.0 {
+            1.0
+        } else if qd < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        self.viscous * qd + self.coulomb * sign
+    }
+
+    /// True when the joint has no friction.
+    pub fn is_zero(&self) -> bool {
+        self.viscous == 0.0 && self.coulomb == 0.0
+    }
 }
 
 /// A joint's geometry as URDF writes it: `T(i-1, i) = origin * motion(axis, q + offset)`.
