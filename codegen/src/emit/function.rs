@@ -3,7 +3,7 @@
 use super::expr::{Naming, body};
 use super::items::{type_tokens, value_tokens};
 use super::{doc, quiet_code};
-use crate::generate::catalogue::{Arg, Function};
+use crate::generate::catalogue::{Arg, Function, Sizes};
 use crate::graph::{Graph, Id, OpCount};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -17,7 +17,7 @@ pub struct FunctionCode<'a> {
     pub outputs: Vec<Id>,
     pub naming: Naming<'a>,
     pub backend: crate::generate::catalogue::Backend,
-    pub dof: usize,
+    pub sizes: Sizes,
 }
 
 impl FunctionCode<'_> {
@@ -31,7 +31,7 @@ impl FunctionCode<'_> {
 /// The function item.
 pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
     let (stmts, outs) = body(f.graph, &f.outputs, &f.naming);
-    let value = value_tokens(&f.spec.value, f.dof, &mut outs.into_iter());
+    let value = value_tokens(&f.spec.value, f.sizes, &mut outs.into_iter());
     let counts = f.counts();
     // Divisions are named only where there are any (forward dynamics, the inverse).
     let divisions = match counts.divisions {

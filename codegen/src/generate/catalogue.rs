@@ -15,14 +15,25 @@ pub enum Dim {
     Dof,
     /// The joint pairs `j < k`, `PAIRS`: the columns of B.
     Pairs,
+    /// The base parameters, `BASE`: the columns of the regressor.
+    Base,
     Fixed(usize),
 }
 
+/// The robot-dependent dimensions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sizes {
+    pub dof: usize,
+    /// The number of base parameters.
+    pub base: usize,
+}
+
 impl Dim {
-    pub fn value(self, dof: usize) -> usize {
+    pub fn value(self, sizes: Sizes) -> usize {
         match self {
-            Dim::Dof => dof,
-            Dim::Pairs => dof * dof.saturating_sub(1) / 2,
+            Dim::Dof => sizes.dof,
+            Dim::Pairs => sizes.dof * sizes.dof.saturating_sub(1) / 2,
+            Dim::Base => sizes.base,
             Dim::Fixed(k) => k,
         }
     }
@@ -38,11 +49,11 @@ pub enum Shape {
 
 impl Shape {
     /// The number of outputs (f64 values) of the shape.
-    pub fn len(&self, dof: usize) -> usize {
+    pub fn len(&self, sizes: Sizes) -> usize {
         match self {
-            Shape::Vector { len, .. } => len.value(dof),
-            Shape::Matrix { rows, cols, .. } => rows.value(dof) * cols.value(dof),
-            Shape::Struct(s) => s.fields.iter().map(|f| f.shape.len(dof)).sum(),
+            Shape::Vector { len, .. } => len.value(sizes),
+            Shape::Matrix { rows, cols, .. } => rows.value(sizes) * cols.value(sizes),
+            Shape::Struct(s) => s.fields.iter().map(|f| f.shape.len(sizes)).sum(),
         }
     }
 
@@ -196,8 +207,9 @@ const K_Q_QD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd];
 const K_Q_QD_TAU: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Tau];
 const K_Q_QD_QDD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Qdd];
 
-/// Every generated function, in the order they are emitted.
-pub const FUNCTIONS: [Function; 15] = [
+/// Every generated function, in the order they are emitted (`friction`, which reads the
+/// constants alone, is written by the emitter beside `Constants`).
+pub const FUNCTIONS: [Function; 16] = [
     Function {
         name: "mass_matrix",
         doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
@@ -273,6 +285,16 @@ pub const FUNCTIONS: [Function; 15] = [
         backends: FUSED,
     },
     Function {
+        name: "regressor",
+        doc: "The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction \
+              included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what \
+              each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each \
+              standard parameter.",
+        args: &[Arg::Q, Arg::Qd, Arg::Qdd],
+        value: matrix("regressor", Dim::Dof, Dim::Base),
+        backends: FUSED,
+    },
+    Function {
         name: "pose",
         doc: "The end-effector pose (tool included) in the base frame.",
         args: &[Arg::Q],
@@ -316,8 +338,10 @@ mod tests {
 
     #[test]
     fn shapes_count_their_outputs() {
-        assert_eq!(Shape::Struct(&ALL).len(6), 36 + 6 + 6 + 3 + 9 + 36 + 6);
-        assert_eq!(Dim::Pairs.value(6), 15);
+        let sizes = Sizes { dof: 6, base: 40 };
+        assert_eq!(Shape::Struct(&ALL).len(sizes), 36 + 6 + 6 + 3 + 9 + 36 + 6);
+        assert_eq!(Dim::Pairs.value(sizes), 15);
+        assert_eq!(matrix("regressor", Dim::Dof, Dim::Base).len(sizes), 240);
         assert_eq!(Shape::Struct(&KINEMATICS).quantities(), ["position", "rotation", "jacobian", "jdot_qdot"]);
     }
 

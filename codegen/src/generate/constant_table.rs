@@ -43,14 +43,14 @@ pub struct ConstantTable {
 
 impl ConstantTable {
     /// Appends the standard parameters that run-time code reads (`fields`, named after the
-    /// parameters) and the checks that the parameters which are zero in the table stay zero
-    /// (the fused backend builds them in as literal zeros).
-    pub fn add_standard(&mut self, fields: &[usize], values: &[f64]) {
+    /// parameters) and the checks that the parameters which are not `live` (zero in the table,
+    /// built in by the fused backend as literal zeros) stay zero.
+    pub fn add_standard(&mut self, fields: &[usize], values: &[f64], live: &[usize]) {
         for &p in fields {
             let name = crate::parameters::name(p);
             self.slots.push(Slot { formula_text: name.clone(), name, value: values[p], formula: Formula::Standard(p) });
         }
-        for (p, _) in values.iter().enumerate().filter(|(_, v)| **v == 0.0) {
+        for (p, _) in values.iter().enumerate().filter(|(p, v)| **v == 0.0 && !live.contains(p)) {
             self.add_check(StructureCheck { combination: crate::parameters::name(p), terms: vec![(p, 1.0)] });
         }
     }
@@ -78,10 +78,12 @@ mod tests {
         table.add_check(StructureCheck { combination: "hy2".into(), terms: vec![(13, 1.0)] });
         let mut values = [0.0; 22];
         (values[0], values[12], values[5]) = (2.0, 0.5, 0.1);
-        table.add_standard(&[0, 12], &values);
+        // The armatures (10 and 21) are live: zero, yet not structure.
+        table.add_standard(&[0, 12], &values, &[0, 5, 10, 12, 21]);
         assert_eq!(table.slots.iter().map(|s| s.name.as_str()).collect::<Vec<_>>(), ["m1", "hx2"]);
         assert_eq!(table.standard_slot(12), Some(1));
         assert_eq!(table.checks.iter().filter(|c| c.combination == "hy2").count(), 1, "no duplicated check");
-        assert_eq!(table.checks.len(), 19, "every zero parameter, once");
+        assert_eq!(table.checks.len(), 17, "every zero parameter that is not live, once");
+        assert!(!table.checks.iter().any(|c| c.combination == "ia1" || c.combination == "ia2"));
     }
 }

@@ -2,6 +2,7 @@
 //! executed symbolically on one expression graph, with the standard parameters as run-time
 //! inputs and the table's exact zeros as literals (see [`crate::graph::symexec`]).
 
+use super::base::BaseParameters;
 use crate::graph::symexec::{self, Dynamics, Kinematics};
 use crate::graph::{Graph, Id};
 use crate::model::Robot;
@@ -25,8 +26,11 @@ pub struct Fused {
     /// `dqdd/dq` and `dqdd/dqd` of the forward dynamics (`dqdd/dtau` is A^-1).
     pub dqdd_dq: Vec<Vec<Id>>,
     pub dqdd_dqd: Vec<Vec<Id>>,
-    /// The standard parameters that are non-zero in the table (the others are literal zeros).
-    pub nonzero: Vec<usize>,
+    /// The standard parameters that are run-time inputs ([`symexec::is_live`]; the others are
+    /// literal zeros).
+    pub live: Vec<usize>,
+    /// The base parameters and the regressor `tau = Y_b(q, qd, qdd) beta`.
+    pub base: BaseParameters,
 }
 
 impl Fused {
@@ -39,7 +43,14 @@ impl Fused {
         let (forward_dynamics, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
         let (dtau_dq, dtau_dqd) = symexec::rnea_derivatives(&mut graph, &dynamics);
         let (dqdd_dq, dqdd_dqd) = symexec::forward_dynamics_derivatives(&mut graph, &forward_dynamics);
-        let nonzero = parameters::values(robot).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(k, _)| k).collect();
+        let live = (0..robot.dof() * parameters::PER_LINK)
+            .filter(|&k| {
+                let (link, p) = parameters::split(k);
+                symexec::is_live(robot, link, p)
+            })
+            .collect();
+        let tau = symexec::inverse_dynamics(&mut graph, &dynamics);
+        let base = BaseParameters::find(robot, &mut graph, &tau);
         Fused {
             graph,
             dynamics,
@@ -52,7 +63,8 @@ impl Fused {
             dtau_dqd,
             dqdd_dq,
             dqdd_dqd,
-            nonzero,
+            live,
+            base,
         }
     }
 
@@ -76,6 +88,7 @@ impl Fused {
             "rotation" => k.rotation.iter().flatten().copied().collect(),
             "jacobian" => (0..6).flat_map(|r| k.jacobian.iter().map(move |column| column[r])).collect(),
             "jdot_qdot" => k.jdot_qdot.to_vec(),
+            "regressor" => self.base.regressor.iter().flatten().copied().collect(),
             _ => return None,
         })
     }

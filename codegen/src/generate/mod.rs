@@ -6,6 +6,7 @@
 //! the Rust. This module only assembles.
 
 pub mod akb;
+pub mod base;
 pub mod catalogue;
 pub mod constant_table;
 pub mod fused;
@@ -18,7 +19,8 @@ use crate::emit::{self, Derived, FunctionCode, Naming, Parameters};
 use crate::graph::{Graph, Id};
 use crate::model::Robot;
 use akb::Akb;
-use catalogue::{Backend, FUNCTIONS, Function, STRUCTS};
+use base::BaseParameters;
+use catalogue::{Backend, FUNCTIONS, Function, STRUCTS, Sizes};
 use constant_table::{ConstantTable, Formula, Slot};
 use fused::Fused;
 use quote::quote;
@@ -49,6 +51,7 @@ pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError>
     let table = constant_table(robot, &akb, &fused, &plan);
     let names: Vec<String> = table.slots.iter().map(|s| s.name.clone()).collect();
     let joint_angles = crate::symbolic::joint_angles(robot);
+    let sizes = Sizes { dof: robot.dof(), base: fused.base.len() };
     let none = HashMap::new();
     let functions: Vec<FunctionCode> = FUNCTIONS
         .iter()
@@ -59,12 +62,12 @@ pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError>
                 Backend::Fused => (&fused.graph, &joint_angles, &plan.precomputed),
             };
             let naming = Naming { angles, constants: &names, precomputed, parameters: Parameters::Fields };
-            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, dof: robot.dof() }
+            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, sizes }
         })
         .collect();
     let derived = Derived { graph: &fused.graph, nodes: &plan.derived };
-    let code = module_code(robot, source, &table, &derived, &functions)?;
-    let mut report = report::build(robot, &akb, &table, &functions);
+    let code = module_code(robot, source, sizes, &table, &derived, &functions, &fused.base)?;
+    let mut report = report::build(robot, &akb, &table, &functions, &fused.base);
     report.akb = akb_stopped.map_or_else(|| "derived".to_string(), |over| format!("not used: {over}"));
     report.generation_seconds = start.elapsed().as_secs_f64();
     Ok(Generated { code, report })
@@ -134,7 +137,7 @@ fn constant_table(robot: &Robot, akb: &Akb, fused: &Fused, plan: &Plan) -> Const
     }
     let values = crate::parameters::values(robot);
     let fields = parameters_read(fused, plan);
-    table.add_standard(&fields, &values);
+    table.add_standard(&fields, &values, &fused.live);
     let input = |i: crate::graph::Input| match i {
         crate::graph::Input::Parameter(p) => values[p],
         _ => f64::NAN,
@@ -168,13 +171,15 @@ fn parameters_read(fused: &Fused, plan: &Plan) -> Vec<usize> {
 fn module_code(
     robot: &Robot,
     source: &str,
+    sizes: Sizes,
     table: &ConstantTable,
     derived: &Derived,
     functions: &[FunctionCode],
+    base: &BaseParameters,
 ) -> Result<String, GenerateError> {
-    let header = emit::header_items(&robot.name, source, robot.dof());
+    let header = emit::header_items(&robot.name, source, sizes);
     let structs = STRUCTS.iter().map(|s| emit::struct_item(s));
-    let constants = emit::constants_items(robot, table, derived);
+    let constants = emit::constants_items(robot, table, derived, base);
     let items = functions.iter().map(emit::function_item);
     Ok(emit::format(quote!(#header #(#structs)* #constants #(#items)*))?)
 }
@@ -190,7 +195,8 @@ mod tests {
             let (akb, fused) = (akb::build(&robot).unwrap().unwrap(), Fused::build(&robot));
             for f in &FUNCTIONS {
                 for &backend in f.backends {
-                    assert_eq!(outputs(f, backend, &akb, &fused).len(), f.value.len(robot.dof()), "{name}: {} by {backend:?}", f.name);
+                    let sizes = Sizes { dof: robot.dof(), base: fused.base.len() };
+                    assert_eq!(outputs(f, backend, &akb, &fused).len(), f.value.len(sizes), "{name}: {} by {backend:?}", f.name);
                 }
             }
         }

@@ -25,6 +25,9 @@ pub struct Report {
     pub constants: Vec<ConstantReport>,
     /// Terms that vanished because their combined constant is exactly zero for the table.
     pub vanished_terms: usize,
+    /// The base parameters, in the order of the regressor's columns: name, formula in the
+    /// standard parameters, value for the table.
+    pub base_parameters: Vec<ConstantReport>,
 }
 
 /// Operation counts of one function, and the backend that produced it.
@@ -78,6 +81,7 @@ pub(super) fn build(
     akb: &super::Akb,
     table: &super::ConstantTable,
     functions: &[crate::emit::FunctionCode],
+    base: &super::BaseParameters,
 ) -> Report {
     let mut reports: Vec<FunctionReport> = functions
         .iter()
@@ -102,5 +106,10 @@ pub(super) fn build(
         terms: akb.terms.clone(),
         constants: combined.map(|s| ConstantReport { name: s.name.clone(), formula: s.formula_text.clone(), value: s.value }).collect(),
         vanished_terms: akb.vanished_terms,
+        base_parameters: base
+            .parameters
+            .iter()
+            .map(|b| ConstantReport { name: b.name.clone(), formula: b.formula.clone(), value: b.value })
+            .collect(),
     }
 }

@@ -1,5 +1,6 @@
 //! Forward-mode differentiation on the expression graph: the derivative of a set of outputs
-//! with respect to one joint input, built as new nodes of the same graph.
+//! with respect to one input (a joint position or velocity, or a standard parameter), built as
+//! new nodes of the same graph.
 //!
 //! Each node's tangent is formed from its operands' tangents by the rule of its operation, in
 //! evaluation order. The derivative nodes reuse the primal nodes (the products `a' b + a b'`
@@ -9,12 +10,14 @@
 
 use super::{Graph, Id, Input, Node};
 
-/// What to differentiate by: a joint position (through its sine and cosine too) or a joint
-/// velocity.
+/// What to differentiate by: a joint position (through its sine and cosine too), a joint
+/// velocity, or a standard parameter (`Input::Parameter`: the torques are linear in them, so
+/// their derivatives are the columns of the regressor).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Wrt {
     Q(usize),
     Qd(usize),
+    Parameter(usize),
 }
 
 /// `d outputs / d wrt`, one node per output.
@@ -59,7 +62,7 @@ fn tangent_of(g: &mut Graph, id: Id, wrt: Wrt, tangent: &std::collections::HashM
 
 fn input_tangent(g: &mut Graph, input: Input, wrt: Wrt) -> Id {
     match (input, wrt) {
-        (Input::Q(i), Wrt::Q(j)) | (Input::Qd(i), Wrt::Qd(j)) if i == j => g.one(),
+        (Input::Q(i), Wrt::Q(j)) | (Input::Qd(i), Wrt::Qd(j)) | (Input::Parameter(i), Wrt::Parameter(j)) if i == j => g.one(),
         (Input::Sin(i), Wrt::Q(j)) if i == j => g.input(Input::Cos(i)),
         (Input::Cos(i), Wrt::Q(j)) if i == j => {
             let s = g.input(Input::Sin(i));

@@ -10,6 +10,10 @@ pub const DOF: usize = 2;
 /// Number of joint pairs j < k: the columns of the Coriolis matrix B.
 #[allow(dead_code)]
 pub const PAIRS: usize = 1;
+/// Number of base parameters: the minimal identifiable set, friction included (the
+/// columns of [`regressor`]).
+#[allow(dead_code)]
+pub const BASE: usize = 9;
 /// A(q), b(q, qd) and g(q) of one call to [`dynamics`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(dead_code)]
@@ -113,6 +117,10 @@ pub struct LinkParameters {
     pub rotor_inertia: f64,
     /// Gear ratio G (1 when the table gives none).
     pub gear_ratio: f64,
+    /// The joint's viscous friction `fv`: N m s/rad (N s/m for a prismatic joint).
+    pub viscous_friction: f64,
+    /// The joint's Coulomb friction `fc`: N m (N for a prismatic joint).
+    pub coulomb_friction: f64,
 }
 /// The inertial parameters of every link.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +140,8 @@ impl Parameters {
                 inertia: [0.01, 0.17, 0.17, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.0,
                 gear_ratio: 1.0,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 1.5,
@@ -139,6 +149,8 @@ impl Parameters {
                 inertia: [0.01, 0.08, 0.08, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.0,
                 gear_ratio: 1.0,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
         ],
     };
@@ -174,10 +186,24 @@ impl Parameters {
         s[21] = l.gear_ratio * l.gear_ratio * l.rotor_inertia;
         s
     }
+    /// Each joint's `[fv, fc]`.
+    pub fn friction(&self) -> [[f64; 2]; DOF] {
+        let mut f = [[0.0; 2]; DOF];
+        for (f, l) in f.iter_mut().zip(&self.links) {
+            *f = [l.viscous_friction, l.coulomb_friction];
+        }
+        f
+    }
+    /// The base parameters `beta` of these parameters (see [`BASE_FORMULAS`]): what
+    /// [`regressor`] multiplies.
+    pub fn base(&self) -> [f64; BASE] {
+        base_parameters(&self.standard(), &self.friction())
+    }
 }
-/// The combined inertia constants (Armstrong, Khatib & Burdick 1986) and the standard
-/// parameters the fused functions use. Constants that are exactly zero for the table
-/// were removed at generation time, with the terms they multiplied.
+/// The combined inertia constants (Armstrong, Khatib & Burdick 1986), the standard
+/// parameters the fused functions use, the joints' friction and the base parameters.
+/// Constants that are exactly zero for the table were removed at generation time, with
+/// the terms they multiplied.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(dead_code)]
 pub struct Constants {
@@ -203,6 +229,8 @@ pub struct Constants {
     pub k4_1: f64,
     /// `7.848 * k1`: a scaled use, folded so it costs no multiplication.
     pub k1_3: f64,
+    /// Standard parameter `ia1` (fused functions).
+    pub ia1: f64,
     /// `hx2 + m2*0.8`: computed once per parameter set for the fused functions.
     pub d0: f64,
     /// `izz2 + 0.8*(hx2 + hx2 + m2*0.8)`: computed once per parameter set for the fused functions.
@@ -211,8 +239,17 @@ pub struct Constants {
     pub d2: f64,
     /// `m2 + m1 + hx1`: computed once per parameter set for the fused functions.
     pub d3: f64,
-    /// `1/(izz2 + 0.8*(hx2 + hx2 + m2*0.8))`: computed once per parameter set for the fused functions.
+    /// `ia2 + izz2 + 0.8*(hx2 + hx2 + m2*0.8)`: computed once per parameter set for the fused functions.
     pub d4: f64,
+    /// `1/(ia2 + izz2 + 0.8*(hx2 + hx2 + m2*0.8))`: computed once per parameter set for the fused functions.
+    pub d5: f64,
+    /// Each joint's viscous friction `fv` (see [`friction`]).
+    pub viscous: [f64; DOF],
+    /// Each joint's Coulomb friction `fc` (see [`friction`]).
+    pub coulomb: [f64; DOF],
+    /// The base parameters these constants were computed from ([`Constants::base`]);
+    /// editing another field by hand does not update them.
+    pub base: [f64; BASE],
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -229,21 +266,88 @@ impl Constants {
         k3_1: 0.455,
         k4_1: 24.525000000000002,
         k1_3: 7.3575,
+        ia1: 0.0,
         d0: 0.7500000000000002,
         d1: 0.45500000000000024,
         d2: 2.17,
         d3: 2.5,
-        d4: 2.1978021978021967,
+        d4: 0.45500000000000024,
+        d5: 2.1978021978021967,
+        viscous: [0.0, 0.0],
+        coulomb: [0.0, 0.0],
+        base: [
+            -2.83,
+            2.5,
+            -0.7449999999999999,
+            0.7500000000000002,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
     /// zero in the table (zero parameters, a symmetric link's `ixx - iyy`) stay zero:
     /// [`Constants::try_from_parameters`] reports a change that breaks one.
     pub fn from_parameters(p: &Parameters) -> Constants {
+        Self::from_standard(&p.standard(), &p.friction())
+    }
+    /// [`Constants::from_parameters`], after checking that the parameters keep the
+    /// table's structural zeros; otherwise the combination that became non-zero.
+    pub fn try_from_parameters(p: &Parameters) -> Result<Constants, StructureChange> {
         let s = p.standard();
+        Self::check_structure(&s)?;
+        Ok(Self::from_parameters(p))
+    }
+    /// The constants of base parameters `beta` (identified ones, say): every generated
+    /// function then computes the dynamics `tau = Y beta` of [`regressor`], friction
+    /// included. The standard parameters behind them are the table's, with each base
+    /// parameter's leading parameter (see [`BASE_FORMULAS`]) moved to match `beta`.
+    /// A `beta` that the table's structure cannot represent (it makes non-zero a
+    /// combination the generated code removed) is a [`StructureChange`]: regenerate
+    /// from the identified table instead.
+    pub fn from_base(beta: &[f64; BASE]) -> Result<Constants, StructureChange> {
+        let table = Parameters::TABLE;
+        let (mut s, mut friction) = (table.standard(), table.friction());
+        let old = base_parameters(&s, &friction);
+        s[6] += beta[0] - old[0];
+        s[1] += beta[1] - old[1];
+        s[17] += beta[2] - old[2];
+        s[12] += beta[3] - old[3];
+        s[21] += beta[4] - old[4];
+        friction[0][0] = beta[5];
+        friction[0][1] = beta[6];
+        friction[1][0] = beta[7];
+        friction[1][1] = beta[8];
+        Self::check_structure(&s)?;
+        let mut k = Self::from_standard(&s, &friction);
+        k.base = *beta;
+        Ok(k)
+    }
+    /// The base parameters (see [`BASE_NAMES`]): the inverse of [`Constants::from_base`].
+    pub fn base(&self) -> [f64; BASE] {
+        self.base
+    }
+    fn check_structure(s: &[f64; 22]) -> Result<(), StructureChange> {
+        structure_holds(&[s[13]], "hy2")?;
+        structure_holds(&[s[2]], "hy1")?;
+        structure_holds(&[s[3]], "hz1")?;
+        structure_holds(&[s[7]], "ixy1")?;
+        structure_holds(&[s[8]], "ixz1")?;
+        structure_holds(&[s[9]], "iyz1")?;
+        structure_holds(&[s[14]], "hz2")?;
+        structure_holds(&[s[18]], "ixy2")?;
+        structure_holds(&[s[19]], "ixz2")?;
+        structure_holds(&[s[20]], "iyz2")?;
+        Ok(())
+    }
+    fn from_standard(s: &[f64; 22], friction: &[[f64; 2]; DOF]) -> Constants {
         let t0 = s[0] + s[1];
         let t1 = s[12] + s[11] * 0.8;
         let t2 = s[17] + 0.8 * (s[12] + t1);
+        let t3 = s[21] + t2;
         let k0 = s[0] + 2.0 * s[1] + s[6] + s[10] + 1.64 * s[11] + 1.6 * s[12] + s[17];
         let k1 = s[11] + 1.25 * s[12];
         let k2 = s[11] + 2.5 * s[12] + 1.5625 * s[17];
@@ -255,11 +359,13 @@ impl Constants {
         let k3_1 = 0.64 * k3;
         let k4_1 = 9.81 * k4;
         let k1_3 = 7.848 * k1;
+        let ia1 = s[10];
         let d0 = t1;
         let d1 = t2;
         let d2 = s[11] + (s[6] + (s[1] + t0));
         let d3 = s[11] + t0;
-        let d4 = 1.0 / t2;
+        let d4 = t3;
+        let d5 = 1.0 / t3;
         Constants {
             k0,
             k1,
@@ -272,31 +378,90 @@ impl Constants {
             k3_1,
             k4_1,
             k1_3,
+            ia1,
             d0,
             d1,
             d2,
             d3,
             d4,
+            d5,
+            viscous: friction.map(|f| f[0]),
+            coulomb: friction.map(|f| f[1]),
+            base: base_parameters(s, friction),
         }
     }
-    /// [`Constants::from_parameters`], after checking that the parameters keep the
-    /// table's structural zeros; otherwise the combination that became non-zero.
-    pub fn try_from_parameters(p: &Parameters) -> Result<Constants, StructureChange> {
-        let s = p.standard();
-        structure_holds(&[s[13]], "hy2")?;
-        structure_holds(&[s[2]], "hy1")?;
-        structure_holds(&[s[3]], "hz1")?;
-        structure_holds(&[s[7]], "ixy1")?;
-        structure_holds(&[s[8]], "ixz1")?;
-        structure_holds(&[s[9]], "iyz1")?;
-        structure_holds(&[s[10]], "ia1")?;
-        structure_holds(&[s[14]], "hz2")?;
-        structure_holds(&[s[18]], "ixy2")?;
-        structure_holds(&[s[19]], "ixz2")?;
-        structure_holds(&[s[20]], "iyz2")?;
-        structure_holds(&[s[21]], "ia2")?;
-        Ok(Self::from_parameters(p))
+}
+/// The base parameters' names: the leading standard parameter's, with `r` where it
+/// absorbed others (regrouped); friction last (`fv1`, `fc1`, `fv2`, ...).
+#[allow(dead_code)]
+pub const BASE_NAMES: [&str; BASE] = [
+    "izz1r",
+    "hx1r",
+    "izz2r",
+    "hx2r",
+    "ia2",
+    "fv1",
+    "fc1",
+    "fv2",
+    "fc2",
+];
+/// Each base parameter in the standard parameters (`m2`, `hx2`, `ixx2`, ..., `ia2`
+/// about link 2's frame origin; `fv2`, `fc2` its joint's friction).
+#[allow(dead_code)]
+pub const BASE_FORMULAS: [&str; BASE] = [
+    "izz1 + ia1 - m1 - m2",
+    "hx1 + m1 + m2",
+    "izz2 - 0.64*m2",
+    "hx2 + 0.8*m2",
+    "ia2",
+    "fv1",
+    "fc1",
+    "fv2",
+    "fc2",
+];
+/// The same as `(index, coefficient)` pairs, index `11 * link + parameter` (in the order
+/// `m, hx, hy, hz, ixx, iyy, izz, ixy, ixz, iyz, ia`), then `11 * DOF + 2 * joint` for
+/// `fv` and `+ 1` for `fc` (links and joints from 0): the rows of the map `beta = P theta`.
+#[allow(dead_code)]
+pub const BASE_TERMS: [&[(usize, f64)]; BASE] = [
+    &[(6, 1.0), (10, 1.0), (0, -1.0), (11, -1.0)],
+    &[(1, 1.0), (0, 1.0), (11, 1.0)],
+    &[(17, 1.0), (11, -0.64)],
+    &[(12, 1.0), (11, 0.8)],
+    &[(21, 1.0)],
+    &[(22, 1.0)],
+    &[(23, 1.0)],
+    &[(24, 1.0)],
+    &[(25, 1.0)],
+];
+/// `beta` from the standard parameters and the friction coefficients.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+fn base_parameters(s: &[f64; 22], friction: &[[f64; 2]; DOF]) -> [f64; BASE] {
+    [
+        s[6] + s[10] + -1.0 * s[0] + -1.0 * s[11],
+        s[1] + s[0] + s[11],
+        s[17] + -0.64 * s[11],
+        s[12] + 0.8 * s[11],
+        s[21],
+        friction[0][0],
+        friction[0][1],
+        friction[1][0],
+        friction[1][1],
+    ]
+}
+/// The joint friction torques `fv qd + fc sign(qd)` (`sign(0) = 0`): what the joints lose
+/// on top of the rigid-body dynamics, so that the motors supply
+/// `tau = A qdd + b + g + friction(k, qd)`. 2 multiplications and 1 addition per joint.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
+    let mut f = [0.0; DOF];
+    for i in 0..DOF {
+        let v = qd[i];
+        let sign = if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+        f[i] = k.viscous[i] * v + k.coulomb[i] * sign;
     }
+    f
 }
 /// The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.
 ///
@@ -352,7 +517,7 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
 }
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
-/// Generated: 14 multiplications, 8 additions, 4 trigonometric evaluations.
+/// Generated: 14 multiplications, 9 additions, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
@@ -365,14 +530,14 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let t4 = qd[0] + qd[1];
     let t5 = k.d0 * (s2 * (qd[0] * qd[0]));
     Dynamics {
-        mass_matrix: [[k.d2 + (k.d1 + t1 * 2.0), t3], [t3, k.d1]],
+        mass_matrix: [[k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)), t3], [t3, k.d4]],
         bias: [t5 - s2 * (k.d0 * (t4 * t4)), t5],
         gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
     }
 }
 /// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 20 multiplications, 15 additions, 1 division, 4 trigonometric evaluations.
+/// Generated: 20 multiplications, 16 additions, 1 division, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics(
@@ -390,25 +555,25 @@ pub fn forward_dynamics(
     let t4 = qd[0] + qd[1];
     let t5 = k.d0 * (s2 * (qd[0] * qd[0]));
     let t6 = tau[1] - t5 - (t2 - t0 * t1);
-    let t7 = t3 * k.d4;
-    let t8 = 1.0 / (k.d2 + (k.d1 + t1 * 2.0) - t3 * t7)
+    let t7 = t3 * k.d5;
+    let t8 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)) - t3 * t7)
         * (tau[0] - (t5 - s2 * (k.d0 * (t4 * t4))) - (t2 - t0 * (k.d3 + t1)) - t6 * t7);
-    [t8, t6 * k.d4 - t7 * t8]
+    [t8, t6 * k.d5 - t7 * t8]
 }
 /// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 6 multiplications, 6 additions, 1 division, 1 trigonometric evaluations.
+/// Generated: 6 multiplications, 7 additions, 1 division, 1 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let (_, c2) = libm::sincos(q[1]);
     let t0 = c2 * k.d0;
     let t1 = k.d1 + t0;
-    let t2 = t1 * k.d4;
-    let t3 = 1.0 / (k.d2 + (k.d1 + t0 * 2.0) - t1 * t2);
+    let t2 = t1 * k.d5;
+    let t3 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t1 * t2);
     let t4 = t2 * t3;
     let t5 = -t4;
-    [[t3, t5], [t5, k.d4 + t2 * t4]]
+    [[t3, t5], [t5, k.d5 + t2 * t4]]
 }
 /// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
 ///
@@ -445,7 +610,7 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
 ///
-/// Generated: 53 multiplications, 39 additions, 1 division, 4 trigonometric evaluations.
+/// Generated: 53 multiplications, 40 additions, 1 division, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics_derivatives(
@@ -468,8 +633,8 @@ pub fn forward_dynamics_derivatives(
     let t9 = k.d0 * (t8 * t8);
     let t10 = k.d0 * (s2 * t7);
     let t11 = tau[1] - t10 - (t4 - t1 * t2);
-    let t12 = t5 * k.d4;
-    let t13 = 1.0 / (k.d2 + (k.d1 + t2 * 2.0) - t5 * t12);
+    let t12 = t5 * k.d5;
+    let t13 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t2 * 2.0)) - t5 * t12);
     let t14 = tau[0] - (t10 - s2 * t9) - (t4 - t1 * t6) - t11 * t12;
     let t15 = t12 * t13;
     let t16 = -t15;
@@ -480,7 +645,7 @@ pub fn forward_dynamics_derivatives(
     let t21 = k.d0 * (s2 * (qd[0] + qd[0]));
     let t22 = s2 * (k.d0 * (t8 + t8));
     let t23 = t13 * (t12 * t18 - (t17 + t0 * t6));
-    let t24 = t3 * k.d4;
+    let t24 = t3 * k.d5;
     let t25 = t13 * (c2 * t9 - t19 - t18 + (t12 * t20 + t11 * t24))
         - t14 * (t13 * (t13 * (t3 * t12 + t5 * t24 - t3 * 2.0)));
     let t26 = t13 * (t22 - t21 + t12 * t21);
@@ -488,11 +653,54 @@ pub fn forward_dynamics_derivatives(
     ForwardDynamicsDerivatives {
         dqdd_dq: [
             [t23, t25],
-            [-(k.d4 * t18 + t12 * t23), -(k.d4 * t20 + (t12 * t25 - t13 * t14 * t24))],
+            [-(k.d5 * t18 + t12 * t23), -(k.d5 * t20 + (t12 * t25 - t13 * t14 * t24))],
         ],
-        dqdd_dqd: [[t26, t27], [-(k.d4 * t21 + t12 * t26), -(t12 * t27)]],
-        dqdd_dtau: [[t13, t16], [t16, k.d4 + t12 * t15]],
+        dqdd_dqd: [[t26, t27], [-(k.d5 * t21 + t12 * t26), -(t12 * t27)]],
+        dqdd_dtau: [[t13, t16], [t16, k.d5 + t12 * t15]],
     }
+}
+/// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
+///
+/// Generated: 14 multiplications, 15 additions, 4 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn regressor(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+) -> [[f64; BASE]; DOF] {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = c1 * -9.81;
+    let t1 = qd[0] + qd[1];
+    let t2 = s2 * (qd[0] * qd[0]);
+    let t3 = qdd[0] + qdd[1];
+    let t4 = s2 * (s1 * -9.81) - c2 * t0;
+    let t5 = c2 + 1.6;
+    [
+        [
+            qdd[0],
+            2.0 * qdd[0] - t0,
+            t3,
+            qdd[0] * (1.6 + c2 * 2.0) + qdd[1] * t5 + (t4 + (t2 - s2 * (t1 * t1))),
+            0.0,
+            qd[0],
+            if qd[0] > 0.0 { 1.0 } else if qd[0] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            t3,
+            qdd[0] * t5 + qdd[1] * 1.6 + (t2 + t4),
+            qdd[1],
+            0.0,
+            0.0,
+            qd[1],
+            if qd[1] > 0.0 { 1.0 } else if qd[1] < 0.0 { -1.0 } else { 0.0 },
+        ],
+    ]
 }
 /// The end-effector pose (tool included) in the base frame.
 ///
@@ -569,7 +777,7 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
 }
 /// A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
 ///
-/// Generated: 26 multiplications, 20 additions, 4 trigonometric evaluations.
+/// Generated: 26 multiplications, 21 additions, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
@@ -591,7 +799,7 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let t13 = c2 * t4 + 0.8 * t7;
     All {
         dynamics: Dynamics {
-            mass_matrix: [[k.d2 + (k.d1 + t1 * 2.0), t3], [t3, k.d1]],
+            mass_matrix: [[k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)), t3], [t3, k.d4]],
             bias: [t8 - s2 * (k.d0 * t7), t8],
             gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
         },

@@ -10,6 +10,10 @@ pub const DOF: usize = 6;
 /// Number of joint pairs j < k: the columns of the Coriolis matrix B.
 #[allow(dead_code)]
 pub const PAIRS: usize = 15;
+/// Number of base parameters: the minimal identifiable set, friction included (the
+/// columns of [`regressor`]).
+#[allow(dead_code)]
+pub const BASE: usize = 37;
 /// A(q), b(q, qd) and g(q) of one call to [`dynamics`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(dead_code)]
@@ -113,6 +117,10 @@ pub struct LinkParameters {
     pub rotor_inertia: f64,
     /// Gear ratio G (1 when the table gives none).
     pub gear_ratio: f64,
+    /// The joint's viscous friction `fv`: N m s/rad (N s/m for a prismatic joint).
+    pub viscous_friction: f64,
+    /// The joint's Coulomb friction `fc`: N m (N for a prismatic joint).
+    pub coulomb_friction: f64,
 }
 /// The inertial parameters of every link.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +140,8 @@ impl Parameters {
                 inertia: [0.175, 0.175, 0.35, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.000291,
                 gear_ratio: -62.6111,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 17.4,
@@ -139,6 +149,8 @@ impl Parameters {
                 inertia: [0.13, 0.524, 0.539, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.000409,
                 gear_ratio: 107.815,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 4.8,
@@ -146,6 +158,8 @@ impl Parameters {
                 inertia: [0.066, 0.0125, 0.066, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.000299,
                 gear_ratio: -53.7063,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 0.82,
@@ -153,6 +167,8 @@ impl Parameters {
                 inertia: [0.0018, 0.0018, 0.0013, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.000035,
                 gear_ratio: 76.0364,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 0.34,
@@ -160,6 +176,8 @@ impl Parameters {
                 inertia: [0.0003, 0.0003, 0.0004, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.000035,
                 gear_ratio: 71.923,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 0.09,
@@ -167,6 +185,8 @@ impl Parameters {
                 inertia: [0.00015, 0.00015, 0.00004, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.000035,
                 gear_ratio: 76.686,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
         ],
     };
@@ -254,10 +274,24 @@ impl Parameters {
         s[65] = l.gear_ratio * l.gear_ratio * l.rotor_inertia;
         s
     }
+    /// Each joint's `[fv, fc]`.
+    pub fn friction(&self) -> [[f64; 2]; DOF] {
+        let mut f = [[0.0; 2]; DOF];
+        for (f, l) in f.iter_mut().zip(&self.links) {
+            *f = [l.viscous_friction, l.coulomb_friction];
+        }
+        f
+    }
+    /// The base parameters `beta` of these parameters (see [`BASE_FORMULAS`]): what
+    /// [`regressor`] multiplies.
+    pub fn base(&self) -> [f64; BASE] {
+        base_parameters(&self.standard(), &self.friction())
+    }
 }
-/// The combined inertia constants (Armstrong, Khatib & Burdick 1986) and the standard
-/// parameters the fused functions use. Constants that are exactly zero for the table
-/// were removed at generation time, with the terms they multiplied.
+/// The combined inertia constants (Armstrong, Khatib & Burdick 1986), the standard
+/// parameters the fused functions use, the joints' friction and the base parameters.
+/// Constants that are exactly zero for the table were removed at generation time, with
+/// the terms they multiplied.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(dead_code)]
 pub struct Constants {
@@ -451,6 +485,13 @@ pub struct Constants {
     pub d15: f64,
     /// `1/(izz6 + ia6)`: computed once per parameter set for the fused functions.
     pub d16: f64,
+    /// Each joint's viscous friction `fv` (see [`friction`]).
+    pub viscous: [f64; DOF],
+    /// Each joint's Coulomb friction `fc` (see [`friction`]).
+    pub coulomb: [f64; DOF],
+    /// The base parameters these constants were computed from ([`Constants::base`]);
+    /// editing another field by hand does not update them.
+    pub base: [f64; BASE],
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -551,13 +592,176 @@ impl Constants {
         d14: 3.1534822649999996,
         d15: 0.20586599086000001,
         d16: 4.857528899370533,
+        viscous: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        coulomb: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        base: [
+            4.032504194374111,
+            6.269296310025,
+            -1.368797152,
+            -0.0070992,
+            0.18349881599999998,
+            0.0016703999999999998,
+            3.25584,
+            0.10439999999999999,
+            0.09161602,
+            0.07911602000000001,
+            0.004704000000000001,
+            -0.336,
+            0.86242563124731,
+            0.0015999999999999999,
+            0.0003,
+            -0.015579999999999998,
+            0.20235369437359996,
+            1.25,
+            0.00064216,
+            0.00024216,
+            0.181052127515,
+            0.00004,
+            0.0,
+            0.0028799999999999997,
+            0.20582599086,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
     /// zero in the table (zero parameters, a symmetric link's `ixx - iyy`) stay zero:
     /// [`Constants::try_from_parameters`] reports a change that breaks one.
     pub fn from_parameters(p: &Parameters) -> Constants {
+        Self::from_standard(&p.standard(), &p.friction())
+    }
+    /// [`Constants::from_parameters`], after checking that the parameters keep the
+    /// table's structural zeros; otherwise the combination that became non-zero.
+    pub fn try_from_parameters(p: &Parameters) -> Result<Constants, StructureChange> {
         let s = p.standard();
+        Self::check_structure(&s)?;
+        Ok(Self::from_parameters(p))
+    }
+    /// The constants of base parameters `beta` (identified ones, say): every generated
+    /// function then computes the dynamics `tau = Y beta` of [`regressor`], friction
+    /// included. The standard parameters behind them are the table's, with each base
+    /// parameter's leading parameter (see [`BASE_FORMULAS`]) moved to match `beta`.
+    /// A `beta` that the table's structure cannot represent (it makes non-zero a
+    /// combination the generated code removed) is a [`StructureChange`]: regenerate
+    /// from the identified table instead.
+    pub fn from_base(beta: &[f64; BASE]) -> Result<Constants, StructureChange> {
+        let table = Parameters::TABLE;
+        let (mut s, mut friction) = (table.standard(), table.friction());
+        let old = base_parameters(&s, &friction);
+        s[6] += beta[0] - old[0];
+        s[17] += beta[1] - old[1];
+        s[15] += beta[2] - old[2];
+        s[18] += beta[3] - old[3];
+        s[19] += beta[4] - old[4];
+        s[20] += beta[5] - old[5];
+        s[12] += beta[6] - old[6];
+        s[13] += beta[7] - old[7];
+        s[28] += beta[8] - old[8];
+        s[26] += beta[9] - old[9];
+        s[31] += beta[10] - old[10];
+        s[24] += beta[11] - old[11];
+        s[32] += beta[12] - old[12];
+        s[39] += beta[13] - old[13];
+        s[37] += beta[14] - old[14];
+        s[36] += beta[15] - old[15];
+        s[43] += beta[16] - old[16];
+        s[33] += beta[17] - old[17];
+        s[50] += beta[18] - old[18];
+        s[48] += beta[19] - old[19];
+        s[54] += beta[20] - old[20];
+        s[61] += beta[21] - old[21];
+        s[59] += beta[22] - old[22];
+        s[58] += beta[23] - old[23];
+        s[65] += beta[24] - old[24];
+        friction[0][0] = beta[25];
+        friction[0][1] = beta[26];
+        friction[1][0] = beta[27];
+        friction[1][1] = beta[28];
+        friction[2][0] = beta[29];
+        friction[2][1] = beta[30];
+        friction[3][0] = beta[31];
+        friction[3][1] = beta[32];
+        friction[4][0] = beta[33];
+        friction[4][1] = beta[34];
+        friction[5][0] = beta[35];
+        friction[5][1] = beta[36];
+        Self::check_structure(&s)?;
+        let mut k = Self::from_standard(&s, &friction);
+        k.base = *beta;
+        Ok(k)
+    }
+    /// The base parameters (see [`BASE_NAMES`]): the inverse of [`Constants::from_base`].
+    pub fn base(&self) -> [f64; BASE] {
+        self.base
+    }
+    fn check_structure(s: &[f64; 66]) -> Result<(), StructureChange> {
+        structure_holds(&[s[59], -s[60]], "ixx6 - iyy6")?;
+        structure_holds(&[s[62]], "ixy6")?;
+        structure_holds(&[s[45]], "hx5")?;
+        structure_holds(&[s[56]], "hx6")?;
+        structure_holds(&[s[57]], "hy6")?;
+        structure_holds(&[s[35], s[47]], "hy4 + hz5")?;
+        structure_holds(&[s[51]], "ixy5")?;
+        structure_holds(&[s[63]], "ixz6")?;
+        structure_holds(&[s[64]], "iyz6")?;
+        structure_holds(&[s[34]], "hx4")?;
+        structure_holds(&[s[40]], "ixy4")?;
+        structure_holds(&[s[52], -s[62]], "ixz5 - ixy6")?;
+        structure_holds(&[s[53]], "iyz5")?;
+        structure_holds(
+            &[s[34], -2.3089355806972987 * s[41], -2.3089355806972987 * s[51]],
+            "hx4 - (10000/4331)*ixz4 - (10000/4331)*ixy5",
+        )?;
+        structure_holds(
+            &[s[35], -2.3089355806972987 * s[42], s[47]],
+            "hy4 - (10000/4331)*iyz4 + hz5",
+        )?;
+        structure_holds(
+            &[s[34], -0.13524317121918722 * s[35], -0.13524317121918722 * s[47]],
+            "hx4 - (203/1501)*hy4 - (203/1501)*hz5",
+        )?;
+        structure_holds(
+            &[s[34], 7.394088669950739 * s[35], 7.394088669950739 * s[47]],
+            "hx4 + (1501/203)*hy4 + (1501/203)*hz5",
+        )?;
+        structure_holds(
+            &[s[34], -7.394088669950739 * s[35], -7.394088669950739 * s[47]],
+            "hx4 - (1501/203)*hy4 - (1501/203)*hz5",
+        )?;
+        structure_holds(
+            &[s[34], 0.13524317121918722 * s[35], 0.13524317121918722 * s[47]],
+            "hx4 + (203/1501)*hy4 + (203/1501)*hz5",
+        )?;
+        structure_holds(&[s[0]], "m1")?;
+        structure_holds(&[s[1]], "hx1")?;
+        structure_holds(&[s[2]], "hy1")?;
+        structure_holds(&[s[3]], "hz1")?;
+        structure_holds(&[s[7]], "ixy1")?;
+        structure_holds(&[s[8]], "ixz1")?;
+        structure_holds(&[s[9]], "iyz1")?;
+        structure_holds(&[s[23]], "hx3")?;
+        structure_holds(&[s[29]], "ixy3")?;
+        structure_holds(&[s[30]], "ixz3")?;
+        structure_holds(&[s[35]], "hy4")?;
+        structure_holds(&[s[41]], "ixz4")?;
+        structure_holds(&[s[42]], "iyz4")?;
+        structure_holds(&[s[46]], "hy5")?;
+        structure_holds(&[s[47]], "hz5")?;
+        structure_holds(&[s[52]], "ixz5")?;
+        Ok(())
+    }
+    fn from_standard(s: &[f64; 66], friction: &[[f64; 2]; DOF]) -> Constants {
         let t0 = s[33] + (s[44] + s[55]);
         let t1 = -0.0203 * t0;
         let t2 = -0.4331 * t0 - s[36];
@@ -779,67 +983,205 @@ impl Constants {
             d14,
             d15,
             d16,
+            viscous: friction.map(|f| f[0]),
+            coulomb: friction.map(|f| f[1]),
+            base: base_parameters(s, friction),
         }
     }
-    /// [`Constants::from_parameters`], after checking that the parameters keep the
-    /// table's structural zeros; otherwise the combination that became non-zero.
-    pub fn try_from_parameters(p: &Parameters) -> Result<Constants, StructureChange> {
-        let s = p.standard();
-        structure_holds(&[s[59], -s[60]], "ixx6 - iyy6")?;
-        structure_holds(&[s[62]], "ixy6")?;
-        structure_holds(&[s[45]], "hx5")?;
-        structure_holds(&[s[56]], "hx6")?;
-        structure_holds(&[s[57]], "hy6")?;
-        structure_holds(&[s[35], s[47]], "hy4 + hz5")?;
-        structure_holds(&[s[51]], "ixy5")?;
-        structure_holds(&[s[63]], "ixz6")?;
-        structure_holds(&[s[64]], "iyz6")?;
-        structure_holds(&[s[34]], "hx4")?;
-        structure_holds(&[s[40]], "ixy4")?;
-        structure_holds(&[s[52], -s[62]], "ixz5 - ixy6")?;
-        structure_holds(&[s[53]], "iyz5")?;
-        structure_holds(
-            &[s[34], -2.3089355806972987 * s[41], -2.3089355806972987 * s[51]],
-            "hx4 - (10000/4331)*ixz4 - (10000/4331)*ixy5",
-        )?;
-        structure_holds(
-            &[s[35], -2.3089355806972987 * s[42], s[47]],
-            "hy4 - (10000/4331)*iyz4 + hz5",
-        )?;
-        structure_holds(
-            &[s[34], -0.13524317121918722 * s[35], -0.13524317121918722 * s[47]],
-            "hx4 - (203/1501)*hy4 - (203/1501)*hz5",
-        )?;
-        structure_holds(
-            &[s[34], 7.394088669950739 * s[35], 7.394088669950739 * s[47]],
-            "hx4 + (1501/203)*hy4 + (1501/203)*hz5",
-        )?;
-        structure_holds(
-            &[s[34], -7.394088669950739 * s[35], -7.394088669950739 * s[47]],
-            "hx4 - (1501/203)*hy4 - (1501/203)*hz5",
-        )?;
-        structure_holds(
-            &[s[34], 0.13524317121918722 * s[35], 0.13524317121918722 * s[47]],
-            "hx4 + (203/1501)*hy4 + (203/1501)*hz5",
-        )?;
-        structure_holds(&[s[0]], "m1")?;
-        structure_holds(&[s[1]], "hx1")?;
-        structure_holds(&[s[2]], "hy1")?;
-        structure_holds(&[s[3]], "hz1")?;
-        structure_holds(&[s[7]], "ixy1")?;
-        structure_holds(&[s[8]], "ixz1")?;
-        structure_holds(&[s[9]], "iyz1")?;
-        structure_holds(&[s[23]], "hx3")?;
-        structure_holds(&[s[29]], "ixy3")?;
-        structure_holds(&[s[30]], "ixz3")?;
-        structure_holds(&[s[35]], "hy4")?;
-        structure_holds(&[s[41]], "ixz4")?;
-        structure_holds(&[s[42]], "iyz4")?;
-        structure_holds(&[s[46]], "hy5")?;
-        structure_holds(&[s[47]], "hz5")?;
-        structure_holds(&[s[52]], "ixz5")?;
-        Ok(Self::from_parameters(p))
+}
+/// The base parameters' names: the leading standard parameter's, with `r` where it
+/// absorbed others (regrouped); friction last (`fv1`, `fc1`, `fv2`, ...).
+#[allow(dead_code)]
+pub const BASE_NAMES: [&str; BASE] = [
+    "izz1r",
+    "izz2r",
+    "ixx2r",
+    "ixy2",
+    "ixz2r",
+    "iyz2",
+    "hx2r",
+    "hy2",
+    "izz3r",
+    "ixx3r",
+    "iyz3",
+    "hy3",
+    "ia3",
+    "izz4r",
+    "ixx4r",
+    "hz4",
+    "ia4",
+    "m4r",
+    "izz5r",
+    "ixx5r",
+    "ia5",
+    "izz6",
+    "ixx6r",
+    "hz6",
+    "ia6",
+    "fv1",
+    "fc1",
+    "fv2",
+    "fc2",
+    "fv3",
+    "fc3",
+    "fv4",
+    "fc4",
+    "fv5",
+    "fc5",
+    "fv6",
+    "fc6",
+];
+/// Each base parameter in the standard parameters (`m2`, `hx2`, `ixx2`, ..., `ia2`
+/// about link 2's frame origin; `fv2`, `fc2` its joint's friction).
+#[allow(dead_code)]
+pub const BASE_FORMULAS: [&str; BASE] = [
+    "izz1 + ia1 + iyy2 + 0.487*hz2 + 0.05929225*m2 + iyy3 + 0.3002*hz3 + 0.20898125*m3",
+    "izz2 + ia2 + 0.18645124*m3",
+    "ixx2 - iyy2 - 0.18645124*m3",
+    "ixy2",
+    "ixz2 - 0.4318*hz3 + 0.04033012*m3",
+    "iyz2",
+    "hx2 + 0.4318*m3",
+    "hy2",
+    "izz3 + iyy4",
+    "ixx3 - iyy3 + iyy4",
+    "iyz3",
+    "hy3",
+    "ia3",
+    "izz4 + iyy5",
+    "ixx4 - iyy4 + iyy5",
+    "hz4",
+    "ia4",
+    "m4 + m5 + m6",
+    "izz5 + iyy6",
+    "ixx5 - iyy5 + iyy6",
+    "ia5",
+    "izz6",
+    "ixx6 - iyy6",
+    "hz6",
+    "ia6",
+    "fv1",
+    "fc1",
+    "fv2",
+    "fc2",
+    "fv3",
+    "fc3",
+    "fv4",
+    "fc4",
+    "fv5",
+    "fc5",
+    "fv6",
+    "fc6",
+];
+/// The same as `(index, coefficient)` pairs, index `11 * link + parameter` (in the order
+/// `m, hx, hy, hz, ixx, iyy, izz, ixy, ixz, iyz, ia`), then `11 * DOF + 2 * joint` for
+/// `fv` and `+ 1` for `fc` (links and joints from 0): the rows of the map `beta = P theta`.
+#[allow(dead_code)]
+pub const BASE_TERMS: [&[(usize, f64)]; BASE] = [
+    &[
+        (6, 1.0),
+        (10, 1.0),
+        (16, 1.0),
+        (14, 0.487),
+        (11, 0.05929225),
+        (27, 1.0),
+        (25, 0.3002),
+        (22, 0.20898125),
+    ],
+    &[(17, 1.0), (21, 1.0), (22, 0.18645124)],
+    &[(15, 1.0), (16, -1.0), (22, -0.18645124)],
+    &[(18, 1.0)],
+    &[(19, 1.0), (25, -0.4318), (22, 0.04033012)],
+    &[(20, 1.0)],
+    &[(12, 1.0), (22, 0.4318)],
+    &[(13, 1.0)],
+    &[(28, 1.0), (38, 1.0)],
+    &[(26, 1.0), (27, -1.0), (38, 1.0)],
+    &[(31, 1.0)],
+    &[(24, 1.0)],
+    &[(32, 1.0)],
+    &[(39, 1.0), (49, 1.0)],
+    &[(37, 1.0), (38, -1.0), (49, 1.0)],
+    &[(36, 1.0)],
+    &[(43, 1.0)],
+    &[(33, 1.0), (44, 1.0), (55, 1.0)],
+    &[(50, 1.0), (60, 1.0)],
+    &[(48, 1.0), (49, -1.0), (60, 1.0)],
+    &[(54, 1.0)],
+    &[(61, 1.0)],
+    &[(59, 1.0), (60, -1.0)],
+    &[(58, 1.0)],
+    &[(65, 1.0)],
+    &[(66, 1.0)],
+    &[(67, 1.0)],
+    &[(68, 1.0)],
+    &[(69, 1.0)],
+    &[(70, 1.0)],
+    &[(71, 1.0)],
+    &[(72, 1.0)],
+    &[(73, 1.0)],
+    &[(74, 1.0)],
+    &[(75, 1.0)],
+    &[(76, 1.0)],
+    &[(77, 1.0)],
+];
+/// `beta` from the standard parameters and the friction coefficients.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+fn base_parameters(s: &[f64; 66], friction: &[[f64; 2]; DOF]) -> [f64; BASE] {
+    [
+        s[6] + s[10] + s[16] + 0.487 * s[14] + 0.05929225 * s[11] + s[27]
+            + 0.3002 * s[25] + 0.20898125 * s[22],
+        s[17] + s[21] + 0.18645124 * s[22],
+        s[15] + -1.0 * s[16] + -0.18645124 * s[22],
+        s[18],
+        s[19] + -0.4318 * s[25] + 0.04033012 * s[22],
+        s[20],
+        s[12] + 0.4318 * s[22],
+        s[13],
+        s[28] + s[38],
+        s[26] + -1.0 * s[27] + s[38],
+        s[31],
+        s[24],
+        s[32],
+        s[39] + s[49],
+        s[37] + -1.0 * s[38] + s[49],
+        s[36],
+        s[43],
+        s[33] + s[44] + s[55],
+        s[50] + s[60],
+        s[48] + -1.0 * s[49] + s[60],
+        s[54],
+        s[61],
+        s[59] + -1.0 * s[60],
+        s[58],
+        s[65],
+        friction[0][0],
+        friction[0][1],
+        friction[1][0],
+        friction[1][1],
+        friction[2][0],
+        friction[2][1],
+        friction[3][0],
+        friction[3][1],
+        friction[4][0],
+        friction[4][1],
+        friction[5][0],
+        friction[5][1],
+    ]
+}
+/// The joint friction torques `fv qd + fc sign(qd)` (`sign(0) = 0`): what the joints lose
+/// on top of the rigid-body dynamics, so that the motors supply
+/// `tau = A qdd + b + g + friction(k, qd)`. 2 multiplications and 1 addition per joint.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
+    let mut f = [0.0; DOF];
+    for i in 0..DOF {
+        let v = qd[i];
+        let sign = if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+        f[i] = k.viscous[i] * v + k.coulomb[i] * sign;
     }
+    f
 }
 /// The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.
 ///
@@ -4250,6 +4592,616 @@ pub fn forward_dynamics_derivatives(
             ],
         ],
     }
+}
+/// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
+///
+/// Generated: 660 multiplications, 536 additions, 10 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn regressor(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+) -> [[f64; BASE]; DOF] {
+    let (s2, c2) = libm::sincos(q[1]);
+    let (s3, c3) = libm::sincos(q[2]);
+    let (s4, c4) = libm::sincos(q[3]);
+    let (s5, c5) = libm::sincos(q[4]);
+    let (s6, c6) = libm::sincos(q[5]);
+    let t0 = s2 * 9.81;
+    let t1 = c2 * 9.81;
+    let t2 = c3 * t0 + s3 * t1;
+    let t3 = s6 * s6;
+    let t4 = c6 * s6;
+    let t5 = s5 * s5;
+    let t6 = c5 * s5;
+    let t7 = s4 * s4;
+    let t8 = c4 * s4;
+    let t9 = s3 * s3;
+    let t10 = c3 * s3;
+    let t11 = t10 + t10;
+    let t12 = 1.0 - (t9 + t9);
+    let t13 = s2 * s2;
+    let t14 = c2 * s2;
+    let t15 = t14 + t14;
+    let t16 = 0.2435 * (qd[0] * qd[0]);
+    let t17 = qd[0] * s2;
+    let t18 = qd[0] * c2;
+    let t19 = qd[1] * t18;
+    let t20 = qd[1] * t17;
+    let t21 = t17 * t17;
+    let t22 = t18 * t18;
+    let t23 = qd[1] * qd[1];
+    let t24 = t17 * t18;
+    let t25 = t22 + t23;
+    let t26 = t20 + t20;
+    let t27 = 0.4318 * t25;
+    let t28 = 0.4318 * t24;
+    let t29 = t16 + (0.4318 * t26 + -0.0934 * (t21 + t22));
+    let t30 = s3 * t17;
+    let t31 = c3 * t18;
+    let t32 = c3 * t17 + s3 * t18;
+    let t33 = t30 - t31;
+    let t34 = s3 * t20 - c3 * t19 + qd[2] * t33;
+    let t35 = s3 * t19 + c3 * t20 + qd[2] * t32;
+    let t36 = qd[1] + qd[2];
+    let t37 = c3 * t27;
+    let t38 = s3 * t28;
+    let t39 = t38 - t37;
+    let t40 = s3 * t27 + c3 * t28;
+    let t41 = t32 * t32;
+    let t42 = t33 * t33;
+    let t43 = t36 * t36;
+    let t44 = t32 * t33;
+    let t45 = t32 * t36;
+    let t46 = t33 * t36;
+    let t47 = t41 + t43;
+    let t48 = t35 + t45;
+    let t49 = t34 + t46;
+    let t50 = -0.0203 * (t42 + t43) + -0.4331 * t44;
+    let t51 = -0.0203 * t44 + -0.4331 * t47;
+    let t52 = -0.4331 * t49 - -0.0203 * t48;
+    let t53 = t39 - t50;
+    let t54 = t52 - t29;
+    let t55 = s4 * t36 - c4 * t32;
+    let t56 = s4 * t32 + c4 * t36;
+    let t57 = c4 * t34 + qd[3] * t56;
+    let t58 = s4 * t34 + qd[3] * t55;
+    let t59 = qd[3] + (t31 - t30);
+    let t60 = t55 * t56;
+    let t61 = t55 * t59;
+    let t62 = t56 * t59;
+    let t63 = c5 * t55 - s5 * t59;
+    let t64 = s5 * t55 + c5 * t59;
+    let t65 = c5 * t35 - s5 * t57;
+    let t66 = qd[4] * t63;
+    let t67 = c5 * t57 + s5 * t35 - qd[4] * t64;
+    let t68 = t65 - t66;
+    let t69 = qd[4] + t56;
+    let t70 = c5 * (c4 * t53 + s4 * t54) + s5 * (t40 - t51);
+    let t71 = t63 * t64;
+    let t72 = t63 * t69;
+    let t73 = t64 * t69;
+    let t74 = t63 * t63 + t69 * t69;
+    let t75 = t58 - t71;
+    let t76 = t67 - t73;
+    let t77 = c6 * t63 + s6 * t69;
+    let t78 = c6 * t69 - s6 * t63;
+    let t79 = c6 * t67 - s6 * t58 + qd[5] * t78;
+    let t80 = qd[5] + t64;
+    let t81 = t77 * t78;
+    let t82 = t77 * t80;
+    let t83 = t78 * t80;
+    let t84 = t41 - t42;
+    let t85 = t42 - t43;
+    let t86 = t23 - t21;
+    let t87 = s2 * s3;
+    let t88 = c2 * c3;
+    let t89 = t87 - t88;
+    let t90 = s4 * c5;
+    let t91 = s4 * s5;
+    let t92 = c4 * c5;
+    let t93 = c4 * s5;
+    let t94 = 1.0 - t7;
+    let t95 = 1.0 - t5;
+    let t96 = 1.0 - t3;
+    let t97 = t37 - t38;
+    let t98 = s2 * t19;
+    let t99 = c2 * t20;
+    let t100 = s2 * t24;
+    let t101 = c2 * t24;
+    let t102 = s2 * 0.2435;
+    let t103 = c2 * 0.2435;
+    let t104 = s3 * t45;
+    let t105 = c3 * t45;
+    let t106 = qdd[1] + qdd[2];
+    let t107 = 1.0 - t9;
+    let t108 = t10 * t15;
+    let t109 = s3 * t44;
+    let t110 = c3 * t44;
+    let t111 = t89 * qdd[0];
+    let t112 = t35 - t45 + t111;
+    let t113 = s3 * 0.4318;
+    let t114 = s2 * (s3 * -0.0934);
+    let t115 = c2 * (c3 * -0.0934);
+    let t116 = 0.2435 * (t88 - t87) - (t114 - t115);
+    let t117 = s3 * 0.8636;
+    let t118 = c3 * 0.4318;
+    let t119 = 9.81 * (s2 * c3 + c2 * s3);
+    let t120 = s3 * t47;
+    let t121 = t120 - t110;
+    let t122 = t109 + c3 * t47;
+    let t123 = -0.0934 * t122;
+    let t124 = 0.4318 * t49;
+    let t125 = 0.4318 * t122;
+    let t126 = s2 * t122;
+    let t127 = qdd[0] * t116;
+    let t128 = s4 * t61;
+    let t129 = c4 * t61;
+    let t130 = c4 * t62 + t128;
+    let t131 = s4 * t62 - t129;
+    let t132 = t9 * t94;
+    let t133 = s2 * (c3 * t8) + c2 * (s3 * t8);
+    let t134 = c4 * t57 - t128;
+    let t135 = qdd[1] * t133;
+    let t136 = qdd[2] * t133;
+    let t137 = qdd[0] * t133;
+    let t138 = t129 + s4 * t57 + (t7 * qdd[1] - t137 + t7 * qdd[2]);
+    let t139 = t9 * 0.8662 + -0.0203 * t11;
+    let t140 = t113 + 0.8662;
+    let t141 = 0.2435 * t89 - (t115 - t114);
+    let t142 = t117 + t139;
+    let t143 = t29 + t34 * 0.8662 + t46 * 0.8662 - t48 * 0.0203;
+    let t144 = t49 * 0.0203;
+    let t145 = t39 + t44 * 0.8662 - t84 * 0.0203;
+    let t146 = t110 - t120;
+    let t147 = qdd[0] * t141;
+    let t148 = t9 * 0.18716351999999997 + t11 * -0.00879193;
+    let t149 = c3 * -0.0203 - s3 * -0.4331;
+    let t150 = s3 * -0.0203 + c3 * -0.4331;
+    let t151 = -0.0934 * t149;
+    let t152 = 0.18798769999999998 + 0.4318 * t149;
+    let t153 = c2 * t150;
+    let t154 = c2 * (-0.0934 * t150);
+    let t155 = s2 * t151 + t154 + 0.2435 * (t153 + s2 * t149);
+    let t156 = 0.8636 * t149;
+    let t157 = t148 + t156;
+    let t158 = 0.4318 + t149;
+    let t159 = 0.2435 * (t153 + s2 * t158) - (s2 * (0.04033012 - t151) - t154);
+    let t160 = t34 * 0.18716351999999997 - -0.4331 * t29 + t46 * 0.18798769999999998
+        - t48 * 0.00879193;
+    let t161 = -0.0203 * t29 - t45 * 0.18716351999999997 + t45 * 0.18798769999999998
+        - t49 * 0.00879193;
+    let t162 = -0.0203 * t40 - -0.4331 * t39 + t44 * 0.18716351999999997
+        - t84 * 0.00879193;
+    let t163 = s3 * t51 - c3 * t50;
+    let t164 = s3 * t50 + c3 * t51;
+    let t165 = s2 * (c3 * s4) + c2 * (s3 * s4);
+    let t166 = t7 * t9;
+    let t167 = s5 * t72;
+    let t168 = c5 * t72;
+    let t169 = t167 - c5 * t73;
+    let t170 = s5 * t73 + t168;
+    let t171 = c4 * t169 + s4 * t58;
+    let t172 = s4 * t169 - c4 * t58 + (t137 + t94 * qdd[1] + t94 * qdd[2] + c4 * qdd[4]);
+    let t173 = t7 * t95;
+    let t174 = t95 - t173;
+    let t175 = t8 * t95;
+    let t176 = c4 * t6;
+    let t177 = s4 * t6;
+    let t178 = c3 * t176;
+    let t179 = s3 * t176;
+    let t180 = s2 * (s3 * t5 - t178) - c2 * (t179 + c3 * t5);
+    let t181 = t174 - t5;
+    let t182 = t11 * t176;
+    let t183 = t9 * t181 + t182;
+    let t184 = t5 + t183;
+    let t185 = t12 * t176;
+    let t186 = s3 * t177;
+    let t187 = c3 * t177;
+    let t188 = s2 * (c3 * t175 - t186) + c2 * (s3 * t175 + t187);
+    let t189 = c5 * t67 - t167;
+    let t190 = t168 + s5 * t67;
+    let t191 = c4 * t189 - s4 * t71;
+    let t192 = qdd[3] * t177;
+    let t193 = s4 * t189 + c4 * t71
+        + (qdd[1] * t173 - qdd[0] * t188 + qdd[2] * t173 - t192);
+    let t194 = qdd[1] * t177;
+    let t195 = qdd[2] * t177;
+    let t196 = s2 * (t178 + s3 * t95) + c2 * (t179 - c3 * t95);
+    let t197 = c3 * t93 + s3 * c5;
+    let t198 = s3 * t93 - c3 * c5;
+    let t199 = s2 * t197 + c2 * t198;
+    let t200 = t5 * t7;
+    let t201 = t5 - t200;
+    let t202 = t5 * t8;
+    let t203 = t201 - t95;
+    let t204 = t9 * t203 - t182;
+    let t205 = t95 + t204;
+    let t206 = s2 * (t186 + c3 * t202) + c2 * (s3 * t202 - t187);
+    let t207 = s6 * t82;
+    let t208 = c6 * t82;
+    let t209 = c6 * t83 + t207;
+    let t210 = s6 * t83 - t208;
+    let t211 = c5 * t209 - s5 * t68;
+    let t212 = s5 * t209 + c5 * t68;
+    let t213 = c4 * t211 - s4 * t210;
+    let t214 = s4 * t211 + c4 * t210
+        + (t192 + (qdd[1] * t200 - qdd[0] * t206 + qdd[2] * t200) + t91 * qdd[5]);
+    let t215 = t5 * t96;
+    let t216 = t96 - t215;
+    let t217 = t6 * t96;
+    let t218 = c5 * t4;
+    let t219 = s5 * t4;
+    let t220 = c4 * t218 - s4 * t3;
+    let t221 = s4 * t218 + c4 * t3;
+    let t222 = s2 * (c3 * t220 - s3 * t219) + c2 * (s3 * t220 + c3 * t219);
+    let t223 = t216 - t3;
+    let t224 = t7 * t223 + (t8 + t8) * t218;
+    let t225 = t216 - t224;
+    let t226 = t3 + t224;
+    let t227 = t8 * t223 + (1.0 - (t7 + t7)) * t218;
+    let t228 = c4 * t217;
+    let t229 = s4 * t219;
+    let t230 = t229 - t228;
+    let t231 = s4 * t217 + c4 * t219;
+    let t232 = s2 * (c3 * t230 + s3 * t215) + c2 * (s3 * t230 - c3 * t215);
+    let t233 = t228 - t229;
+    let t234 = t225 - t215;
+    let t235 = t9 * t234 + t11 * t233;
+    let t236 = t215 + t235;
+    let t237 = s2 * (c3 * t227 - s3 * t231) + c2 * (s3 * t227 + c3 * t231);
+    let t238 = c6 * t79 - t207;
+    let t239 = t208 + s6 * t79;
+    let t240 = c5 * t238 - s5 * t81;
+    let t241 = s5 * t238 + c5 * t81;
+    let t242 = c4 * t240 - s4 * t239;
+    let t243 = s4 * t240 + c4 * t239
+        + (qdd[1] * t226 - qdd[0] * t237 + qdd[2] * t226 - qdd[3] * t231
+            + qdd[4] * t221);
+    let t244 = -0.4331 * t90;
+    let t245 = -0.0203 * t90;
+    let t246 = -0.0203 * s5 - -0.4331 * t92;
+    let t247 = c3 * t92 - s3 * s5;
+    let t248 = s3 * t92 + c3 * s5;
+    let t249 = t246 + 0.4318 * t248;
+    let t250 = s2 * (c3 * t244 + s3 * t245 - -0.0934 * t248)
+        + c2 * (s3 * t244 - c3 * t245 + (-0.0934 * t247 - 0.4318 * t90))
+        + 0.2435 * (c2 * t247 - s2 * t248);
+    let t251 = -0.4331 * t93;
+    let t252 = -0.0203 * t93;
+    let t253 = -0.4331 * t91;
+    let t254 = c3 * t91;
+    let t255 = s3 * t91;
+    let t256 = t253 - 0.4318 * t255;
+    let t257 = s2 * (c3 * t251 + s3 * t252 + -0.0934 * t255)
+        + c2 * (s3 * t251 - c3 * t252 - (-0.0934 * t254 + 0.4318 * t93))
+        + 0.2435 * (s2 * t255 - c2 * t254);
+    let t258 = -0.0406 * t93;
+    let t259 = c5 * -0.8662;
+    let t260 = t258 - t259;
+    let t261 = -0.0203 * c5 - t251;
+    let t262 = -0.0203 * t91;
+    let t263 = t258 + t259;
+    let t264 = t11 * t261 - t9 * t263;
+    let t265 = s3 * t253 - c3 * t262;
+    let t266 = -0.0934 * t197;
+    let t267 = t260 + 0.4318 * t197;
+    let t268 = c2 * (s3 * t262 + c3 * t253 + -0.0934 * t198);
+    let t269 = 0.2435 * t199;
+    let t270 = t269 - (s2 * (t265 - t266) - t268);
+    let t271 = 0.8636 * t197;
+    let t272 = -0.1868 * t91;
+    let t273 = t258 + t264 + (t271 + t272);
+    let t274 = t269 - (s2 * (t265 - (t266 + 0.4318 * t91)) - t268);
+    let t275 = s4 * t53 - c4 * t54;
+    let t276 = c5 * t75 + s5 * t74;
+    let t277 = c5 * t74 - s5 * t75;
+    let t278 = c5 * t275;
+    let t279 = s5 * t275;
+    let t280 = s4 * t76 - c4 * t276;
+    let t281 = s4 * t276 + c4 * t76;
+    let t282 = c4 * t278 - s4 * t70 - -0.4331 * t281;
+    let t283 = t279 + -0.0203 * t281;
+    let t284 = s4 * t278 + c4 * t70 + (-0.0203 * t277 - -0.4331 * t280);
+    let t285 = c3 * t280 - s3 * t277;
+    let t286 = s3 * t280 + c3 * t277;
+    [
+        [
+            qdd[0],
+            t98 - t99,
+            t98 + t99 + t13 * qdd[0],
+            t15 * qdd[0] - (s2 * t26 - c2 * (t19 + t19)),
+            -(t100 + c2 * t86 + s2 * qdd[1]),
+            -(s2 * (t22 - t23) - t101 + c2 * qdd[1]),
+            qdd[1] * t102 - (c2 * t16 - 0.2435 * (t100 + c2 * t25)),
+            qdd[1] * t103 - (0.2435 * (t101 + s2 * (t21 + t23)) - s2 * t16),
+            -(s2 * (c3 * t46 - t104) + c2 * (s3 * t46 + t105)),
+            qdd[0] * (t9 + (t13 * (t107 - t9) + t108))
+                - (s2 * (t104 + c3 * t34) + c2 * (s3 * t34 - t105)),
+            t89 * qdd[1] + t89 * qdd[2]
+                - (s2 * (c3 * t85 - t109) + c2 * (s3 * t85 + t110)),
+            qdd[0] * (t13 * t117 - t15 * t118 - t117) + qdd[1] * t116 + qdd[2] * t116
+                - (s2 * (t123 - c3 * t29) + c2 * (-0.0934 * t121 - t124 - s3 * t29)
+                    + 0.2435 * (c2 * t121 + t126)),
+            0.0,
+            qdd[0] * (t107 + (t13 * (t9 - t107) - t108)) - t89 * qdd[3]
+                - (s2 * (c3 * t130 - s3 * t35) + c2 * (s3 * t130 + c3 * t35)),
+            qdd[0] * (t132 + (t13 * (t94 - t132 - t132) + t15 * (t10 * t94))) - t135
+                - t136 - (s2 * (c3 * t134 - s3 * t60) + c2 * (s3 * t134 + c3 * t60)),
+            qdd[0]
+                * (t142
+                    + (t13 * (0.8662 - t139 - t142)
+                        + t15 * (t118 + (t10 * 0.8662 + -0.0203 * t12)))) + qdd[1] * t141
+                + qdd[2] * t141
+                - (s2 * (c3 * t143 + s3 * t144 - t123)
+                    + c2 * (s3 * t143 - c3 * t144 + (t124 + -0.0934 * t146))
+                    + 0.2435 * (c2 * t146 - t126)),
+            0.0,
+            qdd[0]
+                * (0.20939334
+                    + (t157
+                        + (t13
+                            * (-0.18645124000000002 + (0.18716351999999997 - t148)
+                                - t157)
+                            + t15
+                                * (t10 * 0.18716351999999997 + t12 * -0.00879193
+                                    - 0.4318 * t150)))) + qdd[1] * t159 + qdd[2] * t155
+                - (s2
+                    * (t24 * 0.04033012
+                        - (t19 * -0.18645124000000002 + t19 * 0.18645124000000002)
+                        + (c3 * t160 - s3 * t161 + -0.0934 * t164))
+                    + c2
+                        * (0.4318 * t16 - t20 * -0.18645124000000002
+                            + t20 * 0.18645124000000002 + t86 * 0.04033012
+                            + (s3 * t160 + c3 * t161 + (-0.0934 * t163 - 0.4318 * t52)))
+                    + 0.2435 * (c2 * (t163 - t27) - s2 * (t28 - t164))),
+            t136
+                + (t135
+                    + qdd[0] * (t166 + (t13 * (t7 - t166 - t166) + t15 * (t7 * t10))))
+                + qdd[4] * t165
+                - (s2 * (c3 * t171 + s3 * t170) + c2 * (s3 * t171 - c3 * t170)),
+            qdd[0] * (t184 + (t13 * (t174 - t183 - t184) + t15 * (t10 * t181 + t185)))
+                - qdd[1] * t188 - qdd[2] * t188 - qdd[3] * t180
+                - (s2 * (c3 * t191 - s3 * t190) + c2 * (s3 * t191 + c3 * t190)),
+            0.0,
+            qdd[0] * (t205 + (t13 * (t201 - t204 - t205) + t15 * (t10 * t203 - t185)))
+                - qdd[1] * t206 - qdd[2] * t206 - qdd[3] * t196 - qdd[5] * t199
+                - (s2 * (c3 * t213 - s3 * t212) + c2 * (s3 * t213 + c3 * t212)),
+            qdd[0]
+                * (t236 + (t13 * (t225 - t235 - t236) + t15 * (t10 * t234 + t12 * t233)))
+                - qdd[1] * t237 - qdd[2] * t237 - qdd[3] * t232 - qdd[4] * t222
+                - (s2 * (c3 * t242 - s3 * t241) + c2 * (s3 * t242 + c3 * t241)),
+            qdd[0]
+                * (t273
+                    + (t13 * (t272 - (t259 + t264) - t273)
+                        + t15 * (t12 * t261 - t10 * t263 - 0.4318 * t198)) + 0.487 * t91)
+                + qdd[1] * t274 + qdd[2] * t270 - qdd[3] * t257 - qdd[4] * t250
+                - (s2 * (c3 * t282 - s3 * t283 - -0.0934 * t286)
+                    + c2 * (s3 * t282 + c3 * t283 + (-0.0934 * t285 + 0.4318 * t281))
+                    + 0.2435 * (c2 * t285 - s2 * t286)),
+            0.0,
+            qd[0],
+            if qd[0] > 0.0 { 1.0 } else if qd[0] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            qdd[1],
+            -t24,
+            t21 - t22,
+            -(s2 * qdd[0]),
+            -(c2 * qdd[0]),
+            qdd[0] * t102 - t1,
+            t0 + qdd[0] * t103,
+            t106,
+            t44,
+            t112,
+            t127 - qdd[1] * t117 - qdd[2] * t113 + (t119 + (t97 - t125)),
+            0.0,
+            t131,
+            t138,
+            t147 + qdd[1] * (t117 + 0.8662) + qdd[2] * t140 + (t125 + t145 - t119),
+            0.0,
+            qdd[0] * t159 + qdd[1] * (0.18645124000000002 + (0.18798769999999998 + t156))
+                + qdd[2] * t152
+                + (t162 - 0.4318 * t164 - t24 * -0.18645124000000002
+                    - 9.81 * (c2 * t158 - s2 * t150)),
+            t172,
+            t193,
+            0.0,
+            t214,
+            t243,
+            qdd[0] * t274 + qdd[1] * (t260 + t271) + qdd[2] * t267 + qdd[3] * t256
+                + qdd[4] * t249
+                + (t284 + 0.4318 * t286 - 9.81 * (c2 * t197 - s2 * t198)),
+            0.0,
+            0.0,
+            0.0,
+            qd[1],
+            if qd[1] > 0.0 { 1.0 } else if qd[1] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            t106,
+            t44,
+            t112,
+            t127 - qdd[1] * t113 + (t2 + t97),
+            qdd[2],
+            t131,
+            t138,
+            t147 + qdd[1] * t140 + qdd[2] * 0.8662 + (t145 - t2),
+            0.0,
+            qdd[0] * t155 + qdd[1] * t152 + qdd[2] * 0.18798769999999998
+                + (t0 * t150 - t1 * t149 + t162),
+            t172,
+            t193,
+            0.0,
+            t214,
+            t243,
+            qdd[0] * t270 + qdd[1] * t267 + qdd[2] * t260 + qdd[3] * t253 + qdd[4] * t246
+                + (t0 * t198 - t1 * t197 + t284),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd[2],
+            if qd[2] > 0.0 { 1.0 } else if qd[2] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qdd[3] - t111 - t35,
+            -t60,
+            0.0,
+            qdd[3],
+            0.0,
+            t170,
+            t5 * qdd[3] - (qdd[0] * t180 + t194 + t195) - t190,
+            0.0,
+            t195 + (t194 - qdd[0] * t196) + t95 * qdd[3] + c5 * qdd[5] - t212,
+            qdd[3] * t215 - (qdd[0] * t232 + qdd[1] * t231 + qdd[2] * t231)
+                - qdd[4] * t219 - t241,
+            qdd[1] * t256 - qdd[0] * t257 + qdd[2] * t253 + (t2 * t91 - t279),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd[3],
+            if qd[3] > 0.0 { 1.0 } else if qd[3] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qdd[4] + (qdd[0] * t165 + c4 * qdd[1] + c4 * qdd[2]) - t58,
+            t71,
+            qdd[4],
+            t210,
+            t239
+                + (qdd[1] * t221 - qdd[0] * t222 + qdd[2] * t221 - qdd[3] * t219
+                    + t3 * qdd[4]),
+            qdd[1] * t249 - qdd[0] * t250 + qdd[2] * t246
+                + (t70 - (c5 * (c4 * t2) + s5 * (c3 * t1 - s3 * t0))),
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd[4],
+            if qd[4] > 0.0 { 1.0 } else if qd[4] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            t66 - t65
+                + (qdd[5] + (t91 * qdd[1] - qdd[0] * t199 + t91 * qdd[2] + c5 * qdd[3])),
+            -t81,
+            0.0,
+            qdd[5],
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd[5],
+            if qd[5] > 0.0 { 1.0 } else if qd[5] < 0.0 { -1.0 } else { 0.0 },
+        ],
+    ]
 }
 /// The end-effector pose (tool included) in the base frame.
 ///

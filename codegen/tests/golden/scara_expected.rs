@@ -10,6 +10,10 @@ pub const DOF: usize = 4;
 /// Number of joint pairs j < k: the columns of the Coriolis matrix B.
 #[allow(dead_code)]
 pub const PAIRS: usize = 6;
+/// Number of base parameters: the minimal identifiable set, friction included (the
+/// columns of [`regressor`]).
+#[allow(dead_code)]
+pub const BASE: usize = 17;
 /// A(q), b(q, qd) and g(q) of one call to [`dynamics`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(dead_code)]
@@ -113,6 +117,10 @@ pub struct LinkParameters {
     pub rotor_inertia: f64,
     /// Gear ratio G (1 when the table gives none).
     pub gear_ratio: f64,
+    /// The joint's viscous friction `fv`: N m s/rad (N s/m for a prismatic joint).
+    pub viscous_friction: f64,
+    /// The joint's Coulomb friction `fc`: N m (N for a prismatic joint).
+    pub coulomb_friction: f64,
 }
 /// The inertial parameters of every link.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +140,8 @@ impl Parameters {
                 inertia: [0.03, 0.16, 0.15, 0.0, 0.004, 0.0],
                 rotor_inertia: 0.0,
                 gear_ratio: 1.0,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 5.5,
@@ -139,6 +149,8 @@ impl Parameters {
                 inertia: [0.02, 0.08, 0.075, -0.002, 0.0, 0.0],
                 rotor_inertia: 0.0,
                 gear_ratio: 1.0,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 1.2,
@@ -146,6 +158,8 @@ impl Parameters {
                 inertia: [0.01, 0.01, 0.0006, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.0,
                 gear_ratio: 1.0,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
             LinkParameters {
                 mass: 0.4,
@@ -153,6 +167,8 @@ impl Parameters {
                 inertia: [0.0004, 0.0004, 0.0003, 0.0, 0.0, 0.0],
                 rotor_inertia: 0.0,
                 gear_ratio: 1.0,
+                viscous_friction: 0.0,
+                coulomb_friction: 0.0,
             },
         ],
     };
@@ -214,10 +230,24 @@ impl Parameters {
         s[43] = l.gear_ratio * l.gear_ratio * l.rotor_inertia;
         s
     }
+    /// Each joint's `[fv, fc]`.
+    pub fn friction(&self) -> [[f64; 2]; DOF] {
+        let mut f = [[0.0; 2]; DOF];
+        for (f, l) in f.iter_mut().zip(&self.links) {
+            *f = [l.viscous_friction, l.coulomb_friction];
+        }
+        f
+    }
+    /// The base parameters `beta` of these parameters (see [`BASE_FORMULAS`]): what
+    /// [`regressor`] multiplies.
+    pub fn base(&self) -> [f64; BASE] {
+        base_parameters(&self.standard(), &self.friction())
+    }
 }
-/// The combined inertia constants (Armstrong, Khatib & Burdick 1986) and the standard
-/// parameters the fused functions use. Constants that are exactly zero for the table
-/// were removed at generation time, with the terms they multiplied.
+/// The combined inertia constants (Armstrong, Khatib & Burdick 1986), the standard
+/// parameters the fused functions use, the joints' friction and the base parameters.
+/// Constants that are exactly zero for the table were removed at generation time, with
+/// the terms they multiplied.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(dead_code)]
 pub struct Constants {
@@ -255,36 +285,49 @@ pub struct Constants {
     pub k5_1: f64,
     /// `9.81 * k8`: a scaled use, folded so it costs no multiplication.
     pub k8_1: f64,
+    /// Standard parameter `ia1` (fused functions).
+    pub ia1: f64,
     /// Standard parameter `hy2` (fused functions).
     pub hy2: f64,
-    /// Standard parameter `izz4` (fused functions).
-    pub izz4: f64,
     /// `hx2 + m2*0.375`: computed once per parameter set for the fused functions.
     pub d0: f64,
     /// `m3 + m4`: computed once per parameter set for the fused functions.
     pub d1: f64,
     /// `izz1 + 0.425*(hx1 + hx1 + m1*0.425) + 0.425*m2*0.425`: computed once per parameter set for the fused functions.
     pub d2: f64,
-    /// `-izz4`: computed once per parameter set for the fused functions.
+    /// `izz4 + ia4`: computed once per parameter set for the fused functions.
     pub d3: f64,
-    /// `-9.81*(m3 + m4)`: computed once per parameter set for the fused functions.
+    /// `-izz4`: computed once per parameter set for the fused functions.
     pub d4: f64,
-    /// `0.425*(m3 + m4)`: computed once per parameter set for the fused functions.
+    /// `ia3 + m3 + m4`: computed once per parameter set for the fused functions.
     pub d5: f64,
-    /// `izz3 + izz2 + 0.375*(hx2 + hx2 + m2*0.375) + izz4 + 0.375*0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
+    /// `-9.81*(m3 + m4)`: computed once per parameter set for the fused functions.
     pub d6: f64,
-    /// `hx2 + m2*0.375 + 0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
+    /// `0.425*(m3 + m4)`: computed once per parameter set for the fused functions.
     pub d7: f64,
-    /// `1/(m3 + m4)`: computed once per parameter set for the fused functions.
+    /// `izz3 + izz2 + 0.375*(hx2 + hx2 + m2*0.375) + izz4 + 0.375*0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
     pub d8: f64,
-    /// `1/izz4`: computed once per parameter set for the fused functions.
+    /// `hx2 + m2*0.375 + 0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
     pub d9: f64,
-    /// `izz4*1/izz4`: computed once per parameter set for the fused functions.
+    /// `ia2 + izz3 + izz2 + 0.375*(hx2 + hx2 + m2*0.375) + izz4 + 0.375*0.375*(m3 + m4)`: computed once per parameter set for the fused functions.
     pub d10: f64,
-    /// `izz4*izz4*1/izz4`: computed once per parameter set for the fused functions.
+    /// `1/(ia3 + m3 + m4)`: computed once per parameter set for the fused functions.
     pub d11: f64,
-    /// `1/(izz3 + izz2 + 0.375*(hx2 + hx2 + m2*0.375) + izz4 + 0.375*0.375*(m3 + m4) - izz4*izz4*1/izz4)`: computed once per parameter set for the fused functions.
+    /// `1/(izz4 + ia4)`: computed once per parameter set for the fused functions.
     pub d12: f64,
+    /// `izz4*1/(izz4 + ia4)`: computed once per parameter set for the fused functions.
+    pub d13: f64,
+    /// `izz4*izz4*1/(izz4 + ia4)`: computed once per parameter set for the fused functions.
+    pub d14: f64,
+    /// `1/(ia2 + izz3 + izz2 + 0.375*(hx2 + hx2 + m2*0.375) + izz4 + 0.375*0.375*(m3 + m4) - izz4*izz4*1/(izz4 + ia4))`: computed once per parameter set for the fused functions.
+    pub d15: f64,
+    /// Each joint's viscous friction `fv` (see [`friction`]).
+    pub viscous: [f64; DOF],
+    /// Each joint's Coulomb friction `fc` (see [`friction`]).
+    pub coulomb: [f64; DOF],
+    /// The base parameters these constants were computed from ([`Constants::base`]);
+    /// editing another field by hand does not update them.
+    pub base: [f64; BASE],
 }
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 impl Constants {
@@ -307,35 +350,124 @@ impl Constants {
         k2_2: 0.023375,
         k5_1: 0.46988749999999996,
         k8_1: 15.696000000000002,
+        ia1: 0.0,
         hy2: 0.055,
-        izz4: 0.0003,
         d0: 0.9624999999999999,
         d1: 1.6,
         d2: 1.5216625,
-        d3: -0.0003,
-        d4: -15.696000000000002,
-        d5: 0.68,
-        d6: 0.4698875,
-        d7: 1.5625,
-        d8: 0.625,
-        d9: 3333.3333333333335,
-        d10: 1.0,
-        d11: 0.0003,
-        d12: 2.129528575611574,
+        d3: 0.0003,
+        d4: -0.0003,
+        d5: 1.6,
+        d6: -15.696000000000002,
+        d7: 0.68,
+        d8: 0.4698875,
+        d9: 1.5625,
+        d10: 0.4698875,
+        d11: 0.625,
+        d12: 3333.3333333333335,
+        d13: 1.0,
+        d14: 0.0003,
+        d15: 2.129528575611574,
+        viscous: [0.0, 0.0, 0.0, 0.0],
+        coulomb: [0.0, 0.0, 0.0, 0.0],
+        base: [
+            1.5216625000000001,
+            -0.4772875,
+            0.9624999999999999,
+            0.055,
+            0.0,
+            0.0,
+            1.6,
+            0.0003,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
     };
     /// Recomputes every constant from inertial parameters (identification updates,
     /// model-mismatch studies) without regenerating. Combinations that were exactly
     /// zero in the table (zero parameters, a symmetric link's `ixx - iyy`) stay zero:
     /// [`Constants::try_from_parameters`] reports a change that breaks one.
     pub fn from_parameters(p: &Parameters) -> Constants {
+        Self::from_standard(&p.standard(), &p.friction())
+    }
+    /// [`Constants::from_parameters`], after checking that the parameters keep the
+    /// table's structural zeros; otherwise the combination that became non-zero.
+    pub fn try_from_parameters(p: &Parameters) -> Result<Constants, StructureChange> {
         let s = p.standard();
+        Self::check_structure(&s)?;
+        Ok(Self::from_parameters(p))
+    }
+    /// The constants of base parameters `beta` (identified ones, say): every generated
+    /// function then computes the dynamics `tau = Y beta` of [`regressor`], friction
+    /// included. The standard parameters behind them are the table's, with each base
+    /// parameter's leading parameter (see [`BASE_FORMULAS`]) moved to match `beta`.
+    /// A `beta` that the table's structure cannot represent (it makes non-zero a
+    /// combination the generated code removed) is a [`StructureChange`]: regenerate
+    /// from the identified table instead.
+    pub fn from_base(beta: &[f64; BASE]) -> Result<Constants, StructureChange> {
+        let table = Parameters::TABLE;
+        let (mut s, mut friction) = (table.standard(), table.friction());
+        let old = base_parameters(&s, &friction);
+        s[6] += beta[0] - old[0];
+        s[17] += beta[1] - old[1];
+        s[12] += beta[2] - old[2];
+        s[13] += beta[3] - old[3];
+        s[21] += beta[4] - old[4];
+        s[32] += beta[5] - old[5];
+        s[22] += beta[6] - old[6];
+        s[39] += beta[7] - old[7];
+        s[43] += beta[8] - old[8];
+        friction[0][0] = beta[9];
+        friction[0][1] = beta[10];
+        friction[1][0] = beta[11];
+        friction[1][1] = beta[12];
+        friction[2][0] = beta[13];
+        friction[2][1] = beta[14];
+        friction[3][0] = beta[15];
+        friction[3][1] = beta[16];
+        Self::check_structure(&s)?;
+        let mut k = Self::from_standard(&s, &friction);
+        k.base = *beta;
+        Ok(k)
+    }
+    /// The base parameters (see [`BASE_NAMES`]): the inverse of [`Constants::from_base`].
+    pub fn base(&self) -> [f64; BASE] {
+        self.base
+    }
+    fn check_structure(s: &[f64; 44]) -> Result<(), StructureChange> {
+        structure_holds(&[s[34]], "hx4")?;
+        structure_holds(&[s[35]], "hy4")?;
+        structure_holds(&[s[2]], "hy1")?;
+        structure_holds(&[s[7]], "ixy1")?;
+        structure_holds(&[s[9]], "iyz1")?;
+        structure_holds(&[s[23]], "hx3")?;
+        structure_holds(&[s[24]], "hy3")?;
+        structure_holds(&[s[29]], "ixy3")?;
+        structure_holds(&[s[30]], "ixz3")?;
+        structure_holds(&[s[31]], "iyz3")?;
+        structure_holds(&[s[40]], "ixy4")?;
+        structure_holds(&[s[41]], "ixz4")?;
+        structure_holds(&[s[42]], "iyz4")?;
+        Ok(())
+    }
+    fn from_standard(s: &[f64; 44], friction: &[[f64; 2]; DOF]) -> Constants {
         let t0 = s[12] + s[11] * 0.375;
         let t1 = s[22] + s[33];
-        let t2 = 0.375 * t1;
-        let t3 = s[28] + (s[17] + 0.375 * (s[12] + t0)) + (s[39] + 0.375 * t2);
-        let t4 = 1.0 / s[39];
-        let t5 = s[39] * t4;
-        let t6 = s[39] * t5;
+        let t2 = s[39] + s[43];
+        let t3 = s[32] + t1;
+        let t4 = 0.375 * t1;
+        let t5 = s[28] + (s[17] + 0.375 * (s[12] + t0)) + (s[39] + 0.375 * t4);
+        let t6 = s[21] + t5;
+        let t7 = 1.0 / t2;
+        let t8 = s[39] * t7;
+        let t9 = s[39] * t8;
         let k0 = s[0] + 4.705882352941177 * s[1] + 5.536332179930795 * s[6]
             + 5.536332179930795 * s[10] + 1.778546712802768 * s[11]
             + 4.1522491349480966 * s[12] + 5.536332179930795 * s[17]
@@ -363,21 +495,24 @@ impl Constants {
         let k2_2 = 0.425 * k2;
         let k5_1 = 0.140625 * k5;
         let k8_1 = 9.81 * k8;
+        let ia1 = s[10];
         let hy2 = s[13];
-        let izz4 = s[39];
         let d0 = t0;
         let d1 = t1;
         let d2 = s[6] + 0.425 * (s[1] + (s[1] + s[0] * 0.425)) + 0.425 * (s[11] * 0.425);
-        let d3 = -s[39];
-        let d4 = -9.81 * t1;
-        let d5 = 0.425 * t1;
-        let d6 = t3;
-        let d7 = t0 + t2;
-        let d8 = 1.0 / t1;
-        let d9 = t4;
-        let d10 = t5;
-        let d11 = t6;
-        let d12 = 1.0 / (t3 - t6);
+        let d3 = t2;
+        let d4 = -s[39];
+        let d5 = t3;
+        let d6 = -9.81 * t1;
+        let d7 = 0.425 * t1;
+        let d8 = t5;
+        let d9 = t0 + t4;
+        let d10 = t6;
+        let d11 = 1.0 / t3;
+        let d12 = t7;
+        let d13 = t8;
+        let d14 = t9;
+        let d15 = 1.0 / (t6 - t9);
         Constants {
             k0,
             k1,
@@ -396,8 +531,8 @@ impl Constants {
             k2_2,
             k5_1,
             k8_1,
+            ia1,
             hy2,
-            izz4,
             d0,
             d1,
             d2,
@@ -411,31 +546,118 @@ impl Constants {
             d10,
             d11,
             d12,
+            d13,
+            d14,
+            d15,
+            viscous: friction.map(|f| f[0]),
+            coulomb: friction.map(|f| f[1]),
+            base: base_parameters(s, friction),
         }
     }
-    /// [`Constants::from_parameters`], after checking that the parameters keep the
-    /// table's structural zeros; otherwise the combination that became non-zero.
-    pub fn try_from_parameters(p: &Parameters) -> Result<Constants, StructureChange> {
-        let s = p.standard();
-        structure_holds(&[s[34]], "hx4")?;
-        structure_holds(&[s[35]], "hy4")?;
-        structure_holds(&[s[2]], "hy1")?;
-        structure_holds(&[s[7]], "ixy1")?;
-        structure_holds(&[s[9]], "iyz1")?;
-        structure_holds(&[s[10]], "ia1")?;
-        structure_holds(&[s[21]], "ia2")?;
-        structure_holds(&[s[23]], "hx3")?;
-        structure_holds(&[s[24]], "hy3")?;
-        structure_holds(&[s[29]], "ixy3")?;
-        structure_holds(&[s[30]], "ixz3")?;
-        structure_holds(&[s[31]], "iyz3")?;
-        structure_holds(&[s[32]], "ia3")?;
-        structure_holds(&[s[40]], "ixy4")?;
-        structure_holds(&[s[41]], "ixz4")?;
-        structure_holds(&[s[42]], "iyz4")?;
-        structure_holds(&[s[43]], "ia4")?;
-        Ok(Self::from_parameters(p))
+}
+/// The base parameters' names: the leading standard parameter's, with `r` where it
+/// absorbed others (regrouped); friction last (`fv1`, `fc1`, `fv2`, ...).
+#[allow(dead_code)]
+pub const BASE_NAMES: [&str; BASE] = [
+    "izz1r",
+    "izz2r",
+    "hx2r",
+    "hy2",
+    "ia2",
+    "ia3",
+    "m3r",
+    "izz4",
+    "ia4",
+    "fv1",
+    "fc1",
+    "fv2",
+    "fc2",
+    "fv3",
+    "fc3",
+    "fv4",
+    "fc4",
+];
+/// Each base parameter in the standard parameters (`m2`, `hx2`, `ixx2`, ..., `ia2`
+/// about link 2's frame origin; `fv2`, `fc2` its joint's friction).
+#[allow(dead_code)]
+pub const BASE_FORMULAS: [&str; BASE] = [
+    "izz1 + 0.85*hx1 + ia1 + 0.180625*m1 + 0.180625*m2",
+    "izz2 - 0.140625*m2 + izz3",
+    "hx2 + 0.375*m2",
+    "hy2",
+    "ia2",
+    "ia3",
+    "m3 + m4",
+    "izz4",
+    "ia4",
+    "fv1",
+    "fc1",
+    "fv2",
+    "fc2",
+    "fv3",
+    "fc3",
+    "fv4",
+    "fc4",
+];
+/// The same as `(index, coefficient)` pairs, index `11 * link + parameter` (in the order
+/// `m, hx, hy, hz, ixx, iyy, izz, ixy, ixz, iyz, ia`), then `11 * DOF + 2 * joint` for
+/// `fv` and `+ 1` for `fc` (links and joints from 0): the rows of the map `beta = P theta`.
+#[allow(dead_code)]
+pub const BASE_TERMS: [&[(usize, f64)]; BASE] = [
+    &[(6, 1.0), (1, 0.85), (10, 1.0), (0, 0.180625), (11, 0.180625)],
+    &[(17, 1.0), (11, -0.140625), (28, 1.0)],
+    &[(12, 1.0), (11, 0.375)],
+    &[(13, 1.0)],
+    &[(21, 1.0)],
+    &[(32, 1.0)],
+    &[(22, 1.0), (33, 1.0)],
+    &[(39, 1.0)],
+    &[(43, 1.0)],
+    &[(44, 1.0)],
+    &[(45, 1.0)],
+    &[(46, 1.0)],
+    &[(47, 1.0)],
+    &[(48, 1.0)],
+    &[(49, 1.0)],
+    &[(50, 1.0)],
+    &[(51, 1.0)],
+];
+/// `beta` from the standard parameters and the friction coefficients.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+fn base_parameters(s: &[f64; 44], friction: &[[f64; 2]; DOF]) -> [f64; BASE] {
+    [
+        s[6] + 0.85 * s[1] + s[10] + 0.180625 * s[0] + 0.180625 * s[11],
+        s[17] + -0.140625 * s[11] + s[28],
+        s[12] + 0.375 * s[11],
+        s[13],
+        s[21],
+        s[32],
+        s[22] + s[33],
+        s[39],
+        s[43],
+        friction[0][0],
+        friction[0][1],
+        friction[1][0],
+        friction[1][1],
+        friction[2][0],
+        friction[2][1],
+        friction[3][0],
+        friction[3][1],
+    ]
+}
+/// The joint friction torques `fv qd + fc sign(qd)` (`sign(0) = 0`): what the joints lose
+/// on top of the rigid-body dynamics, so that the motors supply
+/// `tau = A qdd + b + g + friction(k, qd)`. 2 multiplications and 1 addition per joint.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
+    let mut f = [0.0; DOF];
+    for i in 0..DOF {
+        let v = qd[i];
+        let sign = if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+        f[i] = k.viscous[i] * v + k.coulomb[i] * sign;
     }
+    f
 }
 /// The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.
 ///
@@ -489,7 +711,7 @@ pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
-    [0.0, 0.0, k.d4, 0.0]
+    [0.0, 0.0, k.d6, 0.0]
 }
 /// The Coriolis and centrifugal torques b(q, qd) = B [qd qd] + C [qd^2], by a customized recursive Newton-Euler pass.
 ///
@@ -516,13 +738,13 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
 }
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
-/// Generated: 20 multiplications, 14 additions, 2 trigonometric evaluations.
+/// Generated: 20 multiplications, 15 additions, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = c2 * k.d7 + k.hy2 * s2;
-    let t1 = k.d6 + 0.425 * t0;
+    let t0 = c2 * k.d9 + k.hy2 * s2;
+    let t1 = k.d8 + 0.425 * t0;
     let t2 = 0.425 * (qd[0] * qd[0]);
     let t3 = qd[0] + qd[1];
     let t4 = c2 * t2;
@@ -532,10 +754,10 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let t8 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
     Dynamics {
         mass_matrix: [
-            [k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))), t1, 0.0, k.d3],
-            [t1, k.d6, 0.0, k.d3],
-            [0.0, 0.0, k.d1, 0.0],
-            [k.d3, k.d3, 0.0, k.izz4],
+            [k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))), t1, 0.0, k.d4],
+            [t1, k.d10, 0.0, k.d4],
+            [0.0, 0.0, k.d5, 0.0],
+            [k.d4, k.d4, 0.0, k.d3],
         ],
         bias: [
             t8
@@ -546,12 +768,12 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
             0.0,
             0.0,
         ],
-        gravity: [0.0, 0.0, k.d4, 0.0],
+        gravity: [0.0, 0.0, k.d6, 0.0],
     }
 }
 /// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 31 multiplications, 26 additions, 1 division, 2 trigonometric evaluations.
+/// Generated: 31 multiplications, 27 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics(
@@ -561,7 +783,7 @@ pub fn forward_dynamics(
     tau: &[f64; DOF],
 ) -> [f64; DOF] {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = c2 * k.d7 + k.hy2 * s2;
+    let t0 = c2 * k.d9 + k.hy2 * s2;
     let t1 = 0.425 * (qd[0] * qd[0]);
     let t2 = qd[0] + qd[1];
     let t3 = c2 * t1;
@@ -569,42 +791,44 @@ pub fn forward_dynamics(
     let t5 = t2 * t2;
     let t6 = k.d1 * t4;
     let t7 = 0.375 * t6 + (k.d0 * t4 - k.hy2 * t3);
-    let t8 = k.d6 + 0.425 * t0 - k.d11;
-    let t9 = k.d12 * t8;
-    let t10 = tau[3] * k.d10;
+    let t8 = k.d8 + 0.425 * t0 - k.d14;
+    let t9 = k.d15 * t8;
+    let t10 = tau[3] * k.d13;
     let t11 = tau[1] - t7 + t10;
-    let t12 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))) - k.d11 - t8 * t9)
+    let t12 = 1.0
+        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t8 * t9)
         * (tau[0]
             - (t7
                 + 0.425
                     * (c2 * (t6 + k.hy2 * t5)
                         - s2 * (k.d1 * (t3 + 0.375 * t5) + k.d0 * t5))) + t10
             - t9 * t11);
-    let t13 = k.d12 * t11 - t9 * t12;
-    [t12, t13, (tau[2] - k.d4) * k.d8, tau[3] * k.d9 + k.d10 * t13 + k.d10 * t12]
+    let t13 = k.d15 * t11 - t9 * t12;
+    [t12, t13, (tau[2] - k.d6) * k.d11, tau[3] * k.d12 + k.d13 * t13 + k.d13 * t12]
 }
 /// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
 ///
-/// Generated: 13 multiplications, 15 additions, 1 division, 2 trigonometric evaluations.
+/// Generated: 13 multiplications, 16 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = c2 * k.d7 + k.hy2 * s2;
-    let t1 = k.d6 + 0.425 * t0 - k.d11;
-    let t2 = k.d12 * t1;
-    let t3 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))) - k.d11 - t1 * t2);
+    let t0 = c2 * k.d9 + k.hy2 * s2;
+    let t1 = k.d8 + 0.425 * t0 - k.d14;
+    let t2 = k.d15 * t1;
+    let t3 = 1.0
+        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t1 * t2);
     let t4 = t2 * t3;
     let t5 = -t4;
-    let t6 = k.d12 + t2 * t4;
-    let t7 = k.d10 * t4;
-    let t8 = k.d10 * t3 - t7;
-    let t9 = k.d10 * t6 - t7;
+    let t6 = k.d15 + t2 * t4;
+    let t7 = k.d13 * t4;
+    let t8 = k.d13 * t3 - t7;
+    let t9 = k.d13 * t6 - t7;
     [
         [t3, t5, 0.0, t8],
         [t5, t6, 0.0, t9],
-        [0.0, 0.0, k.d8, 0.0],
-        [t8, t9, 0.0, k.d9 + k.d10 * t9 + k.d10 * t8],
+        [0.0, 0.0, k.d11, 0.0],
+        [t8, t9, 0.0, k.d12 + k.d13 * t9 + k.d13 * t8],
     ]
 }
 /// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
@@ -619,7 +843,7 @@ pub fn rnea_derivatives(
     qdd: &[f64; DOF],
 ) -> RneaDerivatives {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = k.hy2 * c2 - s2 * k.d7;
+    let t0 = k.hy2 * c2 - s2 * k.d9;
     let t1 = 0.425 * (qd[0] * qd[0]);
     let t2 = qd[0] + qd[1];
     let t3 = c2 * t1;
@@ -669,7 +893,7 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
 ///
-/// Generated: 87 multiplications, 64 additions, 1 division, 2 trigonometric evaluations.
+/// Generated: 87 multiplications, 65 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics_derivatives(
@@ -679,8 +903,8 @@ pub fn forward_dynamics_derivatives(
     tau: &[f64; DOF],
 ) -> ForwardDynamicsDerivatives {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = c2 * k.d7 + k.hy2 * s2;
-    let t1 = k.hy2 * c2 - s2 * k.d7;
+    let t0 = c2 * k.d9 + k.hy2 * s2;
+    let t1 = k.hy2 * c2 - s2 * k.d9;
     let t2 = 0.425 * (qd[0] * qd[0]);
     let t3 = qd[0] + qd[1];
     let t4 = c2 * t2;
@@ -690,18 +914,19 @@ pub fn forward_dynamics_derivatives(
     let t8 = k.d1 * (t4 + 0.375 * t6) + k.d0 * t6;
     let t9 = t7 + k.hy2 * t6;
     let t10 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
-    let t11 = k.d6 + 0.425 * t0 - k.d11;
-    let t12 = k.d12 * t11;
-    let t13 = 1.0 / (k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))) - k.d11 - t11 * t12);
-    let t14 = tau[3] * k.d10;
+    let t11 = k.d8 + 0.425 * t0 - k.d14;
+    let t12 = k.d15 * t11;
+    let t13 = 1.0
+        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t11 * t12);
+    let t14 = tau[3] * k.d13;
     let t15 = tau[1] - t10 + t14;
     let t16 = tau[0] - (t10 + 0.425 * (c2 * t9 - s2 * t8)) + t14 - t12 * t15;
     let t17 = t12 * t13;
     let t18 = -t17;
-    let t19 = k.d12 + t12 * t17;
-    let t20 = k.d10 * t17;
-    let t21 = k.d10 * t13 - t20;
-    let t22 = k.d10 * t19 - t20;
+    let t19 = k.d15 + t12 * t17;
+    let t20 = k.d13 * t17;
+    let t21 = k.d13 * t13 - t20;
+    let t22 = k.d13 * t19 - t20;
     let t23 = 0.425 * t1;
     let t24 = k.d1 * t4;
     let t25 = 0.375 * t24 + (k.d0 * t4 + k.hy2 * t5);
@@ -714,16 +939,16 @@ pub fn forward_dynamics_derivatives(
     let t32 = k.d0 * t29;
     let t33 = k.hy2 * t29;
     let t34 = 0.375 * t31 + (k.d0 * t28 - k.hy2 * t27);
-    let t35 = k.d12 * t23;
+    let t35 = k.d15 * t23;
     let t36 = t16 * (t13 * (t13 * (0.425 * (t1 + t1) - (t12 * t23 + t11 * t35))))
         + t13
             * (t25 + 0.425 * (c2 * t24 - s2 * t9 - (c2 * t8 - s2 * t7))
                 + (t15 * t35 - t12 * t25));
-    let t37 = k.d12 * t25 + (t13 * t16 * t35 - t12 * t36);
+    let t37 = k.d15 * t25 + (t13 * t16 * t35 - t12 * t36);
     let t38 = t13
         * (t12 * t34
             - (t34 + 0.425 * (c2 * (t31 + t33) - s2 * (k.d1 * (t27 + t30) + t32))));
-    let t39 = k.d12 * t34 + t12 * t38;
+    let t39 = k.d15 * t34 + t12 * t38;
     let t40 = t13 * (0.425 * (c2 * t33 - s2 * (t32 + k.d1 * t30)));
     let t41 = t12 * t40;
     ForwardDynamicsDerivatives {
@@ -731,21 +956,124 @@ pub fn forward_dynamics_derivatives(
             [0.0, -t36, 0.0, 0.0],
             [0.0, -t37, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
-            [0.0, -(k.d10 * t37 + k.d10 * t36), 0.0, 0.0],
+            [0.0, -(k.d13 * t37 + k.d13 * t36), 0.0, 0.0],
         ],
         dqdd_dqd: [
             [t38, -t40, 0.0, 0.0],
             [-t39, t41, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
-            [k.d10 * t38 - k.d10 * t39, k.d10 * t41 - k.d10 * t40, 0.0, 0.0],
+            [k.d13 * t38 - k.d13 * t39, k.d13 * t41 - k.d13 * t40, 0.0, 0.0],
         ],
         dqdd_dtau: [
             [t13, t18, 0.0, t21],
             [t18, t19, 0.0, t22],
-            [0.0, 0.0, k.d8, 0.0],
-            [t21, t22, 0.0, k.d9 + k.d10 * t22 + k.d10 * t21],
+            [0.0, 0.0, k.d11, 0.0],
+            [t21, t22, 0.0, k.d12 + k.d13 * t22 + k.d13 * t21],
         ],
     }
+}
+/// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
+///
+/// Generated: 32 multiplications, 33 additions, 2 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn regressor(
+    q: &[f64; DOF],
+    qd: &[f64; DOF],
+    qdd: &[f64; DOF],
+) -> [[f64; BASE]; DOF] {
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = 0.425 * (qd[0] * qd[0]);
+    let t1 = qd[0] + qd[1];
+    let t2 = c2 * t0;
+    let t3 = s2 * t0;
+    let t4 = t1 * t1;
+    let t5 = qdd[0] + qdd[1];
+    let t6 = 0.75 + c2 * 0.425;
+    let t7 = s2 * 0.425;
+    let t8 = c2 * 0.375;
+    let t9 = 0.140625 + 0.425 * t8;
+    let t10 = 0.375 * t3;
+    let t11 = t5 - qdd[3];
+    [
+        [
+            qdd[0],
+            t5,
+            t3 - 0.425 * (s2 * t4) + (qdd[0] * (0.75 + 0.425 * (c2 + c2)) + qdd[1] * t6),
+            0.425 * (c2 * t4) - t2 + (qdd[0] * (0.425 * (s2 + s2)) + qdd[1] * t7),
+            0.0,
+            0.0,
+            t10 + 0.425 * (c2 * t3 - s2 * (t2 + 0.375 * t4))
+                + (qdd[1] * t9 + qdd[0] * (0.140625 + 0.425 * (t8 + (0.425 + t8)))),
+            t11,
+            0.0,
+            qd[0],
+            if qd[0] > 0.0 { 1.0 } else if qd[0] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            t5,
+            t3 + (qdd[0] * t6 + 0.75 * qdd[1]),
+            qdd[0] * t7 - t2,
+            qdd[1],
+            0.0,
+            t10 + (qdd[0] * t9 + qdd[1] * 0.140625),
+            t11,
+            0.0,
+            0.0,
+            0.0,
+            qd[1],
+            if qd[1] > 0.0 { 1.0 } else if qd[1] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qdd[2],
+            -9.81 + qdd[2],
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd[2],
+            if qd[2] > 0.0 { 1.0 } else if qd[2] < 0.0 { -1.0 } else { 0.0 },
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qdd[3] - t5,
+            qdd[3],
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd[3],
+            if qd[3] > 0.0 { 1.0 } else if qd[3] < 0.0 { -1.0 } else { 0.0 },
+        ],
+    ]
 }
 /// The end-effector pose (tool included) in the base frame.
 ///
@@ -874,15 +1202,15 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
 }
 /// A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
 ///
-/// Generated: 42 multiplications, 33 additions, 6 trigonometric evaluations.
+/// Generated: 42 multiplications, 34 additions, 6 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
     let (s4, c4) = libm::sincos(q[3]);
-    let t0 = c2 * k.d7 + k.hy2 * s2;
-    let t1 = k.d6 + 0.425 * t0;
+    let t0 = c2 * k.d9 + k.hy2 * s2;
+    let t1 = k.d8 + 0.425 * t0;
     let t2 = 0.425 * (qd[0] * qd[0]);
     let t3 = qd[0] + qd[1];
     let t4 = c2 * t2;
@@ -911,10 +1239,10 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     All {
         dynamics: Dynamics {
             mass_matrix: [
-                [k.d2 + (k.d6 + 0.425 * (t0 + (k.d5 + t0))), t1, 0.0, k.d3],
-                [t1, k.d6, 0.0, k.d3],
-                [0.0, 0.0, k.d1, 0.0],
-                [k.d3, k.d3, 0.0, k.izz4],
+                [k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))), t1, 0.0, k.d4],
+                [t1, k.d10, 0.0, k.d4],
+                [0.0, 0.0, k.d5, 0.0],
+                [k.d4, k.d4, 0.0, k.d3],
             ],
             bias: [
                 t11 + 0.425 * (c2 * (t10 + k.hy2 * t6) - s2 * (k.d1 * t7 + k.d0 * t6)),
@@ -922,7 +1250,7 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
                 0.0,
                 0.0,
             ],
-            gravity: [0.0, 0.0, k.d4, 0.0],
+            gravity: [0.0, 0.0, k.d6, 0.0],
         },
         kinematics: Kinematics {
             position: [t18, t19, 0.35 - q[2] + -0.05 + -0.08],

@@ -62,19 +62,25 @@ type M3 = [[Id; 3]; 3];
 
 /// A `param` closure for [`dynamics`]: `Input::Parameter(parameters::index(link, p))` nodes, created
 /// in `g` now, and (with `propagate_zeros`) `lit(0)` for parameters that are exactly zero in the
-/// table, so that their structure propagates.
+/// table, so that their structure propagates; see [`is_live`].
 pub fn table_parameters(robot: &Robot, g: &mut Graph, propagate_zeros: bool) -> impl FnMut(usize, LinkParameter) -> Id + use<> {
     let ids: Vec<Id> = (0..robot.links.len())
         .flat_map(|link| LinkParameter::ALL.map(|p| (link, p)))
-        .map(|(link, p)| {
-            if propagate_zeros && parameters::value(robot, link, p) == 0.0 {
-                g.zero()
-            } else {
-                g.input(Input::Parameter(parameters::index(link, p)))
-            }
-        })
+        .map(
+            |(link, p)| {
+                if propagate_zeros && !is_live(robot, link, p) { g.zero() } else { g.input(Input::Parameter(parameters::index(link, p))) }
+            },
+        )
         .collect();
     move |link, p| ids[parameters::index(link, p)]
+}
+
+/// Whether a standard parameter is a run-time input of the fused functions (rather than a
+/// literal zero): every parameter that is non-zero in the table, and every rotor armature,
+/// which costs one addition per joint and which identification estimates even where the table
+/// gives no rotor.
+pub fn is_live(robot: &Robot, link: usize, p: LinkParameter) -> bool {
+    p == LinkParameter::Armature || parameters::value(robot, link, p) != 0.0
 }
 
 /// The input values for [`Graph::eval`] at state `(q, qd)`: joint values, their sines and
