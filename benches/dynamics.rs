@@ -75,6 +75,11 @@ macro_rules! generated_benches {
             fn forward_dynamics_derivatives(b: Bencher) {
                 rotating(b, &states(), |s| m::forward_dynamics_derivatives(&K, &s.q, &s.qd, &s.tau));
             }
+            /// The base-parameter regressor Y(q, qd, qdd), friction columns included.
+            #[divan::bench]
+            fn regressor(b: Bencher) {
+                rotating(b, &states(), |s| m::regressor(&s.q, &s.qd, &s.qdd));
+            }
             /// A, b, g, the pose, J and Jdot qd: what the controller needs per cycle.
             #[divan::bench]
             fn all(b: Bencher) {

@@ -91,7 +91,7 @@ fn regressor_times_base_parameters_is_the_inverse_dynamics() {
 fn base_parameters_are_minimal() {
     for &name in ROBOTS {
         let robot = load(name);
-        let mut rng = SmallRng::seed_from_u64(0x4d49_4e);
+        let mut rng = SmallRng::seed_from_u64(0x004d_494e);
         with_generated_robot!(name, m => {
             const N: usize = m::DOF;
             let samples = 4 * m::BASE / N + 20;

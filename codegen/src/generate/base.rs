@@ -150,7 +150,7 @@ fn theta_name(p: usize, len: usize) -> String {
         parameters::name(p)
     } else {
         let j = (p - inertial) / 2;
-        format!("{}{}", if (p - inertial) % 2 == 0 { "fv" } else { "fc" }, j + 1)
+        format!("{}{}", if (p - inertial).is_multiple_of(2) { "fv" } else { "fc" }, j + 1)
     }
 }
 
