@@ -37,7 +37,21 @@ impl Joint {
             // length: the joint's frame is its parent's.
             Convention::Frames => (constant, Transform::identity()),
         };
-        Joint { kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio, friction: Default::default(), before, after, frame: None }
+        Joint {
+            kind,
+            alpha,
+            a,
+            d,
+            theta,
+            offset,
+            limits,
+            rotor_inertia,
+            gear_ratio,
+            friction: Default::default(),
+            before,
+            after,
+            frame: None,
+        }
     }
 
     /// A joint given by a fixed transform and an axis: `T(i-1, i) = origin * motion(axis,
@@ -65,7 +79,21 @@ impl Joint {
         let after = r.inverse();
         let frame = JointFrame { origin: frame.origin, axis };
         let friction = Default::default();
-        Joint { kind, alpha: 0.0, a: 0.0, d: 0.0, theta: 0.0, offset, limits, rotor_inertia, gear_ratio, friction, before, after, frame: Some(frame) }
+        Joint {
+            kind,
+            alpha: 0.0,
+            a: 0.0,
+            d: 0.0,
+            theta: 0.0,
+            offset,
+            limits,
+            rotor_inertia,
+            gear_ratio,
+            friction,
+            before,
+            after,
+            frame: Some(frame),
+        }
     }
 }
 
