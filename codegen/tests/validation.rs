@@ -20,6 +20,7 @@ d = 0.3
 limits = { position = [-170, 170], velocity = 90, torque = 50 }
 rotor_inertia = 2.0e-4
 gear_ratio = 100
+friction = { viscous = 0.8, coulomb = 1.5 }
 
 [[joints]]
 kind = "prismatic"
@@ -159,6 +160,8 @@ fn non_finite_numbers() {
         ),
         ("rotor_inertia = 2.0e-4", "rotor_inertia = inf", "joint 1", "rotor_inertia"),
         ("gear_ratio = 100", "gear_ratio = nan", "joint 1", "gear_ratio"),
+        ("friction = { viscous = 0.8, coulomb = 1.5 }", "friction = { viscous = nan, coulomb = 1.5 }", "joint 1", "friction.viscous"),
+        ("friction = { viscous = 0.8, coulomb = 1.5 }", "friction = { viscous = 0.8, coulomb = inf }", "joint 1", "friction.coulomb"),
         ("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -inf]", "robot", "gravity"),
     ];
     for (old, new, item, field) in cases {
@@ -282,6 +285,31 @@ fn negative_rotor_inertia() {
 }
 
 #[test]
+fn negative_friction() {
+    let old = "friction = { viscous = 0.8, coulomb = 1.5 }";
+    for (new, field) in [
+        ("friction = { viscous = -0.8, coulomb = 1.5 }", "friction.viscous"),
+        ("friction = { viscous = 0.8, coulomb = -1.5 }", "friction.coulomb"),
+        ("friction = { coulomb = -inf }", "friction.coulomb"),
+    ] {
+        let e = replace(old, new);
+        let detail = if new.contains("inf") { "is not a finite number" } else { "must be >= 0" };
+        assert_names(&invalid(&e.text), "joint 1", field, e.line, detail);
+    }
+}
+
+/// The table's friction reaches the joint, each key defaulting to 0; no friction is zero.
+#[test]
+fn friction_is_read_with_defaults() {
+    let robot = Robot::from_toml_str(VALID).unwrap().robot;
+    assert_eq!((robot.joints[0].friction.viscous, robot.joints[0].friction.coulomb), (0.8, 1.5));
+    assert!(robot.joints[1].friction.is_zero() && robot.joints[2].friction.is_zero());
+    let e = replace("friction = { viscous = 0.8, coulomb = 1.5 }", "friction = { coulomb = 2 }");
+    let robot = Robot::from_toml_str(&e.text).unwrap().robot;
+    assert_eq!((robot.joints[0].friction.viscous, robot.joints[0].friction.coulomb), (0.0, 2.0));
+}
+
+#[test]
 fn zero_gear_ratio() {
     let e = replace("gear_ratio = 100", "gear_ratio = 0");
     assert_names(&invalid(&e.text), "joint 1", "gear_ratio", e.line, "disconnects the motor");
@@ -313,8 +341,9 @@ fn unknown_fields() {
             "limits = { position = [-170, 170], velocity = 90, torque = 50 }",
             "limits = { position = [-170, 170], velocity = 90, acceleration = 50 }",
         ),
+        replace("friction = { viscous = 0.8, coulomb = 1.5 }", "friction = { viscous = 0.8, stiction = 1.5 }"),
     ];
-    for (e, field) in cases.iter().zip(["units", "ratio", "colour", "scale", "ixx", "acceleration"]) {
+    for (e, field) in cases.iter().zip(["units", "ratio", "colour", "scale", "ixx", "acceleration", "stiction"]) {
         assert_parse_at(&unparsable(&e.text), e.line, &format!("unknown field `{field}`"));
     }
 }

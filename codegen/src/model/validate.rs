@@ -59,6 +59,10 @@ pub enum ValidationErrorKind {
     NegativeRotorInertia {
         value: f64,
     },
+    /// A friction coefficient (`friction.viscous`, `friction.coulomb`) below zero.
+    NegativeFriction {
+        value: f64,
+    },
     InertiaNotPositiveSemidefinite {
         min_eigenvalue: f64,
     },
@@ -131,6 +135,11 @@ impl fmt::Display for ValidationErrorKind {
             NegativeRotorInertia { value } => {
                 write!(f, "rotor inertia {value} kg m^2 is negative; it must be >= 0")
             }
+            NegativeFriction { value } => write!(
+                f,
+                "friction coefficient {value} is negative, which would push the joint along its motion; \
+                 it must be >= 0 (omit the key for none)"
+            ),
             InertiaNotPositiveSemidefinite { min_eigenvalue } => write!(
                 f,
                 "the inertia tensor is not positive semi-definite (smallest eigenvalue {min_eigenvalue:.6e}); \
@@ -477,6 +486,11 @@ impl Checker<'_> {
             && jm < 0.0
         {
             self.error(it, "rotor_inertia", NegativeRotorInertia { value: jm });
+        }
+        for (name, v) in [("friction.viscous", j.friction.viscous), ("friction.coulomb", j.friction.coulomb)] {
+            if self.finite(it, name, &[v]) && v < 0.0 {
+                self.error(it, name, NegativeFriction { value: v });
+            }
         }
         if let Some(g) = j.gear_ratio
             && self.finite(it, "gear_ratio", &[g])

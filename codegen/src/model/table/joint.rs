@@ -1,9 +1,9 @@
 //! A table's `[[joints]]` entry: D-H numbers or a frame, limits, rotor, and the checks that
 //! need the entry as written (which fields the convention allows, the joint variable).
 
-use super::{RawJoint, RawLimits, RawTable, S, Spans, error};
+use super::{RawFriction, RawJoint, RawLimits, RawTable, S, Spans, error};
 use crate::model::validate::{Item, ValidationError, ValidationErrorKind};
-use crate::model::{AngleUnit, Convention, Joint, JointFrame, JointKind, Limits, Transform};
+use crate::model::{AngleUnit, Convention, Friction, Joint, JointFrame, JointKind, Limits, Transform};
 use nalgebra::Vector3;
 
 /// Joint `i` in SI units and radians; what is wrong with it goes to `errors`.
@@ -26,7 +26,8 @@ pub(super) fn read(sj: &S<RawJoint>, i: usize, raw: &RawTable, spans: &mut Spans
     check_variable(j, it, spans, errors);
     let limits = j.limits.as_ref().map_or_else(Limits::default, |l| read_limits(l, j.kind, unit, it, spans));
     check_geometry(sj, it, raw.convention, spans, errors);
-    if raw.convention == Convention::Frames {
+    let friction = j.friction.as_ref().map_or_else(Friction::default, |f| read_friction(f, it, spans));
+    let mut joint = if raw.convention == Convention::Frames {
         let origin = j.origin.as_ref().map_or_else(Transform::identity, |o| {
             let o = o.get_ref();
             Transform::from_xyz_rpy(o.xyz, o.rpy.map(|v| unit.to_rad(v)))
@@ -39,7 +40,21 @@ pub(super) fn read(sj: &S<RawJoint>, i: usize, raw: &RawTable, spans: &mut Spans
             JointKind::Prismatic => (theta, 0.0),
         };
         Joint::from_dh(raw.convention, j.kind, alpha, a, d, theta, offset, limits, rotor_inertia, gear_ratio)
-    }
+    };
+    joint.friction = friction;
+    joint
+}
+
+/// `friction = { viscous, coulomb }` as written (no angle in it: N m s/rad is per radian
+/// whatever the table's angle unit); a missing key is 0.
+fn read_friction(f: &RawFriction, it: Item, spans: &mut Spans) -> Friction {
+    let mut value = |name: &str, v: &Option<S<f64>>| {
+        v.as_ref().map_or(0.0, |s| {
+            spans.put(it, name, s);
+            *s.get_ref()
+        })
+    };
+    Friction { viscous: value("friction.viscous", &f.viscous), coulomb: value("friction.coulomb", &f.coulomb) }
 }
 
 /// `theta` on a revolute joint (or `d` on a prismatic one) is the joint variable, not a constant.

@@ -114,6 +114,16 @@ pub(super) struct RawJoint {
     pub(super) rotor_inertia: Option<S<f64>>,
     #[serde(alias = "G")]
     pub(super) gear_ratio: Option<S<f64>>,
+    /// `friction = { viscous = 0.8, coulomb = 1.5 }`: N m s/rad and N m (N s/m and N for a
+    /// prismatic joint); each key defaults to 0.
+    pub(super) friction: Option<RawFriction>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFriction {
+    pub(super) viscous: Option<S<f64>>,
+    pub(super) coulomb: Option<S<f64>>,
 }
 
 #[derive(Deserialize)]
