@@ -68,6 +68,7 @@ fn export_then_import_gives_the_same_dynamics() {
             assert_eq!((a.limits.torque, a.limits.velocity), (b.limits.torque, b.limits.velocity), "{} joint {}", path.display(), i + 1);
             assert_eq!(a.limits.position.is_some(), b.limits.position.is_some(), "{} joint {}", path.display(), i + 1);
             assert_eq!((a.rotor_inertia, a.gear_ratio), (b.rotor_inertia, b.gear_ratio), "{} joint {}", path.display(), i + 1);
+            assert_eq!(a.friction, b.friction, "{} joint {}", path.display(), i + 1);
         }
         // And once more: a URDF written from an imported URDF is the same document.
         assert_eq!(to_urdf(&back).lines().skip(2).collect::<Vec<_>>().len(), urdf.lines().skip(2).count());
@@ -252,6 +253,42 @@ fn every_urdf_error_names_the_element() {
     let e = Robot::from_path(&path).unwrap_err().to_string();
     std::fs::remove_file(&path).ok();
     assert!(e.starts_with("URDF ") && e.contains(&path.display().to_string()), "{e}");
+}
+
+/// `<dynamics damping friction>` is the joint's viscous and Coulomb friction, checked like a
+/// table's, written back by the export; a fixed joint's is ignored.
+#[test]
+fn dynamics_is_friction_both_ways() {
+    let with = |dynamics: &str| urdf_arm(L1, "l1").replace("<limit lower", &format!("{dynamics}<limit lower"));
+    let robot = Robot::from_urdf_str(&with(r#"<dynamics damping="0.7" friction="1.25"/>"#), None).unwrap().robot;
+    assert_eq!((robot.joints[0].friction.viscous, robot.joints[0].friction.coulomb), (0.7, 1.25));
+    let only = Robot::from_urdf_str(&with(r#"<dynamics friction="2"/>"#), None).unwrap().robot;
+    assert_eq!((only.joints[0].friction.viscous, only.joints[0].friction.coulomb), (0.0, 2.0));
+    assert!(Robot::from_urdf_str(&urdf_arm(L1, "l1"), None).unwrap().robot.joints[0].friction.is_zero());
+    // Exported and read back.
+    let urdf = to_urdf(&robot);
+    assert!(urdf.contains(r#"<dynamics damping="0.7" friction="1.25"/>"#), "{urdf}");
+    assert_eq!(Robot::from_urdf_str(&urdf, None).unwrap().robot.joints[0].friction, robot.joints[0].friction);
+    // No friction, no element.
+    assert!(!to_urdf(&Robot::from_urdf_str(&urdf_arm(L1, "l1"), None).unwrap().robot).contains("<dynamics"));
+    // Bad values name the joint and the field.
+    for (dynamics, field) in [
+        (r#"<dynamics damping="-0.7"/>"#, "field `friction.viscous`"),
+        (r#"<dynamics friction="-1"/>"#, "field `friction.coulomb`"),
+        (r#"<dynamics damping="nan"/>"#, "field `friction.viscous`"),
+        (r#"<dynamics friction="inf"/>"#, "field `friction.coulomb`"),
+    ] {
+        let message = urdf_message(&with(dynamics));
+        assert!(message.contains(&format!("joint \"j1\", {field}")), "{dynamics}: {message}");
+    }
+    // A fixed joint's dynamics moves nothing.
+    let fixed = urdf_arm(
+        &format!(
+            r#"{L1}<link name="flange"/><joint name="f" type="fixed"><parent link="l1"/><child link="flange"/><dynamics damping="5"/></joint>"#
+        ),
+        "flange",
+    );
+    assert!(Robot::from_urdf_str(&fixed, None).unwrap().robot.joints.iter().all(|j| j.friction.is_zero()));
 }
 
 #[test]

@@ -55,6 +55,10 @@ pub fn to_urdf(robot: &Robot) -> String {
             let bounds = if kind == "continuous" { String::new() } else { format!(" lower=\"{lower}\" upper=\"{upper}\"") };
             let _ = writeln!(out, "    <limit effort=\"{}\" velocity=\"{}\"{bounds}/>", l.torque.unwrap_or(0.0), l.velocity.unwrap_or(0.0));
         }
+        if !joint.friction.is_zero() {
+            let f = &joint.friction;
+            let _ = writeln!(out, "    <dynamics damping=\"{}\" friction=\"{}\"/>", f.viscous, f.coulomb);
+        }
         if joint.rotor_inertia.is_some() || joint.gear_ratio.is_some() {
             let mut attrs = String::new();
             if let Some(jm) = joint.rotor_inertia {

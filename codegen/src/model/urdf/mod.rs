@@ -31,6 +31,10 @@
 //!   1e-12 rad (`6.123233995736766e-17`, float noise) always snap.
 //! - `<limit>`: lower < upper becomes the position limit (a continuous joint has none); a
 //!   positive `effort` and `velocity` the torque and velocity limits.
+//! - `<dynamics damping=".." friction=".."/>` of a moving joint is its friction: `damping` the
+//!   viscous coefficient (N m s/rad, N s/m), `friction` the Coulomb one (N m, N); both default to
+//!   0 and must be finite and >= 0 (an error naming the joint and `friction.viscous` or
+//!   `friction.coulomb`). A fixed joint's `<dynamics>` is ignored.
 //! - URDF has no rotor inertia and no gravity: the export writes them as `<js10 rotor_inertia=".."
 //!   gear_ratio=".."/>` inside the joint and `<js10 gravity="x y z"/>` under `<robot>`, which the
 //!   import reads back and other tools ignore. Without it gravity is (0, 0, -9.81).
@@ -38,7 +42,7 @@
 //!
 //! Export: link i's URDF frame is the joint frame `J_i` of the model (the joint axis is z), so
 //! every joint is `origin = after_(i-1) before_i` with `axis = 0 0 1`; the inertia is re-expressed
-//! in `J_i`, and the tool becomes a fixed joint to a `tool0` link. Import after export gives the
+//! in `J_i`, a joint's non-zero friction becomes its `<dynamics damping friction>`, and the tool becomes a fixed joint to a `tool0` link. Import after export gives the
 //! same dynamics (to rounding).
 
 mod chain;
@@ -52,7 +56,7 @@ pub use scan::{MAX_URDF_BYTES, MAX_XML_ATTRIBUTES, MAX_XML_DEPTH, MAX_XML_NODES}
 pub use snap::RIGHT_ANGLE_SNAP;
 
 use super::validate::{self, Item, Location, TableError};
-use super::{Convention, Finding, Joint, JointFrame, JointKind, Limits, Link, LoadOptions, Loaded, Robot, Transform};
+use super::{Convention, Finding, Friction, Joint, JointFrame, JointKind, Limits, Link, LoadOptions, Loaded, Robot, Transform};
 use chain::Chain;
 use extras::{Extras, Notes};
 use nalgebra::{Matrix3, Vector3};
@@ -129,7 +133,10 @@ impl Body {
             }
             let (rotor_inertia, gear_ratio) = extras.rotor(&joint.name);
             let frame = JointFrame { origin, axis };
-            body.joints.push(Joint::from_frame(kind, frame, 0.0, limits(joint), rotor_inertia, gear_ratio));
+            let mut moving_joint = Joint::from_frame(kind, frame, 0.0, limits(joint), rotor_inertia, gear_ratio);
+            moving_joint.friction =
+                joint.dynamics.as_ref().map_or_else(Friction::default, |d| Friction { viscous: d.damping, coulomb: d.friction });
+            body.joints.push(moving_joint);
             body.links.push(inertial.unwrap_or(Link { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }));
             body.names.push((joint.name.clone(), urdf.links[child].name.clone()));
             body.pending = Transform::identity();
