@@ -28,7 +28,7 @@ pub use christoffel::Coriolis;
 pub use forward_dynamics::{ForwardDynamicsDerivatives, ForwardDynamicsError};
 pub use regressor::Regressor;
 
-use crate::model::{JointKind, Robot, Transform};
+use crate::model::{Friction, JointKind, Robot, Transform};
 use nalgebra::{SMatrix, SVector, Vector3};
 use spatial::{Motion, RigidInertia};
 use std::fmt;
@@ -52,6 +52,9 @@ pub struct Model<const N: usize> {
     inertia: [RigidInertia; N],
     /// `G_i^2 Jm_i`, added to `A[i][i]`.
     armature: [f64; N],
+    /// Each joint's friction (the table's `friction`), outside the rigid-body algorithms:
+    /// [`Model::friction`], [`Model::joint_torques`].
+    friction: [Friction; N],
     /// The end effector in the last joint frame: `after_n * tool`.
     tool: Transform,
     gravity: Vector3<f64>,
@@ -89,6 +92,7 @@ impl<const N: usize> Model<N> {
             after: std::array::from_fn(|i| j[i].after),
             inertia,
             armature: std::array::from_fn(|i| j[i].armature()),
+            friction: std::array::from_fn(|i| j[i].friction),
             tool: j[N - 1].after.compose(&robot.tool),
             gravity: robot.gravity,
         })
