@@ -3,6 +3,7 @@
 //!
 //! Two layers:
 //! - the documents as written: `table` (TOML, spanned, in the table's angle unit) and `urdf`;
+//!   [`to_table`] writes any robot as a table that reads back to it;
 //! - [`Robot`], the validated model every algorithm uses: SI units, radians, each joint written
 //!   as `T(i-1, i) = before * joint(q) * after` (`joint`) so that standard and modified D-H and
 //!   general joint frames share one code path.
@@ -26,7 +27,7 @@ mod validate;
 pub use size::{MAX_JOINTS_GENERATED, MAX_JOINTS_NUMERIC, Purpose};
 pub use urdf::{MAX_URDF_BYTES, MAX_XML_ATTRIBUTES, MAX_XML_DEPTH, MAX_XML_NODES, RIGHT_ANGLE_SNAP, to_urdf};
 
-pub use table::{AngleUnit, Convention, JointKind};
+pub use table::{AngleUnit, Convention, JointKind, to_table};
 pub use validate::{Finding, Item, Location, TableError, ValidationError, ValidationErrorKind, ValidationErrors};
 
 use nalgebra::{Matrix3, Rotation3, Vector3};

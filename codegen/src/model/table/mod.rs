@@ -3,6 +3,9 @@
 mod joint;
 mod link;
 mod tool;
+mod write;
+
+pub use write::to_table;
 
 use super::validate::{self, Item, Location, TableError, ValidationError, ValidationErrorKind, ValidationErrors};
 use super::{Loaded, Robot};
