@@ -12,12 +12,14 @@
 //! - [`operational_space`]: Lambda, mu and p (paper eqs. 9-11), with singularity handling.
 //! - [`selection`]: Omega and Omega-bar in a task frame of any orientation.
 //! - [`unified`]: the unified motion and force control law (eqs. 5-7, 12-14, 18).
+//! - [`friction`]: joint friction compensation ([`Config::with_friction`]).
 //! - [`rotation`]: the orientation error as a rotation vector.
 //! - [`trajectory`]: linear segments with parabolic blends (Craig ch. 7) for straight lines and
 //!   circles in operational space, and the paper's section 4.1 path.
 
 // No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+pub mod friction;
 mod linalg;
 pub mod model;
 pub mod operational_space;
@@ -30,6 +32,7 @@ pub mod unified;
 /// Re-exported for [`generated_robot!`] and for callers that name the state's types.
 pub use nalgebra;
 
+pub use friction::{FRICTION_SMOOTHING_VELOCITY, Friction};
 #[cfg(any(feature = "js10", test))]
 pub use model::Js10;
 pub use model::{CycleState, RobotDynamics, Scaled};

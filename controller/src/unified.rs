@@ -28,6 +28,7 @@
 //! last good gravity compensation (and [`Fault`] says why); singular configurations are damped
 //! (see [`TaskDynamics`]) and reported in [`Status::conditioning`].
 
+use crate::friction::Friction;
 use crate::model::{CycleState, RobotDynamics};
 use crate::operational_space::{self, Conditioning, Regularization, TaskDynamics};
 use crate::rotation::rotation_error;
@@ -132,6 +133,11 @@ pub struct Config<const N: usize> {
     /// Cycles without a fresh finite force sample before the sensor counts as lost (see
     /// [`Fault::SensorLost`]); until then the last good sample is held.
     pub sensor_timeout: u32,
+    /// The robot's joint friction ([`Config::with_friction`]); none by default.
+    pub friction: Friction<N>,
+    /// Add the friction estimate at the measured velocity to the command (before saturation):
+    /// on by default, acting only when `friction` is not zero ([`crate::friction`]).
+    pub friction_compensation: bool,
 }
 
 impl<const N: usize> Config<N> {
@@ -149,6 +155,8 @@ impl<const N: usize> Config<N> {
             period,
             // 20 ms at 1 kHz: longer than a dropped packet, shorter than a contact transient.
             sensor_timeout: 20,
+            friction: Friction::default(),
+            friction_compensation: true,
         }
     }
 
@@ -187,6 +195,7 @@ impl<const N: usize> Config<N> {
             }
         }
         check_torque_limits(&self.torque_limits)?;
+        self.friction.validate()?;
         if !(self.null_space_damping.is_finite() && self.null_space_damping >= 0.0) {
             return Err(ConfigError {
                 field: "null_space_damping".into(),
@@ -450,6 +459,9 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             // (I - J^T Jbar^T) (-k qd): damps the self-motion without disturbing the task.
             let damping = -self.config.null_space_damping * qd;
             torque += damping - state.jacobian.transpose() * (task.jbar_t() * damping);
+        }
+        if self.config.friction_compensation && !self.config.friction.is_zero() {
+            torque += self.config.friction.estimate(qd);
         }
         if !torque.iter().all(|x| x.is_finite()) {
             return self.fallback_command(Some(task.conditioning), Fault::NonFiniteTorque);
