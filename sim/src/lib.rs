@@ -31,7 +31,7 @@ pub mod table_limits;
 
 pub use contact::{Contact, Wall, WallError};
 pub use numeric_model::Numeric;
-pub use plant::{SimError, Simulator};
+pub use plant::{FRICTION_SMOOTHING_VELOCITY, SimError, Simulator};
 pub use scenario::{Log, LogError};
 pub use sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
 pub use table_limits::torque_limits;

@@ -3,6 +3,12 @@
 //! at a fixed physics step, in contact with a [`Wall`] the controller does not know, observed by
 //! a [`WristSensor`].
 //!
+//! Joint friction (the table's `friction`, kept by the [`Model`]) opposes the motion with a
+//! smoothed sign, `fv qd + fc tanh(qd / v_s)` ([`FRICTION_SMOOTHING_VELOCITY`]): see
+//! [`Simulator::with_friction_smoothing`] for why and how to choose `v_s`. It applies to both
+//! the numeric and the generated forward dynamics, on the torque side:
+//! `qdd = A^-1 (tau - friction - b - g)`. A robot without friction integrates exactly as before.
+//!
 //! The controller runs at its own rate: [`Simulator::advance`] holds one torque (zero-order
 //! hold) over a control period, integrated in physics steps. The contact force is evaluated in
 //! every Runge-Kutta stage, so the stiff wall is integrated at the physics step, not the control
@@ -24,6 +30,8 @@ pub enum SimError {
     Diverged { time: f64 },
     /// A step or duration that is not finite and positive.
     Step(f64),
+    /// A friction smoothing velocity that is not finite and positive.
+    FrictionSmoothing(f64),
 }
 
 impl fmt::Display for SimError {
@@ -34,11 +42,20 @@ impl fmt::Display for SimError {
                 write!(f, "the simulation diverged at t = {time:.6} s (non-finite state or singular mass matrix)")
             }
             SimError::Step(dt) => write!(f, "time step {dt} s: it must be finite and > 0"),
+            SimError::FrictionSmoothing(v) => {
+                write!(f, "friction smoothing velocity {v}: it must be finite and > 0 (rad/s; {FRICTION_SMOOTHING_VELOCITY} by default)")
+            }
         }
     }
 }
 
 impl std::error::Error for SimError {}
+
+/// The default velocity (rad/s; m/s for a prismatic joint) that smooths the sign of the plant's
+/// Coulomb friction, `fc tanh(qd / v_s)`: the controller's estimate uses the same
+/// ([`controller::FRICTION_SMOOTHING_VELOCITY`]), 1e-2 rad/s. See
+/// [`Simulator::with_friction_smoothing`].
+pub const FRICTION_SMOOTHING_VELOCITY: f64 = controller::FRICTION_SMOOTHING_VELOCITY;
 
 /// Forward dynamics `qdd(q, qd, tau)` from generated code (e.g. `js10_dynamics::forward_dynamics`
 /// with the table's constants), for a plant that runs on it instead of the numeric reference.
@@ -57,6 +74,10 @@ pub struct Simulator<const N: usize> {
     wall: Option<Wall>,
     sensor: WristSensor,
     contact: Contact,
+    /// Whether any joint of the model has friction (if not, the derivative skips it).
+    has_friction: bool,
+    /// `v_s` of the smoothed Coulomb friction `fc tanh(qd / v_s)`.
+    friction_smoothing: f64,
 }
 
 /// The plant's derivative at one state: `(qd, qdd)` and the contact there.
@@ -72,6 +93,7 @@ impl<const N: usize> Simulator<N> {
         if !q0.iter().all(|x| x.is_finite()) {
             return Err(SimError::Diverged { time: 0.0 });
         }
+        let has_friction = model.joint_friction().iter().any(|f| !f.is_zero());
         Ok(Simulator {
             model,
             forward_dynamics: None,
@@ -82,6 +104,8 @@ impl<const N: usize> Simulator<N> {
             wall: None,
             sensor: WristSensor::ideal(),
             contact: Contact::default(),
+            has_friction,
+            friction_smoothing: FRICTION_SMOOTHING_VELOCITY,
         })
     }
 
@@ -97,6 +121,36 @@ impl<const N: usize> Simulator<N> {
     pub fn with_forward_dynamics(mut self, f: ForwardDynamics<N>) -> Self {
         self.forward_dynamics = Some(f);
         self
+    }
+
+    /// The velocity `v_s` (rad/s; m/s for a prismatic joint) that smooths the sign of the
+    /// joints' Coulomb friction: `fc tanh(qd / v_s)` instead of `fc sign(qd)`
+    /// ([`FRICTION_SMOOTHING_VELOCITY`], 1e-2 rad/s, by default).
+    ///
+    /// Why smooth: with the exact sign the right-hand side of the ODE jumps by `2 fc` wherever a
+    /// joint's velocity crosses zero, and RK4's error analysis (and its fourth order) assumes a
+    /// smooth one; worse, a joint that should stick (torque below `fc`) flips the sign every
+    /// stage and chatters around zero velocity. The tanh is smooth, but stiff near rest: its
+    /// slope `fc / v_s` acts like a viscous coefficient, and RK4 stays stable only while the
+    /// physics step `h < 2.7 v_s m / fc`, with `m` the joint's smallest effective inertia
+    /// (kg m^2; kg). 1e-2 rad/s keeps the default 0.1 ms step stable up to `fc / m = 270`
+    /// (e.g. 24 N m on the JS-10's wrist, `A[5][5]` = 0.09 kg m^2). The price is creep: below
+    /// breakaway a joint under a torque `tau < fc` slides at `v_s atanh(tau / fc)` instead of
+    /// sticking (5.5 mrad/s at half of `fc`); a smaller `v_s` with a smaller step sticks harder.
+    pub fn with_friction_smoothing(mut self, v_s: f64) -> Result<Self, SimError> {
+        if !(v_s.is_finite() && v_s > 0.0) {
+            return Err(SimError::FrictionSmoothing(v_s));
+        }
+        self.friction_smoothing = v_s;
+        Ok(self)
+    }
+
+    /// The plant's friction torques at `qd`: `fv qd + fc tanh(qd / v_s)` per joint (the exact
+    /// sign's torques are [`Model::friction`]).
+    pub fn friction_torques(&self, qd: &Vector<N>) -> Vector<N> {
+        let v_s = self.friction_smoothing;
+        let f = self.model.joint_friction();
+        Vector::<N>::from_fn(|i, _| f[i].viscous * qd[i] + f[i].coulomb * (qd[i] / v_s).tanh())
     }
 
     pub fn with_sensor(mut self, sensor: WristSensor) -> Self {
@@ -138,10 +192,14 @@ impl<const N: usize> Simulator<N> {
         Ok(())
     }
 
-    /// `A qdd + b + g = tau + J_v^T f_contact`: the contact force acts at the end-effector point.
+    /// `A qdd + b + g = tau - friction + J_v^T f_contact`: the contact force acts at the
+    /// end-effector point.
     fn derivative(&self, q: &Vector<N>, qd: &Vector<N>, torque: &Vector<N>) -> Result<Derivative<N>, SimError> {
         let contact = self.contact_at(q, qd);
         let mut tau = *torque;
+        if self.has_friction {
+            tau -= self.friction_torques(qd);
+        }
         if contact.is_touching() {
             let j = self.model.jacobian(q);
             tau += j.fixed_rows::<3>(0).transpose() * contact.force;
@@ -287,6 +345,83 @@ mod tests {
         assert!((contact.force.z - 25.0).abs() < 0.5, "{contact:?}");
         let reading = sim.measure(1e-3).wrench;
         assert!((reading.z + contact.force.z).abs() < 1e-12, "the sensor reads the force exerted on the wall");
+    }
+
+    /// A one-joint arm about the vertical axis (gravity along it: no gravity torque), inertia
+    /// 0.5 kg m^2 about the axis, with the given friction.
+    fn spinner(viscous: f64, coulomb: f64) -> Model<1> {
+        let table = format!(
+            "name = \"spinner\"\nconvention = \"standard\"\nangle_unit = \"rad\"\n\
+             [[joints]]\nkind = \"revolute\"\nalpha = 0.0\na = 0.0\nfriction = {{ viscous = {viscous:?}, coulomb = {coulomb:?} }}\n\
+             [[links]]\nmass = 1.0\ncom = [0.0, 0.0, 0.0]\ninertia = {{ xx = 0.5, yy = 0.5, zz = 0.5 }}\n"
+        );
+        Model::new(&Robot::from_toml_str(&table).unwrap().robot).unwrap()
+    }
+
+    /// The spinner's forward dynamics as "generated code": qdd = tau / 0.5.
+    fn spinner_forward_dynamics(_: &[f64; 1], _: &[f64; 1], tau: &[f64; 1]) -> [f64; 1] {
+        [tau[0] / 0.5]
+    }
+
+    /// Viscous friction alone: a coasting joint slows as `qd0 exp(-fv t / I)`, through the
+    /// numeric and the generated forward dynamics alike.
+    #[test]
+    fn viscous_friction_decays_a_coasting_joint() {
+        let (fv, inertia, qd0) = (0.8, 0.5, 2.0);
+        for generated in [false, true] {
+            let mut sim = Simulator::new(spinner(fv, 0.0), Vector::zeros(), 1e-4).unwrap();
+            if generated {
+                sim = sim.with_forward_dynamics(spinner_forward_dynamics);
+            }
+            sim.qd = Vector::<1>::new(qd0);
+            for _ in 0..1000 {
+                sim.advance(&Vector::zeros(), 1e-3).unwrap();
+            }
+            let expected = qd0 * (-fv * 1.0 / inertia).exp();
+            assert!((sim.qd()[0] - expected).abs() < 1e-9 * expected, "generated {generated}: {} vs {expected}", sim.qd()[0]);
+            let travelled = qd0 * inertia / fv * (1.0 - (-fv / inertia).exp());
+            assert!((sim.q()[0] - travelled).abs() < 1e-9, "generated {generated}: {} vs {travelled}", sim.q()[0]);
+        }
+    }
+
+    /// Coulomb friction alone: a torque below `fc` leaves the joint creeping at the smoothed
+    /// sign's `v_s atanh(tau / fc)` (nearly still: without friction it would turn 1 rad in the
+    /// second); a torque above it accelerates by `(tau - fc) / I`.
+    #[test]
+    fn coulomb_friction_holds_a_joint_below_breakaway() {
+        let (fc, inertia) = (2.0, 0.5);
+        for generated in [false, true] {
+            let mut sim = Simulator::new(spinner(0.0, fc), Vector::zeros(), 1e-4).unwrap();
+            if generated {
+                sim = sim.with_forward_dynamics(spinner_forward_dynamics);
+            }
+            let tau = Vector::<1>::new(0.5 * fc);
+            for _ in 0..1000 {
+                sim.advance(&tau, 1e-3).unwrap();
+            }
+            let creep = FRICTION_SMOOTHING_VELOCITY * 0.5f64.atanh();
+            assert!((sim.qd()[0] - creep).abs() < 1e-6, "generated {generated}: {} vs {creep}", sim.qd()[0]);
+            assert!(sim.q()[0] > 0.0 && sim.q()[0] < creep, "generated {generated}: {}", sim.q()[0]);
+        }
+        // Above breakaway, once moving faster than a few v_s: (tau - fc) / I.
+        let mut sim = Simulator::new(spinner(0.0, fc), Vector::zeros(), 1e-4).unwrap();
+        sim.qd = Vector::<1>::new(1.0);
+        let (start, tau) = (sim.qd()[0], Vector::<1>::new(3.0));
+        for _ in 0..100 {
+            sim.advance(&tau, 1e-3).unwrap();
+        }
+        let expected = start + (3.0 - fc) / inertia * 0.1;
+        assert!((sim.qd()[0] - expected).abs() < 1e-9, "{} vs {expected}", sim.qd()[0]);
+        // A smaller smoothing velocity creeps proportionally slower (with a step it allows).
+        let mut sim = Simulator::new(spinner(0.0, fc), Vector::zeros(), 1e-5).unwrap().with_friction_smoothing(1e-3).unwrap();
+        for _ in 0..200 {
+            sim.advance(&Vector::<1>::new(0.5 * fc), 1e-3).unwrap();
+        }
+        assert!((sim.qd()[0] - 1e-3 * 0.5f64.atanh()).abs() < 1e-7, "{}", sim.qd()[0]);
+        assert_eq!(
+            Simulator::new(spinner(0.0, fc), Vector::zeros(), 1e-4).unwrap().with_friction_smoothing(0.0).unwrap_err(),
+            SimError::FrictionSmoothing(0.0)
+        );
     }
 
     #[test]
