@@ -9,8 +9,8 @@
 //!   [`ImpactDetector`].
 //! - [`numeric_model`]: the numeric reference as a controller model ([`Numeric`]), the oracle for
 //!   the generated code.
-//! - [`table_limits`]: a table's joint torque limits for the controller's configuration
-//!   ([`torque_limits`]).
+//! - [`table_limits`]: a table's joint torque limits and friction for the controller's
+//!   configuration ([`torque_limits`], [`table_friction`]).
 //! - [`scenario`]: the paper's experiments (motion, robustness, force), their numbers, a [`Log`]
 //!   of every signal and the controller's step [`Timing`](scenario::Timing).
 //! - [`report`]: the results page, one self-contained `index.html` that replays the scenarios'
@@ -34,4 +34,4 @@ pub use numeric_model::Numeric;
 pub use plant::{FRICTION_SMOOTHING_VELOCITY, SimError, Simulator};
 pub use scenario::{Log, LogError};
 pub use sensor::{Impact, ImpactDetector, SensorFault, WristSensor};
-pub use table_limits::torque_limits;
+pub use table_limits::{table_friction, torque_limits};

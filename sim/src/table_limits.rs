@@ -1,5 +1,5 @@
-//! What a controller's configuration takes from a robot table: the joint torque limits, in the
-//! form the controller (which parses no tables) accepts.
+//! What a controller's configuration takes from a robot table: the joint torque limits and the
+//! joints' friction, in the form the controller (which parses no tables) accepts.
 
 use codegen::model::Robot;
 use controller::unified::ConfigError;
@@ -25,6 +25,30 @@ pub fn torque_limits<const N: usize>(robot: &Robot) -> Result<[f64; N], ConfigEr
         });
     }
     Ok(std::array::from_fn(|i| robot.joints[i].limits.torque.unwrap_or(f64::INFINITY)))
+}
+
+/// The table's joint friction (`friction`, N m s/rad and N m; N s/m and N) as
+/// [`Config::with_friction`](controller::Config::with_friction) takes it: `(viscous, coulomb)`.
+/// An error unless the table has `N` joints.
+///
+/// ```
+/// let mut table = js10_sim::scenario::js10_table().unwrap();
+/// table.joints[1].friction = codegen::model::Friction { viscous: 0.8, coulomb: 1.5 };
+/// let (viscous, coulomb) = js10_sim::table_friction::<6>(&table).unwrap();
+/// let config = controller::Config::new(1e-3).with_friction(viscous, coulomb).unwrap();
+/// assert_eq!((config.friction.viscous[1], config.friction.coulomb[1]), (0.8, 1.5));
+/// ```
+pub fn table_friction<const N: usize>(robot: &Robot) -> Result<([f64; N], [f64; N]), ConfigError> {
+    if robot.joints.len() != N {
+        return Err(ConfigError {
+            field: "friction".into(),
+            problem: format!(
+                "comes from a table with {} joints, but the controller has {N}; use the table of the robot it controls",
+                robot.joints.len()
+            ),
+        });
+    }
+    Ok((std::array::from_fn(|i| robot.joints[i].friction.viscous), std::array::from_fn(|i| robot.joints[i].friction.coulomb)))
 }
 
 #[cfg(test)]

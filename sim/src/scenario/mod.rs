@@ -21,7 +21,7 @@ pub use log::{Log, LogError};
 pub use timing::Timing;
 
 use crate::plant::{SimError, Simulator};
-use crate::table_limits::torque_limits;
+use crate::table_limits::{table_friction, torque_limits};
 use codegen::model::Robot;
 use codegen::numeric::{Model, Vector};
 use controller::unified::ConfigError;
@@ -126,9 +126,12 @@ pub fn js10_plant(options: &RunOptions) -> Result<Simulator<6>, ScenarioError> {
 }
 
 /// The controller's configuration every scenario starts from: the control period and the JS-10
-/// table's torque limits.
+/// table's torque limits and friction (the plant's: compensated when the table has any; the
+/// JS-10's has none).
 fn js10_config(options: &RunOptions) -> Result<Config<6>, ScenarioError> {
-    Ok(Config::new(options.control_period).with_torque_limits(&torque_limits(&js10_table()?)?)?)
+    let table = js10_table()?;
+    let (viscous, coulomb) = table_friction(&table)?;
+    Ok(Config::new(options.control_period).with_torque_limits(&torque_limits(&table)?)?.with_friction(viscous, coulomb)?)
 }
 
 /// What a scenario's loop asks of it every control cycle.
