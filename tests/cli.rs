@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 const Q: &str = "0.1,-0.4,0.7,0.2,-0.5,0.3";
 const QD: &str = "0.3,-0.2,0.5,-0.1,0.4,-0.6";
 const TAU: &str = "20,-35,12,1.5,-0.8,0.4";
-const KEYS: [&str; 10] = ["A", "B", "C", "g", "b", "J", "position", "rotation", "jdot_qdot", "Ainv"];
+const KEYS: [&str; 11] = ["A", "B", "C", "g", "b", "J", "position", "rotation", "jdot_qdot", "Ainv", "friction"];
 
 fn json(o: &Output) -> Value {
     assert!(o.status.success(), "{}", stderr(o));
@@ -130,6 +130,30 @@ fn eval_robot_matches_eval_table() {
             }
         }
     }
+}
+
+/// `friction` is `fv qd + fc sign(qd)` of the table's joints (0 at rest), from a table and from
+/// its URDF export alike.
+#[test]
+fn eval_prints_the_friction_torques() {
+    let dir = scratch("eval-friction");
+    let text = std::fs::read_to_string("robots/planar-2r.toml").unwrap().replacen(
+        "d = 0.0\n",
+        "d = 0.0\nfriction = { viscous = 0.5, coulomb = 2.0 }\n",
+        1,
+    );
+    let table = dir.join("planar.toml");
+    std::fs::write(&table, text).unwrap();
+    let v = json(&js10(&["eval", "--table", table.to_str().unwrap(), "--q", "0.3,0.4", "--qd", "-2,0.5", "--json"]));
+    assert_eq!(v["friction"], serde_json::json!([-3.0, 0.0]));
+    let urdf = dir.join("planar.urdf");
+    let o = js10(&["export-urdf", table.to_str().unwrap(), "-o", urdf.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = json(&js10(&["eval", "--table", urdf.to_str().unwrap(), "--q", "0.3,0.4", "--qd", "-2,0.5", "--json"]));
+    assert_eq!(v["friction"], serde_json::json!([-3.0, 0.0]));
+    let v = json(&js10(&["eval", "--table", urdf.to_str().unwrap(), "--q", "0.3,0.4", "--qd", "0,0.5", "--json"]));
+    assert_eq!(v["friction"], serde_json::json!([0.0, 0.0]), "no friction at rest");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// `--tau` adds `qdd`, the generated forward dynamics: `A qdd + b + g = tau` with the printed A,

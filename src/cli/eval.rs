@@ -1,4 +1,5 @@
-//! `js10 eval`: the dynamics and kinematics at one state, as JSON; A^-1, with `--tau` the
+//! `js10 eval`: the dynamics and kinematics at one state, as JSON, and the joints' friction
+//! torques `friction` (`fv qd + fc sign(qd)`, exact sign); A^-1, with `--tau` the
 //! forward dynamics, with `--qdd` the inverse-dynamics derivatives; for generated code also the
 //! operational-space dynamics of the full 6-D task.
 
@@ -84,6 +85,7 @@ fn numeric<const N: usize>(robot: &Robot, q: &[f64], qd: &[f64], tau: Option<&[f
         "rotation": rows(&ee.rotation),
         "jdot_qdot": model.jdot_qdot(&q, &qd).as_slice(),
         "Ainv": rows(&a_inv),
+        "friction": model.friction(&qd).as_slice(),
     });
     if let Some(tau) = tau {
         let tau = Vector::<N>::from_column_slice(tau);
@@ -158,6 +160,7 @@ fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>, qdd: Option<&str>
             "mu": task.mu,
             "p": task.p,
             "status": task.status,
+            "friction": generated_friction(name, &qd)?,
         });
         if let Some(tau) = tau {
             let tau = to_array("tau", tau)?;
@@ -173,6 +176,16 @@ fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>, qdd: Option<&str>
         }
         Ok(value)
     }, _ => Err(format!("unknown robot `{name}`; the generated robots are: {}", js10::fleet::ROBOTS.join(", "))))
+}
+
+/// The friction torques of generated robot `name` at `qd`, from its built-in table (the numbers
+/// the generated code was built from), with the numeric reference's exact sign.
+// The one place to change when the generated modules get `friction(k, qd)` (issue 12): then
+// `m::friction(&k, &qd)` in `generated` replaces this call.
+fn generated_friction(name: &str, qd: &[f64]) -> Result<Vec<f64>, String> {
+    let (_, text) = super::view::TABLES.iter().find(|(n, _)| *n == name).ok_or_else(|| format!("no built-in table for `{name}`"))?;
+    let robot = super::view::builtin(name, text)?;
+    Ok(robot.joints.iter().zip(qd).map(|(joint, &v)| joint.friction.torque(v)).collect())
 }
 
 pub fn run(args: &EvalArgs) -> Result<(), String> {

@@ -30,7 +30,7 @@ pub struct ViewArgs {
 
 /// The fleet's tables, built in so that `--robot` needs no path; `tests/view.rs` checks that
 /// every robot in `js10::fleet::ROBOTS` is here.
-const TABLES: [(&str, &str); 6] = [
+pub(super) const TABLES: [(&str, &str); 6] = [
     ("js10", js10_dynamics::TABLE_TOML),
     ("lbr7", include_str!("../../robots/lbr7.toml")),
     ("planar-2r", include_str!("../../robots/planar-2r.toml")),
@@ -49,8 +49,13 @@ fn robot(args: &ViewArgs) -> Result<(String, Robot), String> {
         let names: Vec<&str> = TABLES.iter().map(|(n, _)| *n).collect();
         return Err(format!("unknown robot `{name}`; give one of {} or --table TABLE", names.join(", ")));
     };
+    Ok((name.to_string(), builtin(name, text)?))
+}
+
+/// A built-in table (TOML, or URDF when it starts with `<`) as a robot.
+pub(super) fn builtin(name: &str, text: &str) -> Result<Robot, String> {
     let loaded = if text.trim_start().starts_with('<') { Robot::from_urdf_str(text, None) } else { Robot::from_toml_str(text) };
-    Ok((name.to_string(), loaded.map_err(|e| format!("the built-in table of `{name}`: {e}"))?.robot))
+    Ok(loaded.map_err(|e| format!("the built-in table of `{name}`: {e}"))?.robot)
 }
 
 fn wall(text: &str) -> Result<WallGeometry, String> {
