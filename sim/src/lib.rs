@@ -7,6 +7,8 @@
 //! - [`contact`]: a [`Wall`] the controller does not know (penalty contact).
 //! - [`sensor`]: the [`WristSensor`] (noise, low-pass filter, fault injection) and the
 //!   [`ImpactDetector`].
+//! - [`identification`]: a generated robot's excitation trajectory, and identification from a
+//!   joint log to base parameters and a table ([`identification::BaseRegressor`]).
 //! - [`numeric_model`]: the numeric reference as a controller model ([`Numeric`]), the oracle for
 //!   the generated code.
 //! - [`table_limits`]: a table's joint torque limits and friction for the controller's
@@ -20,6 +22,7 @@
 // No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 pub mod contact;
+pub mod identification;
 pub mod numeric_model;
 pub mod plant;
 #[cfg(feature = "plot")]

@@ -160,7 +160,7 @@ fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>, qdd: Option<&str>
             "mu": task.mu,
             "p": task.p,
             "status": task.status,
-            "friction": generated_friction(name, &qd)?,
+            "friction": m::friction(&k, &qd),
         });
         if let Some(tau) = tau {
             let tau = to_array("tau", tau)?;
@@ -176,16 +176,6 @@ fn generated(name: &str, q: &str, qd: &str, tau: Option<&str>, qdd: Option<&str>
         }
         Ok(value)
     }, _ => Err(format!("unknown robot `{name}`; the generated robots are: {}", js10::fleet::ROBOTS.join(", "))))
-}
-
-/// The friction torques of generated robot `name` at `qd`, from its built-in table (the numbers
-/// the generated code was built from), with the numeric reference's exact sign.
-// The one place to change when the generated modules get `friction(k, qd)` (issue 12): then
-// `m::friction(&k, &qd)` in `generated` replaces this call.
-fn generated_friction(name: &str, qd: &[f64]) -> Result<Vec<f64>, String> {
-    let (_, text) = super::view::TABLES.iter().find(|(n, _)| *n == name).ok_or_else(|| format!("no built-in table for `{name}`"))?;
-    let robot = super::view::builtin(name, text)?;
-    Ok(robot.joints.iter().zip(qd).map(|(joint, &v)| joint.friction.torque(v)).collect())
 }
 
 pub fn run(args: &EvalArgs) -> Result<(), String> {

@@ -4,6 +4,8 @@ mod check;
 mod eval;
 mod export;
 mod generate;
+mod identification;
+mod identify;
 mod inertia;
 mod page;
 mod simulate;
@@ -46,6 +48,12 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Write the results page (a 3D replay) for a log in the scenarios' CSV format.
     View(view::ViewArgs),
+    /// Write an exciting joint trajectory for identification: a periodic Fourier series within
+    /// the table's limits that minimizes the condition number of the stacked regressor.
+    Excite(identify::ExciteArgs),
+    /// Identify a robot's base parameters (and friction) from a joint log; write the identified
+    /// table and a report.
+    Identify(identify::IdentifyArgs),
 }
 
 pub fn run(cli: Cli) -> Result<(), String> {
@@ -57,6 +65,8 @@ pub fn run(cli: Cli) -> Result<(), String> {
         Some(Command::Inertia(args)) => inertia::run(&args),
         Some(Command::Simulate(args)) => simulate::run(&args),
         Some(Command::View(args)) => view::run(&args),
+        Some(Command::Excite(args)) => identify::excite(&args),
+        Some(Command::Identify(args)) => identify::identify(&args),
         // The main job: every experiment of the paper, into results/.
         None => simulate::run(&simulate::SimulateArgs::all()),
     }

@@ -11,7 +11,7 @@ use std::path::Path;
 /// The page's file name in an output folder.
 pub const FILE: &str = "index.html";
 
-fn row(quantity: &str, value: String, paper: &str) -> ComparisonRow {
+pub fn row(quantity: &str, value: String, paper: &str) -> ComparisonRow {
     ComparisonRow { quantity: quantity.into(), value, paper: paper.into() }
 }
 

@@ -22,7 +22,10 @@ pub enum Scenario {
     Robustness,
     /// Section 4.2: approach an unknown wall, detect the impact, regulate the contact force.
     Force,
-    /// All three.
+    /// The identification loop: excite a JS-10 that differs from its table, identify it from
+    /// noisy torques, validate, and run section 4.1 with the identified model.
+    Identification,
+    /// All four.
     All,
 }
 
@@ -134,6 +137,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         summary.insert("force".into(), force_json(&run));
         page::add_force(&mut page, &run)?;
         page::add_plot(&mut page, out, "force.png", "Force, section 4.2 (cf. Fig. 4)")?;
+    }
+    if all || args.scenario == Scenario::Identification {
+        summary.insert("identification".into(), super::identification::run(out, &options, &mut page)?);
     }
     let path = out.join("summary.json");
     let text = serde_json::to_string_pretty(&Value::Object(summary)).map_err(|e| e.to_string())?;
@@ -255,12 +261,12 @@ fn force_json(run: &ForceRun) -> Value {
 }
 
 /// `(t, column)` points of a log.
-fn series(log: &Log, label: &str, column: &str, scale: f64) -> Series {
+pub(super) fn series(log: &Log, label: &str, column: &str, scale: f64) -> Series {
     let (t, y) = (log.column("t").unwrap_or_default(), log.column(column).unwrap_or_default());
     Series { label: label.into(), points: t.into_iter().zip(y).map(|(t, y)| (t, y * scale)).collect() }
 }
 
-fn chart(title: &str, y_label: &str, series: Vec<Series>) -> Chart {
+pub(super) fn chart(title: &str, y_label: &str, series: Vec<Series>) -> Chart {
     Chart {
         title: title.into(),
         x_label: "t (s)".into(),
@@ -276,12 +282,12 @@ fn torques(log: &Log) -> Chart {
     chart("joint torques", "N m", (1..=6).map(|i| series(log, &format!("tau{i}"), &format!("tau{i}"), 1.0)).collect())
 }
 
-fn csv(out: &Path, name: &str, log: &Log) -> Result<(), String> {
+pub(super) fn csv(out: &Path, name: &str, log: &Log) -> Result<(), String> {
     let path = out.join(name);
     log.write_csv(&path).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-fn png(out: &Path, name: &str, title: &str, charts: &[Chart]) -> Result<(), String> {
+pub(super) fn png(out: &Path, name: &str, title: &str, charts: &[Chart]) -> Result<(), String> {
     write_png(&out.join(name), title, charts, WIDTH, PANEL).map_err(|e| e.to_string())
 }
 

@@ -30,7 +30,7 @@ pub struct ViewArgs {
 
 /// The fleet's tables, built in so that `--robot` needs no path; `tests/view.rs` checks that
 /// every robot in `js10::fleet::ROBOTS` is here.
-pub(super) const TABLES: [(&str, &str); 6] = [
+const TABLES: [(&str, &str); 6] = [
     ("js10", js10_dynamics::TABLE_TOML),
     ("lbr7", include_str!("../../robots/lbr7.toml")),
     ("planar-2r", include_str!("../../robots/planar-2r.toml")),
@@ -45,15 +45,20 @@ fn robot(args: &ViewArgs) -> Result<(String, Robot), String> {
         return Ok((path.display().to_string(), robot));
     }
     let name = args.robot.as_deref().unwrap_or_default();
+    Ok((name.to_string(), builtin_robot(name).map_err(|e| format!("{e} or --table TABLE"))?))
+}
+
+/// The built-in table of robot `name` (`js10` or a fleet table's stem).
+pub(super) fn builtin_robot(name: &str) -> Result<Robot, String> {
     let Some((_, text)) = TABLES.iter().find(|(n, _)| *n == name) else {
         let names: Vec<&str> = TABLES.iter().map(|(n, _)| *n).collect();
-        return Err(format!("unknown robot `{name}`; give one of {} or --table TABLE", names.join(", ")));
+        return Err(format!("unknown robot `{name}`; give one of {}", names.join(", ")));
     };
-    Ok((name.to_string(), builtin(name, text)?))
+    builtin(name, text)
 }
 
 /// A built-in table (TOML, or URDF when it starts with `<`) as a robot.
-pub(super) fn builtin(name: &str, text: &str) -> Result<Robot, String> {
+fn builtin(name: &str, text: &str) -> Result<Robot, String> {
     let loaded = if text.trim_start().starts_with('<') { Robot::from_urdf_str(text, None) } else { Robot::from_toml_str(text) };
     Ok(loaded.map_err(|e| format!("the built-in table of `{name}`: {e}"))?.robot)
 }

@@ -5,12 +5,15 @@
 //! - [`robustness`]: Table 4, the same run with the controller's model scaled by `1 + e`.
 //! - [`force`]: section 4.2, an approach to a wall the controller does not know, impact
 //!   detection by the wrist sensor, then force control along the wall's normal.
+//! - [`identification`]: the loop from a robot's logged motion back to its model: excitation,
+//!   identification with noise, validation, and section 4.1 with the identified model.
 //!
 //! Every scenario returns its numbers and a [`Log`] of every signal (written as CSV by the CLI,
 //! which also plots it). With [`RunOptions::realtime`] the loop is paced to the wall clock at the
 //! control rate, and [`Timing`] reports the controller's step times and missed deadlines.
 
 pub mod force;
+pub mod identification;
 pub mod motion;
 pub mod robustness;
 

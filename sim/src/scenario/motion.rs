@@ -7,7 +7,7 @@ use crate::Log;
 use crate::plant::Simulator;
 use controller::rotation::rotation_error;
 use controller::trajectory::Trajectory;
-use controller::{Command, Conditioning, Js10, Measurement, MotionGains, RobotDynamics, Scaled, Setpoint, UnifiedController};
+use controller::{Command, Conditioning, Config, Js10, Measurement, MotionGains, RobotDynamics, Scaled, Setpoint, UnifiedController};
 use nalgebra::Matrix3;
 
 /// How long the arm is held at the end of the path after the trajectory (s), to show it settles.
@@ -58,10 +58,21 @@ impl MotionRun {
 
 /// Runs the scenario.
 pub fn run(scenario: &MotionScenario, options: &RunOptions) -> Result<MotionRun, ScenarioError> {
-    let mut sim = js10_plant(options)?;
     let model = Scaled::new(Js10::default(), 1.0 + scenario.mismatch)
         .ok_or_else(|| ScenarioError::Parameter(format!("mismatch {}: 1 + e must be > 0", scenario.mismatch)))?;
-    let mut config = js10_config(options)?;
+    run_on(scenario, options, js10_plant(options)?, model, js10_config(options)?)
+}
+
+/// Runs the scenario on another plant (a JS-10 whose parameters differ from the table's) with
+/// another controller model and configuration (its friction compensation, say); the scenario's
+/// gains and torque limits replace the configuration's.
+pub fn run_on<R: RobotDynamics<6>>(
+    scenario: &MotionScenario,
+    options: &RunOptions,
+    mut sim: Simulator<6>,
+    model: R,
+    mut config: Config<6>,
+) -> Result<MotionRun, ScenarioError> {
     config.motion = scenario.gains;
     if let Some(limits) = scenario.torque_limits {
         config = config.with_torque_limits(&limits)?;
