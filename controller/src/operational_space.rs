@@ -8,9 +8,10 @@
 //! ```
 //!
 //! for an M-row task Jacobian J (the full 6-D task or a selection of its rows, see
-//! [`TaskRows`]). Fixed-size, on the stack, no heap allocation. A is factored once by Cholesky,
-//! `A = L L^T`; with `Y = L^-1 J^T`, `J A^-1 J^T = Y^T Y` (symmetric positive semidefinite by
-//! construction) and `J A^-1 x = Y^T L^-1 x`. A is never inverted explicitly.
+//! [`TaskRows`]). Fixed-size, on the stack, no heap allocation. A is factored once,
+//! `A = L D L^T` (a Cholesky factorization without square roots); with `Y = L^-1 J^T`,
+//! `J A^-1 J^T = Y^T D^-1 Y` (symmetric positive semidefinite by construction) and
+//! `J A^-1 x = Y^T D^-1 L^-1 x`. A is never inverted explicitly.
 //!
 //! # Singularities
 //! At a kinematic singularity `J A^-1 J^T` loses rank and Lambda does not exist. Its conditioning
@@ -28,10 +29,10 @@
 //! For the 6-D task, S mixes linear (m) and angular (rad) rows; kappa is measured in SI units,
 //! which for a metre-sized arm weighs the two about equally.
 
-use crate::linalg::{self, Cholesky};
+use crate::linalg::{self, Ldlt};
 use crate::model::CycleState;
 use crate::task::TaskRows;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{ArrayStorage, SMatrix, SVector};
 use std::fmt;
 
 /// When the task-space inertia is damped instead of inverted exactly.
@@ -78,7 +79,7 @@ pub enum Conditioning {
     },
     /// Ill-conditioned, still invertible: Lambda is the damped `(J A^-1 J^T + damping I)^-1`.
     Damped { condition: f64, damping: f64 },
-    /// Numerically singular (its Cholesky factorization failed or its inverse overflowed): Lambda
+    /// Numerically singular (its L D L^T factorization failed or its inverse overflowed): Lambda
     /// is damped with the largest damping. A task Jacobian that is exactly zero gives
     /// `damping = 0` and Lambda, mu, p all zero (the task cannot be actuated).
     Singular { damping: f64 },
@@ -129,7 +130,7 @@ impl fmt::Display for Input {
 pub enum Error {
     /// An input holds NaN or an infinity.
     NonFinite(Input),
-    /// A is not (numerically) positive definite: its Cholesky factorization fails or a pivot is
+    /// A is not (numerically) positive definite: its L D L^T factorization fails or a pivot is
     /// below `N * EPSILON` times A's largest diagonal element.
     MassMatrixNotPositiveDefinite,
     /// A result overflowed (finite inputs near `f64::MAX`).
@@ -159,15 +160,20 @@ pub struct TaskDynamics<const M: usize, const N: usize> {
     pub p: SVector<f64, M>,
     pub conditioning: Conditioning,
     /// A's factor and `Y = L^-1 J^T`, kept for [`TaskDynamics::jbar_t`].
-    factor: Cholesky<N>,
+    factor: Ldlt<N>,
     y: [[f64; M]; N],
 }
 
 impl<const M: usize, const N: usize> TaskDynamics<M, N> {
     /// The task-space dynamics of the `rows` of the end-effector task at one cycle's state.
+    #[inline]
     pub fn from_cycle(state: &CycleState<N>, rows: &TaskRows<M>, regularization: &Regularization) -> Result<Self, Error> {
-        let (j, jdot_qdot) = rows.select(state);
-        Self::compute(&state.mass_matrix, &state.bias, &state.gravity, &j, &jdot_qdot, regularization)
+        // J's column-major storage is J^T row-major: the selected rows of J are Y's columns.
+        let rows = rows.rows();
+        let jt = &state.jacobian.data.0;
+        let y = core::array::from_fn(|i| core::array::from_fn(|r| jt[i][rows[r]]));
+        let jdot_qdot = core::array::from_fn(|r| state.jdot_qdot[rows[r]]);
+        Self::from_parts(&state.mass_matrix, &state.bias, &state.gravity, y, &jdot_qdot, regularization)
     }
 
     /// The task-space dynamics from A (symmetric; only its lower triangle is read), b, g, the
@@ -180,39 +186,56 @@ impl<const M: usize, const N: usize> TaskDynamics<M, N> {
         jdot_qdot: &SVector<f64, M>,
         regularization: &Regularization,
     ) -> Result<Self, Error> {
+        Self::from_parts(a, b, g, j.data.0, &jdot_qdot.data.0[0], regularization)
+    }
+
+    /// The computation, from `jt = J^T` as N rows of M.
+    #[inline]
+    fn from_parts(
+        a: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+        g: &SVector<f64, N>,
+        jt: [[f64; M]; N],
+        jdot_qdot: &[f64; M],
+        regularization: &Regularization,
+    ) -> Result<Self, Error> {
         finite(a.as_slice(), Input::MassMatrix)?;
         finite(b.as_slice(), Input::Bias)?;
         finite(g.as_slice(), Input::Gravity)?;
-        finite(j.as_slice(), Input::Jacobian)?;
-        finite(jdot_qdot.as_slice(), Input::JdotQdot)?;
+        finite(jt.as_flattened(), Input::Jacobian)?;
+        finite(jdot_qdot, Input::JdotQdot)?;
 
-        let factor = Cholesky::new(|r, c| a[(r, c)]).ok_or(Error::MassMatrixNotPositiveDefinite)?;
+        // Column-major storage: `a.data.0[c][r]` is A(r, c); the lower triangle is read.
+        let columns = &a.data.0;
+        let factor = Ldlt::new(|r, c| columns[c][r]).ok_or(Error::MassMatrixNotPositiveDefinite)?;
         // Pivots this small mean A is singular to working precision; everything below would be
         // rounding noise.
-        let largest = (0..N).map(|i| a[(i, i)]).fold(0.0, f64::max);
+        let largest = (0..N).map(|i| columns[i][i]).fold(0.0, f64::max);
         if factor.smallest_pivot() <= N as f64 * f64::EPSILON * largest {
             return Err(Error::MassMatrixNotPositiveDefinite);
         }
-        // With Y = L^-1 J^T and z = L^-1 x: J A^-1 J^T = Y^T Y and J A^-1 x = Y^T z, so
-        // mu = Lambda (Y^T L^-1 b - Jdot qd) and p = Lambda Y^T L^-1 g, without forming Jbar^T.
-        let mut y: [[f64; M]; N] = core::array::from_fn(|i| core::array::from_fn(|r| j[(r, i)]));
+        // With A = L D L^T, Y = L^-1 J^T and z = L^-1 x: J A^-1 J^T = Y^T D^-1 Y and
+        // J A^-1 x = Y^T D^-1 z, so mu = Lambda (Y^T D^-1 L^-1 b - Jdot qd) and
+        // p = Lambda Y^T D^-1 L^-1 g, without forming Jbar^T.
+        let mut y = jt;
         factor.solve_lower(&mut y);
         let (mut zb, mut zg) = (b.data.0[0], g.data.0[0]);
         factor.solve_lower_vector(&mut zb);
         factor.solve_lower_vector(&mut zg);
-        let (lambda, conditioning) = task_inertia(&linalg::gram(&y), regularization).ok_or(Error::Overflow)?;
+        let (lambda, conditioning) = task_inertia(&factor.gram(&y), regularization).ok_or(Error::Overflow)?;
 
-        let mut drift = linalg::transpose_times(&y, &zb);
-        for (d, jdq) in drift.iter_mut().zip(jdot_qdot.iter()) {
+        let mut drift = factor.transpose_times(&y, &zb);
+        for (d, jdq) in drift.iter_mut().zip(jdot_qdot) {
             *d -= jdq;
         }
         let mu = linalg::times(&lambda, &drift);
-        let p = linalg::times(&lambda, &linalg::transpose_times(&y, &zg));
-        if !all_finite(lambda.iter().flatten().chain(&mu).chain(&p)) {
+        let p = linalg::times(&lambda, &factor.transpose_times(&y, &zg));
+        if !all_finite(lambda.as_flattened().iter().chain(&mu).chain(&p)) {
             return Err(Error::Overflow);
         }
         Ok(TaskDynamics {
-            lambda: SMatrix::from_fn(|r, c| lambda[r][c]),
+            // Lambda is exactly symmetric: its row-major array is its column-major storage.
+            lambda: SMatrix::from_array_storage(ArrayStorage(lambda)),
             mu: SVector::from(mu),
             p: SVector::from(p),
             conditioning,
@@ -224,18 +247,19 @@ impl<const M: usize, const N: usize> TaskDynamics<M, N> {
     /// `Jbar^T = Lambda J A^-1`, the transposed dynamically consistent generalized inverse of J
     /// (with the same Lambda, damped or not): maps joint torques to task forces, and
     /// `I - J^T Jbar^T` projects torques into the task's null space. Computed on demand from the
-    /// stored factors (`J A^-1 = (L^-T Y)^T`), since a torque-level controller rarely needs it.
+    /// stored factors (`J A^-1 = (L^-T D^-1 Y)^T`), since a torque-level controller rarely needs it.
     pub fn jbar_t(&self) -> SMatrix<f64, M, N> {
         let mut a_inv_jt = self.y;
-        self.factor.solve_upper(&mut a_inv_jt);
+        self.factor.solve_diagonal_upper(&mut a_inv_jt);
         SMatrix::from_fn(|r, c| (0..M).map(|k| self.lambda[(r, k)] * a_inv_jt[c][k]).sum())
     }
 }
 
 /// Lambda from `S = J A^-1 J^T` (symmetric positive semidefinite), exact or damped; `None` if S
 /// overflowed, or if the damped matrix cannot be factored either, which finite S never causes.
+#[inline]
 fn task_inertia<const M: usize>(s: &[[f64; M]; M], regularization: &Regularization) -> Option<([[f64; M]; M], Conditioning)> {
-    if !all_finite(s.iter().flatten()) {
+    if !all_finite(s.as_flattened()) {
         return None;
     }
     let norm = linalg::one_norm_symmetric(s);
@@ -243,10 +267,10 @@ fn task_inertia<const M: usize>(s: &[[f64; M]; M], regularization: &Regularizati
         return Some(([[0.0; M]; M], Conditioning::Singular { damping: 0.0 }));
     }
     let threshold = regularization.condition_threshold;
-    let exact = Cholesky::new(|r, c| s[r][c]).map(|f| f.inverse());
+    let exact = Ldlt::new(|r, c| s[r][c]).map(|f| f.inverse());
     // An inverse that overflowed counts as infinitely ill-conditioned.
     let condition = match &exact {
-        Some(inverse) if all_finite(inverse.iter().flatten()) => norm * linalg::one_norm_symmetric(inverse),
+        Some(inverse) if all_finite(inverse.as_flattened()) => norm * linalg::one_norm_symmetric(inverse),
         _ => f64::INFINITY,
     };
     if let Some(inverse) = exact
@@ -254,9 +278,21 @@ fn task_inertia<const M: usize>(s: &[[f64; M]; M], regularization: &Regularizati
     {
         return Some((inverse, Conditioning::Regular { condition }));
     }
+    damped_task_inertia(s, norm, condition, threshold)
+}
+
+/// The damped `(S + d I)^-1` beyond the threshold (see the module's documentation).
+#[cold]
+#[inline(never)]
+fn damped_task_inertia<const M: usize>(
+    s: &[[f64; M]; M],
+    norm: f64,
+    condition: f64,
+    threshold: f64,
+) -> Option<([[f64; M]; M], Conditioning)> {
     let ratio = threshold / condition;
     let damping = (1.0 - ratio * ratio) * norm / threshold;
-    let damped = Cholesky::new(|r, c| if r == c { s[r][c] + damping } else { s[r][c] })?.inverse();
+    let damped = Ldlt::new(|r, c| if r == c { s[r][c] + damping } else { s[r][c] })?.inverse();
     let conditioning = if condition.is_finite() { Conditioning::Damped { condition, damping } } else { Conditioning::Singular { damping } };
     Some((damped, conditioning))
 }
