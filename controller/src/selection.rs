@@ -4,6 +4,8 @@
 
 use nalgebra::{Matrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
 
+const IDENTITY: Matrix3<f64> = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+
 /// `Omega = T diag(sigma) T^T` and `Omega-bar = I - Omega`, with `T = diag(R, R)` the task
 /// frame's rotation (its columns: the task axes in base coordinates) and `sigma_i = 1` for a
 /// motion-controlled axis, 0 for a force-controlled one. Axes 0-2 are the task frame's linear
@@ -12,18 +14,21 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
 pub struct Selection {
     frame: Matrix3<f64>,
     motion: [bool; 6],
+    /// The frame is the identity: task and base coordinates agree, the rotations are skipped.
+    aligned: bool,
 }
 
 impl Selection {
     /// Every direction motion-controlled (Omega = I): pure motion control.
-    pub const MOTION: Selection = Selection { frame: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), motion: [true; 6] };
+    pub const MOTION: Selection = Selection { frame: IDENTITY, motion: [true; 6], aligned: true };
     /// Every direction force-controlled (Omega = 0): pure force control.
-    pub const FORCE: Selection = Selection { frame: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), motion: [false; 6] };
+    pub const FORCE: Selection = Selection { frame: IDENTITY, motion: [false; 6], aligned: true };
 
     /// The axes `motion[i]` motion-controlled, the others force-controlled, in the task frame
     /// whose orientation in the base frame is `frame`.
     pub fn new(frame: Rotation3<f64>, motion: [bool; 6]) -> Self {
-        Selection { frame: frame.into_inner(), motion }
+        let frame = frame.into_inner();
+        Selection { frame, motion, aligned: frame == IDENTITY }
     }
 
     /// Force control along `normal` (base axes; any length but zero), motion control in the two
@@ -55,14 +60,22 @@ impl Selection {
     }
 
     /// A base-frame 6-vector in task-frame coordinates: `T^T x`.
+    #[inline]
     pub fn to_task(&self, x: &Vector6<f64>) -> Vector6<f64> {
+        if self.aligned {
+            return *x;
+        }
         let r = self.frame.transpose();
         let (lin, ang) = (r * x.fixed_rows::<3>(0), r * x.fixed_rows::<3>(3));
         Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
     }
 
     /// A task-frame 6-vector in base coordinates: `T x`.
+    #[inline]
     pub fn to_base(&self, x: &Vector6<f64>) -> Vector6<f64> {
+        if self.aligned {
+            return *x;
+        }
         let (lin, ang) = (self.frame * x.fixed_rows::<3>(0), self.frame * x.fixed_rows::<3>(3));
         Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
     }
@@ -106,6 +119,18 @@ mod tests {
         assert!((o.trace() - 4.0).abs() < 1e-14);
         let x = Vector6::new(0.1, -2.0, 3.0, 0.4, 0.5, -0.6);
         assert!((s.to_base(&s.to_task(&x)) - x).norm() < 1e-14);
+    }
+
+    /// The shortcut for an identity frame gives what the rotation would.
+    #[test]
+    fn aligned_frame_is_the_identity_transform() {
+        let x = Vector6::new(0.1, -2.0, 3.0, 0.4, 0.5, -0.6);
+        let aligned = Selection::new(Rotation3::identity(), [true, false, true, true, false, true]);
+        assert!(aligned.aligned && Selection::MOTION.aligned && Selection::FORCE.aligned);
+        assert_eq!((aligned.to_task(&x), aligned.to_base(&x)), (x, x));
+        let turned = Selection::new(Rotation3::from_euler_angles(0.0, 0.0, 1e-3), [true; 6]);
+        assert!(!turned.aligned && turned.to_task(&x) != x);
+        assert!((turned.to_base(&turned.to_task(&x)) - x).norm() < 1e-14);
     }
 
     #[test]

@@ -260,10 +260,7 @@ impl Setpoint {
     fn is_finite(&self) -> bool {
         [self.position, self.velocity, self.acceleration, self.angular_velocity, self.angular_acceleration]
             .iter()
-            .flat_map(|v| v.iter())
-            .chain(self.orientation.iter())
-            .chain(self.wrench.iter())
-            .all(|x| x.is_finite())
+            .fold(finite(self.orientation.as_slice()) & finite(self.wrench.as_slice()), |ok, v| ok & finite(v.as_slice()))
     }
 }
 
@@ -414,7 +411,7 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
     /// One control cycle: the joint torques for `setpoint` at `measurement`.
     pub fn step(&mut self, setpoint: &Setpoint, measurement: &Measurement<N>) -> Command<N> {
         let (q, qd) = (&measurement.q, &measurement.qd);
-        if !q.iter().chain(qd.iter()).all(|x| x.is_finite()) {
+        if !(finite(q.as_slice()) & finite(qd.as_slice())) {
             return self.fallback_command(None, Fault::NonFiniteJointState);
         }
         let state = self.model.cycle(q, qd);
@@ -422,7 +419,7 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             Ok(task) => task,
             Err(e) => return self.fallback_command(None, Fault::Model(e)),
         };
-        if !state.position.iter().chain(state.rotation.iter()).all(|x| x.is_finite()) {
+        if !(finite(state.position.as_slice()) & finite(state.rotation.as_slice())) {
             return self.fallback_command(None, Fault::Model(operational_space::Error::Overflow));
         }
         // Gravity was checked finite by TaskDynamics.
@@ -451,7 +448,7 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             let damping = -self.config.null_space_damping * qd;
             torque += damping - state.jacobian.transpose() * (task.jbar_t() * damping);
         }
-        if !torque.iter().all(|x| x.is_finite()) {
+        if !finite(torque.as_slice()) {
             return self.fallback_command(Some(task.conditioning), Fault::NonFiniteTorque);
         }
         let saturated = match self.config.saturation {
@@ -466,7 +463,7 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
     /// sample is used as is; otherwise the last good one is held for up to `sensor_timeout`
     /// cycles, after which the sensor is lost.
     fn supervise_sensor(&mut self, measurement: &Measurement<N>) -> (Vector6<f64>, Option<Fault>) {
-        let finite = measurement.wrench.iter().all(|x| x.is_finite());
+        let finite = finite(measurement.wrench.as_slice());
         if finite && measurement.wrench_age == 0 {
             self.last_wrench = measurement.wrench;
             self.sensor_missed = 0;
@@ -546,6 +543,12 @@ fn project_force_axes(selection: &Selection, x: &Vector6<f64>) -> Vector6<f64> {
         }
     }
     selection.to_base(&t)
+}
+
+/// Whether every value is finite. Without short-circuiting the check vectorizes.
+#[inline]
+fn finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |ok, x| ok & x.is_finite())
 }
 
 fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
