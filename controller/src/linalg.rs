@@ -154,13 +154,14 @@ impl<const N: usize> Ldlt<N> {
     }
 }
 
-/// `S x` for an M x M matrix S.
+/// `S x` for a symmetric M x M matrix S, as a sum of S's rows (its columns) scaled by x: whole
+/// rows at a time, which vectorizes, where dot products of rows would not.
 #[inline]
-pub fn times<const M: usize>(s: &[[f64; M]; M], x: &[f64; M]) -> [f64; M] {
+pub fn symmetric_times<const M: usize>(s: &[[f64; M]; M], x: &[f64; M]) -> [f64; M] {
     let mut out = [0.0; M];
-    for i in 0..M {
-        for j in 0..M {
-            out[i] += s[i][j] * x[j];
+    for j in 0..M {
+        for i in 0..M {
+            out[i] += s[j][i] * x[j];
         }
     }
     out
@@ -225,7 +226,7 @@ mod tests {
         close(&[f.transpose_times(&y, &z)], &(x.transpose() * a_inv * v).transpose());
         f.solve_diagonal_upper(&mut y);
         close(&y, &(a_inv * x));
-        close(&[times(&array(&a), &[1.0, 2.0, 3.0, 4.0])], &(a * v).transpose());
+        close(&[symmetric_times(&array(&a), &[1.0, 2.0, 3.0, 4.0])], &(a * v).transpose());
         assert_eq!(one_norm_symmetric(&array(&a)), a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max));
         assert_eq!(f.smallest_pivot(), f.d.iter().copied().fold(f64::INFINITY, f64::min));
     }

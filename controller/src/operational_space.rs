@@ -199,12 +199,76 @@ impl<const M: usize, const N: usize> TaskDynamics<M, N> {
         jdot_qdot: &[f64; M],
         regularization: &Regularization,
     ) -> Result<Self, Error> {
-        finite(a.as_slice(), Input::MassMatrix)?;
-        finite(b.as_slice(), Input::Bias)?;
-        finite(g.as_slice(), Input::Gravity)?;
-        finite(jt.as_flattened(), Input::Jacobian)?;
-        finite(jdot_qdot, Input::JdotQdot)?;
+        check_inputs(a, b, g, &jt, jdot_qdot)?;
+        let core = Core::new(a, jt, regularization)?;
+        // mu = Lambda (Y^T D^-1 L^-1 b - Jdot qd), p = Lambda Y^T D^-1 L^-1 g.
+        let mut drift = core.projected(b);
+        for (d, jdq) in drift.iter_mut().zip(jdot_qdot) {
+            *d -= jdq;
+        }
+        let mu = linalg::symmetric_times(&core.lambda, &drift);
+        let p = linalg::symmetric_times(&core.lambda, &core.projected(g));
+        if !(all_finite(core.lambda.as_flattened()) & all_finite(&mu) & all_finite(&p)) {
+            return Err(Error::Overflow);
+        }
+        Ok(TaskDynamics {
+            // Lambda is exactly symmetric: its row-major array is its column-major storage.
+            lambda: SMatrix::from_array_storage(ArrayStorage(core.lambda)),
+            mu: SVector::from(mu),
+            p: SVector::from(p),
+            conditioning: core.conditioning,
+            factor: core.factor,
+            y: core.y,
+        })
+    }
 
+    /// `Jbar^T = Lambda J A^-1`, the transposed dynamically consistent generalized inverse of J
+    /// (with the same Lambda, damped or not): maps joint torques to task forces, and
+    /// `I - J^T Jbar^T` projects torques into the task's null space. Computed on demand from the
+    /// stored factors (`J A^-1 = (L^-T D^-1 Y)^T`), since a torque-level controller rarely needs it.
+    pub fn jbar_t(&self) -> SMatrix<f64, M, N> {
+        let lambda = core::array::from_fn(|r| core::array::from_fn(|k| self.lambda[(r, k)]));
+        jbar_t(&self.factor, &self.y, &lambda)
+    }
+}
+
+/// `Jbar^T = Lambda (L^-T D^-1 Y)^T` from A's factor, `Y = L^-1 J^T` and Lambda (symmetric).
+fn jbar_t<const M: usize, const N: usize>(factor: &Ldlt<N>, y: &[[f64; M]; N], lambda: &[[f64; M]; M]) -> SMatrix<f64, M, N> {
+    let mut a_inv_jt = *y;
+    factor.solve_diagonal_upper(&mut a_inv_jt);
+    SMatrix::from_fn(|r, c| (0..M).map(|k| lambda[r][k] * a_inv_jt[c][k]).sum())
+}
+
+/// `Err(NonFinite(input))` for the first input that holds NaN or an infinity.
+#[inline]
+fn check_inputs<const M: usize, const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    g: &SVector<f64, N>,
+    jt: &[[f64; M]; N],
+    jdot_qdot: &[f64; M],
+) -> Result<(), Error> {
+    finite(a.as_slice(), Input::MassMatrix)?;
+    finite(b.as_slice(), Input::Bias)?;
+    finite(g.as_slice(), Input::Gravity)?;
+    finite(jt.as_flattened(), Input::Jacobian)?;
+    finite(jdot_qdot, Input::JdotQdot)
+}
+
+/// What every use of the task-space dynamics needs: A's factor, `Y = L^-1 J^T`, Lambda and the
+/// conditioning. mu and p follow from [`Core::projected`].
+struct Core<const M: usize, const N: usize> {
+    factor: Ldlt<N>,
+    y: [[f64; M]; N],
+    /// Row-major and exactly symmetric.
+    lambda: [[f64; M]; M],
+    conditioning: Conditioning,
+}
+
+impl<const M: usize, const N: usize> Core<M, N> {
+    /// From finite A and `jt = J^T` (N rows of M).
+    #[inline]
+    fn new(a: &SMatrix<f64, N, N>, jt: [[f64; M]; N], regularization: &Regularization) -> Result<Self, Error> {
         // Column-major storage: `a.data.0[c][r]` is A(r, c); the lower triangle is read.
         let columns = &a.data.0;
         let factor = Ldlt::new(|r, c| columns[c][r]).ok_or(Error::MassMatrixNotPositiveDefinite)?;
@@ -214,44 +278,65 @@ impl<const M: usize, const N: usize> TaskDynamics<M, N> {
         if factor.smallest_pivot() <= N as f64 * f64::EPSILON * largest {
             return Err(Error::MassMatrixNotPositiveDefinite);
         }
-        // With A = L D L^T, Y = L^-1 J^T and z = L^-1 x: J A^-1 J^T = Y^T D^-1 Y and
-        // J A^-1 x = Y^T D^-1 z, so mu = Lambda (Y^T D^-1 L^-1 b - Jdot qd) and
-        // p = Lambda Y^T D^-1 L^-1 g, without forming Jbar^T.
+        // With A = L D L^T and Y = L^-1 J^T: J A^-1 J^T = Y^T D^-1 Y.
         let mut y = jt;
         factor.solve_lower(&mut y);
-        let (mut zb, mut zg) = (b.data.0[0], g.data.0[0]);
-        factor.solve_lower_vector(&mut zb);
-        factor.solve_lower_vector(&mut zg);
         let (lambda, conditioning) = task_inertia(&factor.gram(&y), regularization).ok_or(Error::Overflow)?;
+        Ok(Core { factor, y, lambda, conditioning })
+    }
 
-        let mut drift = factor.transpose_times(&y, &zb);
+    /// `J A^-1 x = Y^T D^-1 L^-1 x`: Lambda times it is `Jbar^T x`.
+    #[inline]
+    fn projected(&self, x: &SVector<f64, N>) -> [f64; M] {
+        let mut z = x.data.0[0];
+        self.factor.solve_lower_vector(&mut z);
+        self.factor.transpose_times(&self.y, &z)
+    }
+}
+
+/// What one cycle of the full-task controller needs (crate-internal, for
+/// [`UnifiedController::step`](crate::UnifiedController::step)): Lambda and `mu + p` as one
+/// vector, which saves a solve and two products over [`TaskDynamics`]' separate mu and p.
+pub(crate) struct CycleTerms<const N: usize> {
+    core: Core<6, N>,
+    /// `mu + p`.
+    pub bias: [f64; 6],
+}
+
+impl<const N: usize> CycleTerms<N> {
+    /// The full 6-D task's Lambda and `mu + p` at `state`: the same checks and errors as
+    /// [`TaskDynamics::from_cycle`] with [`TaskRows::FULL`].
+    #[inline]
+    pub fn new(state: &CycleState<N>, regularization: &Regularization) -> Result<Self, Error> {
+        let jt = state.jacobian.data.0;
+        let jdot_qdot = &state.jdot_qdot.data.0[0];
+        check_inputs(&state.mass_matrix, &state.bias, &state.gravity, &jt, jdot_qdot)?;
+        let core = Core::new(&state.mass_matrix, jt, regularization)?;
+        // mu + p = Lambda (J A^-1 (b + g) - Jdot qd).
+        let mut drift = core.projected(&(state.bias + state.gravity));
         for (d, jdq) in drift.iter_mut().zip(jdot_qdot) {
             *d -= jdq;
         }
-        let mu = linalg::times(&lambda, &drift);
-        let p = linalg::times(&lambda, &factor.transpose_times(&y, &zg));
-        if !all_finite(lambda.as_flattened().iter().chain(&mu).chain(&p)) {
+        let bias = linalg::symmetric_times(&core.lambda, &drift);
+        if !(all_finite(core.lambda.as_flattened()) & all_finite(&bias)) {
             return Err(Error::Overflow);
         }
-        Ok(TaskDynamics {
-            // Lambda is exactly symmetric: its row-major array is its column-major storage.
-            lambda: SMatrix::from_array_storage(ArrayStorage(lambda)),
-            mu: SVector::from(mu),
-            p: SVector::from(p),
-            conditioning,
-            factor,
-            y,
-        })
+        Ok(CycleTerms { core, bias })
     }
 
-    /// `Jbar^T = Lambda J A^-1`, the transposed dynamically consistent generalized inverse of J
-    /// (with the same Lambda, damped or not): maps joint torques to task forces, and
-    /// `I - J^T Jbar^T` projects torques into the task's null space. Computed on demand from the
-    /// stored factors (`J A^-1 = (L^-T D^-1 Y)^T`), since a torque-level controller rarely needs it.
-    pub fn jbar_t(&self) -> SMatrix<f64, M, N> {
-        let mut a_inv_jt = self.y;
-        self.factor.solve_diagonal_upper(&mut a_inv_jt);
-        SMatrix::from_fn(|r, c| (0..M).map(|k| self.lambda[(r, k)] * a_inv_jt[c][k]).sum())
+    pub fn conditioning(&self) -> Conditioning {
+        self.core.conditioning
+    }
+
+    /// `Lambda x`.
+    #[inline]
+    pub fn lambda_times(&self, x: &[f64; 6]) -> [f64; 6] {
+        linalg::symmetric_times(&self.core.lambda, x)
+    }
+
+    /// `Jbar^T`, as [`TaskDynamics::jbar_t`].
+    pub fn jbar_t(&self) -> SMatrix<f64, 6, N> {
+        jbar_t(&self.core.factor, &self.core.y, &self.core.lambda)
     }
 }
 

@@ -26,13 +26,12 @@
 //! [`UnifiedController::step`] uses only fixed-size values on the stack. It never returns a
 //! non-finite torque: a non-finite measurement or setpoint, or a model that fails, gives the
 //! last good gravity compensation (and [`Fault`] says why); singular configurations are damped
-//! (see [`TaskDynamics`]) and reported in [`Status::conditioning`].
+//! (see [`TaskDynamics`](crate::TaskDynamics)) and reported in [`Status::conditioning`].
 
 use crate::model::{CycleState, RobotDynamics};
-use crate::operational_space::{self, Conditioning, Regularization, TaskDynamics};
+use crate::operational_space::{self, Conditioning, CycleTerms, Regularization};
 use crate::rotation::rotation_error;
 use crate::selection::Selection;
-use crate::task::TaskRows;
 use nalgebra::{Matrix3, SVector, Vector3, Vector6};
 use std::fmt;
 
@@ -415,17 +414,18 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             return self.fallback_command(None, Fault::NonFiniteJointState);
         }
         let state = self.model.cycle(q, qd);
-        let task = match TaskDynamics::from_cycle(&state, &TaskRows::FULL, &self.config.regularization) {
+        let task = match CycleTerms::new(&state, &self.config.regularization) {
             Ok(task) => task,
             Err(e) => return self.fallback_command(None, Fault::Model(e)),
         };
+        let conditioning = task.conditioning();
         if !(finite(state.position.as_slice()) & finite(state.rotation.as_slice())) {
             return self.fallback_command(None, Fault::Model(operational_space::Error::Overflow));
         }
-        // Gravity was checked finite by TaskDynamics.
+        // Gravity was checked finite with the other inputs of the task-space dynamics.
         self.fallback = state.gravity;
         if !setpoint.is_finite() {
-            return self.fallback_command(Some(task.conditioning), Fault::NonFiniteSetpoint);
+            return self.fallback_command(Some(conditioning), Fault::NonFiniteSetpoint);
         }
         let (sensor, fault) = self.supervise_sensor(measurement);
         let lost = fault == Some(Fault::SensorLost);
@@ -441,7 +441,7 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             ForceFeedforward::Desired => project_force_axes(s, &setpoint.wrench),
             ForceFeedforward::None => Vector6::zeros(),
         };
-        let task_force = task.lambda * star + task.mu + task.p + force_feedforward;
+        let task_force = Vector6::from(task.lambda_times(&star.data.0[0])) + Vector6::from(task.bias) + force_feedforward;
         let mut torque = state.jacobian.transpose() * task_force;
         if N > 6 && self.config.null_space_damping > 0.0 {
             // (I - J^T Jbar^T) (-k qd): damps the self-motion without disturbing the task.
@@ -449,14 +449,14 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             torque += damping - state.jacobian.transpose() * (task.jbar_t() * damping);
         }
         if !finite(torque.as_slice()) {
-            return self.fallback_command(Some(task.conditioning), Fault::NonFiniteTorque);
+            return self.fallback_command(Some(conditioning), Fault::NonFiniteTorque);
         }
         let saturated = match self.config.saturation {
             Saturation::ScaleDynamics => scale_into_limits(&mut torque, &state.gravity, &self.config.torque_limits),
             Saturation::ClampPerJoint => clamp(&mut torque, &self.config.torque_limits),
         };
         self.saturated_last = saturated.iter().any(|&s| s);
-        Command { torque, task_force, motion_error, status: Status { conditioning: Some(task.conditioning), saturated, fault } }
+        Command { torque, task_force, motion_error, status: Status { conditioning: Some(conditioning), saturated, fault } }
     }
 
     /// The force sample to use this cycle and why it is not the measured one: a fresh finite
@@ -599,8 +599,8 @@ fn clamp<const N: usize>(torque: &mut SVector<f64, N>, limits: &SVector<f64, N>)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Scaled;
     use crate::model::Js10;
+    use crate::{Scaled, TaskDynamics, TaskRows};
     use nalgebra::SMatrix;
 
     /// The documented non-singular home of the scenarios.
