@@ -497,6 +497,51 @@ mod tests {
         assert_eq!(r, Err(Error::Overflow));
     }
 
+    /// The step's combined terms are TaskDynamics' at random JS-10 states, regular, damped
+    /// (near the wrist singularity) and singular (q = 0): Lambda, mu + p, the conditioning and
+    /// Jbar^T; and the same errors for the same bad input.
+    #[test]
+    fn cycle_terms_agree_with_task_dynamics() {
+        use crate::model::{Js10, RobotDynamics};
+        let mut seed = 0x5eed_u64;
+        let mut uniform = move |lo: f64, hi: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut regular, mut damped) = (0, 0);
+        for k in 0..2000 {
+            let mut q = SVector::<f64, 6>::from_fn(|_, _| uniform(-3.2, 3.2));
+            match k % 4 {
+                // Near and at the wrist singularity q5 = 0.
+                0 => q[4] = uniform(-0.02, 0.02),
+                1 if k % 400 == 1 => q = SVector::zeros(),
+                _ => {}
+            }
+            let qd = SVector::<f64, 6>::from_fn(|_, _| uniform(-2.0, 2.0));
+            let state = Js10::default().cycle(&q, &qd);
+            let t = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &REG).unwrap();
+            let c = CycleTerms::new(&state, &REG).unwrap();
+            assert_eq!(c.conditioning(), t.conditioning, "{q}");
+            let lambda = SMatrix::<f64, 6, 6>::from_fn(|r, col| c.lambda_times(&core::array::from_fn(|i| (i == col) as u8 as f64))[r]);
+            assert_eq!(lambda, t.lambda, "{q}");
+            let bias = t.mu + t.p;
+            let scale = t.lambda.norm() * (state.bias + state.gravity).norm() / state.jacobian.norm() + bias.norm();
+            assert!((SVector::from(c.bias) - bias).norm() <= 1e-12 * scale, "{q}: {:?} vs {bias}", c.bias);
+            assert_eq!(c.jbar_t(), t.jbar_t());
+            regular += t.conditioning.is_regular() as usize;
+            damped += matches!(t.conditioning, Conditioning::Damped { .. }) as usize;
+        }
+        assert!(regular > 1000 && damped > 100, "{regular} regular, {damped} damped");
+        let mut state = Js10::default().cycle(&SVector::zeros(), &SVector::zeros());
+        state.gravity[3] = f64::NAN;
+        assert_eq!(CycleTerms::new(&state, &REG).err(), TaskDynamics::from_cycle(&state, &TaskRows::FULL, &REG).err());
+        state.gravity[3] = 0.0;
+        state.mass_matrix[(5, 5)] = -1.0;
+        assert_eq!(CycleTerms::new(&state, &REG).err(), Some(Error::MassMatrixNotPositiveDefinite));
+    }
+
     #[test]
     fn threshold_range_is_checked() {
         assert!(Regularization::new(0.5).is_none() && Regularization::new(f64::NAN).is_none() && Regularization::new(1e13).is_none());
