@@ -205,10 +205,13 @@ mod tests {
     fn kernels_match_nalgebra() {
         let a = spd();
         let f = Ldlt::<4>::new(|i, j| a[(i, j)]).unwrap();
-        // L D L^T = A, with L = D^(1/2)-scaled Cholesky factor.
+        // L is the Cholesky factor with its columns divided by their diagonal, D that diagonal
+        // squared; the unit diagonal is not stored.
         let chol = a.cholesky().unwrap().l();
-        let unit = SMatrix::<f64, 4, 4>::from_fn(|i, j| if i == j { 1.0 } else { f.l[i][j] });
+        let unit = SMatrix::<f64, 4, 4>::from_fn(|i, j| chol[(i, j)] / chol[(j, j)]);
         close(&f.l, &(unit - Matrix4::identity()));
+        let reconstructed = SMatrix::<f64, 4, 4>::from_fn(|i, j| (0..4).map(|k| (unit[(i, k)] * f.d[k]) * unit[(j, k)]).sum());
+        assert!((reconstructed - a).norm() <= 1e-14 * a.norm());
         for i in 0..4 {
             assert!((f.d[i] - chol[(i, i)].powi(2)).abs() <= 1e-12 * f.d[i], "pivot {i}");
             assert!((f.d[i] * f.inv_d[i] - 1.0).abs() <= 1e-15);
