@@ -171,12 +171,16 @@ pub fn symmetric_times<const M: usize>(s: &[[f64; M]; M], x: &[f64; M]) -> [f64;
 #[inline]
 pub fn one_norm_symmetric<const M: usize>(s: &[[f64; M]; M]) -> f64 {
     let mut sums = [0.0; M];
-    for row in s {
-        for (sum, x) in sums.iter_mut().zip(row) {
-            *sum += x.abs();
+    for i in 0..M {
+        for j in 0..M {
+            sums[j] += s[i][j].abs();
         }
     }
-    sums.iter().copied().fold(0.0, f64::max)
+    let mut largest = 0.0;
+    for sum in sums {
+        largest = f64::max(largest, sum);
+    }
+    largest
 }
 
 #[cfg(test)]

@@ -267,7 +267,7 @@ struct Core<const M: usize, const N: usize> {
 
 impl<const M: usize, const N: usize> Core<M, N> {
     /// From finite A and `jt = J^T` (N rows of M).
-    #[inline]
+    #[inline(always)]
     fn new(a: &SMatrix<f64, N, N>, jt: [[f64; M]; N], regularization: &Regularization) -> Result<Self, Error> {
         // Column-major storage: `a.data.0[c][r]` is A(r, c); the lower triangle is read.
         let columns = &a.data.0;
@@ -306,7 +306,7 @@ pub(crate) struct CycleTerms<const N: usize> {
 impl<const N: usize> CycleTerms<N> {
     /// The full 6-D task's Lambda and `mu + p` at `state`: the same checks and errors as
     /// [`TaskDynamics::from_cycle`] with [`TaskRows::FULL`].
-    #[inline]
+    #[inline(always)]
     pub fn new(state: &CycleState<N>, regularization: &Regularization) -> Result<Self, Error> {
         let jt = state.jacobian.data.0;
         let jdot_qdot = &state.jdot_qdot.data.0[0];
