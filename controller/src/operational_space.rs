@@ -8,9 +8,10 @@
 //! ```
 //!
 //! for an M-row task Jacobian J (the full 6-D task or a selection of its rows, see
-//! [`TaskRows`]). Fixed-size, on the stack, no heap allocation. A is factored once by Cholesky,
-//! `A = L L^T`; with `Y = L^-1 J^T`, `J A^-1 J^T = Y^T Y` (symmetric positive semidefinite by
-//! construction) and `J A^-1 x = Y^T L^-1 x`. A is never inverted explicitly.
+//! [`TaskRows`]). Fixed-size, on the stack, no heap allocation. A is factored once,
+//! `A = L D L^T` (a Cholesky factorization without square roots); with `Y = L^-1 J^T`,
+//! `J A^-1 J^T = Y^T D^-1 Y` (symmetric positive semidefinite by construction) and
+//! `J A^-1 x = Y^T D^-1 L^-1 x`. A is never inverted explicitly.
 //!
 //! # Singularities
 //! At a kinematic singularity `J A^-1 J^T` loses rank and Lambda does not exist. Its conditioning
@@ -28,10 +29,10 @@
 //! For the 6-D task, S mixes linear (m) and angular (rad) rows; kappa is measured in SI units,
 //! which for a metre-sized arm weighs the two about equally.
 
-use crate::linalg::{self, Cholesky};
+use crate::linalg::{self, Ldlt};
 use crate::model::CycleState;
 use crate::task::TaskRows;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{ArrayStorage, SMatrix, SVector};
 use std::fmt;
 
 /// When the task-space inertia is damped instead of inverted exactly.
@@ -78,7 +79,7 @@ pub enum Conditioning {
     },
     /// Ill-conditioned, still invertible: Lambda is the damped `(J A^-1 J^T + damping I)^-1`.
     Damped { condition: f64, damping: f64 },
-    /// Numerically singular (its Cholesky factorization failed or its inverse overflowed): Lambda
+    /// Numerically singular (its L D L^T factorization failed or its inverse overflowed): Lambda
     /// is damped with the largest damping. A task Jacobian that is exactly zero gives
     /// `damping = 0` and Lambda, mu, p all zero (the task cannot be actuated).
     Singular { damping: f64 },
@@ -129,7 +130,7 @@ impl fmt::Display for Input {
 pub enum Error {
     /// An input holds NaN or an infinity.
     NonFinite(Input),
-    /// A is not (numerically) positive definite: its Cholesky factorization fails or a pivot is
+    /// A is not (numerically) positive definite: its L D L^T factorization fails or a pivot is
     /// below `N * EPSILON` times A's largest diagonal element.
     MassMatrixNotPositiveDefinite,
     /// A result overflowed (finite inputs near `f64::MAX`).
@@ -159,15 +160,20 @@ pub struct TaskDynamics<const M: usize, const N: usize> {
     pub p: SVector<f64, M>,
     pub conditioning: Conditioning,
     /// A's factor and `Y = L^-1 J^T`, kept for [`TaskDynamics::jbar_t`].
-    factor: Cholesky<N>,
+    factor: Ldlt<N>,
     y: [[f64; M]; N],
 }
 
 impl<const M: usize, const N: usize> TaskDynamics<M, N> {
     /// The task-space dynamics of the `rows` of the end-effector task at one cycle's state.
+    #[inline]
     pub fn from_cycle(state: &CycleState<N>, rows: &TaskRows<M>, regularization: &Regularization) -> Result<Self, Error> {
-        let (j, jdot_qdot) = rows.select(state);
-        Self::compute(&state.mass_matrix, &state.bias, &state.gravity, &j, &jdot_qdot, regularization)
+        // J's column-major storage is J^T row-major: the selected rows of J are Y's columns.
+        let rows = rows.rows();
+        let jt = &state.jacobian.data.0;
+        let y = core::array::from_fn(|i| core::array::from_fn(|r| jt[i][rows[r]]));
+        let jdot_qdot = core::array::from_fn(|r| state.jdot_qdot[rows[r]]);
+        Self::from_parts(&state.mass_matrix, &state.bias, &state.gravity, y, &jdot_qdot, regularization)
     }
 
     /// The task-space dynamics from A (symmetric; only its lower triangle is read), b, g, the
@@ -180,62 +186,165 @@ impl<const M: usize, const N: usize> TaskDynamics<M, N> {
         jdot_qdot: &SVector<f64, M>,
         regularization: &Regularization,
     ) -> Result<Self, Error> {
-        finite(a.as_slice(), Input::MassMatrix)?;
-        finite(b.as_slice(), Input::Bias)?;
-        finite(g.as_slice(), Input::Gravity)?;
-        finite(j.as_slice(), Input::Jacobian)?;
-        finite(jdot_qdot.as_slice(), Input::JdotQdot)?;
+        Self::from_parts(a, b, g, j.data.0, &jdot_qdot.data.0[0], regularization)
+    }
 
-        let factor = Cholesky::new(|r, c| a[(r, c)]).ok_or(Error::MassMatrixNotPositiveDefinite)?;
-        // Pivots this small mean A is singular to working precision; everything below would be
-        // rounding noise.
-        let largest = (0..N).map(|i| a[(i, i)]).fold(0.0, f64::max);
-        if factor.smallest_pivot() <= N as f64 * f64::EPSILON * largest {
-            return Err(Error::MassMatrixNotPositiveDefinite);
-        }
-        // With Y = L^-1 J^T and z = L^-1 x: J A^-1 J^T = Y^T Y and J A^-1 x = Y^T z, so
-        // mu = Lambda (Y^T L^-1 b - Jdot qd) and p = Lambda Y^T L^-1 g, without forming Jbar^T.
-        let mut y: [[f64; M]; N] = core::array::from_fn(|i| core::array::from_fn(|r| j[(r, i)]));
-        factor.solve_lower(&mut y);
-        let (mut zb, mut zg) = (b.data.0[0], g.data.0[0]);
-        factor.solve_lower_vector(&mut zb);
-        factor.solve_lower_vector(&mut zg);
-        let (lambda, conditioning) = task_inertia(&linalg::gram(&y), regularization).ok_or(Error::Overflow)?;
-
-        let mut drift = linalg::transpose_times(&y, &zb);
-        for (d, jdq) in drift.iter_mut().zip(jdot_qdot.iter()) {
+    /// The computation, from `jt = J^T` as N rows of M.
+    #[inline]
+    fn from_parts(
+        a: &SMatrix<f64, N, N>,
+        b: &SVector<f64, N>,
+        g: &SVector<f64, N>,
+        jt: [[f64; M]; N],
+        jdot_qdot: &[f64; M],
+        regularization: &Regularization,
+    ) -> Result<Self, Error> {
+        check_inputs(a, b, g, &jt, jdot_qdot)?;
+        let core = Core::new(a, jt, regularization)?;
+        // mu = Lambda (Y^T D^-1 L^-1 b - Jdot qd), p = Lambda Y^T D^-1 L^-1 g.
+        let mut drift = core.projected(b);
+        for (d, jdq) in drift.iter_mut().zip(jdot_qdot) {
             *d -= jdq;
         }
-        let mu = linalg::times(&lambda, &drift);
-        let p = linalg::times(&lambda, &linalg::transpose_times(&y, &zg));
-        if !all_finite(lambda.iter().flatten().chain(&mu).chain(&p)) {
+        let mu = linalg::symmetric_times(&core.lambda, &drift);
+        let p = linalg::symmetric_times(&core.lambda, &core.projected(g));
+        if !(all_finite(core.lambda.as_flattened()) & all_finite(&mu) & all_finite(&p)) {
             return Err(Error::Overflow);
         }
         Ok(TaskDynamics {
-            lambda: SMatrix::from_fn(|r, c| lambda[r][c]),
+            // Lambda is exactly symmetric: its row-major array is its column-major storage.
+            lambda: SMatrix::from_array_storage(ArrayStorage(core.lambda)),
             mu: SVector::from(mu),
             p: SVector::from(p),
-            conditioning,
-            factor,
-            y,
+            conditioning: core.conditioning,
+            factor: core.factor,
+            y: core.y,
         })
     }
 
     /// `Jbar^T = Lambda J A^-1`, the transposed dynamically consistent generalized inverse of J
     /// (with the same Lambda, damped or not): maps joint torques to task forces, and
     /// `I - J^T Jbar^T` projects torques into the task's null space. Computed on demand from the
-    /// stored factors (`J A^-1 = (L^-T Y)^T`), since a torque-level controller rarely needs it.
+    /// stored factors (`J A^-1 = (L^-T D^-1 Y)^T`), since a torque-level controller rarely needs it.
     pub fn jbar_t(&self) -> SMatrix<f64, M, N> {
-        let mut a_inv_jt = self.y;
-        self.factor.solve_upper(&mut a_inv_jt);
-        SMatrix::from_fn(|r, c| (0..M).map(|k| self.lambda[(r, k)] * a_inv_jt[c][k]).sum())
+        let lambda = core::array::from_fn(|r| core::array::from_fn(|k| self.lambda[(r, k)]));
+        jbar_t(&self.factor, &self.y, &lambda)
+    }
+}
+
+/// `Jbar^T = Lambda (L^-T D^-1 Y)^T` from A's factor, `Y = L^-1 J^T` and Lambda (symmetric).
+fn jbar_t<const M: usize, const N: usize>(factor: &Ldlt<N>, y: &[[f64; M]; N], lambda: &[[f64; M]; M]) -> SMatrix<f64, M, N> {
+    let mut a_inv_jt = *y;
+    factor.solve_diagonal_upper(&mut a_inv_jt);
+    SMatrix::from_fn(|r, c| (0..M).map(|k| lambda[r][k] * a_inv_jt[c][k]).sum())
+}
+
+/// `Err(NonFinite(input))` for the first input that holds NaN or an infinity.
+#[inline]
+fn check_inputs<const M: usize, const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+    g: &SVector<f64, N>,
+    jt: &[[f64; M]; N],
+    jdot_qdot: &[f64; M],
+) -> Result<(), Error> {
+    finite(a.as_slice(), Input::MassMatrix)?;
+    finite(b.as_slice(), Input::Bias)?;
+    finite(g.as_slice(), Input::Gravity)?;
+    finite(jt.as_flattened(), Input::Jacobian)?;
+    finite(jdot_qdot, Input::JdotQdot)
+}
+
+/// What every use of the task-space dynamics needs: A's factor, `Y = L^-1 J^T`, Lambda and the
+/// conditioning. mu and p follow from [`Core::projected`].
+struct Core<const M: usize, const N: usize> {
+    factor: Ldlt<N>,
+    y: [[f64; M]; N],
+    /// Row-major and exactly symmetric.
+    lambda: [[f64; M]; M],
+    conditioning: Conditioning,
+}
+
+impl<const M: usize, const N: usize> Core<M, N> {
+    /// From finite A and `jt = J^T` (N rows of M).
+    #[inline(always)]
+    fn new(a: &SMatrix<f64, N, N>, jt: [[f64; M]; N], regularization: &Regularization) -> Result<Self, Error> {
+        // Column-major storage: `a.data.0[c][r]` is A(r, c); the lower triangle is read.
+        let columns = &a.data.0;
+        let factor = Ldlt::new(|r, c| columns[c][r]).ok_or(Error::MassMatrixNotPositiveDefinite)?;
+        // Pivots this small mean A is singular to working precision; everything below would be
+        // rounding noise.
+        let largest = (0..N).map(|i| columns[i][i]).fold(0.0, f64::max);
+        if factor.smallest_pivot() <= N as f64 * f64::EPSILON * largest {
+            return Err(Error::MassMatrixNotPositiveDefinite);
+        }
+        // With A = L D L^T and Y = L^-1 J^T: J A^-1 J^T = Y^T D^-1 Y.
+        let mut y = jt;
+        factor.solve_lower(&mut y);
+        let (lambda, conditioning) = task_inertia(&factor.gram(&y), regularization).ok_or(Error::Overflow)?;
+        Ok(Core { factor, y, lambda, conditioning })
+    }
+
+    /// `J A^-1 x = Y^T D^-1 L^-1 x`: Lambda times it is `Jbar^T x`.
+    #[inline]
+    fn projected(&self, x: &SVector<f64, N>) -> [f64; M] {
+        let mut z = x.data.0[0];
+        self.factor.solve_lower_vector(&mut z);
+        self.factor.transpose_times(&self.y, &z)
+    }
+}
+
+/// What one cycle of the full-task controller needs (crate-internal, for
+/// [`UnifiedController::step`](crate::UnifiedController::step)): Lambda and `mu + p` as one
+/// vector, which saves a solve and two products over [`TaskDynamics`]' separate mu and p.
+pub(crate) struct CycleTerms<const N: usize> {
+    core: Core<6, N>,
+    /// `mu + p`.
+    pub bias: [f64; 6],
+}
+
+impl<const N: usize> CycleTerms<N> {
+    /// The full 6-D task's Lambda and `mu + p` at `state`: the same checks and errors as
+    /// [`TaskDynamics::from_cycle`] with [`TaskRows::FULL`].
+    #[inline(always)]
+    pub fn new(state: &CycleState<N>, regularization: &Regularization) -> Result<Self, Error> {
+        let jt = state.jacobian.data.0;
+        let jdot_qdot = &state.jdot_qdot.data.0[0];
+        check_inputs(&state.mass_matrix, &state.bias, &state.gravity, &jt, jdot_qdot)?;
+        let core = Core::new(&state.mass_matrix, jt, regularization)?;
+        // mu + p = Lambda (J A^-1 (b + g) - Jdot qd).
+        let mut drift = core.projected(&(state.bias + state.gravity));
+        for (d, jdq) in drift.iter_mut().zip(jdot_qdot) {
+            *d -= jdq;
+        }
+        let bias = linalg::symmetric_times(&core.lambda, &drift);
+        if !(all_finite(core.lambda.as_flattened()) & all_finite(&bias)) {
+            return Err(Error::Overflow);
+        }
+        Ok(CycleTerms { core, bias })
+    }
+
+    pub fn conditioning(&self) -> Conditioning {
+        self.core.conditioning
+    }
+
+    /// `Lambda x`.
+    #[inline]
+    pub fn lambda_times(&self, x: &[f64; 6]) -> [f64; 6] {
+        linalg::symmetric_times(&self.core.lambda, x)
+    }
+
+    /// `Jbar^T`, as [`TaskDynamics::jbar_t`].
+    pub fn jbar_t(&self) -> SMatrix<f64, 6, N> {
+        jbar_t(&self.core.factor, &self.core.y, &self.core.lambda)
     }
 }
 
 /// Lambda from `S = J A^-1 J^T` (symmetric positive semidefinite), exact or damped; `None` if S
 /// overflowed, or if the damped matrix cannot be factored either, which finite S never causes.
+#[inline]
 fn task_inertia<const M: usize>(s: &[[f64; M]; M], regularization: &Regularization) -> Option<([[f64; M]; M], Conditioning)> {
-    if !all_finite(s.iter().flatten()) {
+    if !all_finite(s.as_flattened()) {
         return None;
     }
     let norm = linalg::one_norm_symmetric(s);
@@ -243,10 +352,10 @@ fn task_inertia<const M: usize>(s: &[[f64; M]; M], regularization: &Regularizati
         return Some(([[0.0; M]; M], Conditioning::Singular { damping: 0.0 }));
     }
     let threshold = regularization.condition_threshold;
-    let exact = Cholesky::new(|r, c| s[r][c]).map(|f| f.inverse());
+    let exact = Ldlt::new(|r, c| s[r][c]).map(|f| f.inverse());
     // An inverse that overflowed counts as infinitely ill-conditioned.
     let condition = match &exact {
-        Some(inverse) if all_finite(inverse.iter().flatten()) => norm * linalg::one_norm_symmetric(inverse),
+        Some(inverse) if all_finite(inverse.as_flattened()) => norm * linalg::one_norm_symmetric(inverse),
         _ => f64::INFINITY,
     };
     if let Some(inverse) = exact
@@ -254,9 +363,21 @@ fn task_inertia<const M: usize>(s: &[[f64; M]; M], regularization: &Regularizati
     {
         return Some((inverse, Conditioning::Regular { condition }));
     }
+    damped_task_inertia(s, norm, condition, threshold)
+}
+
+/// The damped `(S + d I)^-1` beyond the threshold (see the module's documentation).
+#[cold]
+#[inline(never)]
+fn damped_task_inertia<const M: usize>(
+    s: &[[f64; M]; M],
+    norm: f64,
+    condition: f64,
+    threshold: f64,
+) -> Option<([[f64; M]; M], Conditioning)> {
     let ratio = threshold / condition;
     let damping = (1.0 - ratio * ratio) * norm / threshold;
-    let damped = Cholesky::new(|r, c| if r == c { s[r][c] + damping } else { s[r][c] })?.inverse();
+    let damped = Ldlt::new(|r, c| if r == c { s[r][c] + damping } else { s[r][c] })?.inverse();
     let conditioning = if condition.is_finite() { Conditioning::Damped { condition, damping } } else { Conditioning::Singular { damping } };
     Some((damped, conditioning))
 }
@@ -374,6 +495,51 @@ mod tests {
         // J A^-1 J^T itself overflows.
         let r = TaskDynamics::compute(&a, &b, &g, &(j * 1e160), &jdq, &REG);
         assert_eq!(r, Err(Error::Overflow));
+    }
+
+    /// The step's combined terms are TaskDynamics' at random JS-10 states, regular, damped
+    /// (near the wrist singularity) and singular (q = 0): Lambda, mu + p, the conditioning and
+    /// Jbar^T; and the same errors for the same bad input.
+    #[test]
+    fn cycle_terms_agree_with_task_dynamics() {
+        use crate::model::{Js10, RobotDynamics};
+        let mut seed = 0x5eed_u64;
+        let mut uniform = move |lo: f64, hi: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut regular, mut damped) = (0, 0);
+        for k in 0..2000 {
+            let mut q = SVector::<f64, 6>::from_fn(|_, _| uniform(-3.2, 3.2));
+            match k % 4 {
+                // Near and at the wrist singularity q5 = 0.
+                0 => q[4] = uniform(-0.02, 0.02),
+                1 if k % 400 == 1 => q = SVector::zeros(),
+                _ => {}
+            }
+            let qd = SVector::<f64, 6>::from_fn(|_, _| uniform(-2.0, 2.0));
+            let state = Js10::default().cycle(&q, &qd);
+            let t = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &REG).unwrap();
+            let c = CycleTerms::new(&state, &REG).unwrap();
+            assert_eq!(c.conditioning(), t.conditioning, "{q}");
+            let lambda = SMatrix::<f64, 6, 6>::from_fn(|r, col| c.lambda_times(&core::array::from_fn(|i| (i == col) as u8 as f64))[r]);
+            assert_eq!(lambda, t.lambda, "{q}");
+            let bias = t.mu + t.p;
+            let scale = t.lambda.norm() * (state.bias + state.gravity).norm() / state.jacobian.norm() + bias.norm();
+            assert!((SVector::from(c.bias) - bias).norm() <= 1e-12 * scale, "{q}: {:?} vs {bias}", c.bias);
+            assert_eq!(c.jbar_t(), t.jbar_t());
+            regular += t.conditioning.is_regular() as usize;
+            damped += matches!(t.conditioning, Conditioning::Damped { .. }) as usize;
+        }
+        assert!(regular > 1000 && damped > 100, "{regular} regular, {damped} damped");
+        let mut state = Js10::default().cycle(&SVector::zeros(), &SVector::zeros());
+        state.gravity[3] = f64::NAN;
+        assert_eq!(CycleTerms::new(&state, &REG).err(), TaskDynamics::from_cycle(&state, &TaskRows::FULL, &REG).err());
+        state.gravity[3] = 0.0;
+        state.mass_matrix[(5, 5)] = -1.0;
+        assert_eq!(CycleTerms::new(&state, &REG).err(), Some(Error::MassMatrixNotPositiveDefinite));
     }
 
     #[test]
