@@ -12,7 +12,7 @@
 //! ```
 
 use crate::error::BuildError;
-use crate::generate::{Report, generate};
+use crate::generate::{Options, Report, generate_with};
 use crate::model::{LoadOptions, Purpose, Robot};
 use std::path::{Path, PathBuf};
 
@@ -23,6 +23,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     cargo_metadata: bool,
     options: LoadOptions,
+    generation: Options,
 }
 
 /// What one table produced.
@@ -51,7 +52,7 @@ impl Default for Builder {
 
 impl Builder {
     pub fn new() -> Self {
-        Builder { tables: Vec::new(), out_dir: None, cargo_metadata: true, options: LoadOptions::default() }
+        Builder { tables: Vec::new(), out_dir: None, cargo_metadata: true, options: LoadOptions::default(), generation: Options::default() }
     }
 
     /// Adds a table (TOML).
@@ -86,6 +87,27 @@ impl Builder {
         self
     }
 
+    /// Significance pruning (default off): the terms of A, B, C and g whose largest magnitude
+    /// over the joint-limit box is below `tolerance` times the largest term of their element
+    /// are dropped, and the report's `pruning` gives each element's certified worst-case error
+    /// (see [`crate::generate::prune`]). The fused functions (`dynamics`, `all`, ...) stay exact.
+    /// A tolerance outside `[0, 1)`, or a prismatic joint without position limits, fails
+    /// [`generate`](Self::generate).
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/puma560-akb.toml");
+    /// let dir = std::env::temp_dir().join(format!("builder-prune-doc-{}", std::process::id()));
+    /// let out = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).prune(0.01).generate().unwrap();
+    /// let pruning = out[0].report.pruning.as_ref().unwrap();
+    /// assert!(pruning.dropped_terms > 0 && pruning.functions.iter().all(|f| f.max_error_bound.is_finite()));
+    /// let e = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).prune(1.5).generate().unwrap_err();
+    /// assert!(e.to_string().contains("prune tolerance 1.5"), "{e}");
+    /// ```
+    pub fn prune(mut self, tolerance: f64) -> Self {
+        self.generation.prune = Some(tolerance);
+        self
+    }
+
     /// Validates every table (and that the generator takes its joint count,
     /// [`MAX_JOINTS_GENERATED`](crate::model::MAX_JOINTS_GENERATED)), derives and emits `<module>.rs` and `<module>.report.json`.
     pub fn generate(self) -> Result<Vec<Output>, Error> {
@@ -110,7 +132,8 @@ impl Builder {
             }
             let robot = loaded.robot;
             let source = table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-            let generated = generate(&robot, &source).map_err(|source| Error::Generate { table: table.clone(), source })?;
+            let generated =
+                generate_with(&robot, &source, &self.generation).map_err(|source| Error::Generate { table: table.clone(), source })?;
             say_progress(table, &generated.report);
             let module = module_name(table);
             let code = out_dir.join(format!("{module}.rs"));

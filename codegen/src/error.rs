@@ -24,6 +24,9 @@ pub enum GenerateError {
     /// The derivation's A(q) is too large for its Christoffel symbols to be derived.
     #[error("{0}")]
     Budget(String),
+    /// The model cannot be pruned as asked (see [`crate::generate::prune`]).
+    #[error("{0}")]
+    Prune(#[from] crate::generate::prune::PruneError),
 }
 
 /// Why [`Builder::generate`](crate::Builder::generate) failed.

@@ -18,6 +18,8 @@ pub struct FunctionCode<'a> {
     pub naming: Naming<'a>,
     pub backend: crate::generate::catalogue::Backend,
     pub dof: usize,
+    /// A paragraph appended to the function's docs (a pruned module's bound).
+    pub note: Option<String>,
 }
 
 impl FunctionCode<'_> {
@@ -43,6 +45,10 @@ pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
         "{}\n\nGenerated: {} multiplications, {} additions,{divisions} {} trigonometric evaluations.",
         f.spec.doc, counts.multiplications, counts.additions, counts.trig
     );
+    let text = match &f.note {
+        Some(note) => format!("{text}\n\n{note}"),
+        None => text,
+    };
     let (docs, q, name, ret) = (doc(&text), quiet_code(), format_ident!("{}", f.spec.name), type_tokens(&f.spec.value));
     let args = f.spec.args.iter().map(|a| match a {
         Arg::Constants => quote!(k: &Constants),

@@ -12,6 +12,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::constant_table::{Formula, Slot, StructureCheck};
+use super::prune::{self, PruneError, Pruning, TermTable, TermValue};
 use super::report::TermCounts;
 use crate::error::GenerateError;
 use crate::graph::{Graph, Id, Input};
@@ -42,6 +43,11 @@ pub struct Akb {
     pub derivation_seconds: f64,
     /// The chosen basis's expansion work (see [`symbolic::BUDGET`]).
     pub work: u64,
+    /// Every term of A, B, C and g in the chosen basis, before pruning.
+    pub table: TermTable,
+    /// The pruning decisions, when [`build_with`] was given a tolerance: then the graph holds
+    /// the kept terms only.
+    pub pruning: Option<Pruning>,
 }
 
 impl Akb {
@@ -60,6 +66,15 @@ impl Akb {
             vanished_terms: 0,
             derivation_seconds: 0.0,
             work: 0,
+            table: TermTable {
+                dof: 0,
+                prismatic: Vec::new(),
+                angles: Vec::new(),
+                position: Vec::new(),
+                velocity: Vec::new(),
+                quantities: Default::default(),
+            },
+            pruning: None,
         }
     }
 
@@ -94,16 +109,29 @@ impl Akb {
 /// why the expansion was given up (a chain whose frames are not axis-aligned, a long chain):
 /// then the fused backend builds every function.
 pub fn build(robot: &Robot) -> Result<Result<Akb, OverBudget>, GenerateError> {
-    let robot = robot.clone();
-    Ok(worker::on_symbolica_thread(move || build_here(&robot), &worker::say_waiting)?)
+    build_with(robot, None)
 }
 
-fn build_here(robot: &Robot) -> Result<Akb, OverBudget> {
+/// [`build`], then with `prune = Some(tolerance)` the terms that [`prune::prune`] drops are left
+/// out of the graph. The basis is the one the exact forms are shortest in, so that the pruned
+/// forms are the exact module's with terms removed (same constants, same variables). A tolerance
+/// outside `[0, 1)` or a prismatic joint without position limits is an error, checked before
+/// any derivation.
+pub fn build_with(robot: &Robot, prune: Option<f64>) -> Result<Result<Akb, OverBudget>, GenerateError> {
+    if let Some(tolerance) = prune {
+        prune::check_tolerance(tolerance).map_err(GenerateError::Prune)?;
+        prune::joint_box(robot).map_err(GenerateError::Prune)?;
+    }
+    let robot = robot.clone();
+    worker::on_symbolica_thread(move || build_here(&robot, prune), &worker::say_waiting)?.map_err(GenerateError::Prune)
+}
+
+fn build_here(robot: &Robot, prune: Option<f64>) -> Result<Result<Akb, OverBudget>, PruneError> {
     let (plain, sums) = (symbolic::joint_angles(robot), symbolic::angle_sums(robot));
     let mut seconds = 0.0;
-    let mut best = build_basis(robot, plain.clone(), &mut seconds);
+    let mut best = build_basis(robot, plain.clone(), &mut seconds, None)?;
     if sums != plain {
-        let candidate = build_basis(robot, sums, &mut seconds);
+        let candidate = build_basis(robot, sums, &mut seconds, None)?;
         // Ties keep the angle sums: fewer distinct trigonometric inputs.
         best = match (best, candidate) {
             (Ok(b), Ok(c)) => Ok(if c.operations() <= b.operations() { c } else { b }),
@@ -111,17 +139,38 @@ fn build_here(robot: &Robot) -> Result<Akb, OverBudget> {
             (Err(_), c) => c,
         };
     }
-    best.map(|b| Akb { derivation_seconds: seconds, ..b })
+    if let (Some(tolerance), Ok(exact)) = (prune, &best) {
+        // Derived again (milliseconds) in the chosen basis, and pruned there.
+        best = build_basis(robot, exact.angles.clone(), &mut seconds, Some(tolerance))?;
+    }
+    Ok(best.map(|b| Akb { derivation_seconds: seconds, ..b }))
 }
 
 /// Derives, combines and builds the graph in one trigonometric basis, within the expansion's
-/// budget; adds the derivation time to `seconds`.
-fn build_basis(robot: &Robot, angles: Vec<Vec<usize>>, seconds: &mut f64) -> Result<Akb, OverBudget> {
+/// budget, pruned at `prune` if given; adds the derivation time to `seconds`.
+fn build_basis(
+    robot: &Robot,
+    angles: Vec<Vec<usize>>,
+    seconds: &mut f64,
+    prune: Option<f64>,
+) -> Result<Result<Akb, OverBudget>, PruneError> {
     let start = Instant::now();
     let derived = symbolic::derive_here(robot, angles, symbolic::BUDGET);
     *seconds += start.elapsed().as_secs_f64();
-    let derived = derived?;
-    let elements = Elements::combine(&derived);
+    let derived = match derived {
+        Ok(d) => d,
+        Err(over) => return Ok(Err(over)),
+    };
+    let mut elements = Elements::combine(&derived);
+    let table = elements.table(robot, &derived);
+    let pruning = match prune {
+        Some(tolerance) => {
+            let pruning = prune::prune(&table, tolerance)?;
+            elements.retain(&pruning);
+            Some(pruning)
+        }
+        None => None,
+    };
     let prismatic: Vec<bool> = derived.kinds.iter().map(|k| *k == JointKind::Prismatic).collect();
     let mut builder = GraphBuilder { graph: Graph::new(), variants: Vec::new(), constants: elements.combined.constants.len(), prismatic };
     let mass_matrix = builder.elements(elements.a.iter().flatten());
@@ -130,7 +179,7 @@ fn build_basis(robot: &Robot, angles: Vec<Vec<usize>>, seconds: &mut f64) -> Res
     let gravity = builder.elements(elements.g.iter());
     let slots = slots(&elements.combined, &builder.variants);
     let vanished = elements.combined.vanished_forms.iter().map(check).collect();
-    Ok(Akb {
+    Ok(Ok(Akb {
         graph: builder.graph,
         mass_matrix,
         coriolis_matrix,
@@ -143,7 +192,9 @@ fn build_basis(robot: &Robot, angles: Vec<Vec<usize>>, seconds: &mut f64) -> Res
         vanished_terms: elements.combined.vanished,
         derivation_seconds: 0.0,
         work: derived.work,
-    })
+        table,
+        pruning,
+    }))
 }
 
 /// The combined terms of every element of A, B, C and g.
@@ -175,6 +226,35 @@ impl Elements {
         let b = rows(&d.coriolis);
         let c = rows(&d.centrifugal);
         Elements { a, b, c, g, combined }
+    }
+
+    /// The terms' values for the table, in the order of [`TermTable::quantities`].
+    fn table(&self, robot: &Robot, d: &Derived) -> TermTable {
+        let value = |t: &Term| TermValue { value: t.scale * self.combined.constants[t.constant].value, monomial: t.monomial.clone() };
+        let values = |m: &[Vec<Vec<Term>>]| -> Vec<Vec<TermValue>> { m.iter().flatten().map(|e| e.iter().map(value).collect()).collect() };
+        TermTable {
+            dof: d.kinds.len(),
+            prismatic: d.kinds.iter().map(|k| *k == JointKind::Prismatic).collect(),
+            angles: d.angles.clone(),
+            position: robot.joints.iter().map(|j| j.limits.position).collect(),
+            velocity: robot.joints.iter().map(|j| j.limits.velocity).collect(),
+            quantities: [values(&self.a), values(&self.b), values(&self.c), self.g.iter().map(|e| e.iter().map(value).collect()).collect()],
+        }
+    }
+
+    /// Leaves out the terms that `pruning` drops (same element order as [`Elements::table`]).
+    fn retain(&mut self, pruning: &Pruning) {
+        let mut matrices = [&mut self.a, &mut self.b, &mut self.c];
+        for (q, m) in matrices.iter_mut().enumerate() {
+            for (terms, decision) in m.iter_mut().flatten().zip(&pruning.quantities[q]) {
+                let mut keep = decision.keep.iter();
+                terms.retain(|_| keep.next().copied().unwrap_or(true));
+            }
+        }
+        for (terms, decision) in self.g.iter_mut().zip(&pruning.quantities[3]) {
+            let mut keep = decision.keep.iter();
+            terms.retain(|_| keep.next().copied().unwrap_or(true));
+        }
     }
 
     fn term_counts(&self) -> TermCounts {

@@ -9,6 +9,7 @@ pub mod akb;
 pub mod catalogue;
 pub mod constant_table;
 pub mod fused;
+pub mod prune;
 pub mod report;
 
 pub use crate::error::GenerateError;
@@ -37,10 +38,25 @@ pub struct Generated {
 /// The robot is validated first (a robot built in code may hold anything). The Symbolica work
 /// runs on a worker thread, so this may be called from any thread (see [`crate::symbolic::worker`]).
 pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError> {
+    generate_with(robot, source, &Options::default())
+}
+
+/// How to generate (see [`generate_with`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Options {
+    /// Significance pruning of A, B, C and g at this tolerance, a fraction in `[0, 1)` (see
+    /// [`prune`]); `None`: exact.
+    pub prune: Option<f64>,
+}
+
+/// [`generate`] with options: with `prune`, the AKB forms of A, B, C and g drop the terms
+/// [`prune::prune`] finds insignificant, the report's `pruning` gives the certified bounds and
+/// the functions' docs say what was dropped.
+pub fn generate_with(robot: &Robot, source: &str, options: &Options) -> Result<Generated, GenerateError> {
     robot.check_size(crate::model::Purpose::Generate).map_err(GenerateError::TooLarge)?;
     robot.validate().map_err(GenerateError::Invalid)?;
     let start = Instant::now();
-    let (akb, akb_stopped) = match akb::build(robot)? {
+    let (akb, akb_stopped) = match akb::build_with(robot, options.prune)? {
         Ok(akb) => (akb, None),
         Err(over) => (Akb::unavailable(), Some(over)),
     };
@@ -50,6 +66,9 @@ pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError>
     let names: Vec<String> = table.slots.iter().map(|s| s.name.clone()).collect();
     let joint_angles = crate::symbolic::joint_angles(robot);
     let none = HashMap::new();
+    let backends: [Option<Backend>; 4] =
+        std::array::from_fn(|q| FUNCTIONS.iter().zip(&plan.choices).find(|(f, _)| f.name == prune::QUANTITIES[q]).map(|(_, (b, _))| *b));
+    let pruning = akb.pruning.as_ref().map(|p| p.report(&akb.table, backends));
     let functions: Vec<FunctionCode> = FUNCTIONS
         .iter()
         .zip(&plan.choices)
@@ -59,15 +78,34 @@ pub fn generate(robot: &Robot, source: &str) -> Result<Generated, GenerateError>
                 Backend::Fused => (&fused.graph, &joint_angles, &plan.precomputed),
             };
             let naming = Naming { angles, constants: &names, precomputed, parameters: Parameters::Fields };
-            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, dof: robot.dof() }
+            let note = pruning.as_ref().map(|p| pruning_note(p, spec.name, *backend));
+            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, dof: robot.dof(), note }
         })
         .collect();
     let derived = Derived { graph: &fused.graph, nodes: &plan.derived };
     let code = module_code(robot, source, &table, &derived, &functions)?;
     let mut report = report::build(robot, &akb, &table, &functions);
+    report.pruning = pruning;
     report.akb = akb_stopped.map_or_else(|| "derived".to_string(), |over| format!("not used: {over}"));
     report.generation_seconds = start.elapsed().as_secs_f64();
     Ok(Generated { code, report })
+}
+
+/// The line a pruned module's function gets in its docs: what was dropped and the bound, or that
+/// it is exact.
+fn pruning_note(p: &prune::PruningReport, name: &str, backend: Backend) -> String {
+    let percent = p.tolerance * 100.0;
+    match p.functions.iter().find(|f| f.name == name) {
+        Some(f) if backend == Backend::Akb => format!(
+            "Pruned at {percent} %: {} of {} terms dropped; certified |error| <= {:.3e} per element over the joint-limit box \
+             (every element's bound is in the report).",
+            f.dropped_terms,
+            f.dropped_terms + f.kept_terms,
+            f.max_error_bound
+        ),
+        Some(_) => format!("Exact (pruning at {percent} % kept the recursive algorithms' code, which is shorter)."),
+        None => format!("Exact: pruning at {percent} % applies to the AKB forms of A, B, C and g only."),
+    }
 }
 
 /// Which backend builds each function, and what the fused functions precompute.

@@ -25,6 +25,10 @@ pub struct Report {
     pub constants: Vec<ConstantReport>,
     /// Terms that vanished because their combined constant is exactly zero for the table.
     pub vanished_terms: usize,
+    /// The pruning and its certified bounds, when the module was generated pruned
+    /// ([`super::Options::prune`]); absent for an exact module.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pruning: Option<super::prune::PruningReport>,
 }
 
 /// Operation counts of one function, and the backend that produced it.
@@ -102,5 +106,6 @@ pub(super) fn build(
         terms: akb.terms.clone(),
         constants: combined.map(|s| ConstantReport { name: s.name.clone(), formula: s.formula_text.clone(), value: s.value }).collect(),
         vanished_terms: akb.vanished_terms,
+        pruning: None,
     }
 }
