@@ -55,6 +55,26 @@ fn main() {
         names.join(", ")
     )
     .unwrap();
-    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap()).join("fleet.rs");
-    std::fs::write(out, fleet).unwrap();
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap());
+    std::fs::write(out.join("fleet.rs"), fleet).unwrap();
+    js10_terms(&out);
+}
+
+/// The JS-10's A, B, C and g as terms (`codegen::generate::prune::TermTable`), for the CLI's
+/// `simulate motion --prune`, which prunes them at run time without the symbolic derivation.
+fn js10_terms(out: &std::path::Path) {
+    let table = "js10-dynamics/js10.toml";
+    println!("cargo:rerun-if-changed={table}");
+    let fail = |e: String| -> ! {
+        eprintln!("error: {table}: {e}");
+        std::process::exit(1);
+    };
+    let robot = codegen::model::Robot::from_path(table).unwrap_or_else(|e| fail(e.to_string())).robot;
+    let akb = match codegen::generate::akb::build(&robot) {
+        Ok(Ok(akb)) => akb,
+        Ok(Err(over)) => fail(over.to_string()),
+        Err(e) => fail(e.to_string()),
+    };
+    let json = serde_json::to_string(&akb.table).unwrap_or_else(|e| fail(e.to_string()));
+    std::fs::write(out.join("js10_terms.json"), json).unwrap();
 }

@@ -5,3 +5,5 @@
 pub mod fleet {
     include!(concat!(env!("OUT_DIR"), "/fleet.rs"));
 }
+
+pub mod pruned;

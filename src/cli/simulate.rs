@@ -46,6 +46,11 @@ pub struct SimulateArgs {
     /// generated model), or the generated `forward_dynamics` (faster).
     #[arg(long, value_enum, default_value = "numeric")]
     plant: Plant,
+    /// Also run the motion scenario with the controller's A, b and g pruned at this tolerance (a
+    /// fraction in [0, 1), e.g. 0.01; docs/pruning.md) and report its position error beside the
+    /// exact model's.
+    #[arg(long, value_name = "TOLERANCE")]
+    prune: Option<f64>,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -89,7 +94,14 @@ const MAX_CASES: usize = 1000;
 impl SimulateArgs {
     /// What `js10` with no arguments does.
     pub fn all() -> Self {
-        SimulateArgs { scenario: Scenario::All, out: PathBuf::from("results"), realtime: false, errors: None, plant: Plant::Numeric }
+        SimulateArgs {
+            scenario: Scenario::All,
+            out: PathBuf::from("results"),
+            realtime: false,
+            errors: None,
+            plant: Plant::Numeric,
+            prune: None,
+        }
     }
 }
 
@@ -97,6 +109,12 @@ const WIDTH: u32 = 1200;
 const PANEL: u32 = 380;
 
 pub fn run(args: &SimulateArgs) -> Result<(), String> {
+    if let Some(tolerance) = args.prune {
+        codegen::generate::prune::check_tolerance(tolerance).map_err(|e| e.to_string())?;
+        if !matches!(args.scenario, Scenario::Motion | Scenario::All) {
+            return Err("--prune applies to the motion scenario (`js10 simulate motion --prune 0.01`)".into());
+        }
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("cannot create {}: {e}", args.out.display()))?;
     let plant = match args.plant {
         Plant::Numeric => PlantDynamics::Numeric,
@@ -116,6 +134,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
         summary.insert("motion".into(), motion_json(&run));
         page::add_motion(&mut page, &run)?;
         page::add_plot(&mut page, out, "motion.png", "Motion, section 4.1")?;
+        if let Some(tolerance) = args.prune {
+            summary.insert("motion_pruned".into(), pruned_motion(tolerance, &run, &options, out)?);
+        }
     }
     if all || args.scenario == Scenario::Robustness {
         let mismatches = args.errors.as_ref().map_or_else(|| MISMATCHES.to_vec(), |e| e.0.clone());
@@ -141,6 +162,41 @@ pub fn run(args: &SimulateArgs) -> Result<(), String> {
     page.write(&out.join(page::FILE))?;
     println!("wrote {}/: *.csv, *.png, summary.json, {} (open it in a browser)", out.display(), page::FILE);
     Ok(())
+}
+
+/// The motion run with the controller's model pruned at `tolerance`, reported beside `exact`; its
+/// log goes to `motion-pruned.csv`.
+fn pruned_motion(tolerance: f64, exact: &MotionRun, options: &RunOptions, out: &Path) -> Result<Value, String> {
+    let model = js10::pruned::PrunedJs10::new(tolerance).map_err(|e| e.to_string())?;
+    let (kept, total) = (model.model.term_count(), js10::pruned::PrunedJs10::new(0.0).map_err(|e| e.to_string())?.model.term_count());
+    let bounds: Vec<f64> = model.pruning.quantities.iter().map(|q| q.iter().map(|e| e.error_bound).fold(0.0, f64::max)).collect();
+    let run = motion::run_with(&MotionScenario::default(), model, options).map_err(|e| e.to_string())?;
+    println!(
+        "motion with the controller's A, b, g pruned at {} % ({kept} of {total} terms kept; certified element bounds over the full circle: \
+         A {:.3e}, B {:.3e}, C {:.3e}, g {:.3e})",
+        tolerance * 100.0,
+        bounds[0],
+        bounds[1],
+        bounds[2],
+        bounds[3]
+    );
+    println!(
+        "  position error: max {:.4e} m (exact model {:.4e} m), RMS {:.4e} m (exact {:.4e} m)\n",
+        run.max_error, exact.max_error, run.rms_error, exact.rms_error
+    );
+    csv(out, "motion-pruned.csv", &run.log)?;
+    let mut value = motion_json(&run);
+    if let Some(map) = value.as_object_mut() {
+        map.insert("tolerance".into(), json!(tolerance));
+        map.insert("terms_kept".into(), json!(kept));
+        map.insert("terms".into(), json!(total));
+        map.insert("exact_max_error_m".into(), json!(exact.max_error));
+        map.insert(
+            "max_element_bounds".into(),
+            json!({"mass_matrix": bounds[0], "coriolis_matrix": bounds[1], "centrifugal_matrix": bounds[2], "gravity": bounds[3]}),
+        );
+    }
+    Ok(value)
 }
 
 /// The page's subtitle: how the runs were made.

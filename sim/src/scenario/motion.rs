@@ -58,8 +58,14 @@ impl MotionRun {
 
 /// Runs the scenario.
 pub fn run(scenario: &MotionScenario, options: &RunOptions) -> Result<MotionRun, ScenarioError> {
+    run_with(scenario, Js10::default(), options)
+}
+
+/// Runs the scenario with another controller model of the JS-10 (e.g. a pruned one, see the
+/// CLI's `simulate motion --prune`), scaled by `1 + mismatch` as [`run`]'s.
+pub fn run_with<R: RobotDynamics<6>>(scenario: &MotionScenario, model: R, options: &RunOptions) -> Result<MotionRun, ScenarioError> {
     let mut sim = js10_plant(options)?;
-    let model = Scaled::new(Js10::default(), 1.0 + scenario.mismatch)
+    let model = Scaled::new(model, 1.0 + scenario.mismatch)
         .ok_or_else(|| ScenarioError::Parameter(format!("mismatch {}: 1 + e must be > 0", scenario.mismatch)))?;
     let mut config = js10_config(options)?;
     config.motion = scenario.gains;
