@@ -438,3 +438,43 @@ fn simulate_runs_on_the_generated_plant_when_asked() {
     let bad = js10(&["simulate", "motion", "--plant", "fast"]);
     assert!(!bad.status.success() && stderr(&bad).contains("generated"), "{}", stderr(&bad));
 }
+
+/// `generate --prune` writes a pruned module and the bounds; `simulate motion --prune` reports the
+/// pruned run beside the exact one; a tolerance outside [0, 1) is refused before any work.
+#[test]
+fn prune_on_the_command_line() {
+    let dir = scratch("prune");
+    let (code, report) = (dir.join("puma.rs"), dir.join("puma.json"));
+    let o = js10(&[
+        "generate",
+        "robots/puma560-akb.toml",
+        "-o",
+        code.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--prune",
+        "0.01",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&code).unwrap().contains("Pruned at 1 %:"));
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["pruning"]["tolerance"], 0.01);
+    assert!(r["pruning"]["functions"].as_array().unwrap().iter().all(|f| f["max_error_bound"].as_f64().is_some()));
+    assert!(stderr(&o).contains("certified worst-case |error|"), "{}", stderr(&o));
+    for bad in ["--prune=1", "--prune=-0.1", "--prune=NaN"] {
+        let o = js10(&["generate", "robots/puma560-akb.toml", "-o", code.to_str().unwrap(), bad]);
+        assert!(!o.status.success() && stderr(&o).contains("[0, 1)"), "{bad}: {}", stderr(&o));
+    }
+    let sim = js10(&["simulate", "motion", "--prune", "0.01", "--out", dir.to_str().unwrap()]);
+    assert!(sim.status.success(), "{}", stderr(&sim));
+    let text = String::from_utf8_lossy(&sim.stdout);
+    assert!(text.contains("pruned at 1 %") && text.contains("(exact model"), "{text}");
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let (pruned, exact) = (summary["motion_pruned"]["max_error_m"].as_f64().unwrap(), summary["motion"]["max_error_m"].as_f64().unwrap());
+    assert!(pruned <= 1e-3 && exact <= 1e-3, "{pruned} {exact}");
+    assert!(dir.join("motion-pruned.csv").exists());
+    let bad = js10(&["simulate", "motion", "--prune", "2"]);
+    assert!(!bad.status.success() && stderr(&bad).contains("prune tolerance 2"), "{}", stderr(&bad));
+    let force = js10(&["simulate", "force", "--prune", "0.01"]);
+    assert!(!force.status.success() && stderr(&force).contains("motion scenario"), "{}", stderr(&force));
+}
