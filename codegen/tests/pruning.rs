@@ -214,3 +214,15 @@ fn invalid_tolerances_and_unbounded_prismatic_joints_are_clear_errors() {
     // Without pruning the same table generates.
     assert!(generate_with(&scara, "scara.toml", &Options::default()).is_ok());
 }
+
+/// The JS-10's counts at 1 % (README), and its term model at run time agrees with the table.
+#[test]
+fn js10_operation_count_at_one_percent() {
+    let robot = common::load(&common::root("js10-dynamics/js10.toml"));
+    let exact = akb::build(&robot).unwrap().unwrap();
+    let pruned = akb::build_with(&robot, Some(0.01)).unwrap().unwrap();
+    eprintln!("JS-10: exact {}, at 1 %: {} operations", exact.operations(), pruned.operations());
+    assert_eq!(exact.operations(), 2516);
+    assert!(pruned.operations() <= 1865, "{}", pruned.operations());
+    assert_eq!(pruned.table, exact.table, "pruning decides on the exact module's terms");
+}
