@@ -28,6 +28,10 @@ pub struct Report {
     /// The base parameters, in the order of the regressor's columns: name, formula in the
     /// standard parameters, value for the table.
     pub base_parameters: Vec<ConstantReport>,
+    /// The pruning and its certified bounds, when the module was generated pruned
+    /// ([`super::Options::prune`]); absent for an exact module.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pruning: Option<super::prune::PruningReport>,
 }
 
 /// Operation counts of one function, and the backend that produced it.
@@ -111,5 +115,6 @@ pub(super) fn build(
             .iter()
             .map(|b| ConstantReport { name: b.name.clone(), formula: b.formula.clone(), value: b.value })
             .collect(),
+        pruning: None,
     }
 }
