@@ -62,7 +62,19 @@ fn identify_writes_a_table_and_a_report_from_a_log() {
 fn excite_writes_a_trajectory_within_the_limits() {
     let dir = scratch("excite-cli");
     let out = dir.join("traj.csv");
-    let o = js10(&["excite", "--robot", "puma560-akb", "--duration", "5", "--harmonics", "3", "--velocity", "0.8", "-o", out.to_str().unwrap()]);
+    let o = js10(&[
+        "excite",
+        "--robot",
+        "puma560-akb",
+        "--duration",
+        "5",
+        "--harmonics",
+        "3",
+        "--velocity",
+        "0.8",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     let condition: f64 = stdout.trim().strip_prefix("condition number: ").unwrap().parse().unwrap();
@@ -75,7 +87,7 @@ fn excite_writes_a_trajectory_within_the_limits() {
     assert_eq!(rows.len(), 5000);
     assert!(rows.iter().all(|r| r[qd1..qd1 + 6].iter().all(|v| v.abs() <= 0.8 + 1e-9)), "a velocity above the limit");
     // Bad options are errors naming them.
-    let o = js10(&["excite", "--robot", "js10", "--duration", "-1", "-o", out.to_str().unwrap()]);
+    let o = js10(&["excite", "--robot", "js10", "--duration", "0", "-o", out.to_str().unwrap()]);
     assert!(!o.status.success() && stderr(&o).to_lowercase().contains("period"), "{}", stderr(&o));
 }
 

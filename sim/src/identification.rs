@@ -16,12 +16,15 @@ use js10_identify::{Accumulator, ConsistentFit, ConsistentProblem, Equality, Est
 use nalgebra::{DMatrix, DVector, Matrix3};
 use std::fmt;
 
+/// A generated module's `regressor(q, qd, qdd)`: `tau = Y beta`, Y row-major.
+pub type RegressorFn<const N: usize, const B: usize> = fn(&[f64; N], &[f64; N], &[f64; N]) -> [[f64; B]; N];
+
 /// A generated module's base-parameter regressor and what its columns are: build one with
 /// [`base_regressor!`](crate::base_regressor).
 #[derive(Clone, Copy)]
 pub struct BaseRegressor<const N: usize, const B: usize> {
     /// `regressor(q, qd, qdd)`: `tau = Y beta`.
-    pub regressor: fn(&[f64; N], &[f64; N], &[f64; N]) -> [[f64; B]; N],
+    pub regressor: RegressorFn<N, B>,
     pub names: &'static [&'static str; B],
     pub formulas: &'static [&'static str; B],
     /// `beta_k = sum c theta_p` over `terms[k]`.
