@@ -116,7 +116,10 @@ try {
   await checkScenario(page, 'force', readLog(`${resultsDir}/force.csv`), [0.5, 3.0]);
   const tables = await page.locator('#comparisons table').count();
   const plots = await page.locator('#plot-list img').evaluateAll((imgs) => imgs.filter((i) => i.complete && i.naturalWidth > 0).length);
-  assert.ok(tables === 3 && plots === 4, `${tables} tables and ${plots} plots shown`);
+  // Motion, robustness, force and identification; each scenario's plots (identification: two).
+  assert.ok(tables === 4 && plots === 6, `${tables} tables and ${plots} plots shown`);
+  const joints = await page.evaluate(() => !document.getElementById('identification').hidden && document.querySelectorAll('#identification canvas').length);
+  assert.equal(joints, 6, 'the identification scenario shows a torque chart per joint');
   await page.evaluate(() => window.viewer.render());
   await page.screenshot({ path: screenshot });
   assert.deepEqual(problems, [], 'the page had errors or made requests');
