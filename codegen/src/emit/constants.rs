@@ -408,7 +408,8 @@ fn friction_item() -> TokenStream {
             let mut f = [0.0; DOF];
             for i in 0..DOF {
                 let v = qd[i];
-                let sign = if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+                // Without branches: the sign of measured velocities is unpredictable.
+                let sign = (v > 0.0) as u8 as f64 - (v < 0.0) as u8 as f64;
                 f[i] = k.viscous[i] * v + k.coulomb[i] * sign;
             }
             f

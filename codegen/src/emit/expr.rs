@@ -76,8 +76,6 @@ enum Prec {
     Unary,
     Product,
     Sum,
-    /// An `if` expression: parenthesized wherever it is an operand.
-    Conditional,
 }
 
 impl Prec {
@@ -190,9 +188,10 @@ fn node_expr(g: &Graph, id: Id, exprs: &[Option<Expr>], naming: &Naming<'_>) -> 
             let a = wrap(operand(a), Prec::Atom);
             (quote!(-#a), Prec::Unary)
         }
+        // Without branches: a sign of random velocities would mispredict half the time.
         Node::Sign(a) => {
-            let a = operand(a).0;
-            (quote!(if #a > 0.0 { 1.0 } else if #a < 0.0 { -1.0 } else { 0.0 }), Prec::Conditional)
+            let a = wrap(operand(a), Prec::Atom);
+            (quote!(((#a > 0.0) as u8 as f64 - (#a < 0.0) as u8 as f64)), Prec::Atom)
         }
     }
 }

@@ -8,16 +8,17 @@
 //! `beta_k = theta_k + sum_d c_kd theta_d`, so that `tau = Y_b(q, qd, qdd) beta` exactly, with
 //! `Y_b` the kept columns of W.
 //!
-//! The columns are the derivatives of the fused graph's `tau = A qdd + b + g` with respect to
-//! each standard parameter (`graph::diff`), so `Y_b` is built from the same nodes as the dynamics
-//! and is exact for every parameter set the module can represent: the parameters that are zero
+//! The columns are the gradient of the fused graph's Newton-Euler `tau(q, qd, qdd)` with respect
+//! to the standard parameters, by reverse mode (`graph::diff::parameter_gradients`: each joint's
+//! axis carried out to the links once, shared by the links' columns), so `Y_b` is built from the
+//! same recursions as the dynamics and is exact for every parameter set the module can represent: the parameters that are zero
 //! in the table are literal zeros of the graph (structure), except the rotor armatures, which
 //! are always live. Dependencies are found numerically, on W stacked over pseudo-random states
 //! (fixed seed, so the choice is reproducible); the coefficients `c_kd` are solved by least
 //! squares on the same samples and kept to twelve significant digits when that is what they are.
 //! Friction columns (`qd_i`, `sign(qd_i)` on row i) are always independent and come last.
 
-use crate::graph::diff::{Wrt, derivative};
+use crate::graph::diff::parameter_gradients;
 use crate::graph::{Graph, Id, Input};
 use crate::model::{JointKind, Robot};
 use crate::parameters::{self, LinkParameter, PER_LINK};
@@ -74,17 +75,19 @@ const PREFERENCE: [LinkParameter; PER_LINK] = [
 ];
 
 impl BaseParameters {
-    /// The base parameters of `robot` from `tau` (graph nodes of `A qdd + b + g`, with the live
-    /// standard parameters as `Input::Parameter` nodes), adding the regressor's nodes to `g`.
+    /// The base parameters of `robot` from `tau` (graph nodes of `A qdd + b + g`, linear in the
+    /// live standard parameters, which are `Input::Parameter` nodes), adding the regressor's
+    /// nodes to `g`.
     pub fn find(robot: &Robot, g: &mut Graph, tau: &[Id]) -> BaseParameters {
         let n = robot.dof();
-        let mut columns: Vec<(usize, Vec<Id>)> = Vec::new();
-        for p in (0..n).flat_map(|link| PREFERENCE.map(|p| parameters::index(link, p))) {
-            let column = derivative(g, tau, Wrt::Parameter(p));
-            if column.iter().any(|&id| !g.is_zero(id)) {
-                columns.push((p, column));
-            }
-        }
+        let order: Vec<usize> = (0..n).flat_map(|link| PREFERENCE.map(|p| parameters::index(link, p))).collect();
+        let gradients = parameter_gradients(g, tau, &order);
+        let columns: Vec<(usize, Vec<Id>)> = order
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| (p, gradients.iter().map(|row| row[k]).collect::<Vec<Id>>()))
+            .filter(|(_, column)| column.iter().any(|&id| !g.is_zero(id)))
+            .collect();
         let samples = Samples::new(robot, sample_count(columns.len(), n));
         let nodes: Vec<Vec<Id>> = columns.iter().map(|(_, c)| c.clone()).collect();
         let stacked = samples.stack(g, &nodes);

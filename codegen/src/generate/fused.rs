@@ -49,7 +49,7 @@ impl Fused {
                 symexec::is_live(robot, link, p)
             })
             .collect();
-        let tau = symexec::inverse_dynamics(&mut graph, &dynamics);
+        let tau = symexec::inverse_dynamics_recursive(robot, &mut graph, &mut param);
         let base = BaseParameters::find(robot, &mut graph, &tau);
         Fused {
             graph,

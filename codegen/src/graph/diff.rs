@@ -60,6 +60,92 @@ fn tangent_of(g: &mut Graph, id: Id, wrt: Wrt, tangent: &std::collections::HashM
     }
 }
 
+/// Reverse mode for functions linear in the standard parameters (the joint torques): `[o][k]` =
+/// d outputs[o] / d `Input::Parameter(parameters[k])`. One backward sweep per output carries its
+/// adjoint only through the nodes that depend on a parameter, so that the sweeps share the
+/// parameter-free nodes (a joint's axis carried out to each link) instead of repeating them
+/// per parameter as forward mode would. A parameter in a denominator (not linear) gives NaN.
+pub fn parameter_gradients(g: &mut Graph, outputs: &[Id], parameters: &[usize]) -> Vec<Vec<Id>> {
+    let order = g.reachable(outputs);
+    let mut depends = vec![false; g.len()];
+    for &id in &order {
+        depends[id.0 as usize] = match g.node(id) {
+            Node::Input(Input::Parameter(_)) => true,
+            node => node.operands().any(|x| depends[x.0 as usize]),
+        };
+    }
+    outputs
+        .iter()
+        .map(|&o| {
+            let mut adjoint: std::collections::HashMap<Id, Id> = std::collections::HashMap::new();
+            let mut found = std::collections::HashMap::new();
+            adjoint.insert(o, g.one());
+            for &id in order.iter().rev() {
+                let Some(&a) = adjoint.get(&id).filter(|_| depends[id.0 as usize]) else { continue };
+                sweep_node(g, id, a, &depends, &mut adjoint, &mut found);
+            }
+            parameters.iter().map(|p| found.get(p).copied().unwrap_or_else(|| g.zero())).collect()
+        })
+        .collect()
+}
+
+/// Passes node `id`'s adjoint `a` to its operands that depend on a parameter.
+fn sweep_node(
+    g: &mut Graph,
+    id: Id,
+    a: Id,
+    depends: &[bool],
+    adjoint: &mut std::collections::HashMap<Id, Id>,
+    found: &mut std::collections::HashMap<usize, Id>,
+) {
+    let mut pass = |g: &mut Graph, x: Id, v: Id| {
+        if depends[x.0 as usize] {
+            let sum = match adjoint.get(&x) {
+                Some(&old) => g.add(old, v),
+                None => v,
+            };
+            adjoint.insert(x, sum);
+        }
+    };
+    match g.node(id) {
+        Node::Input(Input::Parameter(p)) => {
+            found.insert(p, a);
+        }
+        Node::Add(x, y) => {
+            pass(g, x, a);
+            pass(g, y, a);
+        }
+        Node::Sub(x, y) => {
+            pass(g, x, a);
+            let minus = g.neg(a);
+            pass(g, y, minus);
+        }
+        Node::Neg(x) => {
+            let minus = g.neg(a);
+            pass(g, x, minus);
+        }
+        Node::Mul(x, y) => {
+            if depends[x.0 as usize] {
+                let v = g.mul(a, y);
+                pass(g, x, v);
+            }
+            if depends[y.0 as usize] {
+                let v = g.mul(a, x);
+                pass(g, y, v);
+            }
+        }
+        Node::Div(x, y) => {
+            if depends[y.0 as usize] {
+                let nan = g.lit(f64::NAN);
+                pass(g, y, nan);
+            }
+            let v = g.div(a, y);
+            pass(g, x, v);
+        }
+        Node::Lit(_) | Node::Input(_) | Node::Sign(_) => {}
+    }
+}
+
 fn input_tangent(g: &mut Graph, input: Input, wrt: Wrt) -> Id {
     match (input, wrt) {
         (Input::Q(i), Wrt::Q(j)) | (Input::Qd(i), Wrt::Qd(j)) | (Input::Parameter(i), Wrt::Parameter(j)) if i == j => g.one(),

@@ -458,7 +458,7 @@ pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
     let mut f = [0.0; DOF];
     for i in 0..DOF {
         let v = qd[i];
-        let sign = if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+        let sign = (v > 0.0) as u8 as f64 - (v < 0.0) as u8 as f64;
         f[i] = k.viscous[i] * v + k.coulomb[i] * sign;
     }
     f
@@ -661,7 +661,7 @@ pub fn forward_dynamics_derivatives(
 }
 /// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
 ///
-/// Generated: 14 multiplications, 15 additions, 4 trigonometric evaluations.
+/// Generated: 9 multiplications, 14 additions, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn regressor(
@@ -671,34 +671,33 @@ pub fn regressor(
 ) -> [[f64; BASE]; DOF] {
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = c1 * -9.81;
-    let t1 = qd[0] + qd[1];
-    let t2 = s2 * (qd[0] * qd[0]);
-    let t3 = qdd[0] + qdd[1];
-    let t4 = s2 * (s1 * -9.81) - c2 * t0;
-    let t5 = c2 + 1.6;
+    let t0 = qd[0] + qd[1];
+    let t1 = qdd[0] + c1 * 9.81;
+    let t2 = qdd[0] + qdd[1];
+    let t3 = c2 * t1 - s2 * (s1 * 9.81 - qd[0] * qd[0]);
+    let t4 = 0.8 * t2;
     [
         [
             qdd[0],
-            2.0 * qdd[0] - t0,
-            t3,
-            qdd[0] * (1.6 + c2 * 2.0) + qdd[1] * t5 + (t4 + (t2 - s2 * (t1 * t1))),
+            qdd[0] + t1,
+            t2,
+            t4 + (t3 + c2 * t2 - s2 * (t0 * t0) + t4),
             0.0,
             qd[0],
-            if qd[0] > 0.0 { 1.0 } else if qd[0] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[0] > 0.0) as u8 as f64 - (qd[0] < 0.0) as u8 as f64),
             0.0,
             0.0,
         ],
         [
             0.0,
             0.0,
-            t3,
-            qdd[0] * t5 + qdd[1] * 1.6 + (t2 + t4),
+            t2,
+            t4 + (t3 + t4),
             qdd[1],
             0.0,
             0.0,
             qd[1],
-            if qd[1] > 0.0 { 1.0 } else if qd[1] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[1] > 0.0) as u8 as f64 - (qd[1] < 0.0) as u8 as f64),
         ],
     ]
 }

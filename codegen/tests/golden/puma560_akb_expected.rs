@@ -1178,7 +1178,7 @@ pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
     let mut f = [0.0; DOF];
     for i in 0..DOF {
         let v = qd[i];
-        let sign = if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+        let sign = (v > 0.0) as u8 as f64 - (v < 0.0) as u8 as f64;
         f[i] = k.viscous[i] * v + k.coulomb[i] * sign;
     }
     f
@@ -4595,7 +4595,7 @@ pub fn forward_dynamics_derivatives(
 }
 /// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
 ///
-/// Generated: 660 multiplications, 536 additions, 10 trigonometric evaluations.
+/// Generated: 256 multiplications, 222 additions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn regressor(
@@ -4608,381 +4608,189 @@ pub fn regressor(
     let (s4, c4) = libm::sincos(q[3]);
     let (s5, c5) = libm::sincos(q[4]);
     let (s6, c6) = libm::sincos(q[5]);
-    let t0 = s2 * 9.81;
-    let t1 = c2 * 9.81;
-    let t2 = c3 * t0 + s3 * t1;
-    let t3 = s6 * s6;
-    let t4 = c6 * s6;
-    let t5 = s5 * s5;
-    let t6 = c5 * s5;
-    let t7 = s4 * s4;
-    let t8 = c4 * s4;
-    let t9 = s3 * s3;
-    let t10 = c3 * s3;
-    let t11 = t10 + t10;
-    let t12 = 1.0 - (t9 + t9);
-    let t13 = s2 * s2;
-    let t14 = c2 * s2;
-    let t15 = t14 + t14;
-    let t16 = 0.2435 * (qd[0] * qd[0]);
-    let t17 = qd[0] * s2;
-    let t18 = qd[0] * c2;
-    let t19 = qd[1] * t18;
-    let t20 = qd[1] * t17;
-    let t21 = t17 * t17;
-    let t22 = t18 * t18;
-    let t23 = qd[1] * qd[1];
-    let t24 = t17 * t18;
-    let t25 = t22 + t23;
-    let t26 = t20 + t20;
-    let t27 = 0.4318 * t25;
-    let t28 = 0.4318 * t24;
-    let t29 = t16 + (0.4318 * t26 + -0.0934 * (t21 + t22));
-    let t30 = s3 * t17;
-    let t31 = c3 * t18;
-    let t32 = c3 * t17 + s3 * t18;
-    let t33 = t30 - t31;
-    let t34 = s3 * t20 - c3 * t19 + qd[2] * t33;
-    let t35 = s3 * t19 + c3 * t20 + qd[2] * t32;
-    let t36 = qd[1] + qd[2];
-    let t37 = c3 * t27;
-    let t38 = s3 * t28;
-    let t39 = t38 - t37;
-    let t40 = s3 * t27 + c3 * t28;
-    let t41 = t32 * t32;
-    let t42 = t33 * t33;
-    let t43 = t36 * t36;
-    let t44 = t32 * t33;
-    let t45 = t32 * t36;
-    let t46 = t33 * t36;
-    let t47 = t41 + t43;
-    let t48 = t35 + t45;
-    let t49 = t34 + t46;
-    let t50 = -0.0203 * (t42 + t43) + -0.4331 * t44;
-    let t51 = -0.0203 * t44 + -0.4331 * t47;
-    let t52 = -0.4331 * t49 - -0.0203 * t48;
-    let t53 = t39 - t50;
-    let t54 = t52 - t29;
-    let t55 = s4 * t36 - c4 * t32;
-    let t56 = s4 * t32 + c4 * t36;
-    let t57 = c4 * t34 + qd[3] * t56;
-    let t58 = s4 * t34 + qd[3] * t55;
-    let t59 = qd[3] + (t31 - t30);
-    let t60 = t55 * t56;
-    let t61 = t55 * t59;
-    let t62 = t56 * t59;
-    let t63 = c5 * t55 - s5 * t59;
-    let t64 = s5 * t55 + c5 * t59;
-    let t65 = c5 * t35 - s5 * t57;
-    let t66 = qd[4] * t63;
-    let t67 = c5 * t57 + s5 * t35 - qd[4] * t64;
-    let t68 = t65 - t66;
-    let t69 = qd[4] + t56;
-    let t70 = c5 * (c4 * t53 + s4 * t54) + s5 * (t40 - t51);
-    let t71 = t63 * t64;
-    let t72 = t63 * t69;
-    let t73 = t64 * t69;
-    let t74 = t63 * t63 + t69 * t69;
-    let t75 = t58 - t71;
-    let t76 = t67 - t73;
-    let t77 = c6 * t63 + s6 * t69;
-    let t78 = c6 * t69 - s6 * t63;
-    let t79 = c6 * t67 - s6 * t58 + qd[5] * t78;
-    let t80 = qd[5] + t64;
-    let t81 = t77 * t78;
-    let t82 = t77 * t80;
-    let t83 = t78 * t80;
-    let t84 = t41 - t42;
-    let t85 = t42 - t43;
-    let t86 = t23 - t21;
-    let t87 = s2 * s3;
-    let t88 = c2 * c3;
-    let t89 = t87 - t88;
-    let t90 = s4 * c5;
-    let t91 = s4 * s5;
-    let t92 = c4 * c5;
-    let t93 = c4 * s5;
-    let t94 = 1.0 - t7;
-    let t95 = 1.0 - t5;
-    let t96 = 1.0 - t3;
-    let t97 = t37 - t38;
-    let t98 = s2 * t19;
-    let t99 = c2 * t20;
-    let t100 = s2 * t24;
-    let t101 = c2 * t24;
-    let t102 = s2 * 0.2435;
-    let t103 = c2 * 0.2435;
-    let t104 = s3 * t45;
-    let t105 = c3 * t45;
-    let t106 = qdd[1] + qdd[2];
-    let t107 = 1.0 - t9;
-    let t108 = t10 * t15;
-    let t109 = s3 * t44;
-    let t110 = c3 * t44;
-    let t111 = t89 * qdd[0];
-    let t112 = t35 - t45 + t111;
-    let t113 = s3 * 0.4318;
-    let t114 = s2 * (s3 * -0.0934);
-    let t115 = c2 * (c3 * -0.0934);
-    let t116 = 0.2435 * (t88 - t87) - (t114 - t115);
-    let t117 = s3 * 0.8636;
-    let t118 = c3 * 0.4318;
-    let t119 = 9.81 * (s2 * c3 + c2 * s3);
-    let t120 = s3 * t47;
-    let t121 = t120 - t110;
-    let t122 = t109 + c3 * t47;
-    let t123 = -0.0934 * t122;
-    let t124 = 0.4318 * t49;
-    let t125 = 0.4318 * t122;
-    let t126 = s2 * t122;
-    let t127 = qdd[0] * t116;
-    let t128 = s4 * t61;
-    let t129 = c4 * t61;
-    let t130 = c4 * t62 + t128;
-    let t131 = s4 * t62 - t129;
-    let t132 = t9 * t94;
-    let t133 = s2 * (c3 * t8) + c2 * (s3 * t8);
-    let t134 = c4 * t57 - t128;
-    let t135 = qdd[1] * t133;
-    let t136 = qdd[2] * t133;
-    let t137 = qdd[0] * t133;
-    let t138 = t129 + s4 * t57 + (t7 * qdd[1] - t137 + t7 * qdd[2]);
-    let t139 = t9 * 0.8662 + -0.0203 * t11;
-    let t140 = t113 + 0.8662;
-    let t141 = 0.2435 * t89 - (t115 - t114);
-    let t142 = t117 + t139;
-    let t143 = t29 + t34 * 0.8662 + t46 * 0.8662 - t48 * 0.0203;
-    let t144 = t49 * 0.0203;
-    let t145 = t39 + t44 * 0.8662 - t84 * 0.0203;
-    let t146 = t110 - t120;
-    let t147 = qdd[0] * t141;
-    let t148 = t9 * 0.18716351999999997 + t11 * -0.00879193;
-    let t149 = c3 * -0.0203 - s3 * -0.4331;
-    let t150 = s3 * -0.0203 + c3 * -0.4331;
-    let t151 = -0.0934 * t149;
-    let t152 = 0.18798769999999998 + 0.4318 * t149;
-    let t153 = c2 * t150;
-    let t154 = c2 * (-0.0934 * t150);
-    let t155 = s2 * t151 + t154 + 0.2435 * (t153 + s2 * t149);
-    let t156 = 0.8636 * t149;
-    let t157 = t148 + t156;
-    let t158 = 0.4318 + t149;
-    let t159 = 0.2435 * (t153 + s2 * t158) - (s2 * (0.04033012 - t151) - t154);
-    let t160 = t34 * 0.18716351999999997 - -0.4331 * t29 + t46 * 0.18798769999999998
-        - t48 * 0.00879193;
-    let t161 = -0.0203 * t29 - t45 * 0.18716351999999997 + t45 * 0.18798769999999998
-        - t49 * 0.00879193;
-    let t162 = -0.0203 * t40 - -0.4331 * t39 + t44 * 0.18716351999999997
-        - t84 * 0.00879193;
-    let t163 = s3 * t51 - c3 * t50;
-    let t164 = s3 * t50 + c3 * t51;
-    let t165 = s2 * (c3 * s4) + c2 * (s3 * s4);
-    let t166 = t7 * t9;
-    let t167 = s5 * t72;
-    let t168 = c5 * t72;
-    let t169 = t167 - c5 * t73;
-    let t170 = s5 * t73 + t168;
-    let t171 = c4 * t169 + s4 * t58;
-    let t172 = s4 * t169 - c4 * t58 + (t137 + t94 * qdd[1] + t94 * qdd[2] + c4 * qdd[4]);
-    let t173 = t7 * t95;
-    let t174 = t95 - t173;
-    let t175 = t8 * t95;
-    let t176 = c4 * t6;
-    let t177 = s4 * t6;
-    let t178 = c3 * t176;
-    let t179 = s3 * t176;
-    let t180 = s2 * (s3 * t5 - t178) - c2 * (t179 + c3 * t5);
-    let t181 = t174 - t5;
-    let t182 = t11 * t176;
-    let t183 = t9 * t181 + t182;
-    let t184 = t5 + t183;
-    let t185 = t12 * t176;
-    let t186 = s3 * t177;
-    let t187 = c3 * t177;
-    let t188 = s2 * (c3 * t175 - t186) + c2 * (s3 * t175 + t187);
-    let t189 = c5 * t67 - t167;
-    let t190 = t168 + s5 * t67;
-    let t191 = c4 * t189 - s4 * t71;
-    let t192 = qdd[3] * t177;
-    let t193 = s4 * t189 + c4 * t71
-        + (qdd[1] * t173 - qdd[0] * t188 + qdd[2] * t173 - t192);
-    let t194 = qdd[1] * t177;
-    let t195 = qdd[2] * t177;
-    let t196 = s2 * (t178 + s3 * t95) + c2 * (t179 - c3 * t95);
-    let t197 = c3 * t93 + s3 * c5;
-    let t198 = s3 * t93 - c3 * c5;
-    let t199 = s2 * t197 + c2 * t198;
-    let t200 = t5 * t7;
-    let t201 = t5 - t200;
-    let t202 = t5 * t8;
-    let t203 = t201 - t95;
-    let t204 = t9 * t203 - t182;
-    let t205 = t95 + t204;
-    let t206 = s2 * (t186 + c3 * t202) + c2 * (s3 * t202 - t187);
-    let t207 = s6 * t82;
-    let t208 = c6 * t82;
-    let t209 = c6 * t83 + t207;
-    let t210 = s6 * t83 - t208;
-    let t211 = c5 * t209 - s5 * t68;
-    let t212 = s5 * t209 + c5 * t68;
-    let t213 = c4 * t211 - s4 * t210;
-    let t214 = s4 * t211 + c4 * t210
-        + (t192 + (qdd[1] * t200 - qdd[0] * t206 + qdd[2] * t200) + t91 * qdd[5]);
-    let t215 = t5 * t96;
-    let t216 = t96 - t215;
-    let t217 = t6 * t96;
-    let t218 = c5 * t4;
-    let t219 = s5 * t4;
-    let t220 = c4 * t218 - s4 * t3;
-    let t221 = s4 * t218 + c4 * t3;
-    let t222 = s2 * (c3 * t220 - s3 * t219) + c2 * (s3 * t220 + c3 * t219);
-    let t223 = t216 - t3;
-    let t224 = t7 * t223 + (t8 + t8) * t218;
-    let t225 = t216 - t224;
-    let t226 = t3 + t224;
-    let t227 = t8 * t223 + (1.0 - (t7 + t7)) * t218;
-    let t228 = c4 * t217;
-    let t229 = s4 * t219;
-    let t230 = t229 - t228;
-    let t231 = s4 * t217 + c4 * t219;
-    let t232 = s2 * (c3 * t230 + s3 * t215) + c2 * (s3 * t230 - c3 * t215);
-    let t233 = t228 - t229;
-    let t234 = t225 - t215;
-    let t235 = t9 * t234 + t11 * t233;
-    let t236 = t215 + t235;
-    let t237 = s2 * (c3 * t227 - s3 * t231) + c2 * (s3 * t227 + c3 * t231);
-    let t238 = c6 * t79 - t207;
-    let t239 = t208 + s6 * t79;
-    let t240 = c5 * t238 - s5 * t81;
-    let t241 = s5 * t238 + c5 * t81;
-    let t242 = c4 * t240 - s4 * t239;
-    let t243 = s4 * t240 + c4 * t239
-        + (qdd[1] * t226 - qdd[0] * t237 + qdd[2] * t226 - qdd[3] * t231
-            + qdd[4] * t221);
-    let t244 = -0.4331 * t90;
-    let t245 = -0.0203 * t90;
-    let t246 = -0.0203 * s5 - -0.4331 * t92;
-    let t247 = c3 * t92 - s3 * s5;
-    let t248 = s3 * t92 + c3 * s5;
-    let t249 = t246 + 0.4318 * t248;
-    let t250 = s2 * (c3 * t244 + s3 * t245 - -0.0934 * t248)
-        + c2 * (s3 * t244 - c3 * t245 + (-0.0934 * t247 - 0.4318 * t90))
-        + 0.2435 * (c2 * t247 - s2 * t248);
-    let t251 = -0.4331 * t93;
-    let t252 = -0.0203 * t93;
-    let t253 = -0.4331 * t91;
-    let t254 = c3 * t91;
-    let t255 = s3 * t91;
-    let t256 = t253 - 0.4318 * t255;
-    let t257 = s2 * (c3 * t251 + s3 * t252 + -0.0934 * t255)
-        + c2 * (s3 * t251 - c3 * t252 - (-0.0934 * t254 + 0.4318 * t93))
-        + 0.2435 * (s2 * t255 - c2 * t254);
-    let t258 = -0.0406 * t93;
-    let t259 = c5 * -0.8662;
-    let t260 = t258 - t259;
-    let t261 = -0.0203 * c5 - t251;
-    let t262 = -0.0203 * t91;
-    let t263 = t258 + t259;
-    let t264 = t11 * t261 - t9 * t263;
-    let t265 = s3 * t253 - c3 * t262;
-    let t266 = -0.0934 * t197;
-    let t267 = t260 + 0.4318 * t197;
-    let t268 = c2 * (s3 * t262 + c3 * t253 + -0.0934 * t198);
-    let t269 = 0.2435 * t199;
-    let t270 = t269 - (s2 * (t265 - t266) - t268);
-    let t271 = 0.8636 * t197;
-    let t272 = -0.1868 * t91;
-    let t273 = t258 + t264 + (t271 + t272);
-    let t274 = t269 - (s2 * (t265 - (t266 + 0.4318 * t91)) - t268);
-    let t275 = s4 * t53 - c4 * t54;
-    let t276 = c5 * t75 + s5 * t74;
-    let t277 = c5 * t74 - s5 * t75;
-    let t278 = c5 * t275;
-    let t279 = s5 * t275;
-    let t280 = s4 * t76 - c4 * t276;
-    let t281 = s4 * t276 + c4 * t76;
-    let t282 = c4 * t278 - s4 * t70 - -0.4331 * t281;
-    let t283 = t279 + -0.0203 * t281;
-    let t284 = s4 * t278 + c4 * t70 + (-0.0203 * t277 - -0.4331 * t280);
-    let t285 = c3 * t280 - s3 * t277;
-    let t286 = s3 * t280 + c3 * t277;
+    let t0 = 0.2435 * (qd[0] * qd[0]);
+    let t1 = qd[0] * s2;
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = s3 * t1;
+    let t11 = c3 * t2;
+    let t12 = c3 * t1 + s3 * t2;
+    let t13 = t10 - t11;
+    let t14 = qd[1] + qd[2];
+    let t15 = t12 * t12;
+    let t16 = t13 * t13;
+    let t17 = t14 * t14;
+    let t18 = t12 * t13;
+    let t19 = t12 * t14;
+    let t20 = t13 * t14;
+    let t21 = t16 + t17;
+    let t22 = t15 + t17;
+    let t23 = s4 * t14 - c4 * t12;
+    let t24 = s4 * t12 + c4 * t14;
+    let t25 = qd[3] + (t11 - t10);
+    let t26 = t23 * t24;
+    let t27 = t23 * t25;
+    let t28 = t24 * t25;
+    let t29 = c5 * t23 - s5 * t25;
+    let t30 = s5 * t23 + c5 * t25;
+    let t31 = qd[4] + t24;
+    let t32 = t29 * t30;
+    let t33 = t29 * t31;
+    let t34 = t30 * t31;
+    let t35 = t29 * t29 + t31 * t31;
+    let t36 = c6 * t29 + s6 * t31;
+    let t37 = c6 * t31 - s6 * t29;
+    let t38 = qd[5] + t30;
+    let t39 = t36 * t37;
+    let t40 = t36 * t38;
+    let t41 = t37 * t38;
+    let t42 = s2 * s3;
+    let t43 = c2 * c3;
+    let t44 = s2 * c3 + c2 * s3;
+    let t45 = t42 - t43;
+    let t46 = t43 - t42;
+    let t47 = c4 * t44;
+    let t48 = s4 * t44;
+    let t49 = c5 * t47;
+    let t50 = s5 * t45;
+    let t51 = t50 - t49;
+    let t52 = s5 * t47 + c5 * t45;
+    let t53 = c6 * t51 + s6 * t48;
+    let t54 = s4 * c5;
+    let t55 = s4 * s5;
+    let t56 = s6 * t54;
+    let t57 = c4 * c6;
+    let t58 = c6 * t54 + c4 * s6;
+    let t59 = s5 * c6;
+    let t60 = t49 - t50;
+    let t61 = 0.2435 * qdd[0];
+    let t62 = t3 + s2 * qdd[0];
+    let t63 = t4 - c2 * qdd[0];
+    let t64 = c2 * t61;
+    let t65 = s2 * -9.81;
+    let t66 = s2 * t61 + c2 * -9.81;
+    let t67 = t63 - t4;
+    let t68 = t8 + qdd[1];
+    let t69 = t62 - t3;
+    let t70 = t4 + t63;
+    let t71 = 0.4318 * t68;
+    let t72 = t65 - t64 + (-0.0934 * t67 - 0.4318 * t9);
+    let t73 = t66 + (t71 + -0.0934 * t69);
+    let t74 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t70);
+    let t75 = qd[2] * t13 + (s3 * t63 - c3 * t62);
+    let t76 = qd[2] * t12 + (s3 * t62 + c3 * t63);
+    let t77 = qdd[1] + qdd[2];
+    let t78 = c3 * t72 + s3 * t73;
+    let t79 = c3 * t73 - s3 * t72;
+    let t80 = t18 + t77;
+    let t81 = t76 - t19;
+    let t82 = t77 - t18;
+    let t83 = t19 + t76;
+    let t84 = t20 + t75;
+    let t85 = -0.4331 * t80;
+    let t86 = -0.0203 * t82;
+    let t87 = t78 - (-0.0203 * t21 + t85);
+    let t88 = -0.4331 * t84 - -0.0203 * t83 - t74;
+    let t89 = qd[3] * t24 + (c4 * t75 + s4 * t77);
+    let t90 = qdd[3] - t76;
+    let t91 = c4 * t88 - s4 * t87;
+    let t92 = t76 - qdd[3];
+    let t93 = c5 * t89 + s5 * t92 - qd[4] * t30;
+    let t94 = qdd[4] + (c4 * t77 - s4 * t75 - qd[3] * t23);
+    let t95 = c5 * (c4 * t87 + s4 * t88) + s5 * (t79 + (t86 - -0.4331 * t22));
+    let t96 = t32 + t94;
+    let t97 = t93 - t34;
+    let t98 = qd[5] * t37 + (c6 * t93 + s6 * t94);
+    let t99 = qdd[5] + (qd[4] * t29 - (c5 * t92 - s5 * t89));
+    let t100 = s2 * 0.2435;
+    let t101 = c2 * -0.2435;
+    let t102 = c2 * 0.4318;
+    let t103 = c2 * -0.0934;
+    let t104 = t100 + s2 * -0.0934;
+    let t105 = c3 * t104 + s3 * (t103 - t101);
+    let t106 = s3 * t104 + c3 * (t101 - t103);
+    let t107 = t44 * t75;
+    let t108 = t102 + -0.0203 * t46;
+    let t109 = -0.4331 * t44;
+    let t110 = s4 * (t108 - t109) + c4 * t106;
+    let t111 = s2 * t68 + c2 * (t7 - t5);
+    let t112 = c2 * t4;
+    let t113 = s2 * t62 + t112;
+    let t114 = s2 * t3 - t112;
+    let t115 = t68 * t100 - c2 * t0 - t9 * t101;
+    let t116 = t19 * t46;
+    let t117 = t116 - t107;
+    let t118 = t19 * t45 - t20 * t44;
+    let t119 = t44 * t74 + t84 * t102 - t80 * t106 - t22 * t105;
+    let t120 = t27 * t48;
+    let t121 = t33 * t52;
+    let t122 = t40 * (c6 * t48 + s6 * t60);
+    let t123 = qdd[0] - t113;
+    let t124 = t113 + t123;
+    let t125 = -0.4331 * (t117 + t118);
+    let t126 = t119 + -0.0203 * (t46 * t84 + t44 * t83) + t125;
+    let t127 = c3 * 0.4318;
+    let t128 = s3 * 0.4318;
+    let t129 = 0.4331 + t128;
+    let t130 = -0.0203 + t127;
+    let t131 = c4 * t129;
+    let t132 = c4 * t95 - t54 * t91;
+    let t133 = t78 + t80 * t128 + t22 * t127;
+    let t134 = c4 * t27;
+    let t135 = s4 * t89 + t134;
+    let t136 = s4 * t28 - t134;
+    let t137 = t33 * t55;
+    let t138 = t54 * t93 + c4 * t32 - t137;
+    let t139 = c4 * t94 + t137 - t34 * t54;
+    let t140 = t58 * t98 - t39 * t55 + t40 * (t57 - t56);
+    let t141 = t55 * t99 + t40 * (t56 - t57) + t41 * t58;
+    let t142 = -0.0203 * (t16 - t15);
+    let t143 = t85 + (t142 - t133);
+    let t144 = c4 * 0.4331;
+    let t145 = t85 + (t142 - t78);
+    let t146 = c5 * t33;
+    let t147 = t40 * (s5 * s6);
+    let t148 = c6 * t40;
     [
         [
             qdd[0],
-            t98 - t99,
-            t98 + t99 + t13 * qdd[0],
-            t15 * qdd[0] - (s2 * t26 - c2 * (t19 + t19)),
-            -(t100 + c2 * t86 + s2 * qdd[1]),
-            -(s2 * (t22 - t23) - t101 + c2 * qdd[1]),
-            qdd[1] * t102 - (c2 * t16 - 0.2435 * (t100 + c2 * t25)),
-            qdd[1] * t103 - (0.2435 * (t101 + s2 * (t21 + t23)) - s2 * t16),
-            -(s2 * (c3 * t46 - t104) + c2 * (s3 * t46 + t105)),
-            qdd[0] * (t9 + (t13 * (t107 - t9) + t108))
-                - (s2 * (t104 + c3 * t34) + c2 * (s3 * t34 - t105)),
-            t89 * qdd[1] + t89 * qdd[2]
-                - (s2 * (c3 * t85 - t109) + c2 * (s3 * t85 + t110)),
-            qdd[0] * (t13 * t117 - t15 * t118 - t117) + qdd[1] * t116 + qdd[2] * t116
-                - (s2 * (t123 - c3 * t29) + c2 * (-0.0934 * t121 - t124 - s3 * t29)
-                    + 0.2435 * (c2 * t121 + t126)),
+            t114,
+            t113,
+            c2 * (t3 + t62) - s2 * t70,
+            -t111,
+            -(c2 * (qdd[1] - t8) + s2 * (t6 - t7)),
+            t115,
+            (t8 - qdd[1]) * t101 + s2 * t0 - (t5 + t7) * t100,
+            t118,
+            t117,
+            t45 * t80 - (t16 - t17) * t44,
+            t119,
             0.0,
-            qdd[0] * (t107 + (t13 * (t9 - t107) - t108)) - t89 * qdd[3]
-                - (s2 * (c3 * t130 - s3 * t35) + c2 * (s3 * t130 + c3 * t35)),
-            qdd[0] * (t132 + (t13 * (t94 - t132 - t132) + t15 * (t10 * t94))) - t135
-                - t136 - (s2 * (c3 * t134 - s3 * t60) + c2 * (s3 * t134 + c3 * t60)),
-            qdd[0]
-                * (t142
-                    + (t13 * (0.8662 - t139 - t142)
-                        + t15 * (t118 + (t10 * 0.8662 + -0.0203 * t12)))) + qdd[1] * t141
-                + qdd[2] * t141
-                - (s2 * (c3 * t143 + s3 * t144 - t123)
-                    + c2 * (s3 * t143 - c3 * t144 + (t124 + -0.0934 * t146))
-                    + 0.2435 * (c2 * t146 - t126)),
+            t46 * t90 - t120 - t28 * t47,
+            t26 * t45 - t47 * t89 + t120,
+            -(t125 + t126),
             0.0,
-            qdd[0]
-                * (0.20939334
-                    + (t157
-                        + (t13
-                            * (-0.18645124000000002 + (0.18716351999999997 - t148)
-                                - t157)
-                            + t15
-                                * (t10 * 0.18716351999999997 + t12 * -0.00879193
-                                    - 0.4318 * t150)))) + qdd[1] * t159 + qdd[2] * t155
-                - (s2
-                    * (t24 * 0.04033012
-                        - (t19 * -0.18645124000000002 + t19 * 0.18645124000000002)
-                        + (c3 * t160 - s3 * t161 + -0.0934 * t164))
-                    + c2
-                        * (0.4318 * t16 - t20 * -0.18645124000000002
-                            + t20 * 0.18645124000000002 + t86 * 0.04033012
-                            + (s3 * t160 + c3 * t161 + (-0.0934 * t163 - 0.4318 * t52)))
-                    + 0.2435 * (c2 * (t163 - t27) - s2 * (t28 - t164))),
-            t136
-                + (t135
-                    + qdd[0] * (t166 + (t13 * (t7 - t166 - t166) + t15 * (t7 * t10))))
-                + qdd[4] * t165
-                - (s2 * (c3 * t171 + s3 * t170) + c2 * (s3 * t171 - c3 * t170)),
-            qdd[0] * (t184 + (t13 * (t174 - t183 - t184) + t15 * (t10 * t181 + t185)))
-                - qdd[1] * t188 - qdd[2] * t188 - qdd[3] * t180
-                - (s2 * (c3 * t191 - s3 * t190) + c2 * (s3 * t191 + c3 * t190)),
+            0.2435 * t61 + -0.0934 * (t61 + t61 + 0.4318 * t111 + -0.0934 * t124)
+                + 0.4318 * (t115 + 0.4318 * (t114 + t123)) + -0.4331 * t126
+                + -0.0203
+                    * (t45 * t74 - t83 * t102 + t82 * t105 - t21 * t106
+                        + -0.0203 * (t118 + (t124 + (t107 - t116)))),
+            t48 * t94 - t121 + t34 * t60,
+            t51 * t93 + t32 * t48 + t121,
             0.0,
-            qdd[0] * (t205 + (t13 * (t201 - t204 - t205) + t15 * (t10 * t203 - t185)))
-                - qdd[1] * t206 - qdd[2] * t206 - qdd[3] * t196 - qdd[5] * t199
-                - (s2 * (c3 * t213 - s3 * t212) + c2 * (s3 * t213 + c3 * t212)),
-            qdd[0]
-                * (t236 + (t13 * (t225 - t235 - t236) + t15 * (t10 * t234 + t12 * t233)))
-                - qdd[1] * t237 - qdd[2] * t237 - qdd[3] * t232 - qdd[4] * t222
-                - (s2 * (c3 * t242 - s3 * t241) + c2 * (s3 * t242 + c3 * t241)),
-            qdd[0]
-                * (t273
-                    + (t13 * (t272 - (t259 + t264) - t273)
-                        + t15 * (t12 * t261 - t10 * t263 - 0.4318 * t198)) + 0.487 * t91)
-                + qdd[1] * t274 + qdd[2] * t270 - qdd[3] * t257 - qdd[4] * t250
-                - (s2 * (c3 * t282 - s3 * t283 - -0.0934 * t286)
-                    + c2 * (s3 * t282 + c3 * t283 + (-0.0934 * t285 + 0.4318 * t281))
-                    + 0.2435 * (c2 * t285 - s2 * t286)),
+            t41 * t53 - (t52 * t99 + t122),
+            t53 * t98 + t39 * t52 + t122,
+            t48 * t95 + t60 * t91 + t97 * (c4 * (t109 - t108) + s4 * t106)
+                + t96 * (s5 * t105 + c5 * t110) + t35 * (c5 * t105 - s5 * t110),
             0.0,
             qd[0],
-            if qd[0] > 0.0 { 1.0 } else if qd[0] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[0] > 0.0) as u8 as f64 - (qd[0] < 0.0) as u8 as f64),
             0.0,
             0.0,
             0.0,
@@ -4997,38 +4805,35 @@ pub fn regressor(
         [
             0.0,
             qdd[1],
-            -t24,
-            t21 - t22,
-            -(s2 * qdd[0]),
-            -(c2 * qdd[0]),
-            qdd[0] * t102 - t1,
-            t0 + qdd[0] * t103,
-            t106,
-            t44,
-            t112,
-            t127 - qdd[1] * t117 - qdd[2] * t113 + (t119 + (t97 - t125)),
+            -t8,
+            t5 - t6,
+            t3 - t62,
+            t67,
+            t66,
+            t64 - t65,
+            t77,
+            t18,
+            t81,
+            -t133,
             0.0,
-            t131,
+            t136,
+            t135,
+            -(t85 + t143),
+            0.0,
+            -0.0934 * (0.4318 * t69) + 0.4318 * (t66 + t71) + -0.4331 * t143
+                + -0.0203 * (t86 + (t79 + t82 * t127 - t21 * t128)),
+            t139,
             t138,
-            t147 + qdd[1] * (t117 + 0.8662) + qdd[2] * t140 + (t125 + t145 - t119),
             0.0,
-            qdd[0] * t159 + qdd[1] * (0.18645124000000002 + (0.18798769999999998 + t156))
-                + qdd[2] * t152
-                + (t162 - 0.4318 * t164 - t24 * -0.18645124000000002
-                    - 9.81 * (c2 * t158 - s2 * t150)),
-            t172,
-            t193,
-            0.0,
-            t214,
-            t243,
-            qdd[0] * t274 + qdd[1] * (t260 + t271) + qdd[2] * t267 + qdd[3] * t256
-                + qdd[4] * t249
-                + (t284 + 0.4318 * t286 - 9.81 * (c2 * t197 - s2 * t198)),
+            t141,
+            t140,
+            t132 + t97 * (s4 * t129) + t96 * (s5 * t130 + c5 * t131)
+                + t35 * (c5 * t130 - s5 * t131),
             0.0,
             0.0,
             0.0,
             qd[1],
-            if qd[1] > 0.0 { 1.0 } else if qd[1] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[1] > 0.0) as u8 as f64 - (qd[1] < 0.0) as u8 as f64),
             0.0,
             0.0,
             0.0,
@@ -5047,31 +4852,30 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            t106,
-            t44,
-            t112,
-            t127 - qdd[1] * t113 + (t2 + t97),
+            t77,
+            t18,
+            t81,
+            -t78,
             qdd[2],
-            t131,
+            t136,
+            t135,
+            -(t85 + t145),
+            0.0,
+            -0.4331 * t145 + -0.0203 * (t79 + t86),
+            t139,
             t138,
-            t147 + qdd[1] * t140 + qdd[2] * 0.8662 + (t145 - t2),
             0.0,
-            qdd[0] * t155 + qdd[1] * t152 + qdd[2] * 0.18798769999999998
-                + (t0 * t150 - t1 * t149 + t162),
-            t172,
-            t193,
-            0.0,
-            t214,
-            t243,
-            qdd[0] * t270 + qdd[1] * t267 + qdd[2] * t260 + qdd[3] * t253 + qdd[4] * t246
-                + (t0 * t198 - t1 * t197 + t284),
+            t141,
+            t140,
+            t132 + t97 * (s4 * 0.4331) + t96 * (-0.0203 * s5 + c5 * t144)
+                + t35 * (-0.0203 * c5 - s5 * t144),
             0.0,
             0.0,
             0.0,
             0.0,
             0.0,
             qd[2],
-            if qd[2] > 0.0 { 1.0 } else if qd[2] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[2] > 0.0) as u8 as f64 - (qd[2] < 0.0) as u8 as f64),
             0.0,
             0.0,
             0.0,
@@ -5093,18 +4897,17 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            qdd[3] - t111 - t35,
-            -t60,
+            t90,
+            -t26,
             0.0,
             qdd[3],
             0.0,
-            t170,
-            t5 * qdd[3] - (qdd[0] * t180 + t194 + t195) - t190,
+            t146 + s5 * t34,
+            -(s5 * t93 + t146),
             0.0,
-            t195 + (t194 - qdd[0] * t196) + t95 * qdd[3] + c5 * qdd[5] - t212,
-            qdd[3] * t215 - (qdd[0] * t232 + qdd[1] * t231 + qdd[2] * t231)
-                - qdd[4] * t219 - t241,
-            qdd[1] * t256 - qdd[0] * t257 + qdd[2] * t253 + (t2 * t91 - t279),
+            c5 * t99 - t147 - t41 * t59,
+            t147 - (t59 * t98 + c5 * t39),
+            s5 * t91,
             0.0,
             0.0,
             0.0,
@@ -5113,7 +4916,7 @@ pub fn regressor(
             0.0,
             0.0,
             qd[3],
-            if qd[3] > 0.0 { 1.0 } else if qd[3] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[3] > 0.0) as u8 as f64 - (qd[3] < 0.0) as u8 as f64),
             0.0,
             0.0,
             0.0,
@@ -5138,15 +4941,12 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            qdd[4] + (qdd[0] * t165 + c4 * qdd[1] + c4 * qdd[2]) - t58,
-            t71,
+            t94,
+            t32,
             qdd[4],
-            t210,
-            t239
-                + (qdd[1] * t221 - qdd[0] * t222 + qdd[2] * t221 - qdd[3] * t219
-                    + t3 * qdd[4]),
-            qdd[1] * t249 - qdd[0] * t250 + qdd[2] * t246
-                + (t70 - (c5 * (c4 * t2) + s5 * (c3 * t1 - s3 * t0))),
+            s6 * t41 - t148,
+            s6 * t98 + t148,
+            t95,
             0.0,
             0.0,
             0.0,
@@ -5157,7 +4957,7 @@ pub fn regressor(
             0.0,
             0.0,
             qd[4],
-            if qd[4] > 0.0 { 1.0 } else if qd[4] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[4] > 0.0) as u8 as f64 - (qd[4] < 0.0) as u8 as f64),
             0.0,
             0.0,
         ],
@@ -5183,9 +4983,8 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            t66 - t65
-                + (qdd[5] + (t91 * qdd[1] - qdd[0] * t199 + t91 * qdd[2] + c5 * qdd[3])),
-            -t81,
+            t99,
+            -t39,
             0.0,
             qdd[5],
             0.0,
@@ -5199,7 +4998,7 @@ pub fn regressor(
             0.0,
             0.0,
             qd[5],
-            if qd[5] > 0.0 { 1.0 } else if qd[5] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[5] > 0.0) as u8 as f64 - (qd[5] < 0.0) as u8 as f64),
         ],
     ]
 }

@@ -654,7 +654,7 @@ pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
     let mut f = [0.0; DOF];
     for i in 0..DOF {
         let v = qd[i];
-        let sign = if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+        let sign = (v > 0.0) as u8 as f64 - (v < 0.0) as u8 as f64;
         f[i] = k.viscous[i] * v + k.coulomb[i] * sign;
     }
     f
@@ -974,7 +974,7 @@ pub fn forward_dynamics_derivatives(
 }
 /// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
 ///
-/// Generated: 32 multiplications, 33 additions, 2 trigonometric evaluations.
+/// Generated: 19 multiplications, 22 additions, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn regressor(
@@ -985,30 +985,29 @@ pub fn regressor(
     let (s2, c2) = libm::sincos(q[1]);
     let t0 = 0.425 * (qd[0] * qd[0]);
     let t1 = qd[0] + qd[1];
-    let t2 = c2 * t0;
-    let t3 = s2 * t0;
-    let t4 = t1 * t1;
-    let t5 = qdd[0] + qdd[1];
-    let t6 = 0.75 + c2 * 0.425;
-    let t7 = s2 * 0.425;
-    let t8 = c2 * 0.375;
-    let t9 = 0.140625 + 0.425 * t8;
-    let t10 = 0.375 * t3;
-    let t11 = t5 - qdd[3];
+    let t2 = t1 * t1;
+    let t3 = 0.425 * qdd[0];
+    let t4 = qdd[0] + qdd[1];
+    let t5 = s2 * t3 - c2 * t0;
+    let t6 = s2 * t0 + c2 * t3;
+    let t7 = 0.375 * t4;
+    let t8 = t6 + t7;
+    let t9 = t4 - qdd[3];
+    let t10 = c2 * 0.425;
+    let t11 = s2 * 0.425;
     [
         [
             qdd[0],
-            t5,
-            t3 - 0.425 * (s2 * t4) + (qdd[0] * (0.75 + 0.425 * (c2 + c2)) + qdd[1] * t6),
-            0.425 * (c2 * t4) - t2 + (qdd[0] * (0.425 * (s2 + s2)) + qdd[1] * t7),
+            t4,
+            t7 + (t7 + (t6 + t4 * t10 - t2 * t11)),
+            t5 + t4 * t11 + t2 * t10,
             0.0,
             0.0,
-            t10 + 0.425 * (c2 * t3 - s2 * (t2 + 0.375 * t4))
-                + (qdd[1] * t9 + qdd[0] * (0.140625 + 0.425 * (t8 + (0.425 + t8)))),
-            t11,
+            t8 * (0.375 + t10) + (t5 - 0.375 * t2) * t11,
+            t9,
             0.0,
             qd[0],
-            if qd[0] > 0.0 { 1.0 } else if qd[0] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[0] > 0.0) as u8 as f64 - (qd[0] < 0.0) as u8 as f64),
             0.0,
             0.0,
             0.0,
@@ -1018,18 +1017,18 @@ pub fn regressor(
         ],
         [
             0.0,
+            t4,
+            t7 + t8,
             t5,
-            t3 + (qdd[0] * t6 + 0.75 * qdd[1]),
-            qdd[0] * t7 - t2,
             qdd[1],
             0.0,
-            t10 + (qdd[0] * t9 + qdd[1] * 0.140625),
-            t11,
+            0.375 * t8,
+            t9,
             0.0,
             0.0,
             0.0,
             qd[1],
-            if qd[1] > 0.0 { 1.0 } else if qd[1] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[1] > 0.0) as u8 as f64 - (qd[1] < 0.0) as u8 as f64),
             0.0,
             0.0,
             0.0,
@@ -1050,7 +1049,7 @@ pub fn regressor(
             0.0,
             0.0,
             qd[2],
-            if qd[2] > 0.0 { 1.0 } else if qd[2] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[2] > 0.0) as u8 as f64 - (qd[2] < 0.0) as u8 as f64),
             0.0,
             0.0,
         ],
@@ -1062,7 +1061,7 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            qdd[3] - t5,
+            qdd[3] - t4,
             qdd[3],
             0.0,
             0.0,
@@ -1071,7 +1070,7 @@ pub fn regressor(
             0.0,
             0.0,
             qd[3],
-            if qd[3] > 0.0 { 1.0 } else if qd[3] < 0.0 { -1.0 } else { 0.0 },
+            ((qd[3] > 0.0) as u8 as f64 - (qd[3] < 0.0) as u8 as f64),
         ],
     ]
 }

@@ -55,7 +55,7 @@ use crate::parameters::{self, LinkParameter, PER_LINK};
 use chain::Chain;
 use crba::crba_and_gravity;
 use inertia::link_inertias;
-use rnea::rnea_bias;
+use rnea::{rnea_bias, rnea_torques};
 
 type V3 = [Id; 3];
 type M3 = [[Id; 3]; 3];
@@ -183,6 +183,18 @@ pub fn count_split(g: &Graph, outputs: &[Id]) -> (OpCount, OpCount) {
 /// they propagate; see [`table_parameters`]). Gravity is the table's, as a literal.
 pub fn dynamics(robot: &Robot, g: &mut Graph, param: &mut dyn FnMut(usize, LinkParameter) -> Id) -> Dynamics {
     dynamics_with(robot, g, param, true)
+}
+
+/// `tau(q, qd, qdd) = A qdd + b + g` of `robot` by one Newton-Euler recursion (with
+/// `Input::Qdd` nodes), the parameters given by `param` as for [`dynamics`]: linear in them,
+/// so its gradient with respect to them is the regressor.
+pub fn inverse_dynamics_recursive(robot: &Robot, g: &mut Graph, param: &mut dyn FnMut(usize, LinkParameter) -> Id) -> Vec<Id> {
+    let chain = Chain::new(robot, g);
+    let params: Vec<[Id; PER_LINK]> = (0..chain.len()).map(|i| LinkParameter::ALL.map(|p| param(i, p))).collect();
+    let armature: Vec<Id> = params.iter().map(|p| p[LinkParameter::Armature.index()]).collect();
+    let links = link_inertias(g, &chain, &params, true);
+    let qdd: Vec<Id> = (0..chain.len()).map(|j| g.input(Input::Qdd(j))).collect();
+    rnea_torques(g, &chain, &links, &armature, &qdd)
 }
 
 fn dynamics_with(robot: &Robot, g: &mut Graph, param: &mut dyn FnMut(usize, LinkParameter) -> Id, group: bool) -> Dynamics {

@@ -20,9 +20,17 @@ pub(super) struct BodyMotion {
 /// rest, `qdd = 0`, no gravity.
 pub(super) fn velocity_products(g: &mut Graph, chain: &Chain) -> Vec<BodyMotion> {
     let zero = zero3(g);
-    let mut parent = BodyMotion { w: zero, wd: zero, vd: zero, u: [zero; 3] };
+    body_motions(g, chain, None, zero)
+}
+
+/// The forward recursion with joint accelerations `qdd` (none: 0) and the base's classical
+/// acceleration `base` (minus gravity, for the full inverse dynamics).
+fn body_motions(g: &mut Graph, chain: &Chain, qdd: Option<&[Id]>, base: V3) -> Vec<BodyMotion> {
+    let zero = zero3(g);
+    let mut parent = BodyMotion { w: zero, wd: zero, vd: base, u: [zero; 3] };
     let mut out = Vec::with_capacity(chain.len());
-    for jt in &chain.joints {
+    for (i, jt) in chain.joints.iter().enumerate() {
+        let qdd = qdd.map_or_else(|| g.zero(), |a| a[i]);
         let t = &jt.tree;
         // The K_i origin is a point of the parent body at t.p.
         let up = g.mat_vec(&parent.u, t.p);
@@ -34,7 +42,7 @@ pub(super) fn velocity_products(g: &mut Graph, chain: &Chain) -> Vec<BodyMotion>
                 let wd = g.rz_t(trig, wd);
                 // wd_i = wd' + w' x (qd e_z) = wd' + qd (w'_y, -w'_x, 0).
                 let (a, b) = (g.mul(w[1], jt.qd), g.mul(w[0], jt.qd));
-                let wd = [g.plus(wd[0], a), g.minus(wd[1], b), wd[2]];
+                let wd = [g.plus(wd[0], a), g.minus(wd[1], b), g.plus(wd[2], qdd)];
                 let w = [w[0], w[1], g.plus(w[2], jt.qd)];
                 BodyMotion { w, wd, vd: g.rz_t(trig, vd), u: u_matrix(g, w, wd) }
             }
@@ -48,7 +56,8 @@ pub(super) fn velocity_products(g: &mut Graph, chain: &Chain) -> Vec<BodyMotion>
                 let z = g.zero();
                 let cor = [a2, g.neg(b2), z];
                 let vd = g.add3(vd, uq);
-                BodyMotion { w, wd, vd: g.add3(vd, cor), u }
+                let [x, y, z] = g.add3(vd, cor);
+                BodyMotion { w, wd, vd: [x, y, g.plus(z, qdd)], u }
             }
         };
         out.push(body);
@@ -93,6 +102,26 @@ pub(super) fn body_wrench(g: &mut Graph, l: &Inertia, b: &BodyMotion) -> (V3, V3
 /// `b(q, qd)`: the Newton-Euler recursion with `qdd = 0` and no gravity.
 pub(super) fn rnea_bias(g: &mut Graph, chain: &Chain, links: &[Inertia]) -> Vec<Id> {
     let motion = velocity_products(g, chain);
+    backward(g, chain, links, &motion)
+}
+
+/// `tau = A qdd + b + g`: the whole recursion, with the accelerations `qdd`, gravity (as the
+/// base's upward acceleration) and the rotor armatures `ia qdd`. The regressor is its gradient
+/// with respect to the parameters: reverse mode through the backward pass carries each joint's
+/// axis out to the links, which the parameters' columns share.
+pub(super) fn rnea_torques(g: &mut Graph, chain: &Chain, links: &[Inertia], armature: &[Id], qdd: &[Id]) -> Vec<Id> {
+    let base = chain.gravity.map(|x| g.neg(x));
+    let motion = body_motions(g, chain, Some(qdd), base);
+    let mut tau = backward(g, chain, links, &motion);
+    for ((t, &ia), &a) in tau.iter_mut().zip(armature).zip(qdd) {
+        let rotor = g.mul(ia, a);
+        *t = g.plus(*t, rotor);
+    }
+    tau
+}
+
+/// The backward recursion: each body's wrench plus its children's, projected on its joint.
+fn backward(g: &mut Graph, chain: &Chain, links: &[Inertia], motion: &[BodyMotion]) -> Vec<Id> {
     let n = chain.len();
     let mut tau = vec![g.zero(); n];
     // The wrench the child exerts on body i, at the J_i origin in J_i axes.
