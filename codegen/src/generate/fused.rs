@@ -41,16 +41,26 @@ impl Fused {
         let kinematics = symexec::kinematics(robot, &mut graph);
         let (coriolis, centrifugal) = symexec::coriolis_and_centrifugal(robot, &mut graph, &mut param);
         let (forward_dynamics, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
-        let (dtau_dq, dtau_dqd) = symexec::rnea_derivatives(&mut graph, &dynamics);
-        let (dqdd_dq, dqdd_dqd) = symexec::forward_dynamics_derivatives(&mut graph, &forward_dynamics);
+        // Derivatives: forward or reverse mode, of the CRBA torques or of one Newton-Euler
+        // recursion, whichever is shortest for this robot.
+        let crba_tau = symexec::inverse_dynamics(&mut graph, &dynamics);
+        let recursive_tau = symexec::inverse_dynamics_recursive(robot, &mut graph, &mut param);
+        let candidates = [
+            symexec::forward_mode(&mut graph, &crba_tau),
+            symexec::forward_mode(&mut graph, &recursive_tau),
+            symexec::reverse_mode(&mut graph, &recursive_tau),
+            symexec::reverse_mode(&mut graph, &crba_tau),
+        ];
+        let (dtau_dq, dtau_dqd) = shortest(&graph, candidates);
+        let candidates = [symexec::forward_mode(&mut graph, &forward_dynamics), symexec::reverse_mode(&mut graph, &forward_dynamics)];
+        let (dqdd_dq, dqdd_dqd) = shortest(&graph, candidates);
         let live = (0..robot.dof() * parameters::PER_LINK)
             .filter(|&k| {
                 let (link, p) = parameters::split(k);
                 symexec::is_live(robot, link, p)
             })
             .collect();
-        let tau = symexec::inverse_dynamics_recursive(robot, &mut graph, &mut param);
-        let base = BaseParameters::find(robot, &mut graph, &tau);
+        let base = BaseParameters::find(robot, &mut graph, &recursive_tau);
         Fused {
             graph,
             dynamics,
@@ -92,4 +102,15 @@ impl Fused {
             _ => return None,
         })
     }
+}
+
+type Jacobians = (Vec<Vec<Id>>, Vec<Vec<Id>>);
+
+/// The pair of Jacobians whose run-time code takes the fewest operations (ties: the first).
+fn shortest<const K: usize>(g: &Graph, candidates: [Jacobians; K]) -> Jacobians {
+    let cost = |(a, b): &Jacobians| {
+        let outputs: Vec<Id> = a.iter().chain(b).flatten().copied().collect();
+        symexec::count_split(g, &outputs).0.arithmetic()
+    };
+    candidates.into_iter().min_by_key(cost).unwrap_or_default()
 }

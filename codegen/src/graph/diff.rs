@@ -9,11 +9,12 @@
 //! robot's structure needs.
 
 use super::{Graph, Id, Input, Node};
+use std::collections::HashMap;
 
 /// What to differentiate by: a joint position (through its sine and cosine too), a joint
 /// velocity, or a standard parameter (`Input::Parameter`: the torques are linear in them, so
 /// their derivatives are the columns of the regressor).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Wrt {
     Q(usize),
     Qd(usize),
@@ -61,55 +62,83 @@ fn tangent_of(g: &mut Graph, id: Id, wrt: Wrt, tangent: &std::collections::HashM
 }
 
 /// Reverse mode for functions linear in the standard parameters (the joint torques): `[o][k]` =
-/// d outputs[o] / d `Input::Parameter(parameters[k])`. One backward sweep per output carries its
-/// adjoint only through the nodes that depend on a parameter, so that the sweeps share the
-/// parameter-free nodes (a joint's axis carried out to each link) instead of repeating them
-/// per parameter as forward mode would. A parameter in a denominator (not linear) gives NaN.
+/// d outputs[o] / d `Input::Parameter(parameters[k])`; see [`gradients`].
 pub fn parameter_gradients(g: &mut Graph, outputs: &[Id], parameters: &[usize]) -> Vec<Vec<Id>> {
+    let wrt: Vec<Wrt> = parameters.iter().map(|&p| Wrt::Parameter(p)).collect();
+    gradients(g, outputs, &wrt)
+}
+
+/// Reverse mode: `[o][k]` = d outputs[o] / d wrt[k]. One backward sweep per output carries its
+/// adjoint only through the nodes that depend on what is differentiated by, so that the sweeps
+/// share everything else (for the torques' parameter gradient: a joint's axis carried out to
+/// each link, once for all the link's parameters, where forward mode repeats the backward
+/// recursion per parameter). Few outputs and many inputs is where it wins.
+pub fn gradients(g: &mut Graph, outputs: &[Id], wrt: &[Wrt]) -> Vec<Vec<Id>> {
     let order = g.reachable(outputs);
     let mut depends = vec![false; g.len()];
     for &id in &order {
         depends[id.0 as usize] = match g.node(id) {
-            Node::Input(Input::Parameter(_)) => true,
+            Node::Input(input) => leaf(input).is_some_and(|w| wrt.contains(&w)),
             node => node.operands().any(|x| depends[x.0 as usize]),
         };
     }
     outputs
         .iter()
         .map(|&o| {
-            let mut adjoint: std::collections::HashMap<Id, Id> = std::collections::HashMap::new();
-            let mut found = std::collections::HashMap::new();
+            let mut adjoint: HashMap<Id, Id> = HashMap::new();
+            let mut found: HashMap<Wrt, Id> = HashMap::new();
             adjoint.insert(o, g.one());
             for &id in order.iter().rev() {
                 let Some(&a) = adjoint.get(&id).filter(|_| depends[id.0 as usize]) else { continue };
                 sweep_node(g, id, a, &depends, &mut adjoint, &mut found);
             }
-            parameters.iter().map(|p| found.get(p).copied().unwrap_or_else(|| g.zero())).collect()
+            wrt.iter().map(|w| found.get(w).copied().unwrap_or_else(|| g.zero())).collect()
         })
         .collect()
 }
 
-/// Passes node `id`'s adjoint `a` to its operands that depend on a parameter.
-fn sweep_node(
-    g: &mut Graph,
-    id: Id,
-    a: Id,
-    depends: &[bool],
-    adjoint: &mut std::collections::HashMap<Id, Id>,
-    found: &mut std::collections::HashMap<usize, Id>,
-) {
+/// What an input is differentiated as: a sine or cosine of `q_i` through `q_i`.
+fn leaf(input: Input) -> Option<Wrt> {
+    match input {
+        Input::Q(i) | Input::Sin(i) | Input::Cos(i) => Some(Wrt::Q(i)),
+        Input::Qd(i) => Some(Wrt::Qd(i)),
+        Input::Parameter(p) => Some(Wrt::Parameter(p)),
+        _ => None,
+    }
+}
+
+/// Adds `v` to the adjoint of `x` (kept per key).
+fn accumulate<K: std::hash::Hash + Eq>(g: &mut Graph, map: &mut HashMap<K, Id>, x: K, v: Id) {
+    let sum = match map.get(&x) {
+        Some(&old) => g.add(old, v),
+        None => v,
+    };
+    map.insert(x, sum);
+}
+
+/// Passes node `id`'s adjoint `a` to its operands that depend on what is differentiated by.
+fn sweep_node(g: &mut Graph, id: Id, a: Id, depends: &[bool], adjoint: &mut HashMap<Id, Id>, found: &mut HashMap<Wrt, Id>) {
     let mut pass = |g: &mut Graph, x: Id, v: Id| {
         if depends[x.0 as usize] {
-            let sum = match adjoint.get(&x) {
-                Some(&old) => g.add(old, v),
-                None => v,
-            };
-            adjoint.insert(x, sum);
+            accumulate(g, adjoint, x, v);
         }
     };
     match g.node(id) {
-        Node::Input(Input::Parameter(p)) => {
-            found.insert(p, a);
+        Node::Input(input) => {
+            let Some(w) = leaf(input) else { return };
+            let v = match input {
+                Input::Sin(i) => {
+                    let c = g.input(Input::Cos(i));
+                    g.mul(a, c)
+                }
+                Input::Cos(i) => {
+                    let s = g.input(Input::Sin(i));
+                    let t = g.mul(a, s);
+                    g.neg(t)
+                }
+                _ => a,
+            };
+            accumulate(g, found, w, v);
         }
         Node::Add(x, y) => {
             pass(g, x, a);
@@ -134,15 +163,17 @@ fn sweep_node(
                 pass(g, y, v);
             }
         }
+        // d(x / y) = (dx - (x / y) dy) / y: with v = a / y, x gets v and y gets -v (x / y).
         Node::Div(x, y) => {
-            if depends[y.0 as usize] {
-                let nan = g.lit(f64::NAN);
-                pass(g, y, nan);
-            }
             let v = g.div(a, y);
+            if depends[y.0 as usize] {
+                let t = g.mul(v, id);
+                let minus = g.neg(t);
+                pass(g, y, minus);
+            }
             pass(g, x, v);
         }
-        Node::Lit(_) | Node::Input(_) | Node::Sign(_) => {}
+        Node::Lit(_) | Node::Sign(_) => {}
     }
 }
 
@@ -161,6 +192,47 @@ fn input_tangent(g: &mut Graph, input: Input, wrt: Wrt) -> Id {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Reverse mode gives forward mode's derivatives (through sin, cos, products and quotients)
+    /// and the parameters' coefficients of a linear form.
+    #[test]
+    fn reverse_mode_agrees_with_forward_mode() {
+        let mut g = Graph::new();
+        let (q0, s0, c1, qd1) = (g.input(Input::Q(0)), g.input(Input::Sin(0)), g.input(Input::Cos(1)), g.input(Input::Qd(1)));
+        let (p0, p1) = (g.input(Input::Parameter(0)), g.input(Input::Parameter(1)));
+        let (a, b) = (g.mul(s0, c1), g.mul(qd1, q0));
+        let one = g.one();
+        let bottom = g.add(one, b);
+        let f = g.div(a, bottom);
+        let (u, v) = (g.mul(p0, f), g.mul(p1, qd1));
+        let h = g.sub(u, v);
+        let wrt = [Wrt::Q(0), Wrt::Q(1), Wrt::Qd(1), Wrt::Parameter(0), Wrt::Parameter(1)];
+        let reverse = gradients(&mut g, &[f, h], &wrt);
+        let value = |i: Input| match i {
+            Input::Q(j) => [0.7, -0.4][j],
+            Input::Qd(j) => [0.0, 1.3][j],
+            Input::Sin(j) => [0.7f64, -0.4][j].sin(),
+            Input::Cos(j) => [0.7f64, -0.4][j].cos(),
+            Input::Parameter(k) => [2.0, -3.0][k],
+            _ => f64::NAN,
+        };
+        for (row, output) in reverse.iter().zip([f, h]) {
+            for (&w, &r) in wrt.iter().zip(row) {
+                let forward = match w {
+                    Wrt::Parameter(_) => None,
+                    w => Some(derivative(&mut g, &[output], w)[0]),
+                };
+                let got = g.eval(&[r], &value)[0];
+                let want = match (forward, w) {
+                    (Some(d), _) => g.eval(&[d], &value)[0],
+                    (None, Wrt::Parameter(0)) if output == h => g.eval(&[f], &value)[0],
+                    (None, Wrt::Parameter(1)) if output == h => -1.3,
+                    (None, _) => 0.0,
+                };
+                assert!((got - want).abs() < 1e-14, "{w:?}: reverse {got} vs {want}");
+            }
+        }
+    }
 
     /// d/dq (s^2 q / (1 + c)) against a central difference.
     #[test]

@@ -2319,7 +2319,7 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 }
 /// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
 ///
-/// Generated: 1479 multiplications, 1239 additions, 10 trigonometric evaluations.
+/// Generated: 1115 multiplications, 911 additions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn rnea_derivatives(
@@ -2333,956 +2333,683 @@ pub fn rnea_derivatives(
     let (s4, c4) = libm::sincos(q[3]);
     let (s5, c5) = libm::sincos(q[4]);
     let (s6, c6) = libm::sincos(q[5]);
-    let t0 = s2 * 9.81;
-    let t1 = c2 * 9.81;
-    let t2 = c3 * t0 + s3 * t1;
-    let t3 = c3 * t1 - s3 * t0;
-    let t4 = s6 * s6;
-    let t5 = c6 * s6;
-    let t6 = k.d0 * t4;
-    let t7 = k.d0 * t5;
-    let t8 = k.izz6 * s5;
-    let t9 = k.izz6 * c5;
-    let t10 = c4 * t8;
-    let t11 = s4 * t8;
-    let t12 = s3 * t10;
-    let t13 = c3 * t9;
-    let t14 = c2 * (c3 * t10 + s3 * t9);
-    let t15 = t14 - s2 * (t12 - t13);
-    let t16 = k.d2 + (k.d0 - t6);
-    let t17 = k.d1 + t6;
-    let t18 = s5 * s5;
-    let t19 = c5 * s5;
-    let t20 = t16 - k.izz6;
-    let t21 = t18 * t20;
-    let t22 = t19 * t20;
-    let t23 = c5 * t7;
-    let t24 = s5 * t7;
-    let t25 = k.hz6 * s5;
-    let t26 = k.hz6 * c5;
-    let t27 = c4 * t26;
-    let t28 = s4 * t26;
-    let t29 = c4 * t23;
-    let t30 = s4 * t23;
-    let t31 = -0.4331 * t28;
-    let t32 = -0.0203 * t28;
-    let t33 = -0.4331 * t27;
-    let t34 = t29 - s4 * t17 + t31;
-    let t35 = t24 - t32;
-    let t36 = c3 * t27 - s3 * t25;
-    let t37 = s3 * t27 + c3 * t25;
-    let t38 = s3 * t34 + c3 * t35;
-    let t39 = -0.0934 * t37;
-    let t40 = -0.0934 * t36;
-    let t41 = 0.4318 * t28;
-    let t42 = c2 * (c3 * t34 - s3 * t35 - t39);
-    let t43 = 0.2435 * (s2 * t36 + c2 * t37);
-    let t44 = t42 - s2 * (t38 + (t40 - t41)) - t43;
-    let t45 = k.d4 + (t16 - t21);
-    let t46 = k.d3 + (k.izz6 + t21);
-    let t47 = s4 * s4;
-    let t48 = c4 * s4;
-    let t49 = t48 + t48;
-    let t50 = 1.0 - (t47 + t47);
-    let t51 = t45 - t17;
-    let t52 = c4 * t22;
-    let t53 = s4 * t24;
-    let t54 = c4 * t24;
-    let t55 = s4 * t22 + t54;
-    let t56 = c4 * t25;
-    let t57 = s4 * t25;
-    let t58 = -0.4331 * t56;
-    let t59 = -0.0203 * t56;
-    let t60 = -0.4331 * t57;
-    let t61 = t53 - t52 + t58;
-    let t62 = t46 + t59;
-    let t63 = t60 - t55;
-    let t64 = c3 * t57;
-    let t65 = s3 * t57;
-    let t66 = s3 * t61;
-    let t67 = c3 * t62;
-    let t68 = -0.0934 * t65;
-    let t69 = -0.0934 * t64;
-    let t70 = 0.4318 * t56;
-    let t71 = c2 * (c3 * t61 + s3 * t62 + t68);
-    let t72 = 0.2435 * (s2 * t64 + c2 * t65);
-    let t73 = t71 - s2 * (t66 - t67 - (t69 + t70)) + t72;
-    let t74 = t52 - t53;
-    let t75 = t46 + t56 * -0.0406;
-    let t76 = -0.0203 * t26;
-    let t77 = -0.0203 * t57;
-    let t78 = t48 * t51 + t23 * t50 - t77;
-    let t79 = t55 - t60;
-    let t80 = k.d9 + (t45 - (t47 * t51 + t23 * t49) - t26 * -0.8662);
-    let t81 = t74 - (t58 - t76) - k.d6;
-    let t82 = k.iyz3 + t79;
-    let t83 = k.d5 + t56;
-    let t84 = k.d8 - t26;
-    let t85 = s3 * s3;
-    let t86 = c3 * s3;
-    let t87 = t86 + t86;
-    let t88 = 1.0 - (t85 + t85);
-    let t89 = t80 - t75;
-    let t90 = t85 * t89 + t81 * t87;
-    let t91 = c3 * t78 - s3 * t82;
-    let t92 = s3 * t78 + c3 * t82;
-    let t93 = c3 * t83 - s3 * t84;
-    let t94 = s3 * t83 + c3 * t84;
-    let t95 = -0.0934 * t93;
-    let t96 = -0.0934 * t94;
-    let t97 = t92 - t96;
-    let t98 = c2 * (t91 - t95);
-    let t99 = t57 * -0.1868;
-    let t100 = 0.4318 * t94;
-    let t101 = 0.4318 * t57;
-    let t102 = k.d12 + t93;
-    let t103 = k.hy2 + t94;
-    let t104 = s2 * s2;
-    let t105 = c2 * s2;
-    let t106 = t105 + t105;
-    let t107 = 0.2435 * (qd[0] * qd[0]);
-    let t108 = qd[0] * s2;
-    let t109 = qd[0] * c2;
-    let t110 = qd[1] * t109;
-    let t111 = qd[1] * t108;
-    let t112 = t108 * t108;
-    let t113 = t109 * t109;
-    let t114 = qd[1] * qd[1];
-    let t115 = t108 * t109;
-    let t116 = t113 + t114;
-    let t117 = t111 + t111;
-    let t118 = t110 + t110;
-    let t119 = 0.4318 * t116;
-    let t120 = 0.4318 * t115;
-    let t121 = t107 + (0.4318 * t117 + -0.0934 * (t112 + t113));
-    let t122 = s3 * t108;
-    let t123 = c3 * t109;
-    let t124 = c3 * t108 + s3 * t109;
-    let t125 = t122 - t123;
-    let t126 = c3 * t110;
-    let t127 = s3 * t111;
-    let t128 = t127 - t126 + qd[2] * t125;
-    let t129 = s3 * t110 + c3 * t111 + qd[2] * t124;
-    let t130 = qd[1] + qd[2];
-    let t131 = c3 * t119;
-    let t132 = s3 * t120;
-    let t133 = s3 * t119 + c3 * t120;
-    let t134 = t124 * t124;
-    let t135 = t125 * t125;
-    let t136 = t130 * t130;
-    let t137 = t124 * t125;
-    let t138 = t124 * t130;
-    let t139 = t125 * t130;
-    let t140 = t135 + t136;
-    let t141 = t134 + t136;
-    let t142 = t129 + t138;
-    let t143 = t128 + t139;
-    let t144 = t132 - t131 - (-0.0203 * t140 + -0.4331 * t137);
-    let t145 = t133 - (-0.0203 * t137 + -0.4331 * t141);
-    let t146 = -0.4331 * t143 - -0.0203 * t142 - t121;
-    let t147 = t123 - t122;
-    let t148 = c4 * t124;
-    let t149 = s4 * t130;
-    let t150 = t149 - t148;
-    let t151 = s4 * t124 + c4 * t130;
-    let t152 = s4 * t128;
-    let t153 = c4 * t128 + qd[3] * t151;
-    let t154 = t152 + qd[3] * t150;
-    let t155 = qd[3] + t147;
-    let t156 = c4 * t144 + s4 * t146;
-    let t157 = c4 * t146 - s4 * t144;
-    let t158 = t150 * t155;
-    let t159 = t151 * t155;
-    let t160 = c5 * t150 - s5 * t155;
-    let t161 = s5 * t150 + c5 * t155;
-    let t162 = c5 * t129 - s5 * t153;
-    let t163 = qd[4] * t160;
-    let t164 = c5 * t153 + s5 * t129 - qd[4] * t161;
-    let t165 = t162 - t163;
-    let t166 = qd[4] + t151;
-    let t167 = t160 * t160;
-    let t168 = t161 * t161;
-    let t169 = t160 * t161;
-    let t170 = t160 * t166;
-    let t171 = t161 * t166;
-    let t172 = c6 * t160 + s6 * t166;
-    let t173 = c6 * t166 - s6 * t160;
-    let t174 = qd[5] + t161;
-    let t175 = t172 * t174;
-    let t176 = t173 * t174;
-    let t177 = k.izz6 * t176;
-    let t178 = k.d0 * (c6 * t164 - s6 * t154 + qd[5] * t173) + t177;
-    let t179 = k.izz6 * t175;
-    let t180 = k.d0 * t175 - t179;
-    let t181 = c6 * t178;
-    let t182 = s6 * t180;
-    let t183 = s6 * t178;
-    let t184 = c6 * t180;
-    let t185 = k.hz6 * (t154 - t169);
-    let t186 = k.hz6 * (t167 + t166 * t166);
-    let t187 = k.hz6 * (t164 - t171);
-    let t188 = k.d1 * t171;
-    let t189 = k.d1 * t170;
-    let t190 = t181 - t182 + (k.d2 * t164 - k.hz6 * t157 - t188);
-    let t191 = k.d0 * (t172 * t173) - k.izz6 * (t163 - t162) + (k.d2 * t170 - t189);
-    let t192 = c5 * t185;
-    let t193 = s5 * t186;
-    let t194 = s5 * t185;
-    let t195 = c5 * t186;
-    let t196 = t192 + t193;
-    let t197 = c5 * t190;
-    let t198 = s5 * t191;
-    let t199 = s5 * t190;
-    let t200 = c5 * t191;
-    let t201 = k.d3 * t159;
-    let t202 = t197 - t198 + (k.d4 * t153 + t201);
-    let t203 = t183 + t184
-        + (k.hz6 * (c5 * t156 + s5 * t145) + k.d2 * t169 - k.d1 * t154)
-        + (k.d4 * t158 - k.d3 * t158);
-    let t204 = c4 * t196;
-    let t205 = s4 * t187;
-    let t206 = s4 * t196;
-    let t207 = c4 * t187;
-    let t208 = t206 + t207;
-    let t209 = c4 * t202;
-    let t210 = s4 * t203;
-    let t211 = k.d6 * t142;
-    let t212 = k.d7 * t138;
-    let t213 = t205 - t204 - (k.d5 * t140 + k.d8 * t137);
-    let t214 = t195 - t194 - (k.d5 * t137 + k.d8 * t141);
-    let t215 = t209 - t210 - -0.4331 * t208
-        + (k.d9 * t128 - k.d8 * t121 + k.d7 * t139 - t211 + k.iyz3 * (t135 - t136));
-    let t216 = t199 + t200 + (k.d4 * (t150 * t151) + k.d3 * t129) + -0.0203 * t208
-        + (k.d5 * t121 - k.d9 * t138 + t212 - k.d6 * t143 + k.iyz3 * t137);
-    let t217 = c3 * t213;
-    let t218 = s3 * t214;
-    let t219 = s3 * t213;
-    let t220 = c3 * t214;
-    let t221 = t217 - t218;
-    let t222 = t219 + t220;
-    let t223 = c3 * t215;
-    let t224 = s3 * t216;
-    let t225 = s3 * t215;
-    let t226 = c3 * t216;
-    let t227 = k.d13 * t110;
-    let t228 = k.d10 * t110;
-    let t229 = k.ixy2 * t117;
-    let t230 = k.d13 * t111;
-    let t231 = k.d10 * t111;
-    let t232 = k.ixy2 * t118;
-    let t233 = s2 * s3;
-    let t234 = c2 * c3;
-    let t235 = s2 * c3 + c2 * s3;
-    let t236 = t233 - t234;
-    let t237 = t234 - t233;
-    let t238 = c4 * t235;
-    let t239 = s4 * t235;
-    let t240 = s4 * c5;
-    let t241 = s4 * s5;
-    let t242 = c6 * t240 + c4 * s6;
-    let t243 = c4 * c6 - s6 * t240;
-    let t244 = s5 * c6;
-    let t245 = s5 * s6;
-    let t246 = t54 + t60;
-    let t247 = t23 + t77;
-    let t248 = t58 + t76 - t53;
-    let t249 = c3 * t56;
-    let t250 = s3 * t56;
-    let t251 = t249 + s3 * t26;
-    let t252 = c3 * t26 - t250;
-    let t253 = t248 + 0.4318 * t252;
-    let t254 = t26 * (c4 * t3) - t2 * t25;
-    let t255 = t3 * t57;
-    let t256 = t1 * t94 + t0 * t93;
-    let t257 = 0.2435 * (c2 * t93 - s2 * t94);
-    let t258 = t257 - (t98 - s2 * t97);
-    let t259 = c2 * c2 - t104;
-    let t260 = 0.2435 * (c2 * t102 - s2 * t103)
-        - (c2 * (k.d11 + (t91 - (t95 + t101))) - s2 * (k.iyz2 + t97));
-    let t261 = t115 + t115;
-    let t262 = t113 - t112;
-    let t263 = 0.4318 * t261;
-    let t264 = 0.4318 * t262;
-    let t265 = 0.4318 * t118;
-    let t266 = t126 - t127 + qd[2] * t147;
-    let t267 = c3 * t263 + s3 * t264;
-    let t268 = c3 * t264 - s3 * t263;
-    let t269 = t124 * t147;
-    let t270 = t269 + t269;
-    let t271 = t137 + t137;
-    let t272 = t134 + t125 * t147;
-    let t273 = t130 * t147;
-    let t274 = t266 + t273;
-    let t275 = -0.0203 * t271 + -0.4331 * t272;
-    let t276 = -0.0203 * t272 + -0.4331 * t270;
-    let t277 = -0.4331 * t142 - -0.0203 * t274;
-    let t278 = t267 - t275;
-    let t279 = t277 - t265;
-    let t280 = c4 * t147;
-    let t281 = s4 * t147;
-    let t282 = c4 * t129 + qd[3] * t281;
-    let t283 = s4 * t129 - qd[3] * t280;
-    let t284 = t155 * t280 + t124 * t150;
-    let t285 = s5 * t124;
-    let t286 = c5 * t124;
-    let t287 = t285 - c5 * t280;
-    let t288 = s5 * t280 + t286;
-    let t289 = c5 * t282 + s5 * t266 + qd[4] * t288;
-    let t290 = t160 * t287;
-    let t291 = t166 * t281;
-    let t292 = t161 * t287 - t160 * t288;
-    let t293 = t166 * t287 + t160 * t281;
-    let t294 = t161 * t281 - t166 * t288;
-    let t295 = c6 * t287 + s6 * t281;
-    let t296 = c6 * t281 - s6 * t287;
-    let t297 = t174 * t295 - t172 * t288;
-    let t298 = k.d0 * (c6 * t289 - s6 * t283 + qd[5] * t296)
-        + k.izz6 * (t174 * t296 - t173 * t288);
-    let t299 = k.d0 * t297 - k.izz6 * t297;
-    let t300 = k.d0 * (t173 * t295 + t172 * t296);
-    let t301 = k.izz6 * (qd[4] * t287 - (c5 * t266 - s5 * t282));
-    let t302 = t301 - t300;
-    let t303 = c6 * t298 - s6 * t299;
-    let t304 = s6 * t298 + c6 * t299;
-    let t305 = k.hz6 * (t283 - t292);
-    let t306 = k.hz6 * (t290 + t290 + (t291 + t291));
-    let t307 = k.hz6 * (t289 - t294);
-    let t308 = k.d2 * t289;
-    let t309 = k.d1 * t294;
-    let t310 = k.d2 * t292;
-    let t311 = k.d1 * t283;
-    let t312 = t303 + (t308 - k.hz6 * (c4 * t279 - s4 * t278) - t309);
-    let t313 = t300 - t301 + (k.d2 * t293 - k.d1 * t293);
-    let t314 = t304
-        + (k.hz6 * (c5 * (c4 * t278 + s4 * t279) + s5 * (t268 - t276)) + t310 - t311);
-    let t315 = c5 * t305 + s5 * t306;
-    let t316 = c5 * t306 - s5 * t305;
-    let t317 = s5 * t313;
-    let t318 = c5 * t313;
-    let t319 = k.d4 * t282 + k.d3 * (t155 * t281 - t124 * t151);
-    let t320 = k.d3 * t284 - k.d4 * t284;
-    let t321 = k.d4 * (t150 * t281 - t151 * t280) + k.d3 * t266;
-    let t322 = c5 * t312 - t317 + t319;
-    let t323 = t314 + t320;
-    let t324 = s5 * t312 + t318 + t321;
-    let t325 = s4 * t307 - c4 * t315;
-    let t326 = s4 * t315 + c4 * t307;
-    let t327 = -0.4331 * t326;
-    let t328 = -0.0203 * t326;
-    let t329 = -0.0203 * t316 - -0.4331 * t325;
-    let t330 = k.d9 * t129;
-    let t331 = k.d6 * t274;
-    let t332 = k.iyz3 * t271;
-    let t333 = k.d9 * t273;
-    let t334 = k.d7 * t273;
-    let t335 = k.iyz3 * t272;
-    let t336 = k.d9 * t272;
-    let t337 = k.d6 * (t270 - t271);
-    let t338 = k.iyz3 * (t266 - t273);
-    let t339 = t325 - (k.d5 * t271 + k.d8 * t272);
-    let t340 = t316 - (k.d5 * t272 + k.d8 * t270);
-    let t341 = c4 * t322 - s4 * t323 - t327
-        + (t212 + (t330 - k.d8 * t265) - t331 + t332);
-    let t342 = t324 + t328 + (k.d5 * t265 - t333 + t334 - t211 + t335);
-    let t343 = s4 * t322 + c4 * t323 + t329
-        + (k.d5 * t268 - k.d8 * t267 + t336 - t337 + t338);
-    let t344 = c3 * t339;
-    let t345 = s3 * t340;
-    let t346 = s3 * t339;
-    let t347 = c3 * t340;
-    let t348 = t344 - t345;
-    let t349 = t346 + t347;
-    let t350 = 0.4318 * (k.d8 * t142 - k.d5 * t274 - t326);
-    let t351 = t14 + s2 * (t13 - t12);
-    let t352 = 0.4318 * t36;
-    let t353 = t42 - s2 * (t38 + t40) - t43;
-    let t354 = 0.4318 * t64;
-    let t355 = t72 + (t71 + s2 * (t69 + (t67 - t66)));
-    let t356 = c3 * c3 - t85;
-    let t357 = t87 * t89 + t81 * (t356 + t356);
-    let t358 = t257 - (t98 + s2 * (t96 - t92));
-    let t359 = t94 * 0.8636;
-    let t360 = t357 - t359;
-    let t361 = t131 - t132;
-    let t362 = t133 - t275;
-    let t363 = t303 + (t308 - k.hz6 * (c4 * t277 - s4 * t362) - t309);
-    let t364 = t304
-        + (t310 + k.hz6 * (c5 * (c4 * t362 + s4 * t277) + s5 * (t361 - t276)) - t311);
-    let t365 = t319 + (c5 * t363 - t317);
-    let t366 = t320 + t364;
-    let t367 = t321 + (t318 + s5 * t363);
-    let t368 = c4 * t365 - s4 * t366 - t327 + (t332 + (t212 + t330 - t331));
-    let t369 = t328 + t367 + (t335 + (t334 - t333 - t211));
-    let t370 = t329 + (s4 * t365 + c4 * t366)
-        + (t338 + (t336 + (k.d5 * t361 - k.d8 * t133) - t337));
-    let t371 = t344 - t219 - (t220 + t345);
-    let t372 = t217 + t346 + (t347 - t218);
-    let t373 = qdd[0] * t358;
-    let t374 = s2 * (c3 * t11) + c2 * (s3 * t11);
-    let t375 = -0.0203 * t27;
-    let t376 = t33 - (t30 + c4 * t17);
-    let t377 = c3 * t28;
-    let t378 = s3 * t28;
-    let t379 = -0.0934 * t378;
-    let t380 = -0.0934 * t377 + 0.4318 * t27;
-    let t381 = 0.4318 * t378;
-    let t382 = t34 - t381;
-    let t383 = 0.2435 * (s2 * t378 - c2 * t377);
-    let t384 = s2 * (c3 * t376 + s3 * t375 + t379) + c2 * (s3 * t376 - c3 * t375 - t380)
-        + t383;
-    let t385 = c4 * c4 - t47;
-    let t386 = t49 * t51 + t23 * (t385 + t385);
-    let t387 = t58 - t74;
-    let t388 = t387 - 0.4318 * t250;
-    let t389 = s2 * (c3 * t79 - s3 * t77 + -0.0934 * t250)
-        + c2 * (s3 * t79 + c3 * t77 - (-0.0934 * t249 - t101))
-        + 0.2435 * (s2 * t250 - c2 * t249);
-    let t390 = t57 * -0.0406;
-    let t391 = t386 - t390;
-    let t392 = t51 * t385 - t23 * (t49 + t49) - t59;
-    let t393 = t74 - t58;
-    let t394 = t390 - t386;
-    let t395 = t85 * t394 + t63 * t87;
-    let t396 = c3 * t392 - s3 * t393;
-    let t397 = t391 - t354;
-    let t398 = c2 * (t68 + (s3 * t392 + c3 * t393));
-    let t399 = t72 + (s2 * (t69 + t396) + t398);
-    let t400 = t64 * 0.8636;
-    let t401 = t56 * -0.1868;
-    let t402 = t395 - t390 + (t401 - t400);
-    let t403 = t72 + (t398 + s2 * (t396 - (t70 - t69)));
-    let t404 = t148 - t149;
-    let t405 = qd[3] * t404 - t152;
-    let t406 = c5 * t151;
-    let t407 = s5 * t151;
-    let t408 = c5 * t405 - qd[4] * t407;
-    let t409 = t160 * t406;
-    let t410 = t166 * t404;
-    let t411 = t161 * t406 + t160 * t407;
-    let t412 = t166 * t406 + t160 * t404;
-    let t413 = t166 * t407 + t161 * t404;
-    let t414 = c6 * t406 + s6 * t404;
-    let t415 = c6 * t404 - s6 * t406;
-    let t416 = t174 * t414 + t172 * t407;
-    let t417 = k.d0 * (c6 * t408 - s6 * t153 + qd[5] * t415)
-        + k.izz6 * (t174 * t415 + t173 * t407);
-    let t418 = k.d0 * t416 - k.izz6 * t416;
-    let t419 = k.d0 * (t173 * t414 + t172 * t415);
-    let t420 = k.izz6 * (s5 * t405 + qd[4] * t406);
-    let t421 = k.hz6 * (t153 - t411);
-    let t422 = k.hz6 * (t409 + t409 + (t410 + t410));
-    let t423 = k.hz6 * (t408 - t413);
-    let t424 = c6 * t417 - s6 * t418 + (k.hz6 * t156 + k.d2 * t408 - k.d1 * t413);
-    let t425 = t419 - t420 + (k.d2 * t412 - k.d1 * t412);
-    let t426 = s6 * t417 + c6 * t418 + (k.hz6 * (c5 * t157) + k.d2 * t411 - k.d1 * t153);
-    let t427 = c5 * t421 + s5 * t422;
-    let t428 = c5 * t422 - s5 * t421;
-    let t429 = c5 * t424 - s5 * t425 + (k.d4 * t405 + k.d3 * (t155 * t404));
-    let t430 = t426 + (k.d4 * t159 - t201);
-    let t431 = s5 * t424 + c5 * t425 + k.d4 * (t151 * t151 + t150 * t404);
-    let t432 = t207 + s4 * t423 - (c4 * t427 - t206);
-    let t433 = t204 + s4 * t427 + (c4 * t423 - t205);
-    let t434 = c4 * t429 - s4 * t202 - (c4 * t203 + s4 * t430) - -0.4331 * t433;
-    let t435 = t431 + -0.0203 * t433;
-    let t436 = t209 + s4 * t429 + (c4 * t430 - t210) + (-0.0203 * t428 - -0.4331 * t432);
-    let t437 = c3 * t432 - s3 * t428;
-    let t438 = s3 * t432 + c3 * t428;
-    let t439 = t10 * qdd[5];
-    let t440 = c4 * t9;
-    let t441 = s4 * t9;
-    let t442 = s2 * (c3 * t440 - s3 * t8) + c2 * (s3 * t440 + c3 * t8);
-    let t443 = (t19 + t19) * t20;
-    let t444 = t20 * (c5 * c5 - t18);
-    let t445 = c2 * (c3 * t247 - s3 * t246 + (t101 - -0.0934 * t251))
-        - s2 * (c3 * t246 + s3 * t247 + -0.0934 * t252)
-        - 0.2435 * (c2 * t251 + s2 * t252);
-    let t446 = t47 * t443 + t24 * t49;
-    let t447 = c4 * t444;
-    let t448 = t29 + s4 * t444;
-    let t449 = t33 + (t30 - t447);
-    let t450 = t375 + t443;
-    let t451 = t31 - t448;
-    let t452 = t451 - t381;
-    let t453 = t383
-        + (s2 * (t379 + (c3 * t449 + s3 * t450)) + c2 * (s3 * t449 - c3 * t450 - t380));
-    let t454 = t27 * -0.0406;
-    let t455 = t25 * -0.8662;
-    let t456 = t446 - t443 + t455;
-    let t457 = t443 + t454;
-    let t458 = t454 + t455 - t446;
-    let t459 = t447 - t30 - (-0.0203 * t25 + t33);
-    let t460 = t32 + (t48 * t443 + t24 * t50);
-    let t461 = t448 - t31;
-    let t462 = t456 - t457;
-    let t463 = t85 * t462 + t87 * t459;
-    let t464 = c3 * t460 + s3 * t461;
-    let t465 = t352 + t458;
-    let t466 = c2 * (c3 * t461 - s3 * t460 - t39);
-    let t467 = t43 - (t466 - s2 * (t40 + t464));
-    let t468 = t36 * 0.8636;
-    let t469 = t28 * -0.1868;
-    let t470 = t457 + t463 + (t468 + t469);
-    let t471 = t43 - (t466 - s2 * (t464 + (t40 + t41)));
-    let t472 = c6 * t161;
-    let t473 = s6 * t161;
-    let t474 = t160 * t172 - t174 * t472;
-    let t475 = k.d0 * (c6 * t165 + qd[5] * t473) + k.izz6 * (t174 * t473 + t160 * t173);
-    let t476 = k.d0 * t474 - k.izz6 * t474;
-    let t477 = k.d0 * (t172 * t473 - t173 * t472);
-    let t478 = k.izz6 * t164;
-    let t479 = k.hz6 * (t168 - t167);
-    let t480 = k.hz6 * (t169 + t169);
-    let t481 = k.hz6 * (t165 - t170);
-    let t482 = c6 * t475 - s6 * t476 + (k.d2 * t165 - t189);
-    let t483 = t477 - t478 + (t188 - k.d2 * t171);
-    let t484 = s6 * t475 + c6 * t476
-        + (k.hz6 * (c5 * t145 - s5 * t156) + k.d2 * (t167 - t168));
-    let t485 = c5 * t479 - t194 + (t195 - s5 * t480);
-    let t486 = t192 + s5 * t479 + (t193 + c5 * t480);
-    let t487 = c5 * t482 - t199 - (t200 + s5 * t483);
-    let t488 = t197 + s5 * t482 + (c5 * t483 - t198);
-    let t489 = s4 * t481 - c4 * t485;
-    let t490 = s4 * t485 + c4 * t481;
-    let t491 = c4 * t487 - s4 * t484 - -0.4331 * t490;
-    let t492 = t488 + -0.0203 * t490;
-    let t493 = s4 * t487 + c4 * t484 - (-0.0203 * t486 + -0.4331 * t489);
-    let t494 = c3 * t489 + s3 * t486;
-    let t495 = s3 * t489 - c3 * t486;
-    let t496 = qdd[5] * t441;
-    let t497 = k.d0 * (t5 + t5);
-    let t498 = k.d0 * (c6 * c6 - t4);
-    let t499 = t18 * t497;
-    let t500 = t499 - t497;
-    let t501 = t19 * t497;
-    let t502 = c5 * t498;
-    let t503 = s5 * t498;
-    let t504 = c4 * t502 - s4 * t497;
-    let t505 = s4 * t502 + c4 * t497;
-    let t506 = s2 * (c3 * t504 - s3 * t503) + c2 * (s3 * t504 + c3 * t503);
-    let t507 = t500 - t497;
-    let t508 = t47 * t507 + t49 * t502;
-    let t509 = t500 - t508;
-    let t510 = t497 + t508;
-    let t511 = t48 * t507 + t50 * t502;
-    let t512 = s4 * t501;
-    let t513 = c4 * t503;
-    let t514 = c4 * t501 + s4 * t503;
-    let t515 = t513 - t512;
-    let t516 = t512 - t513;
-    let t517 = s2 * (c3 * t514 - s3 * t499) + c2 * (s3 * t514 + c3 * t499);
-    let t518 = t499 + t509;
-    let t519 = t85 * t518 - t87 * t514;
-    let t520 = t519 - t499;
-    let t521 = s2 * (c3 * t511 - s3 * t515) + c2 * (s3 * t511 + c3 * t515);
-    let t522 = t179 + k.d0 * (s6 * t164 + c6 * t154 + qd[5] * t172);
-    let t523 = k.d0 * t176 - t177;
-    let t524 = k.d0 * (t173 * t173 - t172 * t172);
-    let t525 = t183 + c6 * t522 + (t184 + s6 * t523);
-    let t526 = t181 - s6 * t522 + (c6 * t523 - t182);
-    let t527 = s5 * t525;
-    let t528 = c5 * t524;
-    let t529 = c5 * t525 + s5 * t524;
-    let t530 = t528 - t527;
-    let t531 = c4 * t529 + s4 * t526;
-    let t532 = c4 * t526 - s4 * t529
-        + (qdd[1] * t510 - qdd[0] * t521 + qdd[2] * t510 + qdd[3] * t516
-            + qdd[4] * t505);
-    let t533 = 0.2435 * (qd[0] + qd[0]);
-    let t534 = qd[1] * c2;
-    let t535 = qd[1] * s2;
-    let t536 = s2 * t108;
-    let t537 = t536 + t536;
-    let t538 = c2 * t109;
-    let t539 = t538 + t538;
-    let t540 = s2 * t109 + c2 * t108;
-    let t541 = t535 + t535;
-    let t542 = 0.4318 * t539;
-    let t543 = 0.4318 * t540;
-    let t544 = t533 + (0.4318 * t541 + -0.0934 * (t537 + t539));
-    let t545 = s3 * t535 - c3 * t534 + qd[2] * t236;
-    let t546 = s3 * t534 + c3 * t535 + qd[2] * t235;
-    let t547 = s3 * t543 - c3 * t542;
-    let t548 = s3 * t542 + c3 * t543;
-    let t549 = t124 * t235;
-    let t550 = t549 + t549;
-    let t551 = t125 * t236;
-    let t552 = t551 + t551;
-    let t553 = t125 * t235 + t124 * t236;
-    let t554 = t130 * t235;
-    let t555 = t130 * t236;
-    let t556 = t546 + t554;
-    let t557 = t545 + t555;
-    let t558 = t547 - (-0.0203 * t552 + -0.4331 * t553);
-    let t559 = -0.4331 * t557 - -0.0203 * t556 - t544;
-    let t560 = c4 * t545 + qd[3] * t239;
-    let t561 = s4 * t545 - qd[3] * t238;
-    let t562 = t150 * t237 - t155 * t238;
-    let t563 = c5 * t238 + s5 * t237;
-    let t564 = c5 * t237 - s5 * t238;
-    let t565 = c5 * t560 + s5 * t546 - qd[4] * t564;
-    let t566 = t160 * t563;
-    let t567 = t166 * t239;
-    let t568 = t160 * t564 - t161 * t563;
-    let t569 = t160 * t239 - t166 * t563;
-    let t570 = t166 * t564 + t161 * t239;
-    let t571 = s6 * t239 - c6 * t563;
-    let t572 = c6 * t239 + s6 * t563;
-    let t573 = t174 * t571 + t172 * t564;
-    let t574 = k.d0 * (c6 * t565 - s6 * t561 + qd[5] * t572)
-        + k.izz6 * (t174 * t572 + t173 * t564);
-    let t575 = k.d0 * t573 - k.izz6 * t573;
-    let t576 = k.d0 * (t173 * t571 + t172 * t572)
-        + k.izz6 * (c5 * t546 - s5 * t560 + qd[4] * t563);
-    let t577 = k.hz6 * (t561 - t568);
-    let t578 = k.hz6 * (t567 + t567 - (t566 + t566));
-    let t579 = k.hz6 * (t565 - t570);
-    let t580 = c6 * t574 - s6 * t575
-        + (k.d2 * t565 - k.hz6 * (c4 * t559 - s4 * t558) - k.d1 * t570);
-    let t581 = t576 + (k.d2 * t569 - k.d1 * t569);
-    let t582 = s6 * t574 + c6 * t575
+    let t0 = 0.2435 * (qd[0] * qd[0]);
+    let t1 = qd[0] * s2;
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = s3 * t1;
+    let t11 = c3 * t2;
+    let t12 = c3 * t1 + s3 * t2;
+    let t13 = t10 - t11;
+    let t14 = qd[2] * t12;
+    let t15 = qd[1] + qd[2];
+    let t16 = t12 * t12;
+    let t17 = t13 * t13;
+    let t18 = t15 * t15;
+    let t19 = t12 * t13;
+    let t20 = t12 * t15;
+    let t21 = t13 * t15;
+    let t22 = t17 + t18;
+    let t23 = t16 + t18;
+    let t24 = t11 - t10;
+    let t25 = c4 * t12;
+    let t26 = s4 * t15;
+    let t27 = t26 - t25;
+    let t28 = s4 * t12 + c4 * t15;
+    let t29 = qd[3] + t24;
+    let t30 = t27 * t29;
+    let t31 = t28 * t29;
+    let t32 = c5 * t27 - s5 * t29;
+    let t33 = s5 * t27 + c5 * t29;
+    let t34 = qd[4] * t32;
+    let t35 = qd[4] + t28;
+    let t36 = t32 * t32;
+    let t37 = t32 * t33;
+    let t38 = t32 * t35;
+    let t39 = t33 * t35;
+    let t40 = c6 * t32 + s6 * t35;
+    let t41 = c6 * t35 - s6 * t32;
+    let t42 = qd[5] + t33;
+    let t43 = t40 * t42;
+    let t44 = t41 * t42;
+    let t45 = k.izz6 * t44;
+    let t46 = k.izz6 * t43;
+    let t47 = k.d0 * t43 - t46;
+    let t48 = s6 * t47;
+    let t49 = c6 * t47;
+    let t50 = k.hz6 * (t36 + t35 * t35);
+    let t51 = t36 - t33 * t33;
+    let t52 = k.d1 * t39;
+    let t53 = k.d1 * t38;
+    let t54 = s5 * t50;
+    let t55 = c5 * t50;
+    let t56 = k.d3 * t31;
+    let t57 = k.d7 * t20;
+    let t58 = k.d10 * t3;
+    let t59 = k.d10 * t4;
+    let t60 = s2 * s3;
+    let t61 = c2 * c3;
+    let t62 = s2 * c3 + c2 * s3;
+    let t63 = t60 - t61;
+    let t64 = t61 - t60;
+    let t65 = c4 * t62;
+    let t66 = s4 * t62;
+    let t67 = s4 * c5;
+    let t68 = s4 * s5;
+    let t69 = c6 * t67 + c4 * s6;
+    let t70 = c4 * c6 - s6 * t67;
+    let t71 = s5 * c6;
+    let t72 = s5 * s6;
+    let t73 = 0.2435 * qdd[0];
+    let t74 = c2 * qdd[0];
+    let t75 = t3 + s2 * qdd[0];
+    let t76 = t4 - t74;
+    let t77 = c2 * t73;
+    let t78 = s2 * -9.81;
+    let t79 = s2 * t73 + c2 * -9.81;
+    let t80 = t8 + qdd[1];
+    let t81 = t75 - t3;
+    let t82 = t4 + t76;
+    let t83 = t3 + t75;
+    let t84 = -0.0934 * t81;
+    let t85 = t78 - t77 + (-0.0934 * (t76 - t4) - 0.4318 * t9);
+    let t86 = t79 + (0.4318 * t80 + t84);
+    let t87 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t82);
+    let t88 = c3 * t75;
+    let t89 = s3 * t76;
+    let t90 = s3 * t75;
+    let t91 = qd[2] * t13 + (t89 - t88);
+    let t92 = t14 + (t90 + c3 * t76);
+    let t93 = qdd[1] + qdd[2];
+    let t94 = c3 * t85 + s3 * t86;
+    let t95 = c3 * t86 - s3 * t85;
+    let t96 = t19 + t93;
+    let t97 = t93 - t19;
+    let t98 = t20 + t92;
+    let t99 = t21 + t91;
+    let t100 = t94 - (-0.0203 * t22 + -0.4331 * t96);
+    let t101 = t95 + (-0.0203 * t97 - -0.4331 * t23);
+    let t102 = -0.4331 * t99 - -0.0203 * t98 - t87;
+    let t103 = c4 * t93 - s4 * t91;
+    let t104 = qd[3] * t28 + (c4 * t91 + s4 * t93);
+    let t105 = c4 * t100 + s4 * t102;
+    let t106 = c4 * t102 - s4 * t100;
+    let t107 = t92 - qdd[3];
+    let t108 = c5 * t107 - s5 * t104;
+    let t109 = c5 * t104 + s5 * t107 - qd[4] * t33;
+    let t110 = t108 - t34;
+    let t111 = qdd[4] + (t103 - qd[3] * t27);
+    let t112 = t45 + k.d0 * (qd[5] * t41 + (c6 * t109 + s6 * t111));
+    let t113 = c6 * t112;
+    let t114 = s6 * t112;
+    let t115 = k.hz6 * (t37 + t111);
+    let t116 = k.hz6 * (t109 - t39);
+    let t117 = t113 - t48 + (k.d2 * t109 - k.hz6 * t106 - t52);
+    let t118 = k.d2 * t38 - t53
+        + (k.d0 * (t40 * t41) - k.izz6 * (qdd[5] + (t34 - t108)));
+    let t119 = c5 * t115;
+    let t120 = s5 * t115;
+    let t121 = t119 - t54;
+    let t122 = c5 * t117;
+    let t123 = s5 * t118;
+    let t124 = s5 * t117;
+    let t125 = c5 * t118;
+    let t126 = t122 - t123 + (t56 + k.d4 * t104);
+    let t127 = k.d4 * t30 - k.d3 * t30
+        + (t49 + t114 + (k.d2 * t37 + k.hz6 * (c5 * t105 + s5 * t101) + k.d1 * t111));
+    let t128 = c4 * t121;
+    let t129 = s4 * t116;
+    let t130 = s4 * t121;
+    let t131 = c4 * t116;
+    let t132 = t130 - t131;
+    let t133 = c4 * t126;
+    let t134 = s4 * t127;
+    let t135 = k.d6 * t98;
+    let t136 = t128 + t129 - (k.d5 * t22 + k.d8 * t96);
+    let t137 = t55 + t120 + (k.d5 * t97 - k.d8 * t23);
+    let t138 = t133 - t134 + -0.4331 * t132
+        + (k.iyz3 * (t17 - t18) + (k.d7 * t21 + (k.d9 * t91 - k.d8 * t87) - t135));
+    let t139 = t124 + t125 - (k.d3 * (qdd[3] - t92) - k.d4 * (t27 * t28))
+        - -0.0203 * t132 + (t57 + (k.d5 * t87 - k.d9 * t20) - k.d6 * t99 + k.iyz3 * t96);
+    let t140 = c3 * t136;
+    let t141 = s3 * t137;
+    let t142 = s3 * t136;
+    let t143 = c3 * t137;
+    let t144 = t140 - t141;
+    let t145 = t142 + t143;
+    let t146 = c3 * t138;
+    let t147 = s3 * t139;
+    let t148 = s3 * t138;
+    let t149 = c3 * t139;
+    let t150 = k.ixy2 * t83;
+    let t151 = t8 + t8;
+    let t152 = t6 - t5;
+    let t153 = qd[2] * t24;
+    let t154 = t12 * t24;
+    let t155 = t154 + t154;
+    let t156 = t19 + t19;
+    let t157 = t16 + t13 * t24;
+    let t158 = t15 * t24;
+    let t159 = -0.0203 * t156 + -0.4331 * t157;
+    let t160 = -0.0203 * t157 + -0.4331 * t155;
+    let t161 = c4 * t24;
+    let t162 = s4 * t24;
+    let t163 = qd[3] * t162;
+    let t164 = qd[3] * t161;
+    let t165 = t29 * t161 + t12 * t27;
+    let t166 = s5 * t12;
+    let t167 = c5 * t12;
+    let t168 = t166 - c5 * t161;
+    let t169 = s5 * t161 + t167;
+    let t170 = qd[4] * t169;
+    let t171 = qd[4] * t168;
+    let t172 = t32 * t168;
+    let t173 = t35 * t162;
+    let t174 = t33 * t168 - t32 * t169;
+    let t175 = t35 * t168 + t32 * t162;
+    let t176 = t33 * t162 - t35 * t169;
+    let t177 = c6 * t168 + s6 * t162;
+    let t178 = c6 * t162 - s6 * t168;
+    let t179 = qd[5] * t178;
+    let t180 = t42 * t177 - t40 * t169;
+    let t181 = k.izz6 * (t42 * t178 - t41 * t169);
+    let t182 = k.d0 * t180 - k.izz6 * t180;
+    let t183 = k.d0 * (t41 * t177 + t40 * t178);
+    let t184 = s6 * t182;
+    let t185 = c6 * t182;
+    let t186 = k.hz6 * (t172 + t172 + (t173 + t173));
+    let t187 = k.d1 * t176;
+    let t188 = k.d2 * t175 - k.d1 * t175;
+    let t189 = k.d2 * t174;
+    let t190 = s5 * t186;
+    let t191 = c5 * t186;
+    let t192 = k.d3 * (t29 * t162 - t12 * t28);
+    let t193 = k.d3 * t165 - k.d4 * t165;
+    let t194 = k.d4 * (t27 * t162 - t28 * t161);
+    let t195 = k.d5 * t156 + k.d8 * t157;
+    let t196 = k.d5 * t157 + k.d8 * t155;
+    let t197 = k.iyz3 * t156;
+    let t198 = k.d9 * t158;
+    let t199 = k.d7 * t158;
+    let t200 = k.iyz3 * t157;
+    let t201 = k.d9 * t157;
+    let t202 = k.d6 * (t155 - t156);
+    let t203 = t25 - t26;
+    let t204 = c5 * t28;
+    let t205 = s5 * t28;
+    let t206 = t32 * t204;
+    let t207 = t35 * t203;
+    let t208 = t33 * t204 + t32 * t205;
+    let t209 = t35 * t204 + t32 * t203;
+    let t210 = t35 * t205 + t33 * t203;
+    let t211 = s6 * t203;
+    let t212 = c6 * t204 + t211;
+    let t213 = c6 * t203 - s6 * t204;
+    let t214 = t42 * t212 + t40 * t205;
+    let t215 = k.d0 * t214 - k.izz6 * t214;
+    let t216 = k.d0 * (t41 * t212 + t40 * t213);
+    let t217 = k.hz6 * (t206 + t206 + (t207 + t207));
+    let t218 = c6 * t33;
+    let t219 = s6 * t33;
+    let t220 = t32 * t40 - t42 * t218;
+    let t221 = k.d0 * t220 - k.izz6 * t220;
+    let t222 = k.d0 * (t40 * t219 - t41 * t218);
+    let t223 = k.hz6 * (t37 + t37);
+    let t224 = k.d0 * t44 - t45;
+    let t225 = k.d0 * (t41 * t41 - t40 * t40);
+    let t226 = 0.2435 * (qd[0] + qd[0]);
+    let t227 = qd[1] * c2;
+    let t228 = qd[1] * s2;
+    let t229 = s2 * t1;
+    let t230 = t229 + t229;
+    let t231 = c2 * t2;
+    let t232 = t231 + t231;
+    let t233 = s2 * t2 + c2 * t1;
+    let t234 = t228 + t228;
+    let t235 = 0.4318 * t232;
+    let t236 = 0.4318 * t233;
+    let t237 = t226 + (0.4318 * t234 + -0.0934 * (t230 + t232));
+    let t238 = s3 * t228 - c3 * t227 + qd[2] * t63;
+    let t239 = s3 * t227 + c3 * t228 + qd[2] * t62;
+    let t240 = s3 * t236 - c3 * t235;
+    let t241 = s3 * t235 + c3 * t236;
+    let t242 = t12 * t62;
+    let t243 = t242 + t242;
+    let t244 = t13 * t63;
+    let t245 = t244 + t244;
+    let t246 = t13 * t62 + t12 * t63;
+    let t247 = t15 * t62;
+    let t248 = t15 * t63;
+    let t249 = t239 + t247;
+    let t250 = t238 + t248;
+    let t251 = t240 - (-0.0203 * t245 + -0.4331 * t246);
+    let t252 = -0.4331 * t250 - -0.0203 * t249 - t237;
+    let t253 = c4 * t238 + qd[3] * t66;
+    let t254 = t27 * t64 - t29 * t65;
+    let t255 = c5 * t65 + s5 * t64;
+    let t256 = c5 * t64 - s5 * t65;
+    let t257 = c5 * t253 + s5 * t239 - qd[4] * t256;
+    let t258 = t32 * t255;
+    let t259 = t35 * t66;
+    let t260 = t32 * t256 - t33 * t255;
+    let t261 = t32 * t66 - t35 * t255;
+    let t262 = t35 * t256 + t33 * t66;
+    let t263 = s6 * t66 - c6 * t255;
+    let t264 = c6 * t66 + s6 * t255;
+    let t265 = t42 * t263 + t40 * t256;
+    let t266 = k.d0 * t265 - k.izz6 * t265;
+    let t267 = k.d0 * (t41 * t263 + t40 * t264)
+        + k.izz6 * (c5 * t239 - s5 * t253 + qd[4] * t255);
+    let t268 = k.hz6 * (t259 + t259 - (t258 + t258));
+    let t269 = k.hz6 * (t257 - t262);
+    let t270 = t267 + (k.d2 * t261 - k.d1 * t261);
+    let t271 = qd[1] + qd[1];
+    let t272 = t1 + t1;
+    let t273 = 0.4318 * t271;
+    let t274 = 0.4318 * t272;
+    let t275 = c3 * t273;
+    let t276 = s3 * t273;
+    let t277 = t15 + t15;
+    let t278 = t12 + t12;
+    let t279 = t13 + t13;
+    let t280 = -0.0203 * t277;
+    let t281 = -0.4331 * t277;
+    let t282 = -0.4331 * t279 - -0.0203 * t278;
+    let t283 = t275 + t280;
+    let t284 = t282 - t274;
+    let t285 = c4 * t13 + qd[3] * c4;
+    let t286 = s4 * t13 + qd[3] * s4;
+    let t287 = s4 * t29;
+    let t288 = t166 + c5 * t285 - qd[4] * t68;
+    let t289 = t32 * t67;
+    let t290 = c4 * t35;
+    let t291 = t33 * t67 + t32 * t68;
+    let t292 = t35 * t67 + c4 * t32;
+    let t293 = t35 * t68 + c4 * t33;
+    let t294 = t42 * t69 + t40 * t68;
+    let t295 = k.d0 * (c6 * t288 - s6 * t286 + qd[5] * t70)
+        + k.izz6 * (t42 * t70 + t41 * t68);
+    let t296 = k.d0 * t294 - k.izz6 * t294;
+    let t297 = k.d0 * (t41 * t69 + t40 * t70);
+    let t298 = k.izz6 * (qd[4] * t67 - (t167 - s5 * t285));
+    let t299 = t298 - t297;
+    let t300 = c6 * t295 - s6 * t296;
+    let t301 = s6 * t295 + c6 * t296;
+    let t302 = k.hz6 * (t289 + t289 + (t290 + t290));
+    let t303 = k.hz6 * (t288 - t293);
+    let t304 = k.d2 * t288;
+    let t305 = k.d1 * t293;
+    let t306 = k.d2 * t291;
+    let t307 = k.d1 * t286;
+    let t308 = t300 + (t304 - k.hz6 * (s4 * t283 + c4 * t284) - t305);
+    let t309 = t297 - t298 + (k.d2 * t292 - k.d1 * t292);
+    let t310 = t301
+        + (k.hz6 * (c5 * (s4 * t284 - c4 * t283) + s5 * (t276 - t281)) + t306 - t307);
+    let t311 = s5 * t309;
+    let t312 = c5 * t309;
+    let t313 = k.d4 * t285 + k.d3 * (c4 * t29);
+    let t314 = k.d4 * t287 - k.d3 * t287;
+    let t315 = k.d4 * (s4 * t28 + c4 * t27) + k.d3 * t12;
+    let t316 = c5 * t308 - t311 + t313;
+    let t317 = t310 + t314;
+    let t318 = s5 * t308 + t312 + t315;
+    let t319 = k.d9 * t13;
+    let t320 = k.d7 * t13;
+    let t321 = k.d6 * t278;
+    let t322 = k.iyz3 * t277;
+    let t323 = k.d9 * t12;
+    let t324 = k.d7 * t12;
+    let t325 = k.d6 * t279;
+    let t326 = t300 + (t304 - k.hz6 * (s4 * t280 + c4 * t282) - t305);
+    let t327 = t301 + (t306 + k.hz6 * (c5 * (s4 * t282 - c4 * t280) - s5 * t281) - t307);
+    let t328 = t313 + (c5 * t326 - t311);
+    let t329 = t314 + t327;
+    let t330 = t315 + (t312 + s5 * t326);
+    let t331 = t204 - qd[4] * c5;
+    let t332 = s5 * t32;
+    let t333 = c5 * t32 - s5 * t33;
+    let t334 = s5 * t35;
+    let t335 = c5 * t35;
+    let t336 = c5 * t40 - t42 * t71;
+    let t337 = k.d0 * t336 - k.izz6 * t336;
+    let t338 = k.d0 * (t40 * t72 - t41 * t71);
+    let t339 = k.izz6 * (t205 - qd[4] * s5);
+    let t340 = k.hz6 * (t332 + t332);
+    let t341 = k.hz6 * (t331 - t335);
+    let t342 = t338 - t339 + (k.d1 * t334 - k.d2 * t334);
+    let t343 = s6 * t42;
+    let t344 = k.d0 * (qd[5] * c6 - t218) + k.izz6 * (c6 * t42);
+    let t345 = k.d0 * t343 - k.izz6 * t343;
+    let t346 = k.d0 * (s6 * t41 + c6 * t40);
+    let t347 = k.izz6 * t32;
+    let t348 = s6 * t344 + c6 * t345;
+    let t349 = k.hz6 * (t35 + t35);
+    let t350 = k.hz6 * (t33 + t33);
+    let t351 = c6 * t344 - s6 * t345 - (k.d2 * t33 + k.d1 * t33);
+    let t352 = t346 - t347 + (k.d2 * t32 - k.d1 * t32);
+    let t353 = s5 * t349;
+    let t354 = c5 * t349;
+    let t355 = c5 * t351 - s5 * t352;
+    let t356 = s5 * t351 + c5 * t352;
+    let t357 = c4 * t353 + s4 * t350;
+    let t358 = s4 * t355 + c4 * t348 + (-0.0203 * t354 + -0.4331 * t357);
+    let t359 = c4 * t350 - s4 * t353;
+    let t360 = c3 * t357 + s3 * t354;
+    let t361 = c3 * t354 - s3 * t357;
+    let t362 = k.d0 * t41 + k.izz6 * t41;
+    let t363 = k.d0 * t40 - k.izz6 * t40;
+    let t364 = c6 * t362 - s6 * t363;
+    let t365 = s6 * t362 + c6 * t363;
+    let t366 = c5 * t364;
+    let t367 = s5 * t364;
+    let t368 = c4 * t366 - s4 * t365;
+    let t369 = s4 * t366 + c4 * t365;
+    let t370 = t74 - t4;
+    let t371 = t77 - t78;
+    let t372 = t4 + t370;
+    let t373 = 0.4318 * t83;
+    let t374 = t79 + (t84 + 0.4318 * t151);
+    let t375 = t371 + (0.4318 * t152 + -0.0934 * t372);
+    let t376 = t14 + (t90 - c3 * t370);
+    let t377 = t153 + (t88 + s3 * t370);
+    let t378 = c3 * t374 + s3 * t375;
+    let t379 = c3 * t375 - s3 * t374;
+    let t380 = t158 + t377;
+    let t381 = t20 + t376;
+    let t382 = t378 - t159;
+    let t383 = -0.4331 * t381 - -0.0203 * t380 - t373;
+    let t384 = t163 + c4 * t376;
+    let t385 = t164 - s4 * t376;
+    let t386 = t170 + (c5 * t384 + s5 * t377);
+    let t387 = t181 + k.d0 * (t179 + (c6 * t386 + s6 * t385));
+    let t388 = k.izz6 * (t171 - (c5 * t377 - s5 * t384));
+    let t389 = k.hz6 * (t174 + t385);
+    let t390 = k.hz6 * (t386 - t176);
+    let t391 = c6 * t387 - t184 + (k.d2 * t386 - k.hz6 * (c4 * t383 - s4 * t382) - t187);
+    let t392 = t188 + (t183 - t388);
+    let t393 = t185 + s6 * t387
+        + (t189 + k.hz6 * (c5 * (c4 * t382 + s4 * t383) + s5 * (t379 - t160))
+            + k.d1 * t385);
+    let t394 = c5 * t389 - t190;
+    let t395 = t191 + s5 * t389;
+    let t396 = c5 * t391 - s5 * t392 + (t192 + k.d4 * t384);
+    let t397 = t193 + t393;
+    let t398 = s5 * t391 + c5 * t392 + (t194 + k.d3 * t377);
+    let t399 = c4 * t394 + s4 * t390;
+    let t400 = s4 * t394 - c4 * t390;
+    let t401 = t399 - t195;
+    let t402 = t395 - t196;
+    let t403 = c4 * t396 - s4 * t397 + -0.4331 * t400
+        + (t197 + (t57 + (k.d9 * t376 - k.d8 * t373) - k.d6 * t380));
+    let t404 = t398 - -0.0203 * t400
+        + (t200 + (t199 + (k.d5 * t373 - t198) - k.d6 * t381));
+    let t405 = s4 * t396 + c4 * t397 + (-0.0203 * t395 - -0.4331 * t399)
+        + (t201 + (k.d5 * t379 - k.d8 * t378) - t202 + k.iyz3 * (t377 - t158));
+    let t406 = c3 * t401 - s3 * t402;
+    let t407 = s3 * t401 + c3 * t402;
+    let t408 = t153 + (t88 - t89);
+    let t409 = t158 + t408;
+    let t410 = -0.4331 * t98 - -0.0203 * t409;
+    let t411 = t95 - t159;
+    let t412 = t163 + c4 * t92;
+    let t413 = t164 - s4 * t92;
+    let t414 = t170 + (c5 * t412 + s5 * t408);
+    let t415 = t181 + k.d0 * (t179 + (c6 * t414 + s6 * t413));
+    let t416 = k.izz6 * (t171 - (c5 * t408 - s5 * t412));
+    let t417 = k.hz6 * (t174 + t413);
+    let t418 = k.hz6 * (t414 - t176);
+    let t419 = c6 * t415 - t184 + (k.d2 * t414 - k.hz6 * (c4 * t410 - s4 * t411) - t187);
+    let t420 = t188 + (t183 - t416);
+    let t421 = t185 + s6 * t415
+        + (t189 + k.hz6 * (c5 * (c4 * t411 + s4 * t410) - s5 * (t94 + t160))
+            + k.d1 * t413);
+    let t422 = c5 * t417 - t190;
+    let t423 = t191 + s5 * t417;
+    let t424 = c5 * t419 - s5 * t420 + (t192 + k.d4 * t412);
+    let t425 = t193 + t421;
+    let t426 = s5 * t419 + c5 * t420 + (t194 + k.d3 * t408);
+    let t427 = c4 * t422 + s4 * t418;
+    let t428 = s4 * t422 - c4 * t418;
+    let t429 = t427 - t195;
+    let t430 = t423 - t196;
+    let t431 = c4 * t424 - s4 * t425 + -0.4331 * t428
+        + (t197 + (t57 + k.d9 * t92 - k.d6 * t409));
+    let t432 = t426 - -0.0203 * t428 + (t200 + (t199 - t198 - t135));
+    let t433 = s4 * t424 + c4 * t425 + (-0.0203 * t423 - -0.4331 * t427)
+        + (t201 - (k.d5 * t94 + k.d8 * t95) - t202 + k.iyz3 * (t408 - t158));
+    let t434 = c3 * t429 - t142 - (t143 + s3 * t430);
+    let t435 = t140 + s3 * t429 + (c3 * t430 - t141);
+    let t436 = t103 + qd[3] * t203;
+    let t437 = c5 * t436 - qd[4] * t205;
+    let t438 = k.izz6 * (t42 * t213 + t41 * t205)
+        + k.d0 * (qd[5] * t213 + (c6 * t437 - s6 * t104));
+    let t439 = k.izz6 * (qd[4] * t204 + s5 * t436);
+    let t440 = k.hz6 * (t208 - t104);
+    let t441 = k.hz6 * (t437 - t210);
+    let t442 = c6 * t438 - s6 * t215 + (k.hz6 * t105 + k.d2 * t437 - k.d1 * t210);
+    let t443 = k.d2 * t209 - k.d1 * t209 + (t216 - t439);
+    let t444 = c6 * t215 + s6 * t438 + (k.d2 * t208 + k.hz6 * (c5 * t106) - k.d1 * t104);
+    let t445 = c5 * t440 - s5 * t217;
+    let t446 = c5 * t217 + s5 * t440;
+    let t447 = c5 * t442 - s5 * t443 + (k.d3 * (t29 * t203) + k.d4 * t436);
+    let t448 = k.d4 * t31 - t56 + t444;
+    let t449 = k.d4 * (t28 * t28 + t27 * t203) + (s5 * t442 + c5 * t443);
+    let t450 = c4 * t445 - t130 + (t131 + s4 * t441);
+    let t451 = t128 + s4 * t445 - (c4 * t441 - t129);
+    let t452 = c4 * t447 - s4 * t126 - (c4 * t127 + s4 * t448) + -0.4331 * t451;
+    let t453 = t449 - -0.0203 * t451;
+    let t454 = t133 + s4 * t447 + (c4 * t448 - t134) + (-0.0203 * t446 - -0.4331 * t450);
+    let t455 = c3 * t450 - s3 * t446;
+    let t456 = s3 * t450 + c3 * t446;
+    let t457 = k.izz6 * (t42 * t219 + t32 * t41) + k.d0 * (qd[5] * t219 + c6 * t110);
+    let t458 = k.izz6 * t109;
+    let t459 = k.hz6 * t51;
+    let t460 = k.hz6 * (t110 - t38);
+    let t461 = c6 * t457 - s6 * t221 + (k.d2 * t110 - t53);
+    let t462 = t52 - k.d2 * t39 + (t222 - t458);
+    let t463 = c6 * t221 + s6 * t457 + (k.d2 * t51 + k.hz6 * (c5 * t101 - s5 * t105));
+    let t464 = c5 * t459 - t120 - (t55 - s5 * t223);
+    let t465 = t119 + s5 * t459 - (t54 + c5 * t223);
+    let t466 = c5 * t461 - t124 - (t125 + s5 * t462);
+    let t467 = t122 + s5 * t461 + (c5 * t462 - t123);
+    let t468 = c4 * t464 + s4 * t460;
+    let t469 = s4 * t464 - c4 * t460;
+    let t470 = c4 * t466 - s4 * t463 + -0.4331 * t469;
+    let t471 = t467 - -0.0203 * t469;
+    let t472 = s4 * t466 + c4 * t463 + (-0.0203 * t465 - -0.4331 * t468);
+    let t473 = c3 * t468 - s3 * t465;
+    let t474 = s3 * t468 + c3 * t465;
+    let t475 = k.d0 * (c6 * t111 - s6 * t109 - qd[5] * t40) - t46;
+    let t476 = c6 * t475 - t114 - (t49 + s6 * t224);
+    let t477 = c6 * t224 - t48 + (t113 + s6 * t475);
+    let t478 = c5 * t476 - s5 * t225;
+    let t479 = c5 * t225 + s5 * t476;
+    let t480 = c4 * t478 - s4 * t477;
+    let t481 = s4 * t478 + c4 * t477;
+    let t482 = qd[3] * t65 - s4 * t238;
+    let t483 = k.izz6 * (t42 * t264 + t41 * t256)
+        + k.d0 * (qd[5] * t264 + (c6 * t257 + s6 * t482));
+    let t484 = k.hz6 * (t260 + t482);
+    let t485 = k.d2 * t257 - k.hz6 * (c4 * t252 - s4 * t251) - k.d1 * t262
+        + (c6 * t483 - s6 * t266);
+    let t486 = c6 * t266 + s6 * t483
         + (k.hz6
-            * (c5 * (c4 * t558 + s4 * t559)
-                + s5 * (t548 - (-0.0203 * t553 + -0.4331 * t550))) + k.d2 * t568
-            - k.d1 * t561);
-    let t583 = c5 * t577 + s5 * t578;
-    let t584 = c5 * t578 - s5 * t577;
-    let t585 = c5 * t580 - s5 * t581
-        + (k.d4 * t560 + k.d3 * (t155 * t239 + t151 * t237));
-    let t586 = t582 + (k.d4 * t562 - k.d3 * t562);
-    let t587 = s5 * t580 + c5 * t581
-        + (k.d4 * (t150 * t239 - t151 * t238) + k.d3 * t546);
-    let t588 = s4 * t579 - c4 * t583;
-    let t589 = s4 * t583 + c4 * t579;
-    let t590 = t588 - (k.d5 * t552 + k.d8 * t553);
-    let t591 = t584 - (k.d5 * t553 + k.d8 * t550);
-    let t592 = c4 * t585 - s4 * t586 - -0.4331 * t589
-        + (k.d9 * t545 - k.d8 * t544 + k.d7 * t555 - k.d6 * t556 + k.iyz3 * t552);
-    let t593 = t587 + -0.0203 * t589
-        + (k.d5 * t544 - k.d9 * t554 + k.d7 * t554 - k.d6 * t557 + k.iyz3 * t553);
-    let t594 = s4 * t585 + c4 * t586 + (-0.0203 * t584 - -0.4331 * t588)
-        + (k.d5 * t548 - k.d8 * t547 + k.d9 * t553 - k.d6 * (t550 - t552)
-            + k.iyz3 * (t546 - t554));
-    let t595 = c3 * t590 - s3 * t591;
-    let t596 = s3 * t590 + c3 * t591;
-    let t597 = qd[1] + qd[1];
-    let t598 = t108 + t108;
-    let t599 = 0.4318 * t597;
-    let t600 = 0.4318 * t598;
-    let t601 = c3 * t599;
-    let t602 = s3 * t599;
-    let t603 = t130 + t130;
-    let t604 = t124 + t124;
-    let t605 = t125 + t125;
-    let t606 = -0.0203 * t603;
-    let t607 = -0.4331 * t603;
-    let t608 = -0.4331 * t605 - -0.0203 * t604;
-    let t609 = t601 + t606;
-    let t610 = t608 - t600;
-    let t611 = c4 * t125 + qd[3] * c4;
-    let t612 = s4 * t125 + qd[3] * s4;
-    let t613 = s4 * t155;
-    let t614 = t285 + c5 * t611 - qd[4] * t241;
-    let t615 = t160 * t240;
-    let t616 = c4 * t166;
-    let t617 = t161 * t240 + t160 * t241;
-    let t618 = t166 * t240 + c4 * t160;
-    let t619 = t166 * t241 + c4 * t161;
-    let t620 = t174 * t242 + t172 * t241;
-    let t621 = k.d0 * (c6 * t614 - s6 * t612 + qd[5] * t243)
-        + k.izz6 * (t174 * t243 + t173 * t241);
-    let t622 = k.d0 * t620 - k.izz6 * t620;
-    let t623 = k.d0 * (t173 * t242 + t172 * t243);
-    let t624 = k.izz6 * (qd[4] * t240 - (t286 - s5 * t611));
-    let t625 = t624 - t623;
-    let t626 = c6 * t621 - s6 * t622;
-    let t627 = s6 * t621 + c6 * t622;
-    let t628 = k.hz6 * (t612 - t617);
-    let t629 = k.hz6 * (t615 + t615 + (t616 + t616));
-    let t630 = k.hz6 * (t614 - t619);
-    let t631 = k.d2 * t614;
-    let t632 = k.d1 * t619;
-    let t633 = k.d2 * t617;
-    let t634 = k.d1 * t612;
-    let t635 = t626 + (t631 - k.hz6 * (s4 * t609 + c4 * t610) - t632);
-    let t636 = t623 - t624 + (k.d2 * t618 - k.d1 * t618);
-    let t637 = t627
-        + (k.hz6 * (c5 * (s4 * t610 - c4 * t609) + s5 * (t602 - t607)) + t633 - t634);
-    let t638 = c5 * t628 + s5 * t629;
-    let t639 = c5 * t629 - s5 * t628;
-    let t640 = s5 * t636;
-    let t641 = c5 * t636;
-    let t642 = k.d4 * t611 + k.d3 * (c4 * t155);
-    let t643 = k.d4 * t613 - k.d3 * t613;
-    let t644 = k.d4 * (s4 * t151 + c4 * t150) + k.d3 * t124;
-    let t645 = c5 * t635 - t640 + t642;
-    let t646 = t637 + t643;
-    let t647 = s5 * t635 + t641 + t644;
-    let t648 = s4 * t630 - c4 * t638;
-    let t649 = s4 * t638 + c4 * t630;
-    let t650 = -0.4331 * t649;
-    let t651 = -0.0203 * t649;
-    let t652 = -0.0203 * t639 - -0.4331 * t648;
-    let t653 = k.d9 * t125;
-    let t654 = k.d7 * t125;
-    let t655 = k.d6 * t604;
-    let t656 = k.iyz3 * t603;
-    let t657 = k.d9 * t124;
-    let t658 = k.d7 * t124;
-    let t659 = k.d6 * t605;
-    let t660 = t648 - k.d5 * t603;
-    let t661 = t639 - k.d8 * t603;
-    let t662 = c4 * t645 - s4 * t646 - t650 + (t653 - k.d8 * t600 + t654 - t655 - t656);
-    let t663 = t647 + t651 + (k.d5 * t600 - t657 + t658 - t659);
-    let t664 = s4 * t645 + c4 * t646 + t652 + (k.d5 * t602 + k.d8 * t601);
-    let t665 = c3 * t660 - s3 * t661;
-    let t666 = s3 * t660 + c3 * t661;
-    let t667 = -0.0934 * t666;
-    let t668 = -0.0934 * t665 - 0.4318 * (k.d8 * t605 - k.d5 * t604 - t649);
-    let t669 = 0.4318 * t666;
-    let t670 = t626 + (t631 - k.hz6 * (s4 * t606 + c4 * t608) - t632);
-    let t671 = t627 + (t633 + k.hz6 * (c5 * (s4 * t608 - c4 * t606) - s5 * t607) - t634);
-    let t672 = t642 + (c5 * t670 - t640);
-    let t673 = t643 + t671;
-    let t674 = t644 + (t641 + s5 * t670);
-    let t675 = t652 + (s4 * t672 + c4 * t673);
-    let t676 = c4 * t672 - s4 * t673 - t650 + (t653 + t654 - t655 - t656);
-    let t677 = t651 + t674 + (t658 - t657 - t659);
-    let t678 = t406 - qd[4] * c5;
-    let t679 = s5 * t160;
-    let t680 = c5 * t160 - s5 * t161;
-    let t681 = s5 * t166;
-    let t682 = c5 * t166;
-    let t683 = c5 * t172 - t174 * t244;
-    let t684 = k.d0 * (c6 * t678 - s6 * t150 + qd[5] * t245)
-        + k.izz6 * (t174 * t245 + c5 * t173);
-    let t685 = k.d0 * t683 - k.izz6 * t683;
-    let t686 = k.d0 * (t172 * t245 - t173 * t244);
-    let t687 = k.izz6 * (t407 - qd[4] * s5);
-    let t688 = k.hz6 * (t150 - t680);
-    let t689 = k.hz6 * (t679 + t679);
-    let t690 = k.hz6 * (t678 - t682);
-    let t691 = c6 * t684 - s6 * t685 + (k.d2 * t678 - k.d1 * t682);
-    let t692 = t686 - t687 + (k.d1 * t681 - k.d2 * t681);
-    let t693 = s6 * t684 + c6 * t685 + (k.d2 * t680 - k.d1 * t150);
-    let t694 = c5 * t688 - s5 * t689;
-    let t695 = s5 * t688 + c5 * t689;
-    let t696 = s5 * t691 + c5 * t692;
-    let t697 = c5 * t691 - s5 * t692 + (k.d4 * t151 + k.d3 * t151);
-    let t698 = t693 + (k.d4 * t150 - k.d3 * t150);
-    let t699 = s4 * t690 - c4 * t694;
-    let t700 = s4 * t694 + c4 * t690;
-    let t701 = c4 * t697 - s4 * t698 - -0.4331 * t700;
-    let t702 = t696 + -0.0203 * t700;
-    let t703 = s4 * t697 + c4 * t698 - (-0.0203 * t695 + -0.4331 * t699);
-    let t704 = c3 * t699 + s3 * t695;
-    let t705 = s3 * t699 - c3 * t695;
-    let t706 = s6 * t174;
-    let t707 = k.d0 * (qd[5] * c6 - t472) + k.izz6 * (c6 * t174);
-    let t708 = k.d0 * t706 - k.izz6 * t706;
-    let t709 = k.d0 * (s6 * t173 + c6 * t172);
-    let t710 = k.izz6 * t160;
-    let t711 = s6 * t707 + c6 * t708;
-    let t712 = k.hz6 * (t166 + t166);
-    let t713 = k.hz6 * (t161 + t161);
-    let t714 = c6 * t707 - s6 * t708 - (k.d2 * t161 + k.d1 * t161);
-    let t715 = t709 - t710 + (k.d2 * t160 - k.d1 * t160);
-    let t716 = s5 * t712;
-    let t717 = c5 * t712;
-    let t718 = c5 * t714 - s5 * t715;
-    let t719 = s5 * t714 + c5 * t715;
-    let t720 = s4 * t716;
-    let t721 = c4 * t713;
-    let t722 = c4 * t716 + s4 * t713;
-    let t723 = t720 - t721;
-    let t724 = c4 * t718 - s4 * t711 - -0.4331 * t723;
-    let t725 = t719 + -0.0203 * t723;
-    let t726 = s4 * t718 + c4 * t711 + (-0.0203 * t717 + -0.4331 * t722);
-    let t727 = c3 * t722 + s3 * t717;
-    let t728 = c3 * t717 - s3 * t722;
-    let t729 = k.d0 * t173 + k.izz6 * t173;
-    let t730 = k.d0 * t172 - k.izz6 * t172;
-    let t731 = c6 * t729 - s6 * t730;
-    let t732 = s6 * t729 + c6 * t730;
-    let t733 = c5 * t731;
-    let t734 = s5 * t731;
-    let t735 = c4 * t733 - s4 * t732;
-    let t736 = s4 * t733 + c4 * t732;
+            * (c5 * (c4 * t251 + s4 * t252)
+                + s5 * (t241 - (-0.0203 * t246 + -0.4331 * t243))) + k.d2 * t260
+            + k.d1 * t482);
+    let t487 = c5 * t484 - s5 * t268;
+    let t488 = c5 * t268 + s5 * t484;
+    let t489 = k.d4 * t253 + k.d3 * (t29 * t66 + t28 * t64) + (c5 * t485 - s5 * t270);
+    let t490 = k.d4 * t254 - k.d3 * t254 + t486;
+    let t491 = k.d4 * (t27 * t66 - t28 * t65) + k.d3 * t239 + (c5 * t270 + s5 * t485);
+    let t492 = s4 * t269 + c4 * t487;
+    let t493 = s4 * t487 - c4 * t269;
+    let t494 = t492 - (k.d5 * t245 + k.d8 * t246);
+    let t495 = t488 - (k.d5 * t246 + k.d8 * t243);
+    let t496 = k.d9 * t238 - k.d8 * t237 + k.d7 * t248 - k.d6 * t249 + k.iyz3 * t245
+        + (c4 * t489 - s4 * t490 + -0.4331 * t493);
+    let t497 = k.d5 * t237 - k.d9 * t247 + k.d7 * t247 - k.d6 * t250 + k.iyz3 * t246
+        + (t491 - -0.0203 * t493);
+    let t498 = k.d5 * t241 - k.d8 * t240 + k.d9 * t246 - k.d6 * (t243 - t245)
+        + k.iyz3 * (t239 - t247)
+        + (s4 * t489 + c4 * t490 + (-0.0203 * t488 - -0.4331 * t492));
+    let t499 = c3 * t494 - s3 * t495;
+    let t500 = s3 * t494 + c3 * t495;
+    let t501 = k.hz6 * (t291 - t286);
+    let t502 = c5 * t501 - s5 * t302;
+    let t503 = c5 * t302 + s5 * t501;
+    let t504 = s4 * t303 + c4 * t502;
+    let t505 = s4 * t502 - c4 * t303;
+    let t506 = -0.4331 * t505;
+    let t507 = -0.0203 * t505;
+    let t508 = -0.0203 * t503 - -0.4331 * t504;
+    let t509 = t504 - k.d5 * t277;
+    let t510 = t503 - k.d8 * t277;
+    let t511 = t319 - k.d8 * t274 + t320 - t321 - t322 + (c4 * t316 - s4 * t317 + t506);
+    let t512 = k.d5 * t274 - t323 + t324 - t325 + (t318 - t507);
+    let t513 = k.d5 * t276 + k.d8 * t275 + (s4 * t316 + c4 * t317 + t508);
+    let t514 = c3 * t509 - s3 * t510;
+    let t515 = s3 * t509 + c3 * t510;
+    let t516 = -0.0934 * t515;
+    let t517 = -0.0934 * t514 - 0.4318 * (k.d8 * t279 - k.d5 * t278 + t505);
+    let t518 = 0.4318 * t515;
+    let t519 = s4 * t328 + c4 * t329 + t508;
+    let t520 = t319 + t320 - t321 - t322 + (c4 * t328 - s4 * t329 + t506);
+    let t521 = t324 - t323 - t325 + (t330 - t507);
+    let t522 = k.izz6 * (t42 * t72 + c5 * t41)
+        + k.d0 * (qd[5] * t72 + (t211 + c6 * t331));
+    let t523 = k.hz6 * (t203 + t333);
+    let t524 = k.d2 * t331 - k.d1 * t335 + (c6 * t522 - s6 * t337);
+    let t525 = c6 * t337 + s6 * t522 + (k.d2 * t333 + k.d1 * t203);
+    let t526 = s5 * t340 + c5 * t523;
+    let t527 = s5 * t523 - c5 * t340;
+    let t528 = c5 * t342 + s5 * t524;
+    let t529 = k.d4 * t28 + k.d3 * t28 + (c5 * t524 - s5 * t342);
+    let t530 = k.d4 * t27 - k.d3 * t27 + t525;
+    let t531 = s4 * t341 + c4 * t526;
+    let t532 = s4 * t526 - c4 * t341;
+    let t533 = c4 * t529 - s4 * t530 + -0.4331 * t532;
+    let t534 = t528 - -0.0203 * t532;
+    let t535 = s4 * t529 + c4 * t530 + (-0.0203 * t527 - -0.4331 * t531);
+    let t536 = c3 * t531 - s3 * t527;
+    let t537 = s3 * t531 + c3 * t527;
+    let t538 = c4 * t355 - s4 * t348 + -0.4331 * t359;
+    let t539 = t356 - -0.0203 * t359;
     RneaDerivatives {
         dtau_dq: [
             [
                 0.0,
-                qdd[0]
-                    * (t106
-                        * (k.d13 + (t80 - t90 + t99)
-                            - (t75 + t90 + (t93 * 0.8636 + t99)))
-                        + (k.ixy2 + (t86 * t89 + t81 * t88 - t100)) * (t259 + t259))
-                    + qdd[1] * t260 + qdd[2] * t258 - t73 * qdd[3] - t44 * qdd[4]
-                    - t15 * qdd[5]
-                    - (c2
-                        * (t223 - t224 - -0.0934 * t222
-                            + (t229 - (k.hy2 * t107 + t227 + t228) + k.d11 * t115
-                                + k.iyz2 * (t113 - t114)))
-                        + s2
-                            * (c3 * t341 - s3 * t342 - -0.0934 * t349
-                                + (t232 + (t230 + t231) + k.d11 * t262 - k.iyz2 * t261))
-                        + (c2
-                            * (s3 * t341 + c3 * t342 + (-0.0934 * t348 - t350)
-                                + (t229 + (t228 - t227) - k.d11 * t261 - k.iyz2 * t262))
-                            - s2
-                                * (t225 + t226
-                                    + (-0.0934 * t221
-                                        - 0.4318 * (k.d8 * t143 - k.d5 * t142 - t208))
-                                    + (k.d12 * t107 - t230 + t231 - t232 + k.d11 * (t114 - t112)
-                                        - k.iyz2 * t115)))
-                        + 0.2435
-                            * (c2 * (t348 + (k.d12 * t261 + k.hy2 * t262))
-                                - s2 * (t221 + (k.hy2 * t115 - k.d12 * t116))
-                                - (c2 * (t222 + (k.d12 * t115 - k.hy2 * (t112 + t114)))
-                                    + s2 * (t349 + (k.d12 * t262 - k.hy2 * t261))))),
-                qdd[0]
-                    * (t360
-                        + (t106 * (t89 * t356 - t81 * (t87 + t87) - 0.4318 * t93)
-                            - t104 * (t357 + t360))) + qdd[1] * t358 + qdd[2] * t358
-                    - qdd[3] * t355 - qdd[4] * t353 - qdd[5] * t351
-                    - (s2 * (c3 * t368 - t225 - (t226 + s3 * t369) - -0.0934 * t372)
-                        + c2
-                            * (t223 + s3 * t368 + (c3 * t369 - t224)
-                                + (-0.0934 * t371 - t350))
-                        + 0.2435 * (c2 * t371 - s2 * t372)),
-                qdd[0]
-                    * (t402
-                        + (t104 * (t401 - (t386 + t395) - t402)
-                            + t106 * (0.4318 * t65 + (t86 * t394 + t63 * t88)))
-                        + t56 * 0.487) - qdd[1] * t403 - qdd[2] * t399 - qdd[3] * t389
-                    - qdd[4] * t384 + qdd[5] * t374
-                    - (s2 * (c3 * t434 - s3 * t435 - -0.0934 * t438)
-                        + c2 * (s3 * t434 + c3 * t435 + (-0.0934 * t437 + 0.4318 * t433))
-                        + 0.2435 * (c2 * t437 - s2 * t438)),
-                qdd[0]
-                    * (t470
-                        + (t104 * (t456 - t463 + t469 - t470)
-                            + t106 * (t86 * t462 + t88 * t459 - 0.4318 * t37))
-                        + t28 * 0.487) + qdd[1] * t471 + qdd[2] * t467 - qdd[3] * t453
-                    - qdd[4] * t445 - qdd[5] * t442
-                    - (s2 * (c3 * t491 - s3 * t492 - -0.0934 * t495)
-                        + c2 * (s3 * t491 + c3 * t492 + (-0.0934 * t494 + 0.4318 * t490))
-                        + 0.2435 * (c2 * t494 - s2 * t495)),
-                qdd[0]
-                    * (t520
-                        + (t104 * (t509 - t519 - t520)
-                            + t106 * (t86 * t518 - t88 * t514))) - qdd[1] * t521
-                    - qdd[2] * t521 - qdd[3] * t517 - qdd[4] * t506
-                    - (c2 * (c3 * t530 - s3 * t531) - s2 * (c3 * t531 + s3 * t530)),
+                -(c2
+                    * (t146 - t147 - -0.0934 * t145
+                        + (k.iyz2 * (t6 - t7)
+                            + (k.ixy2 * t82 - (t58 + (k.hy2 * t0 + k.d13 * t75))
+                                + k.d11 * t80)))
+                    + s2
+                        * (c3 * t403 - s3 * t404 - -0.0934 * t407
+                            + (k.d11 * t152 + (t150 - (k.d13 * t370 - t59))
+                                - k.iyz2 * t151))
+                    + (c2
+                        * (s3 * t403 + c3 * t404
+                            + (-0.0934 * t406
+                                - 0.4318 * (t400 + (k.d8 * t381 - k.d5 * t380)))
+                            + (t58 - k.d13 * t3 - k.ixy2 * (t370 - t4) - k.d11 * t151
+                                + k.iyz2 * (t5 - t6)))
+                        - s2
+                            * (t148 + t149
+                                + (-0.0934 * t144
+                                    - 0.4318 * (t132 + (k.d8 * t99 - k.d5 * t98)))
+                                + (k.d11 * (t7 - t5)
+                                    + (k.d12 * t0 - k.d13 * t4 + t59 - t150)
+                                    + k.iyz2 * (qdd[1] - t8))))
+                    + 0.2435
+                        * (c2 * (k.d12 * t151 + k.hy2 * t152 + t406)
+                            - s2 * (t144 + (k.hy2 * (t8 - qdd[1]) - k.d12 * t9))
+                            - (c2 * (t145 + (k.d12 * t80 - k.hy2 * (t5 + t7)))
+                                + s2 * (k.d12 * t152 - k.hy2 * t151 + t407)))),
+                -(s2 * (c3 * t431 - t148 - (t149 + s3 * t432) - -0.0934 * t435)
+                    + c2
+                        * (t146 + s3 * t431 + (c3 * t432 - t147)
+                            + (-0.0934 * t434
+                                - 0.4318 * (t428 + (k.d8 * t98 - k.d5 * t409))))
+                    + 0.2435 * (c2 * t434 - s2 * t435)),
+                -(s2 * (c3 * t452 - s3 * t453 - -0.0934 * t456)
+                    + c2 * (s3 * t452 + c3 * t453 + (-0.0934 * t455 - 0.4318 * t451))
+                    + 0.2435 * (c2 * t455 - s2 * t456)),
+                -(s2 * (c3 * t470 - s3 * t471 - -0.0934 * t474)
+                    + c2 * (s3 * t470 + c3 * t471 + (-0.0934 * t473 - 0.4318 * t469))
+                    + 0.2435 * (c2 * t473 - s2 * t474)),
+                -(s2 * (c3 * t480 - s3 * t479) + c2 * (s3 * t480 + c3 * t479)),
             ],
             [
                 0.0,
-                qdd[0] * t260
-                    + (9.81 * (s2 * t102 + c2 * t103)
-                        + (t343 + 0.4318 * t349
-                            + (k.ixy2 * (t261 + t261) - k.d13 * t262))),
-                t373 - qdd[1] * t359 - t100 * qdd[2] - qdd[3] * t354 + qdd[4] * t352
-                    + (9.81 * (c2 * t94 + s2 * t93) + (t370 + 0.4318 * t372)),
-                qdd[1] * (t391 - t400) - qdd[0] * t403 + qdd[2] * t397 + qdd[3] * t388
-                    + qdd[4] * t382 + t439
-                    + (t436 + 0.4318 * t438 - 9.81 * (s2 * t65 - c2 * t64)),
-                qdd[0] * t471 + qdd[1] * (t458 + t468) + qdd[2] * t465 + qdd[3] * t452
-                    + t253 * qdd[4] + t496
-                    + (t493 + 0.4318 * t495 - 9.81 * (c2 * t36 - s2 * t37)),
-                t532,
+                t405 + 0.4318 * t407
+                    + (k.ixy2 * (t151 + t151)
+                        + (k.d12 * t371 - k.hy2 * t79 - k.d13 * t152) - k.d11 * t372
+                        + k.iyz2 * t81),
+                t433 + 0.4318 * t435,
+                t454 + 0.4318 * t456,
+                t472 + 0.4318 * t474,
+                t481,
             ],
-            [
-                0.0,
-                qdd[0] * t258 + (t256 + t343),
-                t373 - t100 * qdd[1] + (t256 + t370),
-                t439
-                    + (qdd[1] * t397 - qdd[0] * t399 + qdd[2] * t391 + qdd[3] * t387
-                        + t34 * qdd[4]) + (t1 * t64 - t0 * t65 + t436),
-                t496
-                    + (qdd[0] * t467 + qdd[1] * t465 + qdd[2] * t458 + qdd[3] * t451
-                        + t248 * qdd[4]) + (t0 * t37 - t1 * t36 + t493),
-                t532,
-            ],
-            [
-                0.0,
-                t255 - t324 - t73 * qdd[0],
-                t255 - t367 - (qdd[0] * t355 + qdd[1] * t354),
-                qdd[1] * t388 - qdd[0] * t389 + qdd[2] * t387 + (t2 * t56 - t431),
-                qdd[1] * t452 - qdd[0] * t453 + qdd[2] * t451 + qdd[3] * t443
-                    - t23 * qdd[4] - t8 * qdd[5] + (t2 * t28 - t488),
-                qdd[1] * t516 - qdd[0] * t517 + qdd[2] * t516 - qdd[3] * t499
-                    - qdd[4] * t503 + (t527 - t528),
-            ],
-            [
-                0.0,
-                t314 - t254 - t44 * qdd[0],
-                qdd[1] * t352 - qdd[0] * t353 + (t364 - t254),
-                qdd[1] * t382 - qdd[0] * t384 + t34 * qdd[2] + (s4 * t2 * t26 + t426),
-                t253 * qdd[1] - qdd[0] * t445 + t248 * qdd[2] - t23 * qdd[3]
-                    + (t484 - (t3 * t26 - c4 * t2 * t25)),
-                t526
-                    + (qdd[1] * t505 - qdd[0] * t506 + qdd[2] * t505 - qdd[3] * t503
-                        + qdd[4] * t497),
-            ],
-            [
-                0.0,
-                t302 - t15 * qdd[0],
-                t302 - qdd[0] * t351,
-                t420 - t419 + (qdd[0] * t374 + t10 * qdd[1] + t10 * qdd[2]),
-                t478 - t477
-                    + (qdd[1] * t441 - qdd[0] * t442 + qdd[2] * t441 - t8 * qdd[3]),
-                -t524,
-            ],
+            [0.0, t405, t433, t454, t472, t481],
+            [0.0, -t398, -t426, -t449, -t467, -t479],
+            [0.0, t393, t421, t444, t463, t477],
+            [0.0, t388 - t183, t416 - t183, t439 - t216, t458 - t222, -t225],
         ],
         dtau_dqd: [
             [
                 -(s2
-                    * (c3 * t592 - s3 * t593 - -0.0934 * t596
-                        + (k.ixy2 * t541 - (k.hy2 * t533 + k.d13 * t534 + k.d10 * t534)
-                            + k.d11 * t540 + k.iyz2 * t539))
+                    * (k.ixy2 * t234 - (k.hy2 * t226 + k.d13 * t227 + k.d10 * t227)
+                        + k.d11 * t233 + k.iyz2 * t232
+                        + (c3 * t496 - s3 * t497 - -0.0934 * t500))
                     + c2
-                        * (s3 * t592 + c3 * t593
-                            + (-0.0934 * t595
-                                - 0.4318 * (k.d8 * t557 - k.d5 * t556 - t589))
-                            + (k.d12 * t533 - k.d13 * t535 + k.d10 * t535
-                                - k.ixy2 * (t534 + t534) - k.d11 * t537 - k.iyz2 * t540))
+                        * (k.d12 * t226 - k.d13 * t228 + k.d10 * t228
+                            - k.ixy2 * (t227 + t227) - k.d11 * t230 - k.iyz2 * t233
+                            + (s3 * t496 + c3 * t497
+                                + (-0.0934 * t499
+                                    - 0.4318 * (k.d8 * t250 - k.d5 * t249 + t493))))
                     + 0.2435
-                        * (c2 * (t595 + (k.hy2 * t540 - k.d12 * t539))
-                            - s2 * (t596 + (k.d12 * t540 - k.hy2 * t537)))),
+                        * (c2 * (k.hy2 * t233 - k.d12 * t232 + t499)
+                            - s2 * (k.d12 * t233 - k.hy2 * t230 + t500))),
                 -(s2
-                    * (c3 * t662 - s3 * t663 - t667
-                        + (k.ixy2 * t598 - (k.d13 * t109 + k.d10 * t109)
-                            - k.iyz2 * t597))
+                    * (k.ixy2 * t272 - (k.d13 * t2 + k.d10 * t2) - k.iyz2 * t271
+                        + (c3 * t511 - s3 * t512 - t516))
                     + c2
-                        * (s3 * t662 + c3 * t663 + t668
-                            + (k.d10 * t108 - k.d13 * t108 - k.ixy2 * (t109 + t109)
-                                + k.d11 * t597))
+                        * (k.d10 * t1 - k.d13 * t1 - k.ixy2 * (t2 + t2) + k.d11 * t271
+                            + (s3 * t511 + c3 * t512 + t517))
                     + 0.2435
-                        * (c2 * (t665 - k.d12 * t597) - s2 * (t666 - k.hy2 * t597))),
-                -(s2 * (c3 * t676 - s3 * t677 - t667)
-                    + c2 * (t668 + (s3 * t676 + c3 * t677))
-                    + 0.2435 * (c2 * t665 - s2 * t666)),
-                -(s2 * (c3 * t701 - s3 * t702 - -0.0934 * t705)
-                    + c2 * (s3 * t701 + c3 * t702 + (-0.0934 * t704 + 0.4318 * t700))
-                    + 0.2435 * (c2 * t704 - s2 * t705)),
-                0.2435 * (c2 * t727 + s2 * t728)
-                    - (s2 * (c3 * t724 - s3 * t725 - -0.0934 * t728)
+                        * (c2 * (t514 - k.d12 * t271) - s2 * (t515 - k.hy2 * t271))),
+                -(s2 * (c3 * t520 - s3 * t521 - t516)
+                    + c2 * (t517 + (s3 * t520 + c3 * t521))
+                    + 0.2435 * (c2 * t514 - s2 * t515)),
+                -(s2 * (c3 * t533 - s3 * t534 - -0.0934 * t537)
+                    + c2 * (s3 * t533 + c3 * t534 + (-0.0934 * t536 - 0.4318 * t532))
+                    + 0.2435 * (c2 * t536 - s2 * t537)),
+                0.2435 * (c2 * t360 + s2 * t361)
+                    - (s2 * (c3 * t538 - s3 * t539 - -0.0934 * t361)
                         + c2
-                            * (s3 * t724 + c3 * t725
-                                - (-0.0934 * t727 + 0.4318 * (t721 - t720)))),
-                -(s2 * (c3 * t735 - s3 * t734) + c2 * (s3 * t735 + c3 * t734)),
+                            * (s3 * t538 + c3 * t539
+                                - (-0.0934 * t360 + 0.4318 * t359))),
+                -(s2 * (c3 * t368 - s3 * t367) + c2 * (s3 * t368 + c3 * t367)),
             ],
             [
-                t594 + 0.4318 * t596 + (k.ixy2 * (t537 - t539) - k.d13 * t540),
-                t664 + t669,
-                t669 + t675,
-                t703 + 0.4318 * t705,
-                t726 + 0.4318 * t728,
-                t736,
+                k.ixy2 * (t230 - t232) - k.d13 * t233 + (t498 + 0.4318 * t500),
+                t513 + t518,
+                t518 + t519,
+                t535 + 0.4318 * t537,
+                t358 + 0.4318 * t361,
+                t369,
             ],
-            [t594, t664, t675, t703, t726, t736],
-            [-t587, -t647, -t674, -t696, -t719, -t734],
-            [t582, t637, t671, t693, t711, t732],
-            [-t576, t625, t625, t687 - t686, t710 - t709, 0.0],
+            [t498, t513, t519, t535, t358, t369],
+            [-t491, -t318, -t330, -t528, -t356, -t367],
+            [t486, t310, t327, t525, t348, t365],
+            [-t267, t299, t299, t339 - t338, t347 - t346, 0.0],
         ],
     }
 }
@@ -4715,79 +4442,79 @@ pub fn regressor(
     let t104 = t100 + s2 * -0.0934;
     let t105 = c3 * t104 + s3 * (t103 - t101);
     let t106 = s3 * t104 + c3 * (t101 - t103);
-    let t107 = t44 * t75;
-    let t108 = t102 + -0.0203 * t46;
-    let t109 = -0.4331 * t44;
-    let t110 = s4 * (t108 - t109) + c4 * t106;
-    let t111 = s2 * t68 + c2 * (t7 - t5);
-    let t112 = c2 * t4;
-    let t113 = s2 * t62 + t112;
-    let t114 = s2 * t3 - t112;
-    let t115 = t68 * t100 - c2 * t0 - t9 * t101;
-    let t116 = t19 * t46;
-    let t117 = t116 - t107;
-    let t118 = t19 * t45 - t20 * t44;
-    let t119 = t44 * t74 + t84 * t102 - t80 * t106 - t22 * t105;
-    let t120 = t27 * t48;
-    let t121 = t33 * t52;
-    let t122 = t40 * (c6 * t48 + s6 * t60);
-    let t123 = qdd[0] - t113;
-    let t124 = t113 + t123;
-    let t125 = -0.4331 * (t117 + t118);
-    let t126 = t119 + -0.0203 * (t46 * t84 + t44 * t83) + t125;
-    let t127 = c3 * 0.4318;
-    let t128 = s3 * 0.4318;
-    let t129 = 0.4331 + t128;
-    let t130 = -0.0203 + t127;
-    let t131 = c4 * t129;
-    let t132 = c4 * t95 - t54 * t91;
-    let t133 = t78 + t80 * t128 + t22 * t127;
-    let t134 = c4 * t27;
-    let t135 = s4 * t89 + t134;
-    let t136 = s4 * t28 - t134;
-    let t137 = t33 * t55;
-    let t138 = t54 * t93 + c4 * t32 - t137;
-    let t139 = c4 * t94 + t137 - t34 * t54;
-    let t140 = t58 * t98 - t39 * t55 + t40 * (t57 - t56);
-    let t141 = t55 * t99 + t40 * (t56 - t57) + t41 * t58;
-    let t142 = -0.0203 * (t16 - t15);
-    let t143 = t85 + (t142 - t133);
-    let t144 = c4 * 0.4331;
-    let t145 = t85 + (t142 - t78);
+    let t107 = t102 + -0.0203 * t46;
+    let t108 = -0.4331 * t44;
+    let t109 = s4 * (t107 - t108) + c4 * t106;
+    let t110 = c3 * 0.4318;
+    let t111 = s3 * 0.4318;
+    let t112 = 0.4331 + t111;
+    let t113 = -0.0203 + t110;
+    let t114 = c4 * t112;
+    let t115 = c4 * 0.4331;
+    let t116 = t44 * t75;
+    let t117 = s2 * t68 + c2 * (t7 - t5);
+    let t118 = c2 * t4;
+    let t119 = s2 * t62 + t118;
+    let t120 = s2 * t3 - t118;
+    let t121 = t68 * t100 - c2 * t0 - t9 * t101;
+    let t122 = t19 * t46;
+    let t123 = t122 - t116;
+    let t124 = t19 * t45 - t20 * t44;
+    let t125 = t44 * t74 + t84 * t102 - t80 * t106 - t22 * t105;
+    let t126 = t27 * t48;
+    let t127 = t33 * t52;
+    let t128 = t40 * (c6 * t48 + s6 * t60);
+    let t129 = qdd[0] - t119;
+    let t130 = t119 + t129;
+    let t131 = -0.4331 * (t123 + t124);
+    let t132 = t125 + -0.0203 * (t46 * t84 + t44 * t83) + t131;
+    let t133 = c4 * t95 - t54 * t91;
+    let t134 = t78 + t80 * t111 + t22 * t110;
+    let t135 = c4 * t27;
+    let t136 = s4 * t89 + t135;
+    let t137 = s4 * t28 - t135;
+    let t138 = t33 * t55;
+    let t139 = t54 * t93 + c4 * t32 - t138;
+    let t140 = c4 * t94 + t138 - t34 * t54;
+    let t141 = t58 * t98 - t39 * t55 + t40 * (t57 - t56);
+    let t142 = t55 * t99 + t40 * (t56 - t57) + t41 * t58;
+    let t143 = -0.0203 * (t16 - t15);
+    let t144 = t85 + (t143 - t134);
+    let t145 = t85 + (t143 - t78);
     let t146 = c5 * t33;
     let t147 = t40 * (s5 * s6);
     let t148 = c6 * t40;
     [
         [
             qdd[0],
-            t114,
-            t113,
-            c2 * (t3 + t62) - s2 * t70,
-            -t111,
-            -(c2 * (qdd[1] - t8) + s2 * (t6 - t7)),
-            t115,
-            (t8 - qdd[1]) * t101 + s2 * t0 - (t5 + t7) * t100,
-            t118,
-            t117,
-            t45 * t80 - (t16 - t17) * t44,
+            t120,
             t119,
+            c2 * (t3 + t62) - s2 * t70,
+            -t117,
+            -(c2 * (qdd[1] - t8) + s2 * (t6 - t7)),
+            t121,
+            (t8 - qdd[1]) * t101 + s2 * t0 - (t5 + t7) * t100,
+            t124,
+            t123,
+            t45 * t80 - (t16 - t17) * t44,
+            t125,
             0.0,
-            t46 * t90 - t120 - t28 * t47,
-            t26 * t45 - t47 * t89 + t120,
-            -(t125 + t126),
+            t46 * t90 - t126 - t28 * t47,
+            t26 * t45 - t47 * t89 + t126,
+            -(t131 + t132),
             0.0,
-            0.2435 * t61 + -0.0934 * (t61 + t61 + 0.4318 * t111 + -0.0934 * t124)
-                + 0.4318 * (t115 + 0.4318 * (t114 + t123)) + -0.4331 * t126
+            0.2435 * t61 + -0.0934 * (t61 + t61 + 0.4318 * t117 + -0.0934 * t130)
+                + 0.4318 * (t121 + 0.4318 * (t120 + t129)) + -0.4331 * t132
                 + -0.0203
                     * (t45 * t74 - t83 * t102 + t82 * t105 - t21 * t106
-                        + -0.0203 * (t118 + (t124 + (t107 - t116)))),
-            t48 * t94 - t121 + t34 * t60,
-            t51 * t93 + t32 * t48 + t121,
+                        + -0.0203 * (t124 + (t130 + (t116 - t122)))),
+            t48 * t94 - t127 + t34 * t60,
+            t51 * t93 + t32 * t48 + t127,
             0.0,
-            t41 * t53 - (t52 * t99 + t122),
-            t53 * t98 + t39 * t52 + t122,
-            t48 * t95 + t60 * t91 + t97 * (c4 * (t109 - t108) + s4 * t106)
-                + t96 * (s5 * t105 + c5 * t110) + t35 * (c5 * t105 - s5 * t110),
+            t41 * t53 - (t52 * t99 + t128),
+            t53 * t98 + t39 * t52 + t128,
+            t48 * t95 + t60 * t91 + t97 * (c4 * (t108 - t107) + s4 * t106)
+                + t96 * (s5 * t105 + c5 * t109) + t35 * (c5 * t105 - s5 * t109),
             0.0,
             qd[0],
             ((qd[0] > 0.0) as u8 as f64 - (qd[0] < 0.0) as u8 as f64),
@@ -4814,21 +4541,21 @@ pub fn regressor(
             t77,
             t18,
             t81,
-            -t133,
+            -t134,
             0.0,
+            t137,
             t136,
-            t135,
-            -(t85 + t143),
+            -(t85 + t144),
             0.0,
-            -0.0934 * (0.4318 * t69) + 0.4318 * (t66 + t71) + -0.4331 * t143
-                + -0.0203 * (t86 + (t79 + t82 * t127 - t21 * t128)),
-            t139,
-            t138,
-            0.0,
-            t141,
+            -0.0934 * (0.4318 * t69) + 0.4318 * (t66 + t71) + -0.4331 * t144
+                + -0.0203 * (t86 + (t79 + t82 * t110 - t21 * t111)),
             t140,
-            t132 + t97 * (s4 * t129) + t96 * (s5 * t130 + c5 * t131)
-                + t35 * (c5 * t130 - s5 * t131),
+            t139,
+            0.0,
+            t142,
+            t141,
+            t133 + t97 * (s4 * t112) + t96 * (s5 * t113 + c5 * t114)
+                + t35 * (c5 * t113 - s5 * t114),
             0.0,
             0.0,
             0.0,
@@ -4857,18 +4584,18 @@ pub fn regressor(
             t81,
             -t78,
             qdd[2],
+            t137,
             t136,
-            t135,
             -(t85 + t145),
             0.0,
             -0.4331 * t145 + -0.0203 * (t79 + t86),
-            t139,
-            t138,
-            0.0,
-            t141,
             t140,
-            t132 + t97 * (s4 * 0.4331) + t96 * (-0.0203 * s5 + c5 * t144)
-                + t35 * (-0.0203 * c5 - s5 * t144),
+            t139,
+            0.0,
+            t142,
+            t141,
+            t133 + t97 * (s4 * 0.4331) + t96 * (-0.0203 * s5 + c5 * t115)
+                + t35 * (-0.0203 * c5 - s5 * t115),
             0.0,
             0.0,
             0.0,

@@ -833,7 +833,7 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 }
 /// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
 ///
-/// Generated: 44 multiplications, 26 additions, 2 trigonometric evaluations.
+/// Generated: 42 multiplications, 25 additions, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn rnea_derivatives(
@@ -843,49 +843,45 @@ pub fn rnea_derivatives(
     qdd: &[f64; DOF],
 ) -> RneaDerivatives {
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = k.hy2 * c2 - s2 * k.d9;
-    let t1 = 0.425 * (qd[0] * qd[0]);
-    let t2 = qd[0] + qd[1];
-    let t3 = c2 * t1;
-    let t4 = s2 * t1;
-    let t5 = t2 * t2;
-    let t6 = k.d1 * t4;
-    let t7 = 0.425 * t0;
-    let t8 = k.d1 * t3;
-    let t9 = 0.375 * t8 + (k.d0 * t3 + k.hy2 * t4);
-    let t10 = 0.425 * (qd[0] + qd[0]);
-    let t11 = c2 * t10;
-    let t12 = s2 * t10;
-    let t13 = t2 + t2;
-    let t14 = 0.375 * t13;
-    let t15 = k.d1 * t12;
-    let t16 = k.d0 * t13;
-    let t17 = k.hy2 * t13;
-    let t18 = 0.375 * t15 + (k.d0 * t12 - k.hy2 * t11);
+    let t0 = 0.425 * (qd[0] * qd[0]);
+    let t1 = qd[0] + qd[1];
+    let t2 = t1 * t1;
+    let t3 = s2 * -0.425;
+    let t4 = k.d1 * t3;
+    let t5 = 0.425 * qdd[0];
+    let t6 = c2 * 0.425;
+    let t7 = k.d0 + k.d1 * (0.375 + t6);
+    let t8 = qd[0] * (0.425 * (s2 * k.d9 - k.hy2 * c2));
+    let t9 = t4 - k.hy2;
+    let t10 = t1 * (0.375 * t4 + (k.d0 * t3 + k.hy2 * t6));
+    let t11 = t10 + t10;
+    let t12 = qd[0] * (0.425 * (s2 * t7 + c2 * t9));
+    let t13 = t5 + t5 + 0.425 * qdd[1];
     RneaDerivatives {
         dtau_dq: [
             [
                 0.0,
-                t9
-                    + 0.425
-                        * (c2 * t8 - s2 * (t6 + k.hy2 * t5)
-                            - (c2 * (k.d1 * (t3 + 0.375 * t5) + k.d0 * t5) - s2 * t6))
-                    + (qdd[0] * (0.425 * (t0 + t0)) + qdd[1] * t7),
+                c2
+                    * (t0 * t7 + (k.d1 * (c2 * t0 + 0.375 * t2) + k.d0 * t2) * -0.425
+                        + k.hy2 * t13)
+                    - s2
+                        * (0.425 * (k.d1 * (s2 * t0) + k.hy2 * t2) + t0 * t9
+                            + k.d9 * t13),
                 0.0,
                 0.0,
             ],
-            [0.0, t9 + qdd[0] * t7, 0.0, 0.0],
+            [
+                0.0,
+                c2 * (k.hy2 * t5 + k.d9 * t0) - s2 * (k.d9 * t5 - k.hy2 * t0),
+                0.0,
+                0.0,
+            ],
             [0.0, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
         ],
         dtau_dqd: [
-            [
-                t18 + 0.425 * (c2 * (t15 + t17) - s2 * (k.d1 * (t11 + t14) + t16)),
-                0.425 * (c2 * t17 - s2 * (t16 + k.d1 * t14)),
-                0.0,
-                0.0,
-            ],
-            [t18, 0.0, 0.0, 0.0],
+            [t12 + (t11 + t12), t11, 0.0, 0.0],
+            [t8 + t8, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
         ],

@@ -25,6 +25,21 @@ pub fn rnea_derivatives(g: &mut Graph, dynamics: &Dynamics) -> (Vec<Vec<Id>>, Ve
     (jacobian(g, &tau, Wrt::Q), jacobian(g, &tau, Wrt::Qd))
 }
 
+/// `(dtau/dq, dtau/dqd)` of torques `tau` (any graph of them) by forward mode.
+pub fn forward_mode(g: &mut Graph, tau: &[Id]) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    (jacobian(g, tau, Wrt::Q), jacobian(g, tau, Wrt::Qd))
+}
+
+/// The same by reverse mode: one sweep per torque.
+pub fn reverse_mode(g: &mut Graph, tau: &[Id]) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    let n = tau.len();
+    let wrt: Vec<Wrt> = (0..n).map(Wrt::Q).chain((0..n).map(Wrt::Qd)).collect();
+    let rows = crate::graph::diff::gradients(g, tau, &wrt);
+    let dq = rows.iter().map(|r| r[..n].to_vec()).collect();
+    let dqd = rows.iter().map(|r| r[n..].to_vec()).collect();
+    (dq, dqd)
+}
+
 /// `(dqdd/dq, dqdd/dqd)` of the forward dynamics `qdd` (graph nodes of q, qd and tau); `dqdd/dtau`
 /// is A^-1.
 pub fn forward_dynamics_derivatives(g: &mut Graph, qdd: &[Id]) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {

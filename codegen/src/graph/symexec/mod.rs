@@ -45,7 +45,7 @@ mod rnea;
 mod vector;
 
 pub use christoffel::coriolis_and_centrifugal;
-pub use derivatives::{forward_dynamics_derivatives, inverse_dynamics, rnea_derivatives};
+pub use derivatives::{forward_dynamics_derivatives, forward_mode, inverse_dynamics, reverse_mode, rnea_derivatives};
 pub use kinematics::kinematics;
 pub use ldlt::{Ldlt, forward_dynamics};
 
