@@ -51,8 +51,14 @@ impl Fused {
             symexec::reverse_mode(&mut graph, &recursive_tau),
             symexec::reverse_mode(&mut graph, &crba_tau),
         ];
-        let (dtau_dq, dtau_dqd) = shortest(&graph, candidates);
-        let candidates = [symexec::forward_mode(&mut graph, &forward_dynamics), symexec::reverse_mode(&mut graph, &forward_dynamics)];
+        let (dtau_dq, dtau_dqd) = shortest(&graph, candidates.clone());
+        // The forward dynamics' derivatives: differentiated through the LDL^T solve, or -A^-1
+        // times the inverse dynamics' partials at qdd, whichever is shortest.
+        let partials = shortest(&graph, candidates);
+        let through_inverse =
+            symexec::forward_dynamics_derivatives_from_inverse(&mut graph, partials, &forward_dynamics, &mass_matrix_inverse);
+        let candidates =
+            [symexec::forward_mode(&mut graph, &forward_dynamics), symexec::reverse_mode(&mut graph, &forward_dynamics), through_inverse];
         let (dqdd_dq, dqdd_dqd) = shortest(&graph, candidates);
         let live = (0..robot.dof() * parameters::PER_LINK)
             .filter(|&k| {

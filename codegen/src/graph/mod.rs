@@ -383,6 +383,27 @@ impl Graph {
         frontier
     }
 
+    /// `outputs` with some inputs replaced by nodes (`replace(input)`, `None` keeps it): the
+    /// reachable nodes rebuilt, so that folding and sharing apply to the result.
+    pub fn substitute(&mut self, outputs: &[Id], replace: &dyn Fn(Input) -> Option<Id>) -> Vec<Id> {
+        let mut new: HashMap<Id, Id> = HashMap::new();
+        for id in self.reachable(outputs) {
+            let m = |x: Id| new[&x];
+            let rebuilt = match self.nodes[id.0 as usize] {
+                Node::Lit(_) => id,
+                Node::Input(i) => replace(i).unwrap_or(id),
+                Node::Add(a, b) => self.add(m(a), m(b)),
+                Node::Sub(a, b) => self.sub(m(a), m(b)),
+                Node::Mul(a, b) => self.mul(m(a), m(b)),
+                Node::Div(a, b) => self.div(m(a), m(b)),
+                Node::Neg(a) => self.neg(m(a)),
+                Node::Sign(a) => self.sign(m(a)),
+            };
+            new.insert(id, rebuilt);
+        }
+        outputs.iter().map(|o| new[o]).collect()
+    }
+
     /// Evaluates `outputs` with the inputs given by `value` (for tests and checks).
     pub fn eval(&self, outputs: &[Id], value: &dyn Fn(Input) -> f64) -> Vec<f64> {
         let mut v = vec![0.0; self.nodes.len()];
@@ -417,6 +438,22 @@ pub fn sign(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Substituting an input rebuilds what depends on it, folding what becomes constant.
+    #[test]
+    fn substitute_replaces_inputs_and_folds() {
+        let mut g = Graph::new();
+        let (x, y) = (g.input(Input::Qdd(0)), g.input(Input::Q(1)));
+        let f = g.mul(x, y);
+        let h = g.add(f, y);
+        let two = g.lit(2.0);
+        let out = g.substitute(&[h, y], &|i| matches!(i, Input::Qdd(0)).then_some(two));
+        assert_eq!(out[1], y, "an input that is not replaced is the same node");
+        assert_eq!(g.eval(&out[..1], &|_| 3.0)[0], 9.0);
+        let zero = g.zero();
+        let out = g.substitute(&[f], &|i| matches!(i, Input::Qdd(0)).then_some(zero));
+        assert!(g.is_zero(out[0]), "x y with x = 0 folds to 0");
+    }
 
     #[test]
     fn folding_and_sharing() {

@@ -610,7 +610,7 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
 ///
-/// Generated: 53 multiplications, 40 additions, 1 division, 4 trigonometric evaluations.
+/// Generated: 50 multiplications, 36 additions, 1 division, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics_derivatives(
@@ -635,28 +635,29 @@ pub fn forward_dynamics_derivatives(
     let t11 = tau[1] - t10 - (t4 - t1 * t2);
     let t12 = t5 * k.d5;
     let t13 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t2 * 2.0)) - t5 * t12);
-    let t14 = tau[0] - (t10 - s2 * t9) - (t4 - t1 * t6) - t11 * t12;
+    let t14 = t13 * (tau[0] - (t10 - s2 * t9) - (t4 - t1 * t6) - t11 * t12);
     let t15 = t12 * t13;
     let t16 = -t15;
-    let t17 = t1 * t3;
-    let t18 = t17 + t0 * t2;
-    let t19 = k.d0 * (c2 * t7);
-    let t20 = t18 + t19;
-    let t21 = k.d0 * (s2 * (qd[0] + qd[0]));
-    let t22 = s2 * (k.d0 * (t8 + t8));
-    let t23 = t13 * (t12 * t18 - (t17 + t0 * t6));
-    let t24 = t3 * k.d5;
-    let t25 = t13 * (c2 * t9 - t19 - t18 + (t12 * t20 + t11 * t24))
-        - t14 * (t13 * (t13 * (t3 * t12 + t5 * t24 - t3 * 2.0)));
-    let t26 = t13 * (t22 - t21 + t12 * t21);
-    let t27 = t13 * t22;
+    let t17 = k.d5 + t12 * t15;
+    let t18 = t1 * t3;
+    let t19 = t18 + t0 * t2;
+    let t20 = t18 + t0 * t6;
+    let t21 = k.d0 * (c2 * t7);
+    let t22 = k.d0 * (s2 * (qd[0] + qd[0]));
+    let t23 = s2 * (k.d0 * (t8 + t8));
+    let t24 = t22 - t23;
+    let t25 = t19 + (t21 - c2 * t9) - (t14 * (t3 * 2.0) + t3 * (t11 * k.d5 - t12 * t14));
+    let t26 = t19 + t21 - t3 * t14;
     ForwardDynamicsDerivatives {
         dqdd_dq: [
-            [t23, t25],
-            [-(k.d5 * t18 + t12 * t23), -(k.d5 * t20 + (t12 * t25 - t13 * t14 * t24))],
+            [t15 * t19 - t13 * t20, t15 * t26 - t13 * t25],
+            [t15 * t20 - t17 * t19, t15 * t25 - t17 * t26],
         ],
-        dqdd_dqd: [[t26, t27], [-(k.d5 * t21 + t12 * t26), -(t12 * t27)]],
-        dqdd_dtau: [[t13, t16], [t16, k.d5 + t12 * t15]],
+        dqdd_dqd: [
+            [t15 * t22 - t13 * t24, t13 * t23],
+            [t15 * t24 - t17 * t22, -(t15 * t23)],
+        ],
+        dqdd_dtau: [[t13, t16], [t16, t17]],
     }
 }
 /// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.

@@ -3015,7 +3015,7 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
 ///
-/// Generated: 2276 multiplications, 1902 additions, 5 divisions, 10 trigonometric evaluations.
+/// Generated: 1864 multiplications, 1606 additions, 5 divisions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics_derivatives(
@@ -3032,1291 +3032,1081 @@ pub fn forward_dynamics_derivatives(
     let t0 = s2 * 9.81;
     let t1 = c2 * 9.81;
     let t2 = c3 * t0 + s3 * t1;
-    let t3 = c3 * t1 - s3 * t0;
-    let t4 = c4 * t2;
-    let t5 = s6 * s6;
-    let t6 = c6 * s6;
-    let t7 = k.d0 * t5;
-    let t8 = k.d0 * t6;
-    let t9 = k.izz6 * s5;
-    let t10 = k.izz6 * c5;
-    let t11 = c4 * t9;
-    let t12 = s4 * t9;
-    let t13 = s3 * t11;
-    let t14 = c3 * t10;
-    let t15 = c3 * t11 + s3 * t10;
-    let t16 = t13 - t14;
-    let t17 = c2 * t15;
-    let t18 = t17 - s2 * t16;
-    let t19 = s2 * t15 + c2 * t16;
-    let t20 = k.d2 + (k.d0 - t7);
-    let t21 = k.d1 + t7;
-    let t22 = s5 * s5;
-    let t23 = c5 * s5;
-    let t24 = t20 - k.izz6;
-    let t25 = t22 * t24;
-    let t26 = t23 * t24;
-    let t27 = c5 * t8;
-    let t28 = s5 * t8;
-    let t29 = k.hz6 * s5;
-    let t30 = k.hz6 * c5;
-    let t31 = c4 * t30;
-    let t32 = s4 * t30;
-    let t33 = c4 * t27;
-    let t34 = s4 * t27;
-    let t35 = t34 + c4 * t21;
-    let t36 = -0.4331 * t32;
-    let t37 = -0.0203 * t32;
-    let t38 = -0.0203 * t29;
-    let t39 = -0.4331 * t31;
-    let t40 = t33 - s4 * t21 + t36;
-    let t41 = t28 - t37;
-    let t42 = t35 + (t38 - t39);
-    let t43 = c3 * t31 - s3 * t29;
-    let t44 = s3 * t31 + c3 * t29;
-    let t45 = s3 * t40 + c3 * t41;
-    let t46 = -0.0934 * t44;
-    let t47 = -0.0934 * t43;
-    let t48 = 0.4318 * t32;
-    let t49 = 0.4318 * t44;
-    let t50 = c3 * t40 - s3 * t41 - t46;
-    let t51 = t45 + (t47 - t48);
-    let t52 = t42 + t49;
-    let t53 = c2 * t43 - s2 * t44;
-    let t54 = c2 * t50;
-    let t55 = 0.2435 * (s2 * t43 + c2 * t44);
-    let t56 = t54 - s2 * t51 - t55;
-    let t57 = s2 * t50 + c2 * t51 + 0.2435 * t53;
-    let t58 = k.d4 + (t20 - t25);
-    let t59 = k.d3 + (k.izz6 + t25);
-    let t60 = s4 * s4;
-    let t61 = c4 * s4;
-    let t62 = t61 + t61;
-    let t63 = 1.0 - (t60 + t60);
-    let t64 = t58 - t21;
-    let t65 = t60 * t64 + t27 * t62;
-    let t66 = c4 * t26;
-    let t67 = s4 * t28;
-    let t68 = c4 * t28;
-    let t69 = s4 * t26 + t68;
-    let t70 = c4 * t29;
-    let t71 = s4 * t29;
-    let t72 = -0.4331 * t70;
-    let t73 = -0.0203 * t70;
-    let t74 = -0.4331 * t71;
-    let t75 = t67 - t66 + t72;
-    let t76 = t59 + t73;
-    let t77 = t74 - t69;
-    let t78 = c3 * t71;
-    let t79 = s3 * t71;
-    let t80 = s3 * t75;
-    let t81 = c3 * t76;
-    let t82 = -0.0934 * t79;
-    let t83 = -0.0934 * t78;
-    let t84 = 0.4318 * t70;
-    let t85 = 0.4318 * t79;
-    let t86 = c3 * t75 + s3 * t76 + t82;
-    let t87 = t80 - t81 - (t83 + t84);
-    let t88 = s2 * t79 - c2 * t78;
-    let t89 = c2 * t86;
-    let t90 = 0.2435 * (s2 * t78 + c2 * t79);
-    let t91 = t66 - t67;
-    let t92 = t70 * -0.0406;
-    let t93 = t30 * -0.8662;
-    let t94 = t59 + t92;
-    let t95 = -0.0203 * t30;
-    let t96 = -0.0203 * t71;
-    let t97 = t61 * t64 + t27 * t63 - t96;
-    let t98 = t69 - t74;
-    let t99 = k.d9 + (t58 - t65 - t93);
-    let t100 = k.d7 + (t21 + t65 + (t92 - t93));
-    let t101 = t91 - (t72 - t95) - k.d6;
-    let t102 = k.iyz3 + t98;
-    let t103 = k.d5 + t70;
-    let t104 = k.d8 - t30;
-    let t105 = s3 * s3;
-    let t106 = c3 * s3;
-    let t107 = t106 + t106;
-    let t108 = 1.0 - (t105 + t105);
-    let t109 = t99 - t94;
-    let t110 = t105 * t109 + t101 * t107;
-    let t111 = c3 * t97 - s3 * t102;
-    let t112 = s3 * t97 + c3 * t102;
-    let t113 = c3 * t103 - s3 * t104;
-    let t114 = s3 * t103 + c3 * t104;
-    let t115 = -0.0934 * t113;
-    let t116 = -0.0934 * t114;
-    let t117 = 0.4318 * t113;
-    let t118 = t111 - t115;
-    let t119 = t112 - t116;
-    let t120 = c2 * t114 + s2 * t113;
-    let t121 = c2 * t118;
-    let t122 = t113 * 0.8636;
-    let t123 = t71 * -0.1868;
-    let t124 = t94 + t110 + (t122 + t123);
-    let t125 = 0.4318 * t114;
-    let t126 = 0.4318 * t71;
-    let t127 = k.ixy2 + (t106 * t109 + t101 * t108 - t125);
-    let t128 = k.d11 + (t111 - (t115 + t126));
-    let t129 = k.iyz2 + t119;
-    let t130 = k.d12 + t113;
-    let t131 = k.hy2 + t114;
-    let t132 = s2 * s2;
-    let t133 = c2 * s2;
-    let t134 = t133 + t133;
-    let t135 = k.d13 + (t99 - t110 + t123) - t124;
-    let t136 = c2 * t130 - s2 * t131;
-    let t137 = s2 * t130 + c2 * t131;
-    let t138 = 0.2435 * (qd[0] * qd[0]);
-    let t139 = qd[0] * s2;
-    let t140 = qd[0] * c2;
-    let t141 = qd[1] * t140;
-    let t142 = qd[1] * t139;
-    let t143 = t139 * t139;
-    let t144 = t140 * t140;
-    let t145 = qd[1] * qd[1];
-    let t146 = t139 * t140;
-    let t147 = t144 + t145;
-    let t148 = t142 + t142;
-    let t149 = t141 + t141;
-    let t150 = 0.4318 * t147;
-    let t151 = 0.4318 * t146;
-    let t152 = t138 + (0.4318 * t148 + -0.0934 * (t143 + t144));
-    let t153 = s3 * t139;
-    let t154 = c3 * t140;
-    let t155 = c3 * t139 + s3 * t140;
-    let t156 = t153 - t154;
-    let t157 = c3 * t141;
-    let t158 = s3 * t142;
-    let t159 = t158 - t157 + qd[2] * t156;
-    let t160 = s3 * t141 + c3 * t142 + qd[2] * t155;
-    let t161 = qd[1] + qd[2];
-    let t162 = c3 * t150;
-    let t163 = s3 * t151;
-    let t164 = t163 - t162;
-    let t165 = s3 * t150 + c3 * t151;
-    let t166 = t155 * t155;
-    let t167 = t156 * t156;
-    let t168 = t161 * t161;
-    let t169 = t155 * t156;
-    let t170 = t155 * t161;
-    let t171 = t156 * t161;
-    let t172 = t167 + t168;
-    let t173 = t166 + t168;
-    let t174 = t160 + t170;
-    let t175 = t159 + t171;
-    let t176 = t164 - (-0.0203 * t172 + -0.4331 * t169);
-    let t177 = t165 - (-0.0203 * t169 + -0.4331 * t173);
-    let t178 = -0.4331 * t175 - -0.0203 * t174 - t152;
-    let t179 = t154 - t153;
-    let t180 = c4 * t155;
-    let t181 = s4 * t161;
-    let t182 = t181 - t180;
-    let t183 = s4 * t155 + c4 * t161;
-    let t184 = s4 * t159;
-    let t185 = c4 * t159 + qd[3] * t183;
-    let t186 = t184 + qd[3] * t182;
-    let t187 = qd[3] + t179;
-    let t188 = c4 * t176 + s4 * t178;
-    let t189 = c4 * t178 - s4 * t176;
-    let t190 = t182 * t187;
-    let t191 = t183 * t187;
-    let t192 = c5 * t182 - s5 * t187;
-    let t193 = s5 * t182 + c5 * t187;
-    let t194 = c5 * t160 - s5 * t185;
-    let t195 = qd[4] * t192;
-    let t196 = c5 * t185 + s5 * t160 - qd[4] * t193;
-    let t197 = t194 - t195;
-    let t198 = qd[4] + t183;
-    let t199 = t192 * t192;
-    let t200 = t193 * t193;
-    let t201 = t192 * t193;
-    let t202 = t192 * t198;
-    let t203 = t193 * t198;
-    let t204 = c6 * t192 + s6 * t198;
-    let t205 = c6 * t198 - s6 * t192;
-    let t206 = qd[5] + t193;
-    let t207 = t204 * t206;
-    let t208 = t205 * t206;
-    let t209 = k.izz6 * t208;
-    let t210 = k.d0 * (c6 * t196 - s6 * t186 + qd[5] * t205) + t209;
-    let t211 = k.izz6 * t207;
-    let t212 = k.d0 * t207 - t211;
-    let t213 = k.d0 * (t204 * t205);
-    let t214 = k.izz6 * (t195 - t194);
-    let t215 = c6 * t210;
-    let t216 = s6 * t212;
-    let t217 = s6 * t210;
-    let t218 = c6 * t212;
-    let t219 = k.hz6 * (t186 - t201);
-    let t220 = k.hz6 * (t199 + t198 * t198);
-    let t221 = k.hz6 * (t196 - t203);
-    let t222 = k.d1 * t203;
-    let t223 = k.d1 * t202;
-    let t224 = t215 - t216 + (k.d2 * t196 - k.hz6 * t189 - t222);
-    let t225 = t213 - t214 + (k.d2 * t202 - t223);
-    let t226 = t217 + t218
-        + (k.hz6 * (c5 * t188 + s5 * t177) + k.d2 * t201 - k.d1 * t186);
-    let t227 = c5 * t219;
-    let t228 = s5 * t220;
-    let t229 = s5 * t219;
-    let t230 = c5 * t220;
-    let t231 = t227 + t228;
-    let t232 = t230 - t229;
-    let t233 = c5 * t224;
-    let t234 = s5 * t225;
-    let t235 = s5 * t224;
-    let t236 = c5 * t225;
-    let t237 = k.d3 * t191;
-    let t238 = t233 - t234 + (k.d4 * t185 + t237);
-    let t239 = t226 + (k.d4 * t190 - k.d3 * t190);
-    let t240 = t235 + t236 + (k.d4 * (t182 * t183) + k.d3 * t160);
-    let t241 = c4 * t231;
-    let t242 = s4 * t221;
-    let t243 = s4 * t231;
-    let t244 = c4 * t221;
-    let t245 = t242 - t241;
-    let t246 = t243 + t244;
-    let t247 = c4 * t238;
-    let t248 = s4 * t239;
-    let t249 = s4 * t238;
-    let t250 = c4 * t239;
-    let t251 = k.d6 * t174;
-    let t252 = k.d7 * t170;
-    let t253 = t245 - (k.d5 * t172 + k.d8 * t169);
-    let t254 = t232 - (k.d5 * t169 + k.d8 * t173);
-    let t255 = t247 - t248 - -0.4331 * t246
-        + (k.d9 * t159 - k.d8 * t152 + k.d7 * t171 - t251 + k.iyz3 * (t167 - t168));
-    let t256 = t240 + -0.0203 * t246
-        + (k.d5 * t152 - k.d9 * t170 + t252 - k.d6 * t175 + k.iyz3 * t169);
-    let t257 = t249 + t250 + (-0.0203 * t232 - -0.4331 * t245)
-        + (k.d5 * t165 - k.d8 * t164 + k.d9 * t169 - k.d6 * (t166 - t167)
-            + k.iyz3 * (t160 - t170));
-    let t258 = c3 * t253;
-    let t259 = s3 * t254;
-    let t260 = s3 * t253;
-    let t261 = c3 * t254;
-    let t262 = t258 - t259;
-    let t263 = t260 + t261;
-    let t264 = c3 * t255;
-    let t265 = s3 * t256;
-    let t266 = s3 * t255;
-    let t267 = c3 * t256;
-    let t268 = k.d13 * t141;
-    let t269 = k.d10 * t141;
-    let t270 = k.ixy2 * t148;
-    let t271 = k.d13 * t142;
-    let t272 = k.d10 * t142;
-    let t273 = k.ixy2 * t149;
-    let t274 = t262 + (k.hy2 * t146 - k.d12 * t147);
-    let t275 = t263 + (k.d12 * t146 - k.hy2 * (t143 + t145));
-    let t276 = t264 - t265 - -0.0934 * t263
-        + (t270 - (k.hy2 * t138 + t268 + t269) + k.d11 * t146 + k.iyz2 * (t144 - t145));
-    let t277 = t266 + t267
-        + (-0.0934 * t262 - 0.4318 * (k.d8 * t175 - k.d5 * t174 - t246))
-        + (k.d12 * t138 - t271 + t272 - t273 + k.d11 * (t145 - t143) - k.iyz2 * t146);
-    let t278 = s2 * s3;
-    let t279 = c2 * c3;
-    let t280 = s2 * c3 + c2 * s3;
-    let t281 = t278 - t279;
-    let t282 = t279 - t278;
-    let t283 = c4 * t280;
-    let t284 = s4 * t280;
-    let t285 = s4 * c5;
-    let t286 = s4 * s5;
-    let t287 = c6 * t285 + c4 * s6;
-    let t288 = c4 * c6 - s6 * t285;
-    let t289 = s5 * c6;
-    let t290 = s5 * s6;
-    let t291 = t68 + t74;
-    let t292 = t27 + t96;
-    let t293 = t72 + t95 - t67;
-    let t294 = c3 * t70;
-    let t295 = s3 * t70;
-    let t296 = t294 + s3 * t30;
-    let t297 = c3 * t30 - t295;
-    let t298 = t293 + 0.4318 * t297;
-    let t299 = t4 * t30 + t3 * t29 + (tau[4] - t226);
-    let t300 = tau[5] - (t214 - t213);
-    let t301 = t10 * k.d16;
-    let t302 = t12 * k.d16;
-    let t303 = t19 * k.d16;
-    let t304 = 1.0 / (k.ia5 + t21);
-    let t305 = t28 * t304;
-    let t306 = t42 * t304;
-    let t307 = t52 * t304;
-    let t308 = t57 * t304;
-    let t309 = 1.0 / (k.ia4 + t59 - t10 * t301 - t28 * t305);
-    let t310 = t12 * t301;
-    let t311 = t77 - t310 + t42 * t305;
-    let t312 = t309 * t311;
-    let t313 = t77 - t85 - t310 + t52 * t305;
-    let t314 = t309 * t313;
-    let t315 = t19 * t301 - (s2 * t86 + c2 * t87 + 0.2435 * t88) - t57 * t305;
-    let t316 = t309 * t315;
-    let t317 = t12 * t302;
-    let t318 = 1.0 / (k.ia3 + t100 - t317 - t42 * t306 - t311 * t312);
-    let t319 = t100 + t117 - t317 - t52 * t306 - t312 * t313;
-    let t320 = t318 * t319;
-    let t321 = t19 * t302;
-    let t322 = 0.2435 * t120 - (s2 * t118 + c2 * t119) + t321 + t57 * t306 - t312 * t315;
-    let t323 = t318 * t322;
-    let t324 = 1.0
-        / (k.ia2 + (k.d10 + (t100 + t122)) - t317 - t52 * t307 - t313 * t314
-            - t319 * t320);
-    let t325 = 0.2435 * t137 - (s2 * t128 + c2 * t129) + t321 + t57 * t307 - t314 * t315
-        - t320 * t322;
-    let t326 = t324 * t325;
-    let t327 = 1.0
-        / (k.ia1 + (k.d14 + (t124 + (t132 * t135 + t127 * t134) + t71 * 0.487))
-            - t19 * t303 - t57 * t308 - t315 * t316 - t322 * t323 - t325 * t326);
-    let t328 = t240 + tau[3] - t2 * t71 - t300 * t301 + t299 * t305;
-    let t329 = t300 * t302;
-    let t330 = tau[2] - t257 - (t0 * t114 - t1 * t113) - t329 - t299 * t306
-        - t312 * t328;
-    let t331 = 9.81 * t136
-        + (tau[1] - (t257 + 0.4318 * t263 + (k.ixy2 * (t143 - t144) - k.d13 * t146)))
-        - t329 - t299 * t307 - t314 * t328 - t320 * t330;
-    let t332 = s2 * t276 + c2 * t277 + 0.2435 * (c2 * t274 - s2 * t275) + tau[0]
-        + t300 * t303 + t299 * t308 - t316 * t328 - t323 * t330 - t326 * t331;
-    let t333 = t327 * t332;
-    let t334 = t324 * t331 - t326 * t333;
-    let t335 = t318 * t330 - t320 * t334 - t323 * t333;
-    let t336 = t309 * t328 - t312 * t335 - t314 * t334 - t316 * t333;
-    let t337 = t326 * t327;
-    let t338 = -t337;
-    let t339 = t324 + t326 * t337;
-    let t340 = t320 * t337 - t323 * t327;
-    let t341 = t323 * t337 - t320 * t339;
-    let t342 = t318 - t320 * t341 - t323 * t340;
-    let t343 = t314 * t337 - t312 * t340 - t316 * t327;
-    let t344 = t316 * t337 - (t312 * t341 + t314 * t339);
-    let t345 = t312 * t342 + t314 * t341 + t316 * t340;
-    let t346 = -t345;
-    let t347 = t309 + t312 * t345 - t314 * t344 - t316 * t343;
-    let t348 = t305 * t343 - t306 * t340 + t307 * t337 + t308 * t327;
-    let t349 = t305 * t344 - t306 * t341 - t307 * t339 - t308 * t337;
-    let t350 = t308 * t340 - (t305 * t345 + t306 * t342 + t307 * t341);
-    let t351 = t305 * t347 + t306 * t345 - t307 * t344 + t308 * t343;
-    let t352 = t302 * t337 - (t301 * t343 + t302 * t340) + t303 * t327;
-    let t353 = t302 * t341;
-    let t354 = t301 * t344 + t353 + t302 * t339 + t303 * t337;
-    let t355 = -t354;
-    let t356 = t301 * t345 - t302 * t342 - t353 + t303 * t340;
-    let t357 = t302 * t345 - t301 * t347 - t302 * t344 + t303 * t343;
-    let t358 = t303 * t348 - (t301 * t351 + t302 * t350 + t302 * t349);
-    let t359 = t30 * (c4 * t3) - t2 * t29;
-    let t360 = t3 * t71;
-    let t361 = t1 * t114 + t0 * t113;
-    let t362 = 0.2435 * (c2 * t113 - s2 * t114);
-    let t363 = c2 * c2 - t132;
-    let t364 = t146 + t146;
-    let t365 = t144 - t143;
-    let t366 = 0.4318 * t364;
-    let t367 = 0.4318 * t365;
-    let t368 = 0.4318 * t149;
-    let t369 = t157 - t158 + qd[2] * t179;
-    let t370 = c3 * t366 + s3 * t367;
-    let t371 = c3 * t367 - s3 * t366;
-    let t372 = t155 * t179;
-    let t373 = t372 + t372;
-    let t374 = t169 + t169;
-    let t375 = t166 + t156 * t179;
-    let t376 = t161 * t179;
-    let t377 = t369 + t376;
-    let t378 = -0.0203 * t374 + -0.4331 * t375;
-    let t379 = -0.0203 * t375 + -0.4331 * t373;
-    let t380 = -0.4331 * t174 - -0.0203 * t377;
-    let t381 = t370 - t378;
-    let t382 = t380 - t368;
-    let t383 = c4 * t179;
-    let t384 = s4 * t179;
-    let t385 = c4 * t160 + qd[3] * t384;
-    let t386 = s4 * t160 - qd[3] * t383;
-    let t387 = t187 * t383 + t155 * t182;
-    let t388 = s5 * t155;
-    let t389 = c5 * t155;
-    let t390 = t388 - c5 * t383;
-    let t391 = s5 * t383 + t389;
-    let t392 = c5 * t385 + s5 * t369 + qd[4] * t391;
-    let t393 = t192 * t390;
-    let t394 = t198 * t384;
-    let t395 = t193 * t390 - t192 * t391;
-    let t396 = t198 * t390 + t192 * t384;
-    let t397 = t193 * t384 - t198 * t391;
-    let t398 = c6 * t390 + s6 * t384;
-    let t399 = c6 * t384 - s6 * t390;
-    let t400 = t206 * t398 - t204 * t391;
-    let t401 = k.d0 * (c6 * t392 - s6 * t386 + qd[5] * t399)
-        + k.izz6 * (t206 * t399 - t205 * t391);
-    let t402 = k.d0 * t400 - k.izz6 * t400;
-    let t403 = c6 * t401 - s6 * t402;
-    let t404 = s6 * t401 + c6 * t402;
-    let t405 = k.d0 * (t205 * t398 + t204 * t399)
-        - k.izz6 * (qd[4] * t390 - (c5 * t369 - s5 * t385));
-    let t406 = k.hz6 * (t386 - t395);
-    let t407 = k.hz6 * (t393 + t393 + (t394 + t394));
-    let t408 = k.hz6 * (t392 - t397);
-    let t409 = k.d2 * t392;
-    let t410 = k.d1 * t397;
-    let t411 = k.d2 * t395;
-    let t412 = k.d1 * t386;
-    let t413 = t403 + (t409 - k.hz6 * (c4 * t382 - s4 * t381) - t410);
-    let t414 = t405 + (k.d2 * t396 - k.d1 * t396);
-    let t415 = t404
-        + (k.hz6 * (c5 * (c4 * t381 + s4 * t382) + s5 * (t371 - t379)) + t411 - t412);
-    let t416 = c5 * t406 + s5 * t407;
-    let t417 = c5 * t407 - s5 * t406;
-    let t418 = s5 * t414;
-    let t419 = c5 * t414;
-    let t420 = k.d4 * t385 + k.d3 * (t187 * t384 - t155 * t183);
-    let t421 = k.d3 * t387 - k.d4 * t387;
-    let t422 = k.d4 * (t182 * t384 - t183 * t383) + k.d3 * t369;
-    let t423 = c5 * t413 - t418 + t420;
-    let t424 = t415 + t421;
-    let t425 = s5 * t413 + t419 + t422;
-    let t426 = s4 * t408 - c4 * t416;
-    let t427 = s4 * t416 + c4 * t408;
-    let t428 = -0.4331 * t427;
-    let t429 = -0.0203 * t427;
-    let t430 = -0.0203 * t417 - -0.4331 * t426;
-    let t431 = k.d9 * t160;
-    let t432 = k.d6 * t377;
-    let t433 = k.iyz3 * t374;
-    let t434 = k.d9 * t376;
-    let t435 = k.d7 * t376;
-    let t436 = k.iyz3 * t375;
-    let t437 = k.d9 * t375;
-    let t438 = k.d6 * (t373 - t374);
-    let t439 = k.iyz3 * (t369 - t376);
-    let t440 = t426 - (k.d5 * t374 + k.d8 * t375);
-    let t441 = t417 - (k.d5 * t375 + k.d8 * t373);
-    let t442 = c4 * t423 - s4 * t424 - t428
-        + (t252 + (t431 - k.d8 * t368) - t432 + t433);
-    let t443 = t425 + t429 + (k.d5 * t368 - t434 + t435 - t251 + t436);
-    let t444 = s4 * t423 + c4 * t424 + t430
-        + (k.d5 * t371 - k.d8 * t370 + t437 - t438 + t439);
-    let t445 = c3 * t440;
-    let t446 = s3 * t441;
-    let t447 = s3 * t440;
-    let t448 = c3 * t441;
-    let t449 = t445 - t446;
-    let t450 = t447 + t448;
-    let t451 = 0.4318 * (k.d8 * t174 - k.d5 * t377 - t427);
-    let t452 = t17 + s2 * (t14 - t13);
-    let t453 = 0.4318 * t43;
-    let t454 = t54 - s2 * (t45 + t47) - t55;
-    let t455 = 0.4318 * t78;
-    let t456 = c3 * c3 - t105;
-    let t457 = t107 * t109 + t101 * (t456 + t456);
-    let t458 = t114 * 0.8636;
-    let t459 = t457 - t458;
-    let t460 = t162 - t163;
-    let t461 = t165 - t378;
-    let t462 = t403 + (t409 - k.hz6 * (c4 * t380 - s4 * t461) - t410);
-    let t463 = t404
-        + (t411 + k.hz6 * (c5 * (c4 * t461 + s4 * t380) + s5 * (t460 - t379)) - t412);
-    let t464 = t420 + (c5 * t462 - t418);
-    let t465 = t421 + t463;
-    let t466 = t422 + (t419 + s5 * t462);
-    let t467 = c4 * t464 - s4 * t465 - t428 + (t433 + (t252 + t431 - t432));
-    let t468 = t429 + t466 + (t436 + (t435 - t434 - t251));
-    let t469 = t430 + (s4 * t464 + c4 * t465)
-        + (t439 + (t437 + (k.d5 * t460 - k.d8 * t165) - t438));
-    let t470 = t445 - t260 - (t261 + t446);
-    let t471 = t258 + t447 + (t448 - t259);
-    let t472 = s2 * (c3 * t12) + c2 * (s3 * t12);
-    let t473 = -0.0203 * t31;
-    let t474 = t39 - t35;
-    let t475 = c3 * t32;
-    let t476 = s3 * t32;
-    let t477 = -0.0934 * t476;
-    let t478 = -0.0934 * t475 + 0.4318 * t31;
-    let t479 = 0.4318 * t476;
-    let t480 = t40 - t479;
-    let t481 = 0.2435 * (s2 * t476 - c2 * t475);
-    let t482 = s2 * (c3 * t474 + s3 * t473 + t477) + c2 * (s3 * t474 - c3 * t473 - t478)
-        + t481;
-    let t483 = c4 * c4 - t60;
-    let t484 = t62 * t64 + t27 * (t483 + t483);
-    let t485 = t72 - t91;
-    let t486 = t71 * -0.0406;
-    let t487 = t484 - t486;
-    let t488 = t64 * t483 - t27 * (t62 + t62) - t73;
-    let t489 = t91 - t72;
-    let t490 = t486 - t484;
-    let t491 = t105 * t490 + t77 * t107;
-    let t492 = c3 * t488 - s3 * t489;
-    let t493 = c2 * (t82 + (s3 * t488 + c3 * t489));
-    let t494 = t78 * 0.8636;
-    let t495 = t70 * -0.1868;
-    let t496 = t491 - t486 + (t495 - t494);
-    let t497 = t180 - t181;
-    let t498 = qd[3] * t497 - t184;
-    let t499 = c5 * t183;
-    let t500 = s5 * t183;
-    let t501 = c5 * t498 - qd[4] * t500;
-    let t502 = t192 * t499;
-    let t503 = t198 * t497;
-    let t504 = t193 * t499 + t192 * t500;
-    let t505 = t198 * t499 + t192 * t497;
-    let t506 = t198 * t500 + t193 * t497;
-    let t507 = c6 * t499 + s6 * t497;
-    let t508 = c6 * t497 - s6 * t499;
-    let t509 = t206 * t507 + t204 * t500;
-    let t510 = k.d0 * (c6 * t501 - s6 * t185 + qd[5] * t508)
-        + k.izz6 * (t206 * t508 + t205 * t500);
-    let t511 = k.d0 * t509 - k.izz6 * t509;
-    let t512 = k.d0 * (t205 * t507 + t204 * t508) - k.izz6 * (s5 * t498 + qd[4] * t499);
-    let t513 = k.hz6 * (t185 - t504);
-    let t514 = k.hz6 * (t502 + t502 + (t503 + t503));
-    let t515 = k.hz6 * (t501 - t506);
-    let t516 = c6 * t510 - s6 * t511 + (k.hz6 * t188 + k.d2 * t501 - k.d1 * t506);
-    let t517 = t512 + (k.d2 * t505 - k.d1 * t505);
-    let t518 = s6 * t510 + c6 * t511 + (k.hz6 * (c5 * t189) + k.d2 * t504 - k.d1 * t185);
-    let t519 = c5 * t513 + s5 * t514;
-    let t520 = c5 * t514 - s5 * t513;
-    let t521 = c5 * t516 - s5 * t517 + (k.d4 * t498 + k.d3 * (t187 * t497));
-    let t522 = t518 + (k.d4 * t191 - t237);
-    let t523 = s5 * t516 + c5 * t517 + k.d4 * (t183 * t183 + t182 * t497);
-    let t524 = t244 + s4 * t515 - (c4 * t519 - t243);
-    let t525 = t241 + s4 * t519 + (c4 * t515 - t242);
-    let t526 = c4 * t521 - t249 - (t250 + s4 * t522) - -0.4331 * t525;
-    let t527 = t523 + -0.0203 * t525;
-    let t528 = t247 + s4 * t521 + (c4 * t522 - t248) + (-0.0203 * t520 - -0.4331 * t524);
-    let t529 = c3 * t524 - s3 * t520;
-    let t530 = s3 * t524 + c3 * t520;
-    let t531 = s4 * t2 * t30 + t518;
-    let t532 = c4 * t10;
-    let t533 = s4 * t10;
-    let t534 = s2 * (c3 * t532 - s3 * t9) + c2 * (s3 * t532 + c3 * t9);
-    let t535 = (t23 + t23) * t24;
-    let t536 = t24 * (c5 * c5 - t22);
-    let t537 = c2 * (c3 * t292 - s3 * t291 + (t126 - -0.0934 * t296))
-        - s2 * (c3 * t291 + s3 * t292 + -0.0934 * t297)
-        - 0.2435 * (c2 * t296 + s2 * t297);
-    let t538 = t60 * t535 + t28 * t62;
-    let t539 = c4 * t536;
-    let t540 = t33 + s4 * t536;
-    let t541 = t39 + (t34 - t539);
-    let t542 = t473 + t535;
-    let t543 = t36 - t540;
-    let t544 = t31 * -0.0406;
-    let t545 = t29 * -0.8662;
-    let t546 = t538 - t535 + t545;
-    let t547 = t535 + t544;
-    let t548 = t544 + t545 - t538;
-    let t549 = t539 - t34 - (t38 + t39);
-    let t550 = t37 + (t61 * t535 + t28 * t63);
-    let t551 = t540 - t36;
-    let t552 = t546 - t547;
-    let t553 = t105 * t552 + t107 * t549;
-    let t554 = c3 * t550 + s3 * t551;
-    let t555 = c2 * (c3 * t551 - s3 * t550 - t46);
-    let t556 = t43 * 0.8636;
-    let t557 = t32 * -0.1868;
-    let t558 = t547 + t553 + (t556 + t557);
-    let t559 = c6 * t193;
-    let t560 = s6 * t193;
-    let t561 = t192 * t204 - t206 * t559;
-    let t562 = k.d0 * (c6 * t197 + qd[5] * t560) + k.izz6 * (t206 * t560 + t192 * t205);
-    let t563 = k.d0 * t561 - k.izz6 * t561;
-    let t564 = k.d0 * (t204 * t560 - t205 * t559) - k.izz6 * t196;
-    let t565 = k.hz6 * (t200 - t199);
-    let t566 = k.hz6 * (t201 + t201);
-    let t567 = k.hz6 * (t197 - t202);
-    let t568 = c6 * t562 - s6 * t563 + (k.d2 * t197 - t223);
-    let t569 = t564 + (t222 - k.d2 * t203);
-    let t570 = s6 * t562 + c6 * t563
-        + (k.hz6 * (c5 * t177 - s5 * t188) + k.d2 * (t199 - t200));
-    let t571 = c5 * t565 - t229 + (t230 - s5 * t566);
-    let t572 = t227 + s5 * t565 + (t228 + c5 * t566);
-    let t573 = c5 * t568 - t235 - (t236 + s5 * t569);
-    let t574 = t233 + s5 * t568 + (c5 * t569 - t234);
-    let t575 = s4 * t567 - c4 * t571;
-    let t576 = s4 * t571 + c4 * t567;
-    let t577 = s4 * t573 + c4 * t570;
-    let t578 = -0.0203 * t572 + -0.4331 * t575;
-    let t579 = c4 * t573 - s4 * t570 - -0.4331 * t576;
-    let t580 = t574 + -0.0203 * t576;
-    let t581 = c3 * t575 + s3 * t572;
-    let t582 = s3 * t575 - c3 * t572;
-    let t583 = k.d0 * (t6 + t6);
-    let t584 = k.d0 * (c6 * c6 - t5);
-    let t585 = t22 * t583;
-    let t586 = t585 - t583;
-    let t587 = t23 * t583;
-    let t588 = c5 * t584;
-    let t589 = s5 * t584;
-    let t590 = c4 * t588 - s4 * t583;
-    let t591 = s4 * t588 + c4 * t583;
-    let t592 = s2 * (c3 * t590 - s3 * t589) + c2 * (s3 * t590 + c3 * t589);
-    let t593 = t586 - t583;
-    let t594 = t60 * t593 + t62 * t588;
-    let t595 = t586 - t594;
-    let t596 = t583 + t594;
-    let t597 = t61 * t593 + t63 * t588;
-    let t598 = s4 * t587;
-    let t599 = c4 * t589;
-    let t600 = c4 * t587 + s4 * t589;
-    let t601 = t599 - t598;
-    let t602 = t598 - t599;
-    let t603 = t585 + t595;
-    let t604 = t105 * t603 - t107 * t600;
-    let t605 = t604 - t585;
-    let t606 = s2 * (c3 * t597 - s3 * t601) + c2 * (s3 * t597 + c3 * t601);
-    let t607 = t211 + k.d0 * (s6 * t196 + c6 * t186 + qd[5] * t204);
-    let t608 = k.d0 * t208 - t209;
-    let t609 = k.d0 * (t205 * t205 - t204 * t204);
-    let t610 = t217 + c6 * t607 + (t218 + s6 * t608);
-    let t611 = t215 - s6 * t607 + (c6 * t608 - t216);
-    let t612 = c5 * t610 + s5 * t609;
-    let t613 = c5 * t609 - s5 * t610;
-    let t614 = c4 * t612 + s4 * t611;
-    let t615 = 0.2435 * (qd[0] + qd[0]);
-    let t616 = qd[1] * c2;
-    let t617 = qd[1] * s2;
-    let t618 = s2 * t139;
-    let t619 = t618 + t618;
-    let t620 = c2 * t140;
-    let t621 = t620 + t620;
-    let t622 = s2 * t140 + c2 * t139;
-    let t623 = t617 + t617;
-    let t624 = 0.4318 * t621;
-    let t625 = 0.4318 * t622;
-    let t626 = t615 + (0.4318 * t623 + -0.0934 * (t619 + t621));
-    let t627 = s3 * t617 - c3 * t616 + qd[2] * t281;
-    let t628 = s3 * t616 + c3 * t617 + qd[2] * t280;
-    let t629 = s3 * t625 - c3 * t624;
-    let t630 = s3 * t624 + c3 * t625;
-    let t631 = t155 * t280;
-    let t632 = t631 + t631;
-    let t633 = t156 * t281;
-    let t634 = t633 + t633;
-    let t635 = t156 * t280 + t155 * t281;
-    let t636 = t161 * t280;
-    let t637 = t161 * t281;
-    let t638 = t628 + t636;
-    let t639 = t627 + t637;
-    let t640 = t629 - (-0.0203 * t634 + -0.4331 * t635);
-    let t641 = -0.4331 * t639 - -0.0203 * t638 - t626;
-    let t642 = c4 * t627 + qd[3] * t284;
-    let t643 = s4 * t627 - qd[3] * t283;
-    let t644 = t182 * t282 - t187 * t283;
-    let t645 = c5 * t283 + s5 * t282;
-    let t646 = c5 * t282 - s5 * t283;
-    let t647 = c5 * t642 + s5 * t628 - qd[4] * t646;
-    let t648 = t192 * t645;
-    let t649 = t198 * t284;
-    let t650 = t192 * t646 - t193 * t645;
-    let t651 = t192 * t284 - t198 * t645;
-    let t652 = t198 * t646 + t193 * t284;
-    let t653 = s6 * t284 - c6 * t645;
-    let t654 = c6 * t284 + s6 * t645;
-    let t655 = t206 * t653 + t204 * t646;
-    let t656 = k.d0 * (c6 * t647 - s6 * t643 + qd[5] * t654)
-        + k.izz6 * (t206 * t654 + t205 * t646);
-    let t657 = k.d0 * t655 - k.izz6 * t655;
-    let t658 = k.d0 * (t205 * t653 + t204 * t654)
-        + k.izz6 * (c5 * t628 - s5 * t642 + qd[4] * t645);
-    let t659 = k.hz6 * (t643 - t650);
-    let t660 = k.hz6 * (t649 + t649 - (t648 + t648));
-    let t661 = k.hz6 * (t647 - t652);
-    let t662 = c6 * t656 - s6 * t657
-        + (k.d2 * t647 - k.hz6 * (c4 * t641 - s4 * t640) - k.d1 * t652);
-    let t663 = t658 + (k.d2 * t651 - k.d1 * t651);
-    let t664 = s6 * t656 + c6 * t657
+    let t3 = k.d0 * (s6 * s6);
+    let t4 = k.d0 * (c6 * s6);
+    let t5 = k.izz6 * s5;
+    let t6 = k.izz6 * c5;
+    let t7 = c4 * t5;
+    let t8 = s4 * t5;
+    let t9 = s2 * (c3 * t7 + s3 * t6) + c2 * (s3 * t7 - c3 * t6);
+    let t10 = k.d2 + (k.d0 - t3);
+    let t11 = k.d1 + t3;
+    let t12 = t10 - k.izz6;
+    let t13 = s5 * s5 * t12;
+    let t14 = c5 * s5 * t12;
+    let t15 = c5 * t4;
+    let t16 = s5 * t4;
+    let t17 = k.hz6 * s5;
+    let t18 = k.hz6 * c5;
+    let t19 = c4 * t18;
+    let t20 = s4 * t18;
+    let t21 = c4 * t15 - s4 * t11 + -0.4331 * t20;
+    let t22 = t16 - -0.0203 * t20;
+    let t23 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t19);
+    let t24 = c3 * t19 - s3 * t17;
+    let t25 = s3 * t19 + c3 * t17;
+    let t26 = t23 + 0.4318 * t25;
+    let t27 = s2 * (c3 * t21 - s3 * t22 - -0.0934 * t25)
+        + c2 * (s3 * t21 + c3 * t22 + (-0.0934 * t24 - 0.4318 * t20))
+        + 0.2435 * (c2 * t24 - s2 * t25);
+    let t28 = k.d4 + (t10 - t13);
+    let t29 = k.d3 + (k.izz6 + t13);
+    let t30 = s4 * s4;
+    let t31 = c4 * s4;
+    let t32 = t28 - t11;
+    let t33 = t30 * t32 + t15 * (t31 + t31);
+    let t34 = c4 * t14;
+    let t35 = s4 * t16;
+    let t36 = s4 * t14 + c4 * t16;
+    let t37 = c4 * t17;
+    let t38 = s4 * t17;
+    let t39 = -0.4331 * t37;
+    let t40 = -0.4331 * t38;
+    let t41 = t35 - t34 + t39;
+    let t42 = t29 + -0.0203 * t37;
+    let t43 = t40 - t36;
+    let t44 = c3 * t38;
+    let t45 = s3 * t38;
+    let t46 = t37 * -0.0406;
+    let t47 = t18 * -0.8662;
+    let t48 = t29 + t46;
+    let t49 = t31 * t32 + t15 * (1.0 - (t30 + t30)) - -0.0203 * t38;
+    let t50 = k.d9 + (t28 - t33 - t47);
+    let t51 = k.d7 + (t11 + t33 + (t46 - t47));
+    let t52 = t34 - t35 - (t39 - -0.0203 * t18) - k.d6;
+    let t53 = k.iyz3 + (t36 - t40);
+    let t54 = k.d5 + t37;
+    let t55 = k.d8 - t18;
+    let t56 = s3 * s3;
+    let t57 = c3 * s3;
+    let t58 = t50 - t48;
+    let t59 = t56 * t58 + t52 * (t57 + t57);
+    let t60 = c3 * t49 - s3 * t53;
+    let t61 = c3 * t54 - s3 * t55;
+    let t62 = s3 * t54 + c3 * t55;
+    let t63 = -0.0934 * t61;
+    let t64 = s3 * t49 + c3 * t53 - -0.0934 * t62;
+    let t65 = t61 * 0.8636;
+    let t66 = t38 * -0.1868;
+    let t67 = t48 + t59 + (t65 + t66);
+    let t68 = k.d12 + t61;
+    let t69 = k.hy2 + t62;
+    let t70 = c2 * s2;
+    let t71 = 0.2435 * (qd[0] * qd[0]);
+    let t72 = qd[0] * s2;
+    let t73 = qd[0] * c2;
+    let t74 = qd[1] * t73;
+    let t75 = qd[1] * t72;
+    let t76 = t72 * t72;
+    let t77 = t73 * t73;
+    let t78 = qd[1] * qd[1];
+    let t79 = t72 * t73;
+    let t80 = t77 + t78;
+    let t81 = t75 + t75;
+    let t82 = 0.4318 * t80;
+    let t83 = 0.4318 * t79;
+    let t84 = -0.0934 * (t76 + t77);
+    let t85 = t71 + (0.4318 * t81 + t84);
+    let t86 = s3 * t72;
+    let t87 = c3 * t73;
+    let t88 = c3 * t72 + s3 * t73;
+    let t89 = t86 - t87;
+    let t90 = qd[2] * t89;
+    let t91 = qd[2] * t88;
+    let t92 = s3 * t75 - c3 * t74 + t90;
+    let t93 = s3 * t74 + c3 * t75 + t91;
+    let t94 = qd[1] + qd[2];
+    let t95 = s3 * t83 - c3 * t82;
+    let t96 = s3 * t82 + c3 * t83;
+    let t97 = t88 * t88;
+    let t98 = t89 * t89;
+    let t99 = t94 * t94;
+    let t100 = t88 * t89;
+    let t101 = t88 * t94;
+    let t102 = t89 * t94;
+    let t103 = t98 + t99;
+    let t104 = t97 + t99;
+    let t105 = t93 + t101;
+    let t106 = t92 + t102;
+    let t107 = -0.0203 * t103;
+    let t108 = -0.4331 * t104;
+    let t109 = t95 - (t107 + -0.4331 * t100);
+    let t110 = -0.4331 * t106 - -0.0203 * t105 - t85;
+    let t111 = t87 - t86;
+    let t112 = c4 * t88;
+    let t113 = s4 * t94;
+    let t114 = t113 - t112;
+    let t115 = s4 * t88 + c4 * t94;
+    let t116 = qd[3] * t115;
+    let t117 = qd[3] * t114;
+    let t118 = c4 * t92 + t116;
+    let t119 = s4 * t92 + t117;
+    let t120 = qd[3] + t111;
+    let t121 = t114 * t120;
+    let t122 = t115 * t120;
+    let t123 = c5 * t114 - s5 * t120;
+    let t124 = s5 * t114 + c5 * t120;
+    let t125 = qd[4] * t124;
+    let t126 = qd[4] * t123;
+    let t127 = c5 * t118 + s5 * t93 - t125;
+    let t128 = qd[4] + t115;
+    let t129 = t123 * t123;
+    let t130 = t123 * t124;
+    let t131 = t123 * t128;
+    let t132 = t124 * t128;
+    let t133 = c6 * t123 + s6 * t128;
+    let t134 = c6 * t128 - s6 * t123;
+    let t135 = qd[5] * t134;
+    let t136 = qd[5] + t124;
+    let t137 = t133 * t136;
+    let t138 = t134 * t136;
+    let t139 = k.izz6 * t138;
+    let t140 = k.d0 * (c6 * t127 - s6 * t119 + t135) + t139;
+    let t141 = k.izz6 * t137;
+    let t142 = k.d0 * t137 - t141;
+    let t143 = k.d0 * (t133 * t134);
+    let t144 = k.izz6 * (t126 - (c5 * t93 - s5 * t118));
+    let t145 = s6 * t142;
+    let t146 = c6 * t142;
+    let t147 = k.hz6 * (t119 - t130);
+    let t148 = k.hz6 * (t129 + t128 * t128);
+    let t149 = k.hz6 * (t127 - t132);
+    let t150 = t129 - t124 * t124;
+    let t151 = k.d1 * t132;
+    let t152 = k.d1 * t131;
+    let t153 = k.d2 * t131 - t152;
+    let t154 = k.d2 * t130;
+    let t155 = c6 * t140 - t145 + (k.d2 * t127 - k.hz6 * (c4 * t110 - s4 * t109) - t151);
+    let t156 = t143 - t144 + t153;
+    let t157 = s6 * t140 + t146
+        + (k.hz6 * (c5 * (c4 * t109 + s4 * t110) + s5 * (t96 - (-0.0203 * t100 + t108)))
+            + t154 - k.d1 * t119);
+    let t158 = s5 * t148;
+    let t159 = c5 * t148;
+    let t160 = c5 * t147 + t158;
+    let t161 = t159 - s5 * t147;
+    let t162 = k.d3 * t122;
+    let t163 = k.d4 * t121 - k.d3 * t121;
+    let t164 = k.d4 * (t114 * t115);
+    let t165 = c5 * t155 - s5 * t156 + (k.d4 * t118 + t162);
+    let t166 = t157 + t163;
+    let t167 = s5 * t155 + c5 * t156 + (t164 + k.d3 * t93);
+    let t168 = s4 * t149 - c4 * t160;
+    let t169 = s4 * t160 + c4 * t149;
+    let t170 = k.d5 * t103;
+    let t171 = k.d8 * t104;
+    let t172 = k.d7 * t102;
+    let t173 = k.iyz3 * (t98 - t99);
+    let t174 = k.d9 * t101;
+    let t175 = k.d7 * t101;
+    let t176 = t168 - (t170 + k.d8 * t100);
+    let t177 = t161 - (k.d5 * t100 + t171);
+    let t178 = c4 * t165 - s4 * t166 - -0.4331 * t169
+        + (k.d9 * t92 - k.d8 * t85 + t172 - k.d6 * t105 + t173);
+    let t179 = t167 + -0.0203 * t169
+        + (k.d5 * t85 - t174 + t175 - k.d6 * t106 + k.iyz3 * t100);
+    let t180 = s4 * t165 + c4 * t166 + (-0.0203 * t161 - -0.4331 * t168)
+        + (k.d5 * t96 - k.d8 * t95 + k.d9 * t100 - k.d6 * (t97 - t98)
+            + k.iyz3 * (t93 - t101));
+    let t181 = c3 * t176 - s3 * t177;
+    let t182 = s3 * t176 + c3 * t177;
+    let t183 = k.d12 * t80;
+    let t184 = k.hy2 * (t76 + t78);
+    let t185 = t76 - t77;
+    let t186 = k.hy2 * t71;
+    let t187 = k.d13 * t74;
+    let t188 = k.d10 * t74;
+    let t189 = k.iyz2 * (t77 - t78);
+    let t190 = k.d10 * t75;
+    let t191 = k.d12 * t71 - k.d13 * t75 + t190;
+    let t192 = k.d11 * (t78 - t76);
+    let t193 = s2 * s3;
+    let t194 = c2 * c3;
+    let t195 = s2 * c3 + c2 * s3;
+    let t196 = t193 - t194;
+    let t197 = t194 - t193;
+    let t198 = c4 * t195;
+    let t199 = s4 * t195;
+    let t200 = s4 * c5;
+    let t201 = s4 * s5;
+    let t202 = c6 * t200 + c4 * s6;
+    let t203 = c4 * c6 - s6 * t200;
+    let t204 = s5 * c6;
+    let t205 = s5 * s6;
+    let t206 = c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17 + (tau[4] - t157);
+    let t207 = tau[5] - (t144 - t143);
+    let t208 = t6 * k.d16;
+    let t209 = t8 * k.d16;
+    let t210 = t9 * k.d16;
+    let t211 = 1.0 / (k.ia5 + t11);
+    let t212 = t16 * t211;
+    let t213 = t23 * t211;
+    let t214 = t26 * t211;
+    let t215 = t27 * t211;
+    let t216 = 1.0 / (k.ia4 + t29 - t6 * t208 - t16 * t212);
+    let t217 = t8 * t208;
+    let t218 = t43 - t217 + t23 * t212;
+    let t219 = t216 * t218;
+    let t220 = t43 - 0.4318 * t45 - t217 + t26 * t212;
+    let t221 = t216 * t220;
+    let t222 = t9 * t208
+        - (s2 * (c3 * t41 + s3 * t42 + -0.0934 * t45)
+            + c2 * (s3 * t41 - c3 * t42 - (-0.0934 * t44 + 0.4318 * t37))
+            + 0.2435 * (s2 * t45 - c2 * t44)) - t27 * t212;
+    let t223 = t216 * t222;
+    let t224 = t8 * t209;
+    let t225 = 1.0 / (k.ia3 + t51 - t224 - t23 * t213 - t218 * t219);
+    let t226 = t51 + 0.4318 * t61 - t224 - t26 * t213 - t219 * t220;
+    let t227 = t225 * t226;
+    let t228 = t9 * t209;
+    let t229 = 0.2435 * (c2 * t62 + s2 * t61) - (s2 * (t60 - t63) + c2 * t64) + t228
+        + t27 * t213 - t219 * t222;
+    let t230 = t225 * t229;
+    let t231 = 1.0
+        / (k.ia2 + (k.d10 + (t51 + t65)) - t224 - t26 * t214 - t220 * t221
+            - t226 * t227);
+    let t232 = 0.2435 * (s2 * t68 + c2 * t69)
+        - (s2 * (k.d11 + (t60 - (t63 + 0.4318 * t38))) + c2 * (k.iyz2 + t64)) + t228
+        + t27 * t214 - t221 * t222 - t227 * t229;
+    let t233 = t231 * t232;
+    let t234 = 1.0
+        / (k.ia1
+            + (k.d14
+                + (t67
+                    + (s2 * s2 * (k.d13 + (t50 - t59 + t66) - t67)
+                        + (k.ixy2
+                            + (t57 * t58 + t52 * (1.0 - (t56 + t56)) - 0.4318 * t62))
+                            * (t70 + t70)) + t38 * 0.487)) - t9 * t210 - t27 * t215
+            - t222 * t223 - t229 * t230 - t232 * t233);
+    let t235 = t167 + tau[3] - t2 * t38 - t207 * t208 + t206 * t212;
+    let t236 = t207 * t209;
+    let t237 = tau[2] - t180 - (t0 * t62 - t1 * t61) - t236 - t206 * t213 - t219 * t235;
+    let t238 = 9.81 * (c2 * t68 - s2 * t69)
+        + (tau[1] - (t180 + 0.4318 * t182 + (k.ixy2 * t185 - k.d13 * t79))) - t236
+        - t206 * t214 - t221 * t235 - t227 * t237;
+    let t239 = t234
+        * (s2
+            * (c3 * t178 - s3 * t179 - -0.0934 * t182
+                + (k.ixy2 * t81 - (t186 + t187 + t188) + k.d11 * t79 + t189))
+            + c2
+                * (s3 * t178 + c3 * t179
+                    + (-0.0934 * t181 - 0.4318 * (k.d8 * t106 - k.d5 * t105 - t169))
+                    + (t191 - k.ixy2 * (t74 + t74) + t192 - k.iyz2 * t79))
+            + 0.2435
+                * (c2 * (t181 + (k.hy2 * t79 - t183))
+                    - s2 * (t182 + (k.d12 * t79 - t184))) + tau[0] + t207 * t210
+            + t206 * t215 - t223 * t235 - t230 * t237 - t233 * t238);
+    let t240 = t231 * t238 - t233 * t239;
+    let t241 = t225 * t237 - t227 * t240 - t230 * t239;
+    let t242 = t216 * t235 - t219 * t241 - t221 * t240 - t223 * t239;
+    let t243 = t233 * t234;
+    let t244 = -t243;
+    let t245 = t231 + t233 * t243;
+    let t246 = t227 * t243 - t230 * t234;
+    let t247 = t230 * t243 - t227 * t245;
+    let t248 = t225 - t227 * t247 - t230 * t246;
+    let t249 = t221 * t243 - t219 * t246 - t223 * t234;
+    let t250 = t223 * t243 - (t219 * t247 + t221 * t245);
+    let t251 = t219 * t248 + t221 * t247 + t223 * t246;
+    let t252 = -t251;
+    let t253 = t216 + t219 * t251 - t221 * t250 - t223 * t249;
+    let t254 = t212 * t249 - t213 * t246 + t214 * t243 + t215 * t234;
+    let t255 = t212 * t250 - t213 * t247 - t214 * t245 - t215 * t243;
+    let t256 = t215 * t246 - (t212 * t251 + t213 * t248 + t214 * t247);
+    let t257 = t212 * t253 + t213 * t251 - t214 * t250 + t215 * t249;
+    let t258 = t211 + t212 * t257 - t213 * t256 - t214 * t255 + t215 * t254;
+    let t259 = t209 * t243 - (t208 * t249 + t209 * t246) + t210 * t234;
+    let t260 = t209 * t247;
+    let t261 = t208 * t250 + t260 + t209 * t245 + t210 * t243;
+    let t262 = -t261;
+    let t263 = t208 * t251 - t209 * t248 - t260 + t210 * t246;
+    let t264 = t209 * t251 - t208 * t253 - t209 * t250 + t210 * t249;
+    let t265 = t210 * t254 - (t208 * t257 + t209 * t256 + t209 * t255);
+    let t266 = k.d16 - t208 * t264 - t209 * t263 + t209 * t261 + t210 * t259;
+    let t267 = s2 * -9.81;
+    let t268 = t79 + t79;
+    let t269 = t77 - t76;
+    let t270 = qd[2] * t111;
+    let t271 = t88 * t111;
+    let t272 = t271 + t271;
+    let t273 = t100 + t100;
+    let t274 = t97 + t89 * t111;
+    let t275 = t94 * t111;
+    let t276 = -0.0203 * t273 + -0.4331 * t274;
+    let t277 = -0.0203 * t274 + -0.4331 * t272;
+    let t278 = c4 * t111;
+    let t279 = s4 * t111;
+    let t280 = qd[3] * t279;
+    let t281 = qd[3] * t278;
+    let t282 = t120 * t278 + t88 * t114;
+    let t283 = s5 * t88;
+    let t284 = c5 * t88;
+    let t285 = t283 - c5 * t278;
+    let t286 = s5 * t278 + t284;
+    let t287 = qd[4] * t286;
+    let t288 = qd[4] * t285;
+    let t289 = t123 * t285;
+    let t290 = t128 * t279;
+    let t291 = t124 * t285 - t123 * t286;
+    let t292 = t128 * t285 + t123 * t279;
+    let t293 = t124 * t279 - t128 * t286;
+    let t294 = c6 * t285 + s6 * t279;
+    let t295 = c6 * t279 - s6 * t285;
+    let t296 = qd[5] * t295;
+    let t297 = t136 * t294 - t133 * t286;
+    let t298 = k.izz6 * (t136 * t295 - t134 * t286);
+    let t299 = k.d0 * t297 - k.izz6 * t297;
+    let t300 = k.d0 * (t134 * t294 + t133 * t295);
+    let t301 = s6 * t299;
+    let t302 = c6 * t299;
+    let t303 = k.hz6 * (t289 + t289 + (t290 + t290));
+    let t304 = k.d1 * t293;
+    let t305 = k.d2 * t292 - k.d1 * t292;
+    let t306 = k.d2 * t291;
+    let t307 = s5 * t303;
+    let t308 = c5 * t303;
+    let t309 = k.d3 * (t120 * t279 - t88 * t115);
+    let t310 = k.d3 * t282 - k.d4 * t282;
+    let t311 = k.d4 * (t114 * t279 - t115 * t278);
+    let t312 = k.d5 * t273 + k.d8 * t274;
+    let t313 = k.d5 * t274 + k.d8 * t272;
+    let t314 = k.iyz3 * t273;
+    let t315 = k.d9 * t275;
+    let t316 = k.d7 * t275;
+    let t317 = k.iyz3 * t274;
+    let t318 = k.d9 * t274;
+    let t319 = k.d6 * (t272 - t273);
+    let t320 = t112 - t113;
+    let t321 = c5 * t115;
+    let t322 = s5 * t115;
+    let t323 = t123 * t321;
+    let t324 = t128 * t320;
+    let t325 = t124 * t321 + t123 * t322;
+    let t326 = t128 * t321 + t123 * t320;
+    let t327 = t128 * t322 + t124 * t320;
+    let t328 = s6 * t320;
+    let t329 = c6 * t321 + t328;
+    let t330 = c6 * t320 - s6 * t321;
+    let t331 = t136 * t329 + t133 * t322;
+    let t332 = k.d0 * t331 - k.izz6 * t331;
+    let t333 = k.d0 * (t134 * t329 + t133 * t330);
+    let t334 = k.hz6 * (t323 + t323 + (t324 + t324));
+    let t335 = c6 * t124;
+    let t336 = s6 * t124;
+    let t337 = t123 * t133 - t136 * t335;
+    let t338 = k.d0 * t337 - k.izz6 * t337;
+    let t339 = k.d0 * (t133 * t336 - t134 * t335);
+    let t340 = k.hz6 * (t130 + t130);
+    let t341 = k.d0 * t138 - t139;
+    let t342 = k.d0 * (t134 * t134 - t133 * t133);
+    let t343 = 0.2435 * (qd[0] + qd[0]);
+    let t344 = qd[1] * c2;
+    let t345 = qd[1] * s2;
+    let t346 = s2 * t72;
+    let t347 = t346 + t346;
+    let t348 = c2 * t73;
+    let t349 = t348 + t348;
+    let t350 = s2 * t73 + c2 * t72;
+    let t351 = t345 + t345;
+    let t352 = 0.4318 * t349;
+    let t353 = 0.4318 * t350;
+    let t354 = t343 + (0.4318 * t351 + -0.0934 * (t347 + t349));
+    let t355 = s3 * t345 - c3 * t344 + qd[2] * t196;
+    let t356 = s3 * t344 + c3 * t345 + qd[2] * t195;
+    let t357 = s3 * t353 - c3 * t352;
+    let t358 = s3 * t352 + c3 * t353;
+    let t359 = t88 * t195;
+    let t360 = t359 + t359;
+    let t361 = t89 * t196;
+    let t362 = t361 + t361;
+    let t363 = t89 * t195 + t88 * t196;
+    let t364 = t94 * t195;
+    let t365 = t94 * t196;
+    let t366 = t356 + t364;
+    let t367 = t355 + t365;
+    let t368 = t357 - (-0.0203 * t362 + -0.4331 * t363);
+    let t369 = -0.4331 * t367 - -0.0203 * t366 - t354;
+    let t370 = c4 * t355 + qd[3] * t199;
+    let t371 = t114 * t197 - t120 * t198;
+    let t372 = c5 * t198 + s5 * t197;
+    let t373 = c5 * t197 - s5 * t198;
+    let t374 = c5 * t370 + s5 * t356 - qd[4] * t373;
+    let t375 = t123 * t372;
+    let t376 = t128 * t199;
+    let t377 = t123 * t373 - t124 * t372;
+    let t378 = t123 * t199 - t128 * t372;
+    let t379 = t128 * t373 + t124 * t199;
+    let t380 = s6 * t199 - c6 * t372;
+    let t381 = c6 * t199 + s6 * t372;
+    let t382 = t136 * t380 + t133 * t373;
+    let t383 = k.d0 * t382 - k.izz6 * t382;
+    let t384 = k.d0 * (t134 * t380 + t133 * t381)
+        + k.izz6 * (c5 * t356 - s5 * t370 + qd[4] * t372);
+    let t385 = k.hz6 * (t376 + t376 - (t375 + t375));
+    let t386 = k.hz6 * (t374 - t379);
+    let t387 = t384 + (k.d2 * t378 - k.d1 * t378);
+    let t388 = qd[1] + qd[1];
+    let t389 = t72 + t72;
+    let t390 = 0.4318 * t388;
+    let t391 = 0.4318 * t389;
+    let t392 = c3 * t390;
+    let t393 = s3 * t390;
+    let t394 = t94 + t94;
+    let t395 = t88 + t88;
+    let t396 = t89 + t89;
+    let t397 = -0.0203 * t394;
+    let t398 = -0.4331 * t394;
+    let t399 = -0.4331 * t396 - -0.0203 * t395;
+    let t400 = t392 + t397;
+    let t401 = t399 - t391;
+    let t402 = c4 * t89 + qd[3] * c4;
+    let t403 = s4 * t89 + qd[3] * s4;
+    let t404 = s4 * t120;
+    let t405 = t283 + c5 * t402 - qd[4] * t201;
+    let t406 = t123 * t200;
+    let t407 = c4 * t128;
+    let t408 = t124 * t200 + t123 * t201;
+    let t409 = t128 * t200 + c4 * t123;
+    let t410 = t128 * t201 + c4 * t124;
+    let t411 = t136 * t202 + t133 * t201;
+    let t412 = k.d0 * (c6 * t405 - s6 * t403 + qd[5] * t203)
+        + k.izz6 * (t136 * t203 + t134 * t201);
+    let t413 = k.d0 * t411 - k.izz6 * t411;
+    let t414 = k.d0 * (t134 * t202 + t133 * t203);
+    let t415 = k.izz6 * (qd[4] * t200 - (t284 - s5 * t402));
+    let t416 = t415 - t414;
+    let t417 = c6 * t412 - s6 * t413;
+    let t418 = s6 * t412 + c6 * t413;
+    let t419 = k.hz6 * (t406 + t406 + (t407 + t407));
+    let t420 = k.hz6 * (t405 - t410);
+    let t421 = k.d2 * t405;
+    let t422 = k.d1 * t410;
+    let t423 = k.d2 * t408;
+    let t424 = k.d1 * t403;
+    let t425 = t417 + (t421 - k.hz6 * (s4 * t400 + c4 * t401) - t422);
+    let t426 = t414 - t415 + (k.d2 * t409 - k.d1 * t409);
+    let t427 = t418
+        + (k.hz6 * (c5 * (s4 * t401 - c4 * t400) + s5 * (t393 - t398)) + t423 - t424);
+    let t428 = s5 * t426;
+    let t429 = c5 * t426;
+    let t430 = k.d4 * t402 + k.d3 * (c4 * t120);
+    let t431 = k.d4 * t404 - k.d3 * t404;
+    let t432 = k.d4 * (s4 * t115 + c4 * t114) + k.d3 * t88;
+    let t433 = c5 * t425 - t428 + t430;
+    let t434 = t427 + t431;
+    let t435 = s5 * t425 + t429 + t432;
+    let t436 = k.d9 * t89;
+    let t437 = k.d7 * t89;
+    let t438 = k.d6 * t395;
+    let t439 = k.iyz3 * t394;
+    let t440 = k.d9 * t88;
+    let t441 = k.d7 * t88;
+    let t442 = k.d6 * t396;
+    let t443 = t417 + (t421 - k.hz6 * (s4 * t397 + c4 * t399) - t422);
+    let t444 = t418 + (t423 + k.hz6 * (c5 * (s4 * t399 - c4 * t397) - s5 * t398) - t424);
+    let t445 = t430 + (c5 * t443 - t428);
+    let t446 = t431 + t444;
+    let t447 = t432 + (t429 + s5 * t443);
+    let t448 = t321 - qd[4] * c5;
+    let t449 = s5 * t123;
+    let t450 = c5 * t123 - s5 * t124;
+    let t451 = s5 * t128;
+    let t452 = c5 * t128;
+    let t453 = c5 * t133 - t136 * t204;
+    let t454 = k.d0 * t453 - k.izz6 * t453;
+    let t455 = k.d0 * (t133 * t205 - t134 * t204);
+    let t456 = k.izz6 * (t322 - qd[4] * s5);
+    let t457 = t456 - t455;
+    let t458 = k.hz6 * (t449 + t449);
+    let t459 = k.hz6 * (t448 - t452);
+    let t460 = t455 - t456 + (k.d1 * t451 - k.d2 * t451);
+    let t461 = s6 * t136;
+    let t462 = k.d0 * (qd[5] * c6 - t335) + k.izz6 * (c6 * t136);
+    let t463 = k.d0 * t461 - k.izz6 * t461;
+    let t464 = k.d0 * (s6 * t134 + c6 * t133);
+    let t465 = k.izz6 * t123;
+    let t466 = t465 - t464;
+    let t467 = s6 * t462 + c6 * t463;
+    let t468 = k.hz6 * (t128 + t128);
+    let t469 = k.hz6 * (t124 + t124);
+    let t470 = c6 * t462 - s6 * t463 - (k.d2 * t124 + k.d1 * t124);
+    let t471 = t464 - t465 + (k.d2 * t123 - k.d1 * t123);
+    let t472 = s5 * t468;
+    let t473 = c5 * t468;
+    let t474 = c5 * t470 - s5 * t471;
+    let t475 = s5 * t470 + c5 * t471;
+    let t476 = c4 * t472 + s4 * t469;
+    let t477 = s4 * t474 + c4 * t467 + (-0.0203 * t473 + -0.4331 * t476);
+    let t478 = c4 * t469 - s4 * t472;
+    let t479 = c3 * t476 + s3 * t473;
+    let t480 = c3 * t473 - s3 * t476;
+    let t481 = t477 + 0.4318 * t480;
+    let t482 = k.d0 * t134 + k.izz6 * t134;
+    let t483 = k.d0 * t133 - k.izz6 * t133;
+    let t484 = c6 * t482 - s6 * t483;
+    let t485 = s6 * t482 + c6 * t483;
+    let t486 = c5 * t484;
+    let t487 = s5 * t484;
+    let t488 = c4 * t486 - s4 * t485;
+    let t489 = s4 * t486 + c4 * t485;
+    let t490 = s2 * (c3 * t488 - s3 * t487) + c2 * (s3 * t488 + c3 * t487);
+    let t491 = k.hz6 * t150;
+    let t492 = qd[3] * t198 - s4 * t355;
+    let t493 = k.izz6 * (t136 * t381 + t134 * t373)
+        + k.d0 * (qd[5] * t381 + (c6 * t374 + s6 * t492));
+    let t494 = k.hz6 * (t377 + t492);
+    let t495 = k.d2 * t374 - k.hz6 * (c4 * t369 - s4 * t368) - k.d1 * t379
+        + (c6 * t493 - s6 * t383);
+    let t496 = c6 * t383 + s6 * t493
         + (k.hz6
-            * (c5 * (c4 * t640 + s4 * t641)
-                + s5 * (t630 - (-0.0203 * t635 + -0.4331 * t632))) + k.d2 * t650
-            - k.d1 * t643);
-    let t665 = c5 * t659 + s5 * t660;
-    let t666 = c5 * t660 - s5 * t659;
-    let t667 = c5 * t662 - s5 * t663
-        + (k.d4 * t642 + k.d3 * (t187 * t284 + t183 * t282));
-    let t668 = t664 + (k.d4 * t644 - k.d3 * t644);
-    let t669 = s5 * t662 + c5 * t663
-        + (k.d4 * (t182 * t284 - t183 * t283) + k.d3 * t628);
-    let t670 = s4 * t661 - c4 * t665;
-    let t671 = s4 * t665 + c4 * t661;
-    let t672 = t670 - (k.d5 * t634 + k.d8 * t635);
-    let t673 = t666 - (k.d5 * t635 + k.d8 * t632);
-    let t674 = c4 * t667 - s4 * t668 - -0.4331 * t671
-        + (k.d9 * t627 - k.d8 * t626 + k.d7 * t637 - k.d6 * t638 + k.iyz3 * t634);
-    let t675 = t669 + -0.0203 * t671
-        + (k.d5 * t626 - k.d9 * t636 + k.d7 * t636 - k.d6 * t639 + k.iyz3 * t635);
-    let t676 = s4 * t667 + c4 * t668 + (-0.0203 * t666 - -0.4331 * t670)
-        + (k.d5 * t630 - k.d8 * t629 + k.d9 * t635 - k.d6 * (t632 - t634)
-            + k.iyz3 * (t628 - t636));
-    let t677 = c3 * t672 - s3 * t673;
-    let t678 = s3 * t672 + c3 * t673;
-    let t679 = qd[1] + qd[1];
-    let t680 = t139 + t139;
-    let t681 = 0.4318 * t679;
-    let t682 = 0.4318 * t680;
-    let t683 = c3 * t681;
-    let t684 = s3 * t681;
-    let t685 = t161 + t161;
-    let t686 = t155 + t155;
-    let t687 = t156 + t156;
-    let t688 = -0.0203 * t685;
-    let t689 = -0.4331 * t685;
-    let t690 = -0.4331 * t687 - -0.0203 * t686;
-    let t691 = t683 + t688;
-    let t692 = t690 - t682;
-    let t693 = c4 * t156 + qd[3] * c4;
-    let t694 = s4 * t156 + qd[3] * s4;
-    let t695 = s4 * t187;
-    let t696 = t388 + c5 * t693 - qd[4] * t286;
-    let t697 = t192 * t285;
-    let t698 = c4 * t198;
-    let t699 = t193 * t285 + t192 * t286;
-    let t700 = t198 * t285 + c4 * t192;
-    let t701 = t198 * t286 + c4 * t193;
-    let t702 = t206 * t287 + t204 * t286;
-    let t703 = k.d0 * (c6 * t696 - s6 * t694 + qd[5] * t288)
-        + k.izz6 * (t206 * t288 + t205 * t286);
-    let t704 = k.d0 * t702 - k.izz6 * t702;
-    let t705 = c6 * t703 - s6 * t704;
-    let t706 = s6 * t703 + c6 * t704;
-    let t707 = k.d0 * (t205 * t287 + t204 * t288)
-        - k.izz6 * (qd[4] * t285 - (t389 - s5 * t693));
-    let t708 = k.hz6 * (t694 - t699);
-    let t709 = k.hz6 * (t697 + t697 + (t698 + t698));
-    let t710 = k.hz6 * (t696 - t701);
-    let t711 = k.d2 * t696;
-    let t712 = k.d1 * t701;
-    let t713 = k.d2 * t699;
-    let t714 = k.d1 * t694;
-    let t715 = t705 + (t711 - k.hz6 * (s4 * t691 + c4 * t692) - t712);
-    let t716 = t707 + (k.d2 * t700 - k.d1 * t700);
-    let t717 = t706
-        + (k.hz6 * (c5 * (s4 * t692 - c4 * t691) + s5 * (t684 - t689)) + t713 - t714);
-    let t718 = c5 * t708 + s5 * t709;
-    let t719 = c5 * t709 - s5 * t708;
-    let t720 = s5 * t716;
-    let t721 = c5 * t716;
-    let t722 = k.d4 * t693 + k.d3 * (c4 * t187);
-    let t723 = k.d4 * t695 - k.d3 * t695;
-    let t724 = k.d4 * (s4 * t183 + c4 * t182) + k.d3 * t155;
-    let t725 = c5 * t715 - t720 + t722;
-    let t726 = t717 + t723;
-    let t727 = s5 * t715 + t721 + t724;
-    let t728 = s4 * t710 - c4 * t718;
-    let t729 = s4 * t718 + c4 * t710;
-    let t730 = -0.4331 * t729;
-    let t731 = -0.0203 * t729;
-    let t732 = -0.0203 * t719 - -0.4331 * t728;
-    let t733 = k.d9 * t156;
-    let t734 = k.d7 * t156;
-    let t735 = k.d6 * t686;
-    let t736 = k.iyz3 * t685;
-    let t737 = k.d9 * t155;
-    let t738 = k.d7 * t155;
-    let t739 = k.d6 * t687;
-    let t740 = t728 - k.d5 * t685;
-    let t741 = t719 - k.d8 * t685;
-    let t742 = c4 * t725 - s4 * t726 - t730 + (t733 - k.d8 * t682 + t734 - t735 - t736);
-    let t743 = t727 + t731 + (k.d5 * t682 - t737 + t738 - t739);
-    let t744 = s4 * t725 + c4 * t726 + t732 + (k.d5 * t684 + k.d8 * t683);
-    let t745 = c3 * t740 - s3 * t741;
-    let t746 = s3 * t740 + c3 * t741;
-    let t747 = -0.0934 * t746;
-    let t748 = -0.0934 * t745 - 0.4318 * (k.d8 * t687 - k.d5 * t686 - t729);
-    let t749 = 0.4318 * t746;
-    let t750 = t705 + (t711 - k.hz6 * (s4 * t688 + c4 * t690) - t712);
-    let t751 = t706 + (t713 + k.hz6 * (c5 * (s4 * t690 - c4 * t688) - s5 * t689) - t714);
-    let t752 = t722 + (c5 * t750 - t720);
-    let t753 = t723 + t751;
-    let t754 = t724 + (t721 + s5 * t750);
-    let t755 = t732 + (s4 * t752 + c4 * t753);
-    let t756 = c4 * t752 - s4 * t753 - t730 + (t733 + t734 - t735 - t736);
-    let t757 = t731 + t754 + (t738 - t737 - t739);
-    let t758 = t499 - qd[4] * c5;
-    let t759 = s5 * t192;
-    let t760 = c5 * t192 - s5 * t193;
-    let t761 = s5 * t198;
-    let t762 = c5 * t198;
-    let t763 = c5 * t204 - t206 * t289;
-    let t764 = k.d0 * (c6 * t758 - s6 * t182 + qd[5] * t290)
-        + k.izz6 * (t206 * t290 + c5 * t205);
-    let t765 = k.d0 * t763 - k.izz6 * t763;
-    let t766 = k.d0 * (t204 * t290 - t205 * t289) - k.izz6 * (t500 - qd[4] * s5);
-    let t767 = k.hz6 * (t182 - t760);
-    let t768 = k.hz6 * (t759 + t759);
-    let t769 = k.hz6 * (t758 - t762);
-    let t770 = c6 * t764 - s6 * t765 + (k.d2 * t758 - k.d1 * t762);
-    let t771 = t766 + (k.d1 * t761 - k.d2 * t761);
-    let t772 = s6 * t764 + c6 * t765 + (k.d2 * t760 - k.d1 * t182);
-    let t773 = c5 * t767 - s5 * t768;
-    let t774 = s5 * t767 + c5 * t768;
-    let t775 = s5 * t770 + c5 * t771;
-    let t776 = c5 * t770 - s5 * t771 + (k.d4 * t183 + k.d3 * t183);
-    let t777 = t772 + (k.d4 * t182 - k.d3 * t182);
-    let t778 = s4 * t769 - c4 * t773;
-    let t779 = s4 * t773 + c4 * t769;
-    let t780 = s4 * t776 + c4 * t777;
-    let t781 = -0.0203 * t774 + -0.4331 * t778;
-    let t782 = c4 * t776 - s4 * t777 - -0.4331 * t779;
-    let t783 = t775 + -0.0203 * t779;
-    let t784 = c3 * t778 + s3 * t774;
-    let t785 = s3 * t778 - c3 * t774;
-    let t786 = s6 * t206;
-    let t787 = k.d0 * (qd[5] * c6 - t559) + k.izz6 * (c6 * t206);
-    let t788 = k.d0 * t786 - k.izz6 * t786;
-    let t789 = s6 * t787 + c6 * t788;
-    let t790 = k.d0 * (s6 * t205 + c6 * t204) - k.izz6 * t192;
-    let t791 = k.hz6 * (t198 + t198);
-    let t792 = k.hz6 * (t193 + t193);
-    let t793 = c6 * t787 - s6 * t788 - (k.d2 * t193 + k.d1 * t193);
-    let t794 = t790 + (k.d2 * t192 - k.d1 * t192);
-    let t795 = s5 * t791;
-    let t796 = c5 * t791;
-    let t797 = c5 * t793 - s5 * t794;
-    let t798 = s5 * t793 + c5 * t794;
-    let t799 = s4 * t795;
-    let t800 = c4 * t792;
-    let t801 = c4 * t795 + s4 * t792;
-    let t802 = t799 - t800;
-    let t803 = c4 * t797 - s4 * t789 - -0.4331 * t802;
-    let t804 = t798 + -0.0203 * t802;
-    let t805 = s4 * t797 + c4 * t789 + (-0.0203 * t796 + -0.4331 * t801);
-    let t806 = c3 * t801 + s3 * t796;
-    let t807 = c3 * t796 - s3 * t801;
-    let t808 = k.d0 * t205 + k.izz6 * t205;
-    let t809 = k.d0 * t204 - k.izz6 * t204;
-    let t810 = c6 * t808 - s6 * t809;
-    let t811 = s6 * t808 + c6 * t809;
-    let t812 = c5 * t810;
-    let t813 = s5 * t810;
-    let t814 = c4 * t812 - s4 * t811;
-    let t815 = s4 * t812 + c4 * t811;
-    let t816 = t359 - t415;
-    let t817 = t18 * k.d16;
-    let t818 = t56 * t304;
-    let t819 = t18 * t301 - (t89 - s2 * t87 + t90) - t56 * t305;
-    let t820 = t309 * t819;
-    let t821 = t18 * t302;
-    let t822 = t362 - (t121 - s2 * t119) + t821 + t56 * t306 - t312 * t819;
-    let t823 = t318 * t822;
-    let t824 = 0.2435 * t136 - (c2 * t128 - s2 * t129) + t821 + t56 * t307 - t314 * t819
-        - t320 * t822;
-    let t825 = t324 * t824;
-    let t826 = t301 * t405;
-    let t827 = t425 - t360 - t826 + t305 * t816;
-    let t828 = t302 * t405;
-    let t829 = t361 + t444 + t828 + t306 * t816 + t312 * t827;
-    let t830 = t320 * t829
-        - (9.81 * t137 + (t444 + 0.4318 * t450 + (k.ixy2 * (t364 + t364) - k.d13 * t365))
-            + t828 + t307 * t816 + t314 * t827);
-    let t831 = t303 * t405;
-    let t832 = k.d16 * t405;
-    let t833 = t327
-        * (c2 * t276
-            + s2
-                * (c3 * t442 - s3 * t443 - -0.0934 * t450
-                    + (t273 + (t271 + t272) + k.d11 * t365 - k.iyz2 * t364))
-            + (c2
-                * (s3 * t442 + c3 * t443 + (-0.0934 * t449 - t451)
-                    + (t270 + (t269 - t268) - k.d11 * t364 - k.iyz2 * t365)) - s2 * t277)
-            + 0.2435
-                * (c2 * (t449 + (k.d12 * t364 + k.hy2 * t365)) - s2 * t274
-                    - (c2 * t275 + s2 * (t450 + (k.d12 * t365 - k.hy2 * t364))))
-            + (t831 + t300 * t817) + (t308 * t816 + t299 * t818)
-            - (t328 * t820 + t316 * t827) - (t330 * t823 - t323 * t829)
-            - (t331 * t825 + t326 * t830))
-        - t332
-            * (t327
-                * (t327
-                    * (t134 * t135 + t127 * (t363 + t363) - (t18 * t303 + t19 * t817)
-                        - (t56 * t308 + t57 * t818) - (t316 * t819 + t315 * t820)
-                        - (t323 * t822 + t322 * t823) - (t326 * t824 + t325 * t825))));
-    let t834 = t324 * t830 - (t333 * t825 + t326 * t833);
-    let t835 = t318 * t829 + t320 * t834 + (t333 * t823 + t323 * t833);
-    let t836 = t309 * t827 + t312 * t835 - t314 * t834 - (t333 * t820 + t316 * t833);
-    let t837 = t359 - t463;
-    let t838 = k.d16 * t452;
-    let t839 = t304 * t453;
-    let t840 = t304 * t454;
-    let t841 = t305 * t453 - t455;
-    let t842 = t309 * t841;
-    let t843 = t301 * t452 - (t90 + (t89 + s2 * (t83 + (t81 - t80)))) - t305 * t454;
-    let t844 = t309 * t843;
-    let t845 = t125 + t306 * t453 + t312 * t841;
-    let t846 = t318 * t845;
-    let t847 = t362 - (t121 + s2 * (t116 - t112)) + t302 * t452;
-    let t848 = t847 + t306 * t454 - t312 * t843;
-    let t849 = t318 * t848;
-    let t850 = t324
-        * (t324
-            * (t320 * t845 + t319 * t846
-                - (t458 + (t307 * t453 + t52 * t839) + (t314 * t841 + t313 * t842))));
-    let t851 = t847 + (t307 * t454 + t57 * t839) - (t315 * t842 + t314 * t843)
-        - (t320 * t848 - t322 * t846);
-    let t852 = t324 * t851 - t325 * t850;
-    let t853 = t466 - t360 - t826 + t305 * t837;
-    let t854 = t361 + t469 + t828 + t306 * t837 + t312 * t853;
-    let t855 = t330 * t846 + t320 * t854
-        - (9.81 * t120 + (t469 + 0.4318 * t471) + t828 + (t307 * t837 + t299 * t839)
-            + (t328 * t842 + t314 * t853));
-    let t856 = t327
-        * (s2 * (c3 * t467 - t266 - (t267 + s3 * t468) - -0.0934 * t471)
-            + c2 * (t264 + s3 * t467 + (c3 * t468 - t265) + (-0.0934 * t470 - t451))
-            + 0.2435 * (c2 * t470 - s2 * t471) + (t831 + t300 * t838)
-            + (t308 * t837 + t299 * t840) - (t328 * t844 + t316 * t853)
-            - (t330 * t849 - t323 * t854) - (t331 * t852 + t326 * t855))
-        - t332
-            * (t327
-                * (t327
-                    * (t459
-                        + (t134 * (t109 * t456 - t101 * (t107 + t107) - t117)
-                            - t132 * (t457 + t459)) - (t303 * t452 + t19 * t838)
-                        - (t308 * t454 + t57 * t840) - (t316 * t843 + t315 * t844)
-                        - (t323 * t848 + t322 * t849) - (t326 * t851 + t325 * t852))));
-    let t857 = t324 * t855 - t331 * t850 - (t333 * t852 + t326 * t856);
-    let t858 = t318 * t854 + (t320 * t857 - t334 * t846) + (t333 * t849 + t323 * t856);
-    let t859 = t309 * t853 + t312 * t858 - (t334 * t842 + t314 * t857)
-        - (t333 * t844 + t316 * t856);
-    let t860 = t11 * k.d16;
-    let t861 = k.d16 * t472;
-    let t862 = t40 * t304;
-    let t863 = t304 * t480;
-    let t864 = t304 * t482;
-    let t865 = t11 * t301;
-    let t866 = t485 - t865 + t40 * t305;
-    let t867 = t309 * t866;
-    let t868 = t485 - 0.4318 * t295 - t865 + t305 * t480;
-    let t869 = t309 * t868;
-    let t870 = s2 * (c3 * t98 - s3 * t96 + -0.0934 * t295)
-        + c2 * (s3 * t98 + c3 * t96 - (-0.0934 * t294 - t126))
-        + 0.2435 * (s2 * t295 - c2 * t294) + t301 * t472 + t305 * t482;
-    let t871 = t309 * t870;
-    let t872 = t11 * t302 + t12 * t860;
-    let t873 = t318
-        * (t318
-            * (t487 - t872 - (t40 * t306 + t42 * t862) - (t312 * t866 + t311 * t867)));
-    let t874 = t487 - t455 - t872 - (t306 * t480 + t52 * t862)
-        - (t313 * t867 + t312 * t868);
-    let t875 = t318 * t874 - t319 * t873;
-    let t876 = t19 * t860 - t302 * t472;
-    let t877 = t876 - (t90 + (s2 * (t83 + t492) + t493)) + (t306 * t482 + t57 * t862)
-        - (t315 * t867 - t312 * t870);
-    let t878 = t318 * t877 - t322 * t873;
-    let t879 = t324
-        * (t324
-            * (t487 - t494 - t872 - (t307 * t480 + t52 * t863)
-                - (t314 * t868 + t313 * t869) - (t320 * t874 + t319 * t875)));
-    let t880 = t876 - (t90 + (t493 + s2 * (t492 - (t84 - t83))))
-        + (t307 * t482 + t57 * t863) - (t315 * t869 - t314 * t870)
-        - (t322 * t875 + t320 * t877);
-    let t881 = t324 * t880 - t325 * t879;
-    let t882 = t523 - t2 * t70 - t301 * t512 - t305 * t531;
-    let t883 = t302 * t512 + t300 * t860;
-    let t884 = t1 * t78 - t0 * t79 + t528 + t883 + (t299 * t862 - t306 * t531)
-        + (t328 * t867 + t312 * t882);
-    let t885 = 9.81 * t88 - (t528 + 0.4318 * t530) - t883 - (t299 * t863 - t307 * t531)
-        - (t328 * t869 + t314 * t882) - (t330 * t875 - t320 * t884);
-    let t886 = t327
-        * (s2 * (c3 * t526 - s3 * t527 - -0.0934 * t530)
-            + c2 * (s3 * t526 + c3 * t527 + (-0.0934 * t529 + 0.4318 * t525))
-            + 0.2435 * (c2 * t529 - s2 * t530) + (t303 * t512 - t300 * t861)
-            + (t299 * t864 - t308 * t531) - (t316 * t882 - t328 * t871)
-            - (t330 * t878 - t323 * t884) - (t331 * t881 + t326 * t885))
-        - t332
-            * (t327
-                * (t327
-                    * (t496
-                        + (t132 * (t495 - (t484 + t491) - t496)
-                            + t134 * (t85 + (t106 * t490 + t77 * t108))) + t70 * 0.487
-                        + (t303 * t472 + t19 * t861) - (t308 * t482 + t57 * t864)
-                        + (t316 * t870 + t315 * t871) - (t323 * t877 + t322 * t878)
-                        - (t326 * t880 + t325 * t881))));
-    let t887 = t324 * t885 - t331 * t879 - (t333 * t881 + t326 * t886);
-    let t888 = t330 * t873 + t318 * t884 + (t334 * t875 + t320 * t887)
-        + (t333 * t878 + t323 * t886);
-    let t889 = t309 * t882 - (t335 * t867 - t312 * t888) - (t334 * t869 + t314 * t887)
-        - (t316 * t886 - t333 * t871);
-    let t890 = t3 * t30 - t4 * t29 - t570;
-    let t891 = t9 * k.d16;
-    let t892 = k.d16 * t533;
-    let t893 = k.d16 * t534;
-    let t894 = t27 * t304;
-    let t895 = t293 * t304;
-    let t896 = t298 * t304;
-    let t897 = t304 * t537;
-    let t898 = t309
-        * (t309 * (t535 + (t9 * t301 + t10 * t891) - (t27 * t305 + t28 * t894)));
-    let t899 = t301 * t533 - t12 * t891;
-    let t900 = t543 - t899 + (t293 * t305 + t42 * t894);
-    let t901 = t309 * t900 - t311 * t898;
-    let t902 = t543 - t479 - t899 + (t298 * t305 + t52 * t894);
-    let t903 = t309 * t902 - t313 * t898;
-    let t904 = t301 * t534 - t19 * t891
-        - (t481
-            + (s2 * (t477 + (c3 * t541 + s3 * t542))
-                + c2 * (s3 * t541 - c3 * t542 - t478))) - (t305 * t537 + t57 * t894);
-    let t905 = t309 * t904 - t315 * t898;
-    let t906 = t302 * t533 + t12 * t892;
-    let t907 = t318
-        * (t318
-            * (t548 - t906 - (t293 * t306 + t42 * t895) - (t312 * t900 + t311 * t901)));
-    let t908 = t453 + t548 - t906 - (t298 * t306 + t52 * t895)
-        - (t313 * t901 + t312 * t902);
-    let t909 = t318 * t908 - t319 * t907;
-    let t910 = t302 * t534 + t19 * t892;
-    let t911 = t55 - (t555 - s2 * (t47 + t554)) + t910 + (t306 * t537 + t57 * t895)
-        - (t315 * t901 + t312 * t904);
-    let t912 = t318 * t911 - t322 * t907;
-    let t913 = t324
-        * (t324
-            * (t548 + t556 - t906 - (t298 * t307 + t52 * t896)
-                - (t314 * t902 + t313 * t903) - (t320 * t908 + t319 * t909)));
-    let t914 = t55 - (t555 - s2 * (t554 + (t47 + t48))) + t910
-        + (t307 * t537 + t57 * t896) - (t315 * t903 + t314 * t904)
-        - (t322 * t909 + t320 * t911);
-    let t915 = t324 * t914 - t325 * t913;
-    let t916 = t574 - t2 * t32 - (t301 * t564 - t300 * t891)
-        + (t305 * t890 + t299 * t894);
-    let t917 = t302 * t564 + t300 * t892;
-    let t918 = t578 - t577 - (t0 * t44 - t1 * t43) - t917 - (t306 * t890 + t299 * t895)
-        - (t328 * t901 + t312 * t916);
-    let t919 = 9.81 * t53 - (t577 - t578 + 0.4318 * t582) - t917
-        - (t307 * t890 + t299 * t896) - (t328 * t903 + t314 * t916)
-        - (t330 * t909 + t320 * t918);
-    let t920 = t327
-        * (s2 * (c3 * t579 - s3 * t580 - -0.0934 * t582)
-            + c2 * (s3 * t579 + c3 * t580 + (-0.0934 * t581 + 0.4318 * t576))
-            + 0.2435 * (c2 * t581 - s2 * t582) + (t303 * t564 + t300 * t893)
-            + (t308 * t890 + t299 * t897) - (t328 * t905 + t316 * t916)
-            - (t330 * t912 + t323 * t918) - (t331 * t915 + t326 * t919))
-        - t332
-            * (t327
-                * (t327
-                    * (t558
-                        + (t132 * (t546 - t553 + t557 - t558)
-                            + t134 * (t106 * t552 + t108 * t549 - t49)) + t32 * 0.487
-                        - (t303 * t534 + t19 * t893) - (t308 * t537 + t57 * t897)
-                        - (t316 * t904 + t315 * t905) - (t323 * t911 + t322 * t912)
-                        - (t326 * t914 + t325 * t915))));
-    let t921 = t324 * t919 - t331 * t913 - (t333 * t915 + t326 * t920);
-    let t922 = t318 * t918 - t330 * t907 - (t334 * t909 + t320 * t921)
-        - (t333 * t912 + t323 * t920);
-    let t923 = t309 * t916 - t328 * t898 - (t335 * t901 + t312 * t922)
-        - (t334 * t903 + t314 * t921) - (t333 * t905 + t316 * t920);
-    let t924 = t304 * (t304 * t583);
-    let t925 = t304 * t589 - t28 * t924;
-    let t926 = t304 * t591;
-    let t927 = t926 - t42 * t924;
-    let t928 = t926 - t52 * t924;
-    let t929 = t304 * t592 - t57 * t924;
-    let t930 = t309 * (t309 * (t585 + (t305 * t589 + t28 * t925)));
-    let t931 = t305 * t591;
-    let t932 = t602 + (t931 + t42 * t925);
-    let t933 = t311 * t930 + t309 * t932;
-    let t934 = t602 + (t931 + t52 * t925);
-    let t935 = t313 * t930 + t309 * t934;
-    let t936 = s2 * (c3 * t600 - s3 * t585) + c2 * (s3 * t600 + c3 * t585)
-        + (t305 * t592 + t57 * t925);
-    let t937 = t315 * t930 - t309 * t936;
-    let t938 = t306 * t591;
-    let t939 = t318
-        * (t318 * (t596 - (t938 + t42 * t927) - (t312 * t932 + t311 * t933)));
-    let t940 = t596 - (t938 + t52 * t927) - (t313 * t933 + t312 * t934);
-    let t941 = t318 * t940 - t319 * t939;
-    let t942 = t306 * t592 + t57 * t927 - t606 - (t315 * t933 - t312 * t936);
-    let t943 = t318 * t942 - t322 * t939;
-    let t944 = t324
-        * (t324
-            * (t596 - (t307 * t591 + t52 * t928) - (t314 * t934 + t313 * t935)
-                - (t320 * t940 + t319 * t941)));
-    let t945 = t307 * t592 + t57 * t928 - t606 - (t315 * t935 - t314 * t936)
-        - (t322 * t941 + t320 * t942);
-    let t946 = t324 * t945 - t325 * t944;
-    let t947 = t613 - t301 * t609 + (t299 * t925 - t305 * t611);
-    let t948 = s4 * t612 - c4 * t611 - t302 * t609;
-    let t949 = t948 - (t299 * t927 - t306 * t611) - (t328 * t933 + t312 * t947);
-    let t950 = t948 - (t299 * t928 - t307 * t611) - (t328 * t935 + t314 * t947)
-        - (t330 * t941 + t320 * t949);
-    let t951 = t327
-        * (c2 * (c3 * t613 - s3 * t614) - s2 * (c3 * t614 + s3 * t613) + t303 * t609
-            + (t299 * t929 - t308 * t611) - (t328 * t937 + t316 * t947)
-            - (t330 * t943 + t323 * t949) - (t331 * t946 + t326 * t950))
-        - t332
-            * (t327
-                * (t327
-                    * (t605
-                        + (t132 * (t595 - t604 - t605)
-                            + t134 * (t106 * t603 - t108 * t600))
-                        - (t308 * t592 + t57 * t929) - (t315 * t937 - t316 * t936)
-                        - (t323 * t942 + t322 * t943) - (t326 * t945 + t325 * t946))));
-    let t952 = t324 * t950 - t331 * t944 - (t333 * t946 + t326 * t951);
-    let t953 = t318 * t949 - t330 * t939 - (t334 * t941 + t320 * t952)
-        - (t333 * t943 + t323 * t951);
-    let t954 = t328 * t930 + t309 * t947 - (t335 * t933 + t312 * t953)
-        - (t334 * t935 + t314 * t952) - (t333 * t937 + t316 * t951);
-    let t955 = t669 - t301 * t658 - t305 * t664;
-    let t956 = t302 * t658;
-    let t957 = t306 * t664 - (t676 + t956) - t312 * t955;
-    let t958 = t307 * t664
-        - (t676 + 0.4318 * t678 + (k.ixy2 * (t619 - t621) - k.d13 * t622) + t956)
-        - t314 * t955 - t320 * t957;
-    let t959 = t327
-        * (s2
-            * (c3 * t674 - s3 * t675 - -0.0934 * t678
-                + (k.ixy2 * t623 - (k.hy2 * t615 + k.d13 * t616 + k.d10 * t616)
-                    + k.d11 * t622 + k.iyz2 * t621))
-            + c2
-                * (s3 * t674 + c3 * t675
-                    + (-0.0934 * t677 - 0.4318 * (k.d8 * t639 - k.d5 * t638 - t671))
-                    + (k.d12 * t615 - k.d13 * t617 + k.d10 * t617
-                        - k.ixy2 * (t616 + t616) - k.d11 * t619 - k.iyz2 * t622))
-            + 0.2435
-                * (c2 * (t677 + (k.hy2 * t622 - k.d12 * t621))
-                    - s2 * (t678 + (k.d12 * t622 - k.hy2 * t619))) + t303 * t658
-            - t308 * t664 - t316 * t955 - t323 * t957 - t326 * t958);
-    let t960 = t324 * t958 - t326 * t959;
-    let t961 = t318 * t957 - t320 * t960 - t323 * t959;
-    let t962 = t309 * t955 - t312 * t961 - t314 * t960 - t316 * t959;
-    let t963 = t301 * t707;
-    let t964 = t727 - t963 - t305 * t717;
-    let t965 = t302 * t707;
-    let t966 = t306 * t717 - (t744 + t965) - t312 * t964;
-    let t967 = t307 * t717 - (t744 + t749 + t965) - t314 * t964 - t320 * t966;
-    let t968 = t303 * t707;
-    let t969 = k.d16 * t707;
-    let t970 = t327
-        * (s2
-            * (c3 * t742 - s3 * t743 - t747
-                + (k.ixy2 * t680 - (k.d13 * t140 + k.d10 * t140) - k.iyz2 * t679))
-            + c2
-                * (s3 * t742 + c3 * t743 + t748
-                    + (k.d10 * t139 - k.d13 * t139 - k.ixy2 * (t140 + t140)
-                        + k.d11 * t679))
-            + 0.2435 * (c2 * (t745 - k.d12 * t679) - s2 * (t746 - k.hy2 * t679)) + t968
-            - t308 * t717 - t316 * t964 - t323 * t966 - t326 * t967);
-    let t971 = t324 * t967 - t326 * t970;
-    let t972 = t318 * t966 - t320 * t971 - t323 * t970;
-    let t973 = t309 * t964 - t312 * t972 - t314 * t971 - t316 * t970;
-    let t974 = t754 - t963 - t305 * t751;
-    let t975 = t306 * t751 - (t755 + t965) - t312 * t974;
-    let t976 = t307 * t751 - (t749 + t755 + t965) - t314 * t974 - t320 * t975;
-    let t977 = t327
-        * (s2 * (c3 * t756 - s3 * t757 - t747) + c2 * (t748 + (s3 * t756 + c3 * t757))
-            + 0.2435 * (c2 * t745 - s2 * t746) + t968 - t308 * t751 - t316 * t974
-            - t323 * t975 - t326 * t976);
-    let t978 = t324 * t976 - t326 * t977;
-    let t979 = t318 * t975 - t320 * t978 - t323 * t977;
-    let t980 = t309 * t974 - t312 * t979 - t314 * t978 - t316 * t977;
-    let t981 = t775 - t301 * t766 - t305 * t772;
-    let t982 = t302 * t766;
-    let t983 = t781 - t780 - t982 + t306 * t772 - t312 * t981;
-    let t984 = t307 * t772 - (t780 - t781 + 0.4318 * t785 + t982) - t314 * t981
-        - t320 * t983;
-    let t985 = t327
-        * (s2 * (c3 * t782 - s3 * t783 - -0.0934 * t785)
-            + c2 * (s3 * t782 + c3 * t783 + (-0.0934 * t784 + 0.4318 * t779))
-            + 0.2435 * (c2 * t784 - s2 * t785) + t303 * t766 - t308 * t772 - t316 * t981
-            - t323 * t983 - t326 * t984);
-    let t986 = t324 * t984 - t326 * t985;
-    let t987 = t318 * t983 - t320 * t986 - t323 * t985;
-    let t988 = t309 * t981 - t312 * t987 - t314 * t986 - t316 * t985;
-    let t989 = t798 - t301 * t790 - t305 * t789;
-    let t990 = t302 * t790;
-    let t991 = t306 * t789 - (t805 + t990) - t312 * t989;
-    let t992 = t307 * t789 - (t805 + 0.4318 * t807 + t990) - t314 * t989 - t320 * t991;
-    let t993 = t327
-        * (s2 * (c3 * t803 - s3 * t804 - -0.0934 * t807)
-            + c2 * (s3 * t803 + c3 * t804 - (-0.0934 * t806 + 0.4318 * (t800 - t799)))
-            - 0.2435 * (c2 * t806 + s2 * t807) + t303 * t790 - t308 * t789 - t316 * t989
-            - t323 * t991 - t326 * t992);
-    let t994 = t324 * t992 - t326 * t993;
-    let t995 = t318 * t991 - t320 * t994 - t323 * t993;
-    let t996 = t309 * t989 - t312 * t995 - t314 * t994 - t316 * t993;
-    let t997 = t813 - t305 * t811;
-    let t998 = t306 * t811 - t815 - t312 * t997;
-    let t999 = t307 * t811 - t815 - t314 * t997 - t320 * t998;
-    let t1000 = t327
-        * (s2 * (c3 * t814 - s3 * t813) + c2 * (s3 * t814 + c3 * t813) - t308 * t811
-            - t316 * t997 - t323 * t998 - t326 * t999);
-    let t1001 = t324 * t999 - t326 * t1000;
-    let t1002 = t318 * t998 - t320 * t1001 - t323 * t1000;
-    let t1003 = t309 * t997 - t312 * t1002 - t314 * t1001 - t316 * t1000;
+            * (c5 * (c4 * t368 + s4 * t369)
+                + s5 * (t358 - (-0.0203 * t363 + -0.4331 * t360))) + k.d2 * t377
+            + k.d1 * t492);
+    let t497 = c5 * t494 - s5 * t385;
+    let t498 = c5 * t385 + s5 * t494;
+    let t499 = k.d4 * t370 + k.d3 * (t120 * t199 + t115 * t197)
+        + (c5 * t495 - s5 * t387);
+    let t500 = k.d4 * t371 - k.d3 * t371 + t496;
+    let t501 = k.d4 * (t114 * t199 - t115 * t198) + k.d3 * t356
+        + (c5 * t387 + s5 * t495);
+    let t502 = s4 * t386 + c4 * t497;
+    let t503 = s4 * t497 - c4 * t386;
+    let t504 = t502 - (k.d5 * t362 + k.d8 * t363);
+    let t505 = t498 - (k.d5 * t363 + k.d8 * t360);
+    let t506 = k.d9 * t355 - k.d8 * t354 + k.d7 * t365 - k.d6 * t366 + k.iyz3 * t362
+        + (c4 * t499 - s4 * t500 + -0.4331 * t503);
+    let t507 = k.d5 * t354 - k.d9 * t364 + k.d7 * t364 - k.d6 * t367 + k.iyz3 * t363
+        + (t501 - -0.0203 * t503);
+    let t508 = k.d5 * t358 - k.d8 * t357 + k.d9 * t363 - k.d6 * (t360 - t362)
+        + k.iyz3 * (t356 - t364)
+        + (s4 * t499 + c4 * t500 + (-0.0203 * t498 - -0.4331 * t502));
+    let t509 = c3 * t504 - s3 * t505;
+    let t510 = s3 * t504 + c3 * t505;
+    let t511 = k.ixy2 * (t347 - t349) - k.d13 * t350 + (t508 + 0.4318 * t510);
+    let t512 = s2
+        * (k.ixy2 * t351 - (k.hy2 * t343 + k.d13 * t344 + k.d10 * t344) + k.d11 * t350
+            + k.iyz2 * t349 + (c3 * t506 - s3 * t507 - -0.0934 * t510))
+        + c2
+            * (k.d12 * t343 - k.d13 * t345 + k.d10 * t345 - k.ixy2 * (t344 + t344)
+                - k.d11 * t347 - k.iyz2 * t350
+                + (s3 * t506 + c3 * t507
+                    + (-0.0934 * t509 - 0.4318 * (k.d8 * t367 - k.d5 * t366 + t503))))
+        + 0.2435
+            * (c2 * (k.hy2 * t350 - k.d12 * t349 + t509)
+                - s2 * (k.d12 * t350 - k.hy2 * t347 + t510));
+    let t513 = k.hz6 * (t408 - t403);
+    let t514 = c5 * t513 - s5 * t419;
+    let t515 = c5 * t419 + s5 * t513;
+    let t516 = s4 * t420 + c4 * t514;
+    let t517 = s4 * t514 - c4 * t420;
+    let t518 = -0.4331 * t517;
+    let t519 = -0.0203 * t517;
+    let t520 = -0.0203 * t515 - -0.4331 * t516;
+    let t521 = t516 - k.d5 * t394;
+    let t522 = t515 - k.d8 * t394;
+    let t523 = t436 - k.d8 * t391 + t437 - t438 - t439 + (c4 * t433 - s4 * t434 + t518);
+    let t524 = k.d5 * t391 - t440 + t441 - t442 + (t435 - t519);
+    let t525 = k.d5 * t393 + k.d8 * t392 + (s4 * t433 + c4 * t434 + t520);
+    let t526 = c3 * t521 - s3 * t522;
+    let t527 = s3 * t521 + c3 * t522;
+    let t528 = -0.0934 * t527;
+    let t529 = -0.0934 * t526 - 0.4318 * (k.d8 * t396 - k.d5 * t395 + t517);
+    let t530 = 0.4318 * t527;
+    let t531 = t525 + t530;
+    let t532 = s2
+        * (k.ixy2 * t389 - (k.d13 * t73 + k.d10 * t73) - k.iyz2 * t388
+            + (c3 * t523 - s3 * t524 - t528))
+        + c2
+            * (k.d10 * t72 - k.d13 * t72 - k.ixy2 * (t73 + t73) + k.d11 * t388
+                + (s3 * t523 + c3 * t524 + t529))
+        + 0.2435 * (c2 * (t526 - k.d12 * t388) - s2 * (t527 - k.hy2 * t388));
+    let t533 = s4 * t445 + c4 * t446 + t520;
+    let t534 = t436 + t437 - t438 - t439 + (c4 * t445 - s4 * t446 + t518);
+    let t535 = t441 - t440 - t442 + (t447 - t519);
+    let t536 = t530 + t533;
+    let t537 = s2 * (c3 * t534 - s3 * t535 - t528)
+        + c2 * (t529 + (s3 * t534 + c3 * t535)) + 0.2435 * (c2 * t526 - s2 * t527);
+    let t538 = k.izz6 * (t136 * t205 + c5 * t134)
+        + k.d0 * (qd[5] * t205 + (t328 + c6 * t448));
+    let t539 = k.hz6 * (t320 + t450);
+    let t540 = k.d2 * t448 - k.d1 * t452 + (c6 * t538 - s6 * t454);
+    let t541 = c6 * t454 + s6 * t538 + (k.d2 * t450 + k.d1 * t320);
+    let t542 = s5 * t458 + c5 * t539;
+    let t543 = s5 * t539 - c5 * t458;
+    let t544 = c5 * t460 + s5 * t540;
+    let t545 = k.d4 * t115 + k.d3 * t115 + (c5 * t540 - s5 * t460);
+    let t546 = k.d4 * t114 - k.d3 * t114 + t541;
+    let t547 = s4 * t459 + c4 * t542;
+    let t548 = s4 * t542 - c4 * t459;
+    let t549 = c4 * t545 - s4 * t546 + -0.4331 * t548;
+    let t550 = t544 - -0.0203 * t548;
+    let t551 = s4 * t545 + c4 * t546 + (-0.0203 * t543 - -0.4331 * t547);
+    let t552 = c3 * t547 - s3 * t543;
+    let t553 = s3 * t547 + c3 * t543;
+    let t554 = t551 + 0.4318 * t553;
+    let t555 = s2 * (c3 * t549 - s3 * t550 - -0.0934 * t553)
+        + c2 * (s3 * t549 + c3 * t550 + (-0.0934 * t552 - 0.4318 * t548))
+        + 0.2435 * (c2 * t552 - s2 * t553);
+    let t556 = c4 * t474 - s4 * t467 + -0.4331 * t478;
+    let t557 = t475 - -0.0203 * t478;
+    let t558 = 0.2435 * (c2 * t479 + s2 * t480)
+        - (s2 * (c3 * t556 - s3 * t557 - -0.0934 * t480)
+            + c2 * (s3 * t556 + c3 * t557 - (-0.0934 * t479 + 0.4318 * t478)));
+    let t559 = 0.2435 * t239;
+    let t560 = c2 * t239;
+    let t561 = t74 + s2 * t239;
+    let t562 = t75 - t560;
+    let t563 = c2 * t559;
+    let t564 = c2 * -9.81 + s2 * t559;
+    let t565 = t79 + t240;
+    let t566 = t561 - t74;
+    let t567 = t75 + t562;
+    let t568 = t74 + t561;
+    let t569 = -0.0934 * t566;
+    let t570 = t267 - t563 + (-0.0934 * (t562 - t75) - t82);
+    let t571 = t564 + (0.4318 * t565 + t569);
+    let t572 = t71 + (t84 + 0.4318 * t567);
+    let t573 = c3 * t561;
+    let t574 = s3 * t562;
+    let t575 = s3 * t561;
+    let t576 = t90 + (t574 - t573);
+    let t577 = t91 + (t575 + c3 * t562);
+    let t578 = t240 + t241;
+    let t579 = c3 * t570 + s3 * t571;
+    let t580 = c3 * t571 - s3 * t570;
+    let t581 = t100 + t578;
+    let t582 = t578 - t100;
+    let t583 = t101 + t577;
+    let t584 = t102 + t576;
+    let t585 = t579 - (t107 + -0.4331 * t581);
+    let t586 = t580 + (-0.0203 * t582 - t108);
+    let t587 = -0.4331 * t584 - -0.0203 * t583 - t572;
+    let t588 = c4 * t578 - s4 * t576;
+    let t589 = t116 + (c4 * t576 + s4 * t578);
+    let t590 = c4 * t585 + s4 * t587;
+    let t591 = c4 * t587 - s4 * t585;
+    let t592 = t577 - t242;
+    let t593 = c5 * t592 - s5 * t589;
+    let t594 = c5 * t589 + s5 * t592 - t125;
+    let t595 = t593 - t126;
+    let t596 = t206 * t211 + t212 * t242 - t213 * t241 - t214 * t240 + t215 * t239
+        + (t588 - t117);
+    let t597 = t139 + k.d0 * (t135 + (c6 * t594 + s6 * t596));
+    let t598 = c6 * t597;
+    let t599 = s6 * t597;
+    let t600 = k.hz6 * (t130 + t596);
+    let t601 = k.hz6 * (t594 - t132);
+    let t602 = t598 - t145 + (k.d2 * t594 - k.hz6 * t591 - t151);
+    let t603 = t153
+        + (t143
+            - k.izz6
+                * (t207 * k.d16 - t208 * t242 - t209 * t241 - t209 * t240 + t210 * t239
+                    + (t126 - t593)));
+    let t604 = c5 * t600;
+    let t605 = s5 * t600;
+    let t606 = t604 - t158;
+    let t607 = c5 * t602;
+    let t608 = s5 * t603;
+    let t609 = s5 * t602;
+    let t610 = c5 * t603;
+    let t611 = t607 - t608 + (t162 + k.d4 * t589);
+    let t612 = t163
+        + (t146 + t599 + (t154 + k.hz6 * (c5 * t590 + s5 * t586) + k.d1 * t596));
+    let t613 = c4 * t606;
+    let t614 = s4 * t601;
+    let t615 = s4 * t606;
+    let t616 = c4 * t601;
+    let t617 = t615 - t616;
+    let t618 = c4 * t611;
+    let t619 = s4 * t612;
+    let t620 = k.d6 * t583;
+    let t621 = t613 + t614 - (t170 + k.d8 * t581);
+    let t622 = t159 + t605 + (k.d5 * t582 - t171);
+    let t623 = t618 - t619 + -0.4331 * t617
+        + (t173 + (t172 + (k.d9 * t576 - k.d8 * t572) - t620));
+    let t624 = t609 + t610 - (k.d3 * (t242 - t577) - t164) - -0.0203 * t617
+        + (t175 + (k.d5 * t572 - t174) - k.d6 * t584 + k.iyz3 * t581);
+    let t625 = c3 * t621;
+    let t626 = s3 * t622;
+    let t627 = s3 * t621;
+    let t628 = c3 * t622;
+    let t629 = t625 - t626;
+    let t630 = t627 + t628;
+    let t631 = c3 * t623;
+    let t632 = s3 * t624;
+    let t633 = s3 * t623;
+    let t634 = c3 * t624;
+    let t635 = k.ixy2 * t568;
+    let t636 = t560 - t75;
+    let t637 = t563 - t267;
+    let t638 = t75 + t636;
+    let t639 = 0.4318 * t568;
+    let t640 = t564 + (0.4318 * t268 + t569);
+    let t641 = t637 + (0.4318 * t269 + -0.0934 * t638);
+    let t642 = t91 + (t575 - c3 * t636);
+    let t643 = t270 + (t573 + s3 * t636);
+    let t644 = c3 * t640 + s3 * t641;
+    let t645 = c3 * t641 - s3 * t640;
+    let t646 = t275 + t643;
+    let t647 = t101 + t642;
+    let t648 = t644 - t276;
+    let t649 = -0.4331 * t647 - -0.0203 * t646 - t639;
+    let t650 = t280 + c4 * t642;
+    let t651 = t281 - s4 * t642;
+    let t652 = t287 + (c5 * t650 + s5 * t643);
+    let t653 = t298 + k.d0 * (t296 + (c6 * t652 + s6 * t651));
+    let t654 = k.izz6 * (t288 - (c5 * t643 - s5 * t650));
+    let t655 = t654 - t300;
+    let t656 = k.hz6 * (t291 + t651);
+    let t657 = k.hz6 * (t652 - t293);
+    let t658 = c6 * t653 - t301 + (k.d2 * t652 - k.hz6 * (c4 * t649 - s4 * t648) - t304);
+    let t659 = t305 + (t300 - t654);
+    let t660 = t302 + s6 * t653
+        + (t306 + k.hz6 * (c5 * (c4 * t648 + s4 * t649) + s5 * (t645 - t277))
+            + k.d1 * t651);
+    let t661 = c5 * t656 - t307;
+    let t662 = t308 + s5 * t656;
+    let t663 = c5 * t658 - s5 * t659 + (t309 + k.d4 * t650);
+    let t664 = t310 + t660;
+    let t665 = s5 * t658 + c5 * t659 + (t311 + k.d3 * t643);
+    let t666 = c4 * t661 + s4 * t657;
+    let t667 = s4 * t661 - c4 * t657;
+    let t668 = t666 - t312;
+    let t669 = t662 - t313;
+    let t670 = c4 * t663 - s4 * t664 + -0.4331 * t667
+        + (t314 + (t175 + (k.d9 * t642 - k.d8 * t639) - k.d6 * t646));
+    let t671 = t665 - -0.0203 * t667
+        + (t317 + (t316 + (k.d5 * t639 - t315) - k.d6 * t647));
+    let t672 = s4 * t663 + c4 * t664 + (-0.0203 * t662 - -0.4331 * t666)
+        + (t318 + (k.d5 * t645 - k.d8 * t644) - t319 + k.iyz3 * (t643 - t275));
+    let t673 = c3 * t668 - s3 * t669;
+    let t674 = s3 * t668 + c3 * t669;
+    let t675 = t672 + 0.4318 * t674
+        + (k.ixy2 * (t268 + t268) + (k.d12 * t637 - k.hy2 * t564 - k.d13 * t269)
+            - k.d11 * t638 + k.iyz2 * t566);
+    let t676 = c2
+        * (t631 - t632 - -0.0934 * t630
+            + (t189 + (k.ixy2 * t567 - (t188 + (t186 + k.d13 * t561)) + k.d11 * t565)))
+        + s2
+            * (c3 * t670 - s3 * t671 - -0.0934 * t674
+                + (k.d11 * t269 + (t635 - (k.d13 * t636 - t190)) - k.iyz2 * t268))
+        + (c2
+            * (s3 * t670 + c3 * t671
+                + (-0.0934 * t673 - 0.4318 * (t667 + (k.d8 * t647 - k.d5 * t646)))
+                + (k.iyz2 * t185 + (t188 - t187 - k.ixy2 * (t636 - t75) - k.d11 * t268)))
+            - s2
+                * (t633 + t634
+                    + (-0.0934 * t629 - 0.4318 * (t617 + (k.d8 * t584 - k.d5 * t583)))
+                    + (t192 + (t191 - t635) + k.iyz2 * (t240 - t79))))
+        + 0.2435
+            * (c2 * (k.d12 * t268 + k.hy2 * t269 + t673)
+                - s2 * (t629 + (k.hy2 * (t79 - t240) - t183))
+                - (c2 * (t630 + (k.d12 * t565 - t184))
+                    + s2 * (k.d12 * t269 - k.hy2 * t268 + t674)));
+    let t677 = t270 + (t573 - t574);
+    let t678 = t275 + t677;
+    let t679 = -0.4331 * t583 - -0.0203 * t678;
+    let t680 = t580 - t276;
+    let t681 = t280 + c4 * t577;
+    let t682 = t281 - s4 * t577;
+    let t683 = t287 + (c5 * t681 + s5 * t677);
+    let t684 = t298 + k.d0 * (t296 + (c6 * t683 + s6 * t682));
+    let t685 = k.izz6 * (t288 - (c5 * t677 - s5 * t681));
+    let t686 = t685 - t300;
+    let t687 = k.hz6 * (t291 + t682);
+    let t688 = k.hz6 * (t683 - t293);
+    let t689 = c6 * t684 - t301 + (k.d2 * t683 - k.hz6 * (c4 * t679 - s4 * t680) - t304);
+    let t690 = t305 + (t300 - t685);
+    let t691 = t302 + s6 * t684
+        + (t306 + k.hz6 * (c5 * (c4 * t680 + s4 * t679) - s5 * (t277 + t579))
+            + k.d1 * t682);
+    let t692 = c5 * t687 - t307;
+    let t693 = t308 + s5 * t687;
+    let t694 = c5 * t689 - s5 * t690 + (t309 + k.d4 * t681);
+    let t695 = t310 + t691;
+    let t696 = s5 * t689 + c5 * t690 + (t311 + k.d3 * t677);
+    let t697 = c4 * t692 + s4 * t688;
+    let t698 = s4 * t692 - c4 * t688;
+    let t699 = t697 - t312;
+    let t700 = t693 - t313;
+    let t701 = c4 * t694 - s4 * t695 + -0.4331 * t698
+        + (t314 + (t175 + k.d9 * t577 - k.d6 * t678));
+    let t702 = t696 - -0.0203 * t698 + (t317 + (t316 - t315 - t620));
+    let t703 = s4 * t694 + c4 * t695 + (-0.0203 * t693 - -0.4331 * t697)
+        + (t318 - (k.d5 * t579 + k.d8 * t580) - t319 + k.iyz3 * (t677 - t275));
+    let t704 = c3 * t699 - t627 - (t628 + s3 * t700);
+    let t705 = t625 + s3 * t699 + (c3 * t700 - t626);
+    let t706 = t703 + 0.4318 * t705;
+    let t707 = s2 * (c3 * t701 - t633 - (t634 + s3 * t702) - -0.0934 * t705)
+        + c2
+            * (t631 + s3 * t701 + (c3 * t702 - t632)
+                + (-0.0934 * t704 - 0.4318 * (t698 + (k.d8 * t583 - k.d5 * t678))))
+        + 0.2435 * (c2 * t704 - s2 * t705);
+    let t708 = qd[3] * t320 + t588;
+    let t709 = c5 * t708 - qd[4] * t322;
+    let t710 = k.izz6 * (t136 * t330 + t134 * t322)
+        + k.d0 * (qd[5] * t330 + (c6 * t709 - s6 * t589));
+    let t711 = k.izz6 * (qd[4] * t321 + s5 * t708);
+    let t712 = t711 - t333;
+    let t713 = k.hz6 * (t325 - t589);
+    let t714 = k.hz6 * (t709 - t327);
+    let t715 = c6 * t710 - s6 * t332 + (k.hz6 * t590 + k.d2 * t709 - k.d1 * t327);
+    let t716 = k.d2 * t326 - k.d1 * t326 + (t333 - t711);
+    let t717 = c6 * t332 + s6 * t710 + (k.d2 * t325 + k.hz6 * (c5 * t591) - k.d1 * t589);
+    let t718 = c5 * t713 - s5 * t334;
+    let t719 = c5 * t334 + s5 * t713;
+    let t720 = c5 * t715 - s5 * t716 + (k.d3 * (t120 * t320) + k.d4 * t708);
+    let t721 = k.d4 * t122 - t162 + t717;
+    let t722 = k.d4 * (t115 * t115 + t114 * t320) + (s5 * t715 + c5 * t716);
+    let t723 = c4 * t718 - t615 + (t616 + s4 * t714);
+    let t724 = t613 + s4 * t718 - (c4 * t714 - t614);
+    let t725 = c4 * t720 - s4 * t611 - (c4 * t612 + s4 * t721) + -0.4331 * t724;
+    let t726 = t722 - -0.0203 * t724;
+    let t727 = t618 + s4 * t720 + (c4 * t721 - t619) + (-0.0203 * t719 - -0.4331 * t723);
+    let t728 = c3 * t723 - s3 * t719;
+    let t729 = s3 * t723 + c3 * t719;
+    let t730 = t727 + 0.4318 * t729;
+    let t731 = s2 * (c3 * t725 - s3 * t726 - -0.0934 * t729)
+        + c2 * (s3 * t725 + c3 * t726 + (-0.0934 * t728 - 0.4318 * t724))
+        + 0.2435 * (c2 * t728 - s2 * t729);
+    let t732 = k.izz6 * (t136 * t336 + t123 * t134) + k.d0 * (qd[5] * t336 + c6 * t595);
+    let t733 = k.izz6 * t594;
+    let t734 = t733 - t339;
+    let t735 = k.hz6 * (t595 - t131);
+    let t736 = c6 * t732 - s6 * t338 + (k.d2 * t595 - t152);
+    let t737 = t151 - k.d2 * t132 + (t339 - t733);
+    let t738 = c6 * t338 + s6 * t732 + (k.d2 * t150 + k.hz6 * (c5 * t586 - s5 * t590));
+    let t739 = c5 * t491 - t605 - (t159 - s5 * t340);
+    let t740 = s5 * t491 + t604 - (t158 + c5 * t340);
+    let t741 = c5 * t736 - t609 - (t610 + s5 * t737);
+    let t742 = t607 + s5 * t736 + (c5 * t737 - t608);
+    let t743 = c4 * t739 + s4 * t735;
+    let t744 = s4 * t739 - c4 * t735;
+    let t745 = c4 * t741 - s4 * t738 + -0.4331 * t744;
+    let t746 = t742 - -0.0203 * t744;
+    let t747 = s4 * t741 + c4 * t738 + (-0.0203 * t740 - -0.4331 * t743);
+    let t748 = c3 * t743 - s3 * t740;
+    let t749 = s3 * t743 + c3 * t740;
+    let t750 = t747 + 0.4318 * t749;
+    let t751 = s2 * (c3 * t745 - s3 * t746 - -0.0934 * t749)
+        + c2 * (s3 * t745 + c3 * t746 + (-0.0934 * t748 - 0.4318 * t744))
+        + 0.2435 * (c2 * t748 - s2 * t749);
+    let t752 = k.d0 * (c6 * t596 - s6 * t594 - qd[5] * t133) - t141;
+    let t753 = c6 * t752 - t599 - (t146 + s6 * t341);
+    let t754 = c6 * t341 - t145 + (t598 + s6 * t752);
+    let t755 = c5 * t753 - s5 * t342;
+    let t756 = c5 * t342 + s5 * t753;
+    let t757 = c4 * t755 - s4 * t754;
+    let t758 = s4 * t755 + c4 * t754;
+    let t759 = s2 * (c3 * t757 - s3 * t756) + c2 * (s3 * t757 + c3 * t756);
+    let t760 = t247 * t758;
+    let t761 = t259 * t416;
+    let t762 = t261 * t416;
+    let t763 = t247 * t489;
+    let t764 = t263 * t416;
+    let t765 = t264 * t416;
+    let t766 = t265 * t416;
+    let t767 = t266 * t416;
     ForwardDynamicsDerivatives {
         dqdd_dq: [
-            [0.0, t833, t856, t886, t920, t951],
-            [0.0, t834, t857, t887, t921, t952],
-            [0.0, -t835, -t858, -t888, t922, t953],
-            [0.0, t836, t859, t889, t923, t954],
             [
                 0.0,
-                t304 * t816 + t305 * t836 + t306 * t835 - t307 * t834
-                    + (t333 * t818 + t308 * t833),
-                t304 * t837 + t305 * t859 + t306 * t858 - (t334 * t839 + t307 * t857)
-                    + (t333 * t840 + t308 * t856),
-                t305 * t889 - t304 * t531 - (t335 * t862 - t306 * t888)
-                    - (t334 * t863 + t307 * t887) + (t333 * t864 + t308 * t886),
-                t304 * t890 + (t336 * t894 + t305 * t923) - (t335 * t895 + t306 * t922)
-                    - (t334 * t896 + t307 * t921) + (t333 * t897 + t308 * t920),
-                t336 * t925 + t305 * t954 - (t304 * t611 + t299 * t924)
-                    - (t335 * t927 + t306 * t953) - (t334 * t928 + t307 * t952)
-                    + (t333 * t929 + t308 * t951),
+                -(t246 * t672 - (t234 * t676 + t243 * t675) - t249 * t665 + t254 * t660
+                    + t259 * t655),
+                -(t246 * t703 - (t234 * t707 + t243 * t706) - t249 * t696 + t254 * t691
+                    + t259 * t686),
+                -(t246 * t727 - (t234 * t731 + t243 * t730) - t249 * t722 + t254 * t717
+                    + t259 * t712),
+                -(t246 * t747 - (t234 * t751 + t243 * t750) - t249 * t742 + t254 * t738
+                    + t259 * t734),
+                t259 * t342
+                    - (t246 * t758 - (t234 * t759 + t243 * t758) - t249 * t756
+                        + t254 * t754),
             ],
             [
                 0.0,
-                t832 - t301 * t836 + t302 * t835 - t302 * t834
-                    + (t333 * t817 + t303 * t833),
-                t832 - t301 * t859 + t302 * t858 - t302 * t857
-                    + (t333 * t838 + t303 * t856),
-                k.d16 * t512 - t301 * t889 - (t335 * t860 - t302 * t888)
-                    - (t334 * t860 + t302 * t887) + (t303 * t886 - t333 * t861),
-                k.d16 * t564 - (t301 * t923 - t336 * t891) - (t335 * t892 + t302 * t922)
-                    - (t334 * t892 + t302 * t921) + (t333 * t893 + t303 * t920),
-                k.d16 * t609 - t301 * t954 - t302 * t953 - t302 * t952 + t303 * t951,
+                t261 * t655
+                    - (t243 * t676 + t245 * t675 + t247 * t672 - t250 * t665
+                        + t255 * t660),
+                t261 * t686
+                    - (t243 * t707 + t245 * t706 + t247 * t703 - t250 * t696
+                        + t255 * t691),
+                t261 * t712
+                    - (t243 * t731 + t245 * t730 + t247 * t727 - t250 * t722
+                        + t255 * t717),
+                t261 * t734
+                    - (t243 * t751 + t245 * t750 + t247 * t747 - t250 * t742
+                        + t255 * t738),
+                -(t243 * t759 + t245 * t758 + t760 - t250 * t756 + t255 * t754
+                    + t261 * t342),
+            ],
+            [
+                0.0,
+                -(t247 * t675 - t246 * t676 + t248 * t672 + t251 * t665 + t256 * t660
+                    + t263 * t655),
+                -(t247 * t706 - t246 * t707 + t248 * t703 + t251 * t696 + t256 * t691
+                    + t263 * t686),
+                -(t247 * t730 - t246 * t731 + t248 * t727 + t251 * t722 + t256 * t717
+                    + t263 * t712),
+                -(t247 * t750 - t246 * t751 + t248 * t747 + t251 * t742 + t256 * t738
+                    + t263 * t734),
+                t263 * t342
+                    - (t760 - t246 * t759 + t248 * t758 + t251 * t756 + t256 * t754),
+            ],
+            [
+                0.0,
+                -(t250 * t675 - t249 * t676 - t251 * t672 - t253 * t665 + t257 * t660
+                    + t264 * t655),
+                -(t250 * t706 - t249 * t707 - t251 * t703 - t253 * t696 + t257 * t691
+                    + t264 * t686),
+                -(t250 * t730 - t249 * t731 - t251 * t727 - t253 * t722 + t257 * t717
+                    + t264 * t712),
+                -(t250 * t750 - t249 * t751 - t251 * t747 - t253 * t742 + t257 * t738
+                    + t264 * t734),
+                t264 * t342
+                    - (t250 * t758 - t249 * t759 - t251 * t758 - t253 * t756
+                        + t257 * t754),
+            ],
+            [
+                0.0,
+                -(t255 * t675 - t254 * t676 + t256 * t672 - t257 * t665 + t258 * t660
+                    + t265 * t655),
+                -(t255 * t706 - t254 * t707 + t256 * t703 - t257 * t696 + t258 * t691
+                    + t265 * t686),
+                -(t255 * t730 - t254 * t731 + t256 * t727 - t257 * t722 + t258 * t717
+                    + t265 * t712),
+                -(t255 * t750 - t254 * t751 + t256 * t747 - t257 * t742 + t258 * t738
+                    + t265 * t734),
+                t265 * t342
+                    - (t255 * t758 - t254 * t759 + t256 * t758 - t257 * t756
+                        + t258 * t754),
+            ],
+            [
+                0.0,
+                -(t263 * t672 - (t259 * t676 + t261 * t675) - t264 * t665 + t265 * t660
+                    + t266 * t655),
+                -(t263 * t703 - (t259 * t707 + t261 * t706) - t264 * t696 + t265 * t691
+                    + t266 * t686),
+                -(t263 * t727 - (t259 * t731 + t261 * t730) - t264 * t722 + t265 * t717
+                    + t266 * t712),
+                -(t263 * t747 - (t259 * t751 + t261 * t750) - t264 * t742 + t265 * t738
+                    + t266 * t734),
+                t266 * t342
+                    - (t263 * t758 - (t259 * t759 + t261 * t758) - t264 * t756
+                        + t265 * t754),
             ],
         ],
         dqdd_dqd: [
-            [t959, t970, t977, t985, t993, t1000],
-            [t960, t971, t978, t986, t994, t1001],
-            [t961, t972, t979, t987, t995, t1002],
-            [t962, t973, t980, t988, t996, t1003],
             [
-                t305 * t962 - t304 * t664 - t306 * t961 - t307 * t960 + t308 * t959,
-                t305 * t973 - t304 * t717 - t306 * t972 - t307 * t971 + t308 * t970,
-                t305 * t980 - t304 * t751 - t306 * t979 - t307 * t978 + t308 * t977,
-                t305 * t988 - t304 * t772 - t306 * t987 - t307 * t986 + t308 * t985,
-                t305 * t996 - t304 * t789 - t306 * t995 - t307 * t994 + t308 * t993,
-                t305 * t1003 - t304 * t811 - t306 * t1002 - t307 * t1001 + t308 * t1000,
+                t259 * t384
+                    - (t246 * t508 - (t234 * t512 + t243 * t511) - t249 * t501
+                        + t254 * t496),
+                -(t246 * t525 - (t234 * t532 + t243 * t531) - t249 * t435 + t254 * t427
+                    + t761),
+                -(t761
+                    + (t246 * t533 - (t234 * t537 + t243 * t536) - t249 * t447
+                        + t254 * t444)),
+                -(t246 * t551 - (t234 * t555 + t243 * t554) - t249 * t544 + t254 * t541
+                    + t259 * t457),
+                -(t234 * t558 - t243 * t481 + t246 * t477 - t249 * t475 + t254 * t467
+                    + t259 * t466),
+                -(t246 * t489 - (t234 * t490 + t243 * t489) - t249 * t487 + t254 * t485),
             ],
             [
-                k.d16 * t658 - t301 * t962 - t302 * t961 - t302 * t960 + t303 * t959,
-                t969 - t301 * t973 - t302 * t972 - t302 * t971 + t303 * t970,
-                t969 - t301 * t980 - t302 * t979 - t302 * t978 + t303 * t977,
-                k.d16 * t766 - t301 * t988 - t302 * t987 - t302 * t986 + t303 * t985,
-                k.d16 * t790 - t301 * t996 - t302 * t995 - t302 * t994 + t303 * t993,
-                t303 * t1000 - (t301 * t1003 + t302 * t1002 + t302 * t1001),
+                -(t243 * t512 + t245 * t511 + t247 * t508 - t250 * t501 + t255 * t496
+                    + t261 * t384),
+                t762
+                    - (t243 * t532 + t245 * t531 + t247 * t525 - t250 * t435
+                        + t255 * t427),
+                t762
+                    - (t243 * t537 + t245 * t536 + t247 * t533 - t250 * t447
+                        + t255 * t444),
+                t261 * t457
+                    - (t243 * t555 + t245 * t554 + t247 * t551 - t250 * t544
+                        + t255 * t541),
+                t261 * t466
+                    - (t245 * t481 - t243 * t558 + t247 * t477 - t250 * t475
+                        + t255 * t467),
+                -(t243 * t490 + t245 * t489 + t763 - t250 * t487 + t255 * t485),
+            ],
+            [
+                t263 * t384
+                    - (t247 * t511 - t246 * t512 + t248 * t508 + t251 * t501
+                        + t256 * t496),
+                -(t247 * t531 - t246 * t532 + t248 * t525 + t251 * t435 + t256 * t427
+                    + t764),
+                -(t764
+                    + (t247 * t536 - t246 * t537 + t248 * t533 + t251 * t447
+                        + t256 * t444)),
+                -(t247 * t554 - t246 * t555 + t248 * t551 + t251 * t544 + t256 * t541
+                    + t263 * t457),
+                -(t246 * t558 + t247 * t481 + t248 * t477 + t251 * t475 + t256 * t467
+                    + t263 * t466),
+                -(t763 - t246 * t490 + t248 * t489 + t251 * t487 + t256 * t485),
+            ],
+            [
+                t264 * t384
+                    - (t250 * t511 - t249 * t512 - t251 * t508 - t253 * t501
+                        + t257 * t496),
+                -(t250 * t531 - t249 * t532 - t251 * t525 - t253 * t435 + t257 * t427
+                    + t765),
+                -(t765
+                    + (t250 * t536 - t249 * t537 - t251 * t533 - t253 * t447
+                        + t257 * t444)),
+                -(t250 * t554 - t249 * t555 - t251 * t551 - t253 * t544 + t257 * t541
+                    + t264 * t457),
+                -(t249 * t558 + t250 * t481 - t251 * t477 - t253 * t475 + t257 * t467
+                    + t264 * t466),
+                -(t250 * t489 - t249 * t490 - t251 * t489 - t253 * t487 + t257 * t485),
+            ],
+            [
+                t265 * t384
+                    - (t255 * t511 - t254 * t512 + t256 * t508 - t257 * t501
+                        + t258 * t496),
+                -(t255 * t531 - t254 * t532 + t256 * t525 - t257 * t435 + t258 * t427
+                    + t766),
+                -(t766
+                    + (t255 * t536 - t254 * t537 + t256 * t533 - t257 * t447
+                        + t258 * t444)),
+                -(t255 * t554 - t254 * t555 + t256 * t551 - t257 * t544 + t258 * t541
+                    + t265 * t457),
+                -(t254 * t558 + t255 * t481 + t256 * t477 - t257 * t475 + t258 * t467
+                    + t265 * t466),
+                -(t255 * t489 - t254 * t490 + t256 * t489 - t257 * t487 + t258 * t485),
+            ],
+            [
+                t266 * t384
+                    - (t263 * t508 - (t259 * t512 + t261 * t511) - t264 * t501
+                        + t265 * t496),
+                -(t263 * t525 - (t259 * t532 + t261 * t531) - t264 * t435 + t265 * t427
+                    + t767),
+                -(t767
+                    + (t263 * t533 - (t259 * t537 + t261 * t536) - t264 * t447
+                        + t265 * t444)),
+                -(t263 * t551 - (t259 * t555 + t261 * t554) - t264 * t544 + t265 * t541
+                    + t266 * t457),
+                -(t259 * t558 - t261 * t481 + t263 * t477 - t264 * t475 + t265 * t467
+                    + t266 * t466),
+                -(t263 * t489 - (t259 * t490 + t261 * t489) - t264 * t487 + t265 * t485),
             ],
         ],
         dqdd_dtau: [
-            [t327, t338, t340, t343, t348, t352],
-            [t338, t339, t341, t344, t349, t355],
-            [t340, t341, t342, t346, t350, t356],
-            [t343, t344, t346, t347, t351, t357],
-            [
-                t348,
-                t349,
-                t350,
-                t351,
-                t304 + t305 * t351 - t306 * t350 - t307 * t349 + t308 * t348,
-                t358,
-            ],
-            [
-                t352,
-                t355,
-                t356,
-                t357,
-                t358,
-                k.d16 - t301 * t357 - t302 * t356 + t302 * t354 + t303 * t352,
-            ],
+            [t234, t244, t246, t249, t254, t259],
+            [t244, t245, t247, t250, t255, t262],
+            [t246, t247, t248, t252, t256, t263],
+            [t249, t250, t252, t253, t257, t264],
+            [t254, t255, t256, t257, t258, t265],
+            [t259, t262, t263, t264, t265, t266],
         ],
     }
 }

@@ -889,7 +889,7 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
 ///
-/// Generated: 87 multiplications, 65 additions, 1 division, 2 trigonometric evaluations.
+/// Generated: 81 multiplications, 61 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics_derivatives(
@@ -900,71 +900,62 @@ pub fn forward_dynamics_derivatives(
 ) -> ForwardDynamicsDerivatives {
     let (s2, c2) = libm::sincos(q[1]);
     let t0 = c2 * k.d9 + k.hy2 * s2;
-    let t1 = k.hy2 * c2 - s2 * k.d9;
-    let t2 = 0.425 * (qd[0] * qd[0]);
-    let t3 = qd[0] + qd[1];
-    let t4 = c2 * t2;
-    let t5 = s2 * t2;
-    let t6 = t3 * t3;
-    let t7 = k.d1 * t5;
-    let t8 = k.d1 * (t4 + 0.375 * t6) + k.d0 * t6;
-    let t9 = t7 + k.hy2 * t6;
-    let t10 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
-    let t11 = k.d8 + 0.425 * t0 - k.d14;
-    let t12 = k.d15 * t11;
-    let t13 = 1.0
-        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t11 * t12);
-    let t14 = tau[3] * k.d13;
-    let t15 = tau[1] - t10 + t14;
-    let t16 = tau[0] - (t10 + 0.425 * (c2 * t9 - s2 * t8)) + t14 - t12 * t15;
-    let t17 = t12 * t13;
-    let t18 = -t17;
-    let t19 = k.d15 + t12 * t17;
-    let t20 = k.d13 * t17;
-    let t21 = k.d13 * t13 - t20;
-    let t22 = k.d13 * t19 - t20;
-    let t23 = 0.425 * t1;
-    let t24 = k.d1 * t4;
-    let t25 = 0.375 * t24 + (k.d0 * t4 + k.hy2 * t5);
-    let t26 = 0.425 * (qd[0] + qd[0]);
-    let t27 = c2 * t26;
-    let t28 = s2 * t26;
-    let t29 = t3 + t3;
-    let t30 = 0.375 * t29;
-    let t31 = k.d1 * t28;
-    let t32 = k.d0 * t29;
-    let t33 = k.hy2 * t29;
-    let t34 = 0.375 * t31 + (k.d0 * t28 - k.hy2 * t27);
-    let t35 = k.d15 * t23;
-    let t36 = t16 * (t13 * (t13 * (0.425 * (t1 + t1) - (t12 * t23 + t11 * t35))))
-        + t13
-            * (t25 + 0.425 * (c2 * t24 - s2 * t9 - (c2 * t8 - s2 * t7))
-                + (t15 * t35 - t12 * t25));
-    let t37 = k.d15 * t25 + (t13 * t16 * t35 - t12 * t36);
-    let t38 = t13
-        * (t12 * t34
-            - (t34 + 0.425 * (c2 * (t31 + t33) - s2 * (k.d1 * (t27 + t30) + t32))));
-    let t39 = k.d15 * t34 + t12 * t38;
-    let t40 = t13 * (0.425 * (c2 * t33 - s2 * (t32 + k.d1 * t30)));
-    let t41 = t12 * t40;
+    let t1 = 0.425 * (qd[0] * qd[0]);
+    let t2 = qd[0] + qd[1];
+    let t3 = c2 * t1;
+    let t4 = s2 * t1;
+    let t5 = t2 * t2;
+    let t6 = k.d1 * t4;
+    let t7 = k.d1 * (t3 + 0.375 * t5) + k.d0 * t5;
+    let t8 = t6 + k.hy2 * t5;
+    let t9 = 0.375 * t6 + (k.d0 * t4 - k.hy2 * t3);
+    let t10 = s2 * -0.425;
+    let t11 = k.d1 * t10;
+    let t12 = k.d8 + 0.425 * t0 - k.d14;
+    let t13 = k.d15 * t12;
+    let t14 = 1.0
+        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t12 * t13);
+    let t15 = tau[3] * k.d13;
+    let t16 = tau[1] - t9 + t15;
+    let t17 = t14 * (tau[0] - (t9 + 0.425 * (c2 * t8 - s2 * t7)) + t15 - t13 * t16);
+    let t18 = t13 * t14;
+    let t19 = -t18;
+    let t20 = k.d15 + t13 * t18;
+    let t21 = k.d13 * t18;
+    let t22 = k.d13 * t14 - t21;
+    let t23 = k.d13 * t20 - t21;
+    let t24 = c2 * 0.425;
+    let t25 = k.d0 + k.d1 * (0.375 + t24);
+    let t26 = qd[0] * (0.425 * (s2 * k.d9 - k.hy2 * c2));
+    let t27 = t26 + t26;
+    let t28 = t11 - k.hy2;
+    let t29 = t2 * (0.375 * t11 + (k.d0 * t10 + k.hy2 * t24));
+    let t30 = t29 + t29;
+    let t31 = qd[0] * (0.425 * (s2 * t25 + c2 * t28));
+    let t32 = t31 + (t30 + t31);
+    let t33 = 0.425 * t17;
+    let t34 = c2 * (k.d9 * t1 + k.hy2 * t33) - s2 * (k.d9 * t33 - k.hy2 * t1);
+    let t35 = t33 + t33 + 0.425 * (k.d15 * t16 - t13 * t17);
+    let t36 = c2 * (t1 * t25 + t7 * -0.425 + k.hy2 * t35)
+        - s2 * (0.425 * t8 + t1 * t28 + k.d9 * t35);
     ForwardDynamicsDerivatives {
         dqdd_dq: [
-            [0.0, -t36, 0.0, 0.0],
-            [0.0, -t37, 0.0, 0.0],
+            [0.0, t18 * t34 - t14 * t36, 0.0, 0.0],
+            [0.0, t18 * t36 - t20 * t34, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
-            [0.0, -(k.d13 * t37 + k.d13 * t36), 0.0, 0.0],
+            [0.0, -(t22 * t36 + t23 * t34), 0.0, 0.0],
         ],
         dqdd_dqd: [
-            [t38, -t40, 0.0, 0.0],
-            [-t39, t41, 0.0, 0.0],
+            [t18 * t27 - t14 * t32, -(t14 * t30), 0.0, 0.0],
+            [t18 * t32 - t20 * t27, t18 * t30, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
-            [k.d13 * t38 - k.d13 * t39, k.d13 * t41 - k.d13 * t40, 0.0, 0.0],
+            [-(t22 * t32 + t23 * t27), -(t22 * t30), 0.0, 0.0],
         ],
         dqdd_dtau: [
-            [t13, t18, 0.0, t21],
-            [t18, t19, 0.0, t22],
+            [t14, t19, 0.0, t22],
+            [t19, t20, 0.0, t23],
             [0.0, 0.0, k.d11, 0.0],
-            [t21, t22, 0.0, k.d12 + k.d13 * t22 + k.d13 * t21],
+            [t22, t23, 0.0, k.d12 + k.d13 * t23 + k.d13 * t22],
         ],
     }
 }

@@ -52,3 +52,39 @@ fn jacobian(g: &mut Graph, f: &[Id], wrt: fn(usize) -> Wrt) -> Vec<Vec<Id>> {
     let columns: Vec<Vec<Id>> = (0..n).map(|j| derivative(g, f, wrt(j))).collect();
     (0..n).map(|i| (0..n).map(|j| columns[j][i]).collect()).collect()
 }
+
+/// `(dqdd/dq, dqdd/dqd)` as `-A^-1 dtau/dx` at `qdd` = the forward dynamics (the route of
+/// Carpentier & Mansard's analytical ABA derivatives): `dtau` are the inverse dynamics' partials
+/// with the accelerations as `Input::Qdd` inputs, `qdd` the forward dynamics' nodes substituted
+/// for them, `inverse` A^-1.
+pub fn forward_dynamics_derivatives_from_inverse(
+    g: &mut Graph,
+    (dq, dqd): (Vec<Vec<Id>>, Vec<Vec<Id>>),
+    qdd: &[Id],
+    inverse: &[Vec<Id>],
+) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    let n = qdd.len();
+    let at_qdd = |m: Vec<Vec<Id>>, g: &mut Graph| -> Vec<Vec<Id>> {
+        let flat: Vec<Id> = m.into_iter().flatten().collect();
+        let replaced = g.substitute(&flat, &|i| match i {
+            Input::Qdd(j) => qdd.get(j).copied(),
+            _ => None,
+        });
+        replaced.chunks(n.max(1)).map(<[Id]>::to_vec).collect()
+    };
+    let (dq, dqd) = (at_qdd(dq, g), at_qdd(dqd, g));
+    let times = |g: &mut Graph, d: &[Vec<Id>]| -> Vec<Vec<Id>> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        let column: Vec<Id> = (0..n).map(|k| d[k][j]).collect();
+                        let sum = g.dot(&inverse[i], &column);
+                        g.neg(sum)
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    (times(g, &dq), times(g, &dqd))
+}
