@@ -163,7 +163,7 @@ fn excite_true_robot(
     options: &RunOptions,
     rng: &mut SmallRng,
 ) -> Result<JointLog, ScenarioError> {
-    let plant = Model::<6>::new(true_robot).map_err(|e| ScenarioError::Table(format!("{e:?}")))?;
+    let plant = numeric_model(true_robot)?;
     let start = trajectory.state(0.0);
     let mut sim = Simulator::new(plant, Vector::<6>::from_column_slice(&start.q), options.physics_step)?;
     let k = js10_dynamics::Constants::from_parameters(&js10_parameters(table));
@@ -217,7 +217,7 @@ fn validate<const B: usize>(
     identification: &Identification,
     rng: &mut SmallRng,
 ) -> Result<Validation, ScenarioError> {
-    let truth = Model::<6>::new(true_robot).map_err(|e| ScenarioError::Table(format!("{e:?}")))?;
+    let truth = numeric_model(true_robot)?;
     let trajectory = validation_trajectory(rng)?;
     let beta_table = model.projection() * theta_of(table);
     let mut columns = vec!["t".to_string()];
@@ -268,7 +268,7 @@ fn validation_trajectory(rng: &mut SmallRng) -> Result<FourierTrajectory, Scenar
 
 /// Section 4.1 on the true robot, the controller's model (and friction compensation) from `model`.
 fn section_4_1(true_robot: &Robot, model: &Robot, options: &RunOptions) -> Result<MotionRun, ScenarioError> {
-    let plant = Model::<6>::new(true_robot).map_err(|e| ScenarioError::Table(format!("{e:?}")))?;
+    let plant = numeric_model(true_robot)?;
     let sim = Simulator::new(plant, home(), options.physics_step)?;
     let controller_model = Js10 { constants: js10_dynamics::Constants::from_parameters(&js10_parameters(model)) };
     let friction = |f: fn(&Friction) -> f64| -> [f64; 6] { std::array::from_fn(|i| f(&model.joints[i].friction)) };
@@ -276,6 +276,11 @@ fn section_4_1(true_robot: &Robot, model: &Robot, options: &RunOptions) -> Resul
         .with_torque_limits(&torque_limits(model)?)?
         .with_friction(friction(|f| f.viscous), friction(|f| f.coulomb))?;
     motion::run_on(&MotionScenario::default(), options, sim, controller_model, config)
+}
+
+/// The numeric reference of a 6-joint robot (the true robot: plant and validation oracle).
+fn numeric_model(robot: &Robot) -> Result<Model<6>, ScenarioError> {
+    Model::<6>::new(robot).map_err(|e| ScenarioError::Table(format!("{e:?}")))
 }
 
 /// A robot's parameters in the generated JS-10 module's form.
