@@ -123,7 +123,7 @@ fn base_parameters_are_minimal() {
 
 /// `from_base(TABLE.base())` gives the table's constants back; and base parameters of a changed
 /// robot (masses, centres of mass, armature, friction) drop into every generated function: its
-/// dynamics, forward dynamics and friction are the changed robot's.
+/// A, C, g (AKB or fused), dynamics, forward dynamics and friction are the changed robot's.
 #[test]
 fn constants_from_base_parameters_give_that_robots_dynamics() {
     for &name in ROBOTS {
@@ -156,6 +156,17 @@ fn constants_from_base_parameters_give_that_robots_dynamics() {
                 let friction = m::friction(&k, qd);
                 let reference = reference_torques(&model, &robot, &state);
                 let (d0, t0) = (m::dynamics(&table, q, qd), m::dynamics(&m::Constants::TABLE, q, qd));
+                // The functions the AKB backend may build read the same constants.
+                let v = |x: &[f64; N]| Vector::<N>::from_column_slice(x);
+                let (a, g, c) = (m::mass_matrix(&k, q), m::gravity(&k, q), m::centrifugal_matrix(&k, q));
+                let (a_ref, g_ref, c_ref) = (model.mass_matrix(&v(q)), model.gravity_torques(&v(q)), model.centrifugal_matrix(&v(q)));
+                for i in 0..N {
+                    check(g[i], g_ref[i]);
+                    for j in 0..N {
+                        check(a[i][j], a_ref[(i, j)]);
+                        check(c[i][j], c_ref[(i, j)]);
+                    }
+                }
                 for i in 0..N {
                     let tau: f64 = (0..N).map(|j| d.mass_matrix[i][j] * qdd[j]).sum::<f64>() + d.bias[i] + d.gravity[i] + friction[i];
                     check(tau, reference[i]);
