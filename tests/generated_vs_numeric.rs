@@ -1,8 +1,11 @@
 //! The generated code of every robot (the JS-10 and the fleet in `robots/`) against the numeric
 //! reference (RNEA, CRBA, recursive kinematics) at many random states.
 
+mod common;
+
 use codegen::model::{JointKind, Robot};
 use codegen::numeric::{Model, Vector};
+use common::fleet_robot;
 use js10::fleet::ROBOTS;
 use js10::with_generated_robot;
 use rand::rngs::SmallRng;
@@ -10,20 +13,6 @@ use rand::{Rng, SeedableRng};
 
 const STATES: usize = 10_000;
 const TOLERANCE: f64 = 1e-12;
-
-fn table_path(name: &str) -> String {
-    let root = env!("CARGO_MANIFEST_DIR");
-    if name == "js10" {
-        return format!("{root}/js10-dynamics/js10.toml");
-    }
-    // A fleet robot is a TOML table or a URDF.
-    let toml = format!("{root}/robots/{name}.toml");
-    if std::path::Path::new(&toml).exists() { toml } else { format!("{root}/robots/{name}.urdf") }
-}
-
-fn load(name: &str) -> Robot {
-    Robot::from_path(table_path(name)).unwrap_or_else(|e| panic!("{name}: {e}")).robot
-}
 
 /// A random state within the joint limits (revolute: [-pi, pi] without limits).
 fn random_state(robot: &Robot, rng: &mut SmallRng) -> (Vec<f64>, Vec<f64>) {
@@ -69,7 +58,7 @@ impl Worst {
 fn generated_matches_numeric_for_every_robot() {
     assert!(ROBOTS.contains(&"js10") && ROBOTS.len() >= 5, "fleet: {ROBOTS:?}");
     for &name in ROBOTS {
-        let robot = load(name);
+        let robot = fleet_robot(name);
         let mut rng = SmallRng::seed_from_u64(0x4a53_3130);
         let mut worst = Worst::default();
         with_generated_robot!(name, m => {
@@ -157,7 +146,7 @@ fn constants_from_table_parameters_are_the_table_constants() {
 #[test]
 fn constants_from_perturbed_parameters_match_the_perturbed_table() {
     for &name in ROBOTS {
-        let mut robot = load(name);
+        let mut robot = fleet_robot(name);
         let mut rng = SmallRng::seed_from_u64(7);
         with_generated_robot!(name, m => {
             const N: usize = m::DOF;
@@ -261,7 +250,7 @@ fn conditioning_scale(eigenvalues: &[f64], tolerance: f64) -> f64 {
 #[test]
 fn forward_dynamics_matches_numeric_for_every_robot() {
     for &name in ROBOTS {
-        let robot = load(name);
+        let robot = fleet_robot(name);
         let mut rng = SmallRng::seed_from_u64(0x4644);
         let mut worst = Worst::default();
         with_generated_robot!(name, m => {
@@ -290,13 +279,13 @@ fn forward_dynamics_matches_numeric_for_every_robot() {
     }
 }
 
-/// The inverse-dynamics derivatives (forward-mode differentiation on the graph) against the
+/// The inverse-dynamics derivatives (differentiation on the graph) against the
 /// numeric reference's (differentiation of the recursions, itself checked against central
 /// differences), to 1e-10 of max(1, |reference|), at qdd in [-5, 5].
 #[test]
 fn rnea_derivatives_match_numeric_for_every_robot() {
     for &name in ROBOTS {
-        let robot = load(name);
+        let robot = fleet_robot(name);
         let mut rng = SmallRng::seed_from_u64(0x5244);
         let mut worst = Worst::default();
         with_generated_robot!(name, m => {
@@ -323,13 +312,13 @@ fn rnea_derivatives_match_numeric_for_every_robot() {
     }
 }
 
-/// The forward-dynamics derivatives (differentiation of the LDL^T solve on the graph) against the
+/// The forward-dynamics derivatives (differentiation on the graph) against the
 /// numeric reference's (-A^-1 dtau/dx, A^-1), at torques that give accelerations in [-5, 5]. Like
 /// qdd itself, they can lose cond(A) times the rounding: held to max(1e-10, cond(A) eps).
 #[test]
 fn forward_dynamics_derivatives_match_numeric_for_every_robot() {
     for &name in ROBOTS {
-        let robot = load(name);
+        let robot = fleet_robot(name);
         let mut rng = SmallRng::seed_from_u64(0x4644_4444);
         let mut worst = Worst::default();
         with_generated_robot!(name, m => {

@@ -2,8 +2,11 @@
 //! numeric reference with friction, its minimality (full column rank), and `Constants::from_base`
 //! (identified values dropped into every generated function).
 
+mod common;
+
 use codegen::model::{Friction, JointKind, Robot};
 use codegen::numeric::{Model, Vector};
+use common::fleet_robot;
 use js10::fleet::ROBOTS;
 use js10::with_generated_robot;
 use nalgebra::DMatrix;
@@ -12,17 +15,6 @@ use rand::{Rng, SeedableRng};
 
 const STATES: usize = 10_000;
 const TOLERANCE: f64 = 1e-12;
-
-fn load(name: &str) -> Robot {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let path = if name == "js10" {
-        format!("{root}/js10-dynamics/js10.toml")
-    } else {
-        let toml = format!("{root}/robots/{name}.toml");
-        if std::path::Path::new(&toml).exists() { toml } else { format!("{root}/robots/{name}.urdf") }
-    };
-    Robot::from_path(path).unwrap_or_else(|e| panic!("{name}: {e}")).robot
-}
 
 /// q within the limits (revolute: the circle without), qd and qdd in [-2, 2].
 fn random_state<const N: usize>(robot: &Robot, rng: &mut SmallRng) -> [[f64; N]; 3] {
@@ -61,7 +53,7 @@ fn y_times<const N: usize, const B: usize>(y: &[[f64; B]; N], beta: &[f64; B]) -
 fn regressor_times_base_parameters_is_the_inverse_dynamics() {
     for &name in ROBOTS {
         let mut rng = SmallRng::seed_from_u64(0x5245_4752);
-        let robot = with_friction(load(name), &mut rng);
+        let robot = with_friction(fleet_robot(name), &mut rng);
         with_generated_robot!(name, m => {
             const N: usize = m::DOF;
             let model = Model::<N>::new(&robot).unwrap();
@@ -90,7 +82,7 @@ fn regressor_times_base_parameters_is_the_inverse_dynamics() {
 #[test]
 fn base_parameters_are_minimal() {
     for &name in ROBOTS {
-        let robot = load(name);
+        let robot = fleet_robot(name);
         let mut rng = SmallRng::seed_from_u64(0x004d_494e);
         with_generated_robot!(name, m => {
             const N: usize = m::DOF;
@@ -128,7 +120,7 @@ fn base_parameters_are_minimal() {
 fn constants_from_base_parameters_give_that_robots_dynamics() {
     for &name in ROBOTS {
         let mut rng = SmallRng::seed_from_u64(0x4652_4f4d);
-        let mut robot = with_friction(load(name), &mut rng);
+        let mut robot = with_friction(fleet_robot(name), &mut rng);
         with_generated_robot!(name, m => {
             const N: usize = m::DOF;
             let table = m::Constants::from_base(&m::Constants::TABLE.base()).unwrap_or_else(|e| panic!("{name}: {e:?}"));

@@ -130,6 +130,37 @@ pub fn values(robot: &Robot) -> Vec<f64> {
         .collect()
 }
 
+/// Every standard parameter, then each joint's `fv, fc`: the layout identification estimates
+/// (`PER_LINK * dof + 2 * joint` is `fv` of `joint`, from 0, and `+ 1` its `fc`).
+///
+/// ```
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/planar-2r.toml");
+/// let mut robot = codegen::model::Robot::from_path(path).unwrap().robot;
+/// robot.joints[1].friction.viscous = 0.5;
+/// let values = codegen::parameters::values_with_friction(&robot);
+/// assert_eq!((values.len(), values[22], values[24], values[25]), (26, 0.0, 0.5, 0.0));
+/// ```
+pub fn values_with_friction(robot: &Robot) -> Vec<f64> {
+    let mut values = values(robot);
+    values.extend(robot.joints.iter().flat_map(|j| [j.friction.viscous, j.friction.coulomb]));
+    values
+}
+
+/// The name of index `k` of [`values_with_friction`] for `dof` joints: `m3`, ..., `fv2`, `fc2`.
+///
+/// ```
+/// use codegen::parameters::name_with_friction;
+/// assert_eq!((name_with_friction(12, 2), name_with_friction(23, 2)), ("hx2".to_string(), "fc1".to_string()));
+/// ```
+pub fn name_with_friction(k: usize, dof: usize) -> String {
+    let inertial = dof * PER_LINK;
+    if k < inertial {
+        return name(k);
+    }
+    let (joint, coulomb) = ((k - inertial) / 2, (k - inertial) % 2 == 1);
+    format!("{}{}", if coulomb { "fc" } else { "fv" }, joint + 1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -228,9 +228,7 @@ impl<const N: usize, const B: usize> BaseRegressor<N, B> {
 /// assert_eq!(theta[0], robot.links[0].mass);
 /// ```
 pub fn theta_of(robot: &Robot) -> DVector<f64> {
-    let mut theta = parameters::values(robot);
-    theta.extend(robot.joints.iter().flat_map(|j| [j.friction.viscous, j.friction.coulomb]));
-    DVector::from_vec(theta)
+    DVector::from_vec(parameters::values_with_friction(robot))
 }
 
 /// The parameters the generated code treats as structure: zero in the table, and not an armature.

@@ -16,6 +16,16 @@ pub fn load(path: &str) -> Robot {
     Robot::from_path(root(path)).unwrap_or_else(|e| panic!("{path}: {e}")).robot
 }
 
+/// A generated robot's table by its name in `js10::fleet::ROBOTS`: `js10`, or a table in
+/// `robots/` (TOML or URDF) by its stem.
+pub fn fleet_robot(name: &str) -> Robot {
+    if name == "js10" {
+        return load("js10-dynamics/js10.toml");
+    }
+    let toml = format!("robots/{name}.toml");
+    if root(&toml).exists() { load(&toml) } else { load(&format!("robots/{name}.urdf")) }
+}
+
 /// Runs the `js10` binary from the repository's root.
 pub fn js10(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_js10")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()

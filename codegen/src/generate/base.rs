@@ -92,7 +92,7 @@ impl BaseParameters {
         let nodes: Vec<Vec<Id>> = columns.iter().map(|(_, c)| c.clone()).collect();
         let stacked = samples.stack(g, &nodes);
         let (kept, combination) = select(&stacked);
-        let values = theta_values(robot);
+        let values = parameters::values_with_friction(robot);
         let mut parameters: Vec<BaseParameter> = kept
             .iter()
             .zip(&combination)
@@ -134,7 +134,7 @@ fn add_friction(g: &mut Graph, robot: &Robot, j: usize, parameters: &mut Vec<Bas
 }
 
 fn base_parameter(terms: &[(usize, f64)], values: &[f64]) -> BaseParameter {
-    let names: Vec<String> = terms.iter().map(|&(p, _)| theta_name(p, values.len())).collect();
+    let names: Vec<String> = terms.iter().map(|&(p, _)| parameters::name_with_friction(p, values.len() / (PER_LINK + 2))).collect();
     let name = if terms.len() == 1 { names[0].clone() } else { format!("{}r", names[0]) };
     let mut formula = names[0].clone();
     for (&(_, c), name) in terms.iter().zip(&names).skip(1) {
@@ -144,24 +144,6 @@ fn base_parameter(terms: &[(usize, f64)], values: &[f64]) -> BaseParameter {
     }
     let value = terms.iter().map(|&(p, c)| c * values[p]).sum();
     BaseParameter { name, terms: terms.to_vec(), formula, value }
-}
-
-/// The name of identification-layout index `p` of a robot with `len / 13` joints.
-fn theta_name(p: usize, len: usize) -> String {
-    let inertial = len / 13 * PER_LINK;
-    if p < inertial {
-        parameters::name(p)
-    } else {
-        let j = (p - inertial) / 2;
-        format!("{}{}", if (p - inertial).is_multiple_of(2) { "fv" } else { "fc" }, j + 1)
-    }
-}
-
-/// The table's values in the identification layout: standard parameters, then friction.
-pub fn theta_values(robot: &Robot) -> Vec<f64> {
-    let mut values = parameters::values(robot);
-    values.extend(robot.joints.iter().flat_map(|j| [j.friction.viscous, j.friction.coulomb]));
-    values
 }
 
 /// The greedy pass: the columns kept, in order, and for each the dependent columns it absorbs

@@ -270,16 +270,18 @@ pub const FUNCTIONS: [Function; 16] = [
     },
     Function {
         name: "rnea_derivatives",
-        doc: "The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode \
-              differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).",
+        doc: "The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by differentiation on \
+              the expression graph: forward or reverse mode, of the CRBA torques or of one Newton-Euler recursion, whichever \
+              is shortest for the robot (d tau / d qdd is A).",
         args: K_Q_QD_QDD,
         value: Shape::Struct(&RNEA_DERIVATIVES),
         backends: FUSED,
     },
     Function {
         name: "forward_dynamics_derivatives",
-        doc: "The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode \
-              differentiation of the LDL^T solve on the expression graph.",
+        doc: "The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by \
+              differentiation on the expression graph: of the LDL^T solve (forward or reverse mode), or as -A^-1 times the \
+              inverse dynamics' partials at qdd, whichever is shortest for the robot.",
         args: K_Q_QD_TAU,
         value: Shape::Struct(&FORWARD_DYNAMICS_DERIVATIVES),
         backends: FUSED,
@@ -288,8 +290,8 @@ pub const FUNCTIONS: [Function; 16] = [
         name: "regressor",
         doc: "The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction \
               included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what \
-              each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each \
-              standard parameter.",
+              each column's parameter is. By reverse-mode differentiation of one Newton-Euler recursion with respect to the \
+              standard parameters on the expression graph.",
         args: &[Arg::Q, Arg::Qd, Arg::Qdd],
         value: matrix("regressor", Dim::Dof, Dim::Base),
         backends: FUSED,

@@ -2317,7 +2317,7 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         ],
     ]
 }
-/// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
+/// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by differentiation on the expression graph: forward or reverse mode, of the CRBA torques or of one Newton-Euler recursion, whichever is shortest for the robot (d tau / d qdd is A).
 ///
 /// Generated: 1115 multiplications, 911 additions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
@@ -3013,7 +3013,7 @@ pub fn rnea_derivatives(
         ],
     }
 }
-/// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
+/// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by differentiation on the expression graph: of the LDL^T solve (forward or reverse mode), or as -A^-1 times the inverse dynamics' partials at qdd, whichever is shortest for the robot.
 ///
 /// Generated: 1864 multiplications, 1606 additions, 5 divisions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
@@ -4110,7 +4110,7 @@ pub fn forward_dynamics_derivatives(
         ],
     }
 }
-/// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
+/// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By reverse-mode differentiation of one Newton-Euler recursion with respect to the standard parameters on the expression graph.
 ///
 /// Generated: 256 multiplications, 222 additions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]

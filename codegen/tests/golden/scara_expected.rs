@@ -831,7 +831,7 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         [t8, t9, 0.0, k.d12 + k.d13 * t9 + k.d13 * t8],
     ]
 }
-/// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by forward-mode differentiation of the recursive algorithms on the expression graph (d tau / d qdd is A).
+/// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by differentiation on the expression graph: forward or reverse mode, of the CRBA torques or of one Newton-Euler recursion, whichever is shortest for the robot (d tau / d qdd is A).
 ///
 /// Generated: 42 multiplications, 25 additions, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
@@ -887,7 +887,7 @@ pub fn rnea_derivatives(
         ],
     }
 }
-/// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by forward-mode differentiation of the LDL^T solve on the expression graph.
+/// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by differentiation on the expression graph: of the LDL^T solve (forward or reverse mode), or as -A^-1 times the inverse dynamics' partials at qdd, whichever is shortest for the robot.
 ///
 /// Generated: 81 multiplications, 61 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
@@ -959,7 +959,7 @@ pub fn forward_dynamics_derivatives(
         ],
     }
 }
-/// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By forward-mode differentiation of the fused recursions with respect to each standard parameter.
+/// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By reverse-mode differentiation of one Newton-Euler recursion with respect to the standard parameters on the expression graph.
 ///
 /// Generated: 19 multiplications, 22 additions, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]

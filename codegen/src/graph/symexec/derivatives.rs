@@ -1,6 +1,7 @@
-//! The derivatives of the inverse dynamics, `dtau/dq` and `dtau/dqd`, by differentiating
-//! `tau = A(q) qdd + b(q, qd) + g(q)` on the graph (`graph::diff`), `dtau/dqdd` being A itself;
-//! and those of the forward dynamics, by differentiating the LDL^T solve.
+//! The derivatives of the inverse dynamics, `dtau/dq` and `dtau/dqd` (`dtau/dqdd` being A itself),
+//! and of the forward dynamics, by differentiation on the graph (`graph::diff`): forward or
+//! reverse mode of any graph of the torques or accelerations, and the forward dynamics' as
+//! `-A^-1` times the inverse dynamics' partials. The fused backend keeps the shortest.
 
 use super::Dynamics;
 use crate::graph::diff::{Wrt, derivative};
@@ -19,13 +20,8 @@ pub fn inverse_dynamics(g: &mut Graph, dynamics: &Dynamics) -> Vec<Id> {
         .collect()
 }
 
-/// `(dtau/dq, dtau/dqd)`, each `[i][j] = d tau_i / d x_j`.
-pub fn rnea_derivatives(g: &mut Graph, dynamics: &Dynamics) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
-    let tau = inverse_dynamics(g, dynamics);
-    (jacobian(g, &tau, Wrt::Q), jacobian(g, &tau, Wrt::Qd))
-}
-
-/// `(dtau/dq, dtau/dqd)` of torques `tau` (any graph of them) by forward mode.
+/// `(dtau/dq, dtau/dqd)` of torques `tau` (any graph of them) by forward mode, each `[i][j] = d
+/// tau_i / d x_j`.
 pub fn forward_mode(g: &mut Graph, tau: &[Id]) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
     (jacobian(g, tau, Wrt::Q), jacobian(g, tau, Wrt::Qd))
 }
@@ -38,12 +34,6 @@ pub fn reverse_mode(g: &mut Graph, tau: &[Id]) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
     let dq = rows.iter().map(|r| r[..n].to_vec()).collect();
     let dqd = rows.iter().map(|r| r[n..].to_vec()).collect();
     (dq, dqd)
-}
-
-/// `(dqdd/dq, dqdd/dqd)` of the forward dynamics `qdd` (graph nodes of q, qd and tau); `dqdd/dtau`
-/// is A^-1.
-pub fn forward_dynamics_derivatives(g: &mut Graph, qdd: &[Id]) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
-    (jacobian(g, qdd, Wrt::Q), jacobian(g, qdd, Wrt::Qd))
 }
 
 /// `[i][j] = d f_i / d x_j` with `x_j = wrt(j)`.

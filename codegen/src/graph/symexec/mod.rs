@@ -45,9 +45,7 @@ mod rnea;
 mod vector;
 
 pub use christoffel::coriolis_and_centrifugal;
-pub use derivatives::{
-    forward_dynamics_derivatives, forward_dynamics_derivatives_from_inverse, forward_mode, inverse_dynamics, reverse_mode, rnea_derivatives,
-};
+pub use derivatives::{forward_dynamics_derivatives_from_inverse, forward_mode, inverse_dynamics, reverse_mode};
 pub use kinematics::kinematics;
 pub use ldlt::{Ldlt, forward_dynamics};
 
