@@ -132,10 +132,15 @@ pub struct Identification {
 }
 
 impl<const N: usize, const B: usize> BaseRegressor<N, B> {
+    /// `Y(q, qd, qdd)` from slices (a missing entry is NaN).
+    pub fn rows(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> [[f64; B]; N] {
+        let arr = |x: &[f64]| -> [f64; N] { std::array::from_fn(|i| x.get(i).copied().unwrap_or(f64::NAN)) };
+        (self.regressor)(&arr(q), &arr(qd), &arr(qdd))
+    }
+
     /// `Y(q, qd, qdd)` as a matrix.
     pub fn matrix(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
-        let arr = |x: &[f64]| -> [f64; N] { std::array::from_fn(|i| x.get(i).copied().unwrap_or(f64::NAN)) };
-        let y = (self.regressor)(&arr(q), &arr(qd), &arr(qdd));
+        let y = self.rows(q, qd, qdd);
         DMatrix::from_fn(N, B, |i, k| y[i][k])
     }
 
@@ -181,7 +186,7 @@ impl<const N: usize, const B: usize> BaseRegressor<N, B> {
                 }
             })
             .collect();
-        optimize(N, period, harmonics, &limits, |q, qd, qdd| self.matrix(q, qd, qdd), options).map_err(IdentifyError::Excitation)
+        optimize(N, period, harmonics, &limits, |q, qd, qdd| self.rows(q, qd, qdd), options).map_err(IdentifyError::Excitation)
     }
 
     /// Identifies the robot of `table` from `log`: filters and differentiates it, estimates the

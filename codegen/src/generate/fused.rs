@@ -51,10 +51,10 @@ impl Fused {
             symexec::reverse_mode(&mut graph, &recursive_tau),
             symexec::reverse_mode(&mut graph, &crba_tau),
         ];
-        let (dtau_dq, dtau_dqd) = shortest(&graph, candidates.clone());
+        let (dtau_dq, dtau_dqd) = shortest(&graph, candidates);
         // The forward dynamics' derivatives: differentiated through the LDL^T solve, or -A^-1
         // times the inverse dynamics' partials at qdd, whichever is shortest.
-        let partials = shortest(&graph, candidates);
+        let partials = (dtau_dq.clone(), dtau_dqd.clone());
         let through_inverse =
             symexec::forward_dynamics_derivatives_from_inverse(&mut graph, partials, &forward_dynamics, &mass_matrix_inverse);
         let candidates =

@@ -19,6 +19,7 @@ use controller::{Config, Js10};
 use js10_identify::JointSeries;
 use js10_identify::excitation::{FourierTrajectory, OptimizeOptions};
 use js10_identify::log::JointLog;
+use nalgebra::DVector;
 use rand::rngs::SmallRng;
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
@@ -112,8 +113,9 @@ pub fn run(scenario: &IdentificationScenario, options: &RunOptions) -> Result<Id
     let identify = IdentifyOptions { consistent: true, cutoff_hz: scenario.cutoff_hz };
     let identification = model.identify(&table, &log, &identify).map_err(|e| ScenarioError::Parameter(e.to_string()))?;
     let identification_seconds = start.elapsed().as_secs_f64();
-    let validation = validate(&model, &true_robot, &table, &identification, &mut rng)?;
-    let (p_true, p_table) = (model.projection() * theta_of(&true_robot), model.projection() * theta_of(&table));
+    let projection = model.projection();
+    let (p_true, p_table) = (&projection * theta_of(&true_robot), &projection * theta_of(&table));
+    let validation = validate(&model, &true_robot, &p_table, &identification, &mut rng)?;
     let parameters = (0..p_true.len()).map(|k| (model.names[k].to_string(), p_true[k], identification.beta[k], p_table[k])).collect();
     let motion = |robot: &Robot| section_4_1(&true_robot, robot, options);
     let (exact, identified_motion, table_motion) = (motion(&true_robot)?, motion(&identification.robot)?, motion(&table)?);
@@ -213,13 +215,12 @@ fn gaussian(rng: &mut SmallRng) -> f64 {
 fn validate<const B: usize>(
     model: &BaseRegressor<6, B>,
     true_robot: &Robot,
-    table: &Robot,
+    beta_table: &DVector<f64>,
     identification: &Identification,
     rng: &mut SmallRng,
 ) -> Result<Validation, ScenarioError> {
     let truth = numeric_model(true_robot)?;
     let trajectory = validation_trajectory(rng)?;
-    let beta_table = model.projection() * theta_of(table);
     let mut columns = vec!["t".to_string()];
     for prefix in ["tau", "id", "tab"] {
         columns.extend((1..=6).map(|i| format!("{prefix}{i}")));
@@ -233,7 +234,7 @@ fn validate<const B: usize>(
         let v = |x: &[f64]| Vector::<6>::from_column_slice(x);
         let tau = truth.joint_torques(&v(&s.q), &v(&s.qd), &v(&s.qdd));
         let y = model.matrix(&s.q, &s.qd, &s.qdd);
-        let (id, tab, ls) = (&y * &identification.beta, &y * &beta_table, &y * &identification.estimate.beta);
+        let (id, tab, ls) = (&y * &identification.beta, &y * beta_table, &y * &identification.estimate.beta);
         let mut row = vec![time];
         row.extend(tau.iter().chain(id.iter()).chain(tab.iter()));
         log.push(&row);
