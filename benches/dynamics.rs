@@ -50,6 +50,11 @@ macro_rules! generated_benches {
             fn bias_and_gravity(b: Bencher) {
                 rotating(b, &states(), |s| (m::bias(&K, &s.q, &s.qd), m::gravity(&K, &s.q)));
             }
+            /// b + g in one call.
+            #[divan::bench]
+            fn nonlinear_effects(b: Bencher) {
+                rotating(b, &states(), |s| m::nonlinear_effects(&K, &s.q, &s.qd));
+            }
             #[divan::bench]
             fn dynamics(b: Bencher) {
                 rotating(b, &states(), |s| m::dynamics(&K, &s.q, &s.qd));

@@ -77,6 +77,7 @@ fn generated_matches_numeric_for_every_robot() {
                 let bias_ref = model.bias(&qn, &qdn);
                 let (a, b, c, g, bias) = (m::mass_matrix(&k, &q), m::coriolis_matrix(&k, &q), m::centrifugal_matrix(&k, &q), m::gravity(&k, &q), m::bias(&k, &q, &qd));
                 let fused = m::dynamics(&k, &q, &qd);
+                let nonlinear = m::nonlinear_effects(&k, &q, &qd);
                 for i in 0..N {
                     for j in 0..N {
                         worst.check("A", a[i][j], a_ref[(i, j)]);
@@ -88,6 +89,7 @@ fn generated_matches_numeric_for_every_robot() {
                     }
                     worst.check("g", g[i], g_ref[i]);
                     worst.check("bias", bias[i], bias_ref[i]);
+                    worst.check("nonlinear_effects", nonlinear[i], bias_ref[i] + g_ref[i]);
                     worst.check("dynamics().bias", fused.bias[i], bias_ref[i]);
                     worst.check("dynamics().gravity", fused.gravity[i], g_ref[i]);
                 }
@@ -116,7 +118,7 @@ fn generated_matches_numeric_for_every_robot() {
                 }
             }
         }, _ => panic!("{name} has no generated module"));
-        worst.assert_within(name, TOLERANCE, 12);
+        worst.assert_within(name, TOLERANCE, 13);
     }
 }
 

@@ -209,7 +209,7 @@ const K_Q_QD_QDD: &[Arg] = &[Arg::Constants, Arg::Q, Arg::Qd, Arg::Qdd];
 
 /// Every generated function, in the order they are emitted (`friction`, which reads the
 /// constants alone, is written by the emitter beside `Constants`).
-pub const FUNCTIONS: [Function; 16] = [
+pub const FUNCTIONS: [Function; 17] = [
     Function {
         name: "mass_matrix",
         doc: "The joint-space inertia matrix A(q) (kinetic energy matrix, paper eq. 18), rotor inertia included.",
@@ -246,6 +246,15 @@ pub const FUNCTIONS: [Function; 16] = [
         backends: FUSED,
     },
     Function {
+        name: "nonlinear_effects",
+        doc: "b(q, qd) + g(q) in one call (Pinocchio's nonlinear effects): the torques that hold the arm at zero acceleration, \
+              by one Newton-Euler pass with gravity as the base's acceleration or as the bias and gravity recursions summed, \
+              whichever takes fewer operations for the robot.",
+        args: K_Q_QD,
+        value: vector("nonlinear_effects", Dim::Dof),
+        backends: FUSED,
+    },
+    Function {
         name: "dynamics",
         doc: "A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.",
         args: K_Q_QD,
@@ -255,7 +264,8 @@ pub const FUNCTIONS: [Function; 16] = [
     Function {
         name: "forward_dynamics",
         doc: "The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, \
-              one reciprocal per pivot).",
+              one reciprocal per pivot) or by the articulated-body algorithm executed on the expression graph, whichever takes \
+              fewer operations for the robot (the report's `forward_dynamics_methods` gives both counts).",
         args: K_Q_QD_TAU,
         value: vector("qdd", Dim::Dof),
         backends: FUSED,

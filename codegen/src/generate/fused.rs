@@ -14,11 +14,17 @@ pub struct Fused {
     pub graph: Graph,
     pub dynamics: Dynamics,
     pub kinematics: Kinematics,
+    /// `b + g` in one function: the two recursions' sum or one Newton-Euler recursion at
+    /// `qdd = 0`, whichever is shorter.
+    pub nonlinear_effects: Vec<Id>,
     /// B and C from unit-velocity Newton-Euler passes.
     pub coriolis: Vec<Vec<Id>>,
     pub centrifugal: Vec<Vec<Id>>,
-    /// `qdd = A^-1 (tau - b - g)` and `A^-1`, from an LDL^T factorization of A.
+    /// `qdd = A^-1 (tau - b - g)`, from an LDL^T factorization of A or by the articulated-body
+    /// algorithm, whichever is shorter (`forward_dynamics_methods`), and `A^-1` from the
+    /// factorization.
     pub forward_dynamics: Vec<Id>,
+    pub forward_dynamics_methods: ForwardDynamicsMethods,
     pub mass_matrix_inverse: Vec<Vec<Id>>,
     /// `dtau/dq` and `dtau/dqd` of `tau = A qdd + b + g`, by differentiation on the graph.
     pub dtau_dq: Vec<Vec<Id>>,
@@ -40,11 +46,18 @@ impl Fused {
         let dynamics = symexec::dynamics(robot, &mut graph, &mut param);
         let kinematics = symexec::kinematics(robot, &mut graph);
         let (coriolis, centrifugal) = symexec::coriolis_and_centrifugal(robot, &mut graph, &mut param);
-        let (forward_dynamics, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
+        let (factored, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
+        let articulated = symexec::forward_dynamics_articulated(robot, &mut graph, &mut param);
+        let runtime = |g: &Graph, o: &[Id]| symexec::count_split(g, o).0.arithmetic();
+        let forward_dynamics_methods =
+            ForwardDynamicsMethods { factorization: runtime(&graph, &factored), articulated_body: runtime(&graph, &articulated) };
+        let forward_dynamics =
+            if forward_dynamics_methods.articulated_body < forward_dynamics_methods.factorization { articulated } else { factored };
         // Derivatives: forward or reverse mode, of the CRBA torques or of one Newton-Euler
         // recursion, whichever is shortest for this robot.
         let crba_tau = symexec::inverse_dynamics(&mut graph, &dynamics);
         let recursive_tau = symexec::inverse_dynamics_recursive(robot, &mut graph, &mut param);
+        let nonlinear_effects = nonlinear_effects(&mut graph, &dynamics, &recursive_tau);
         let candidates = [
             symexec::forward_mode(&mut graph, &crba_tau),
             symexec::forward_mode(&mut graph, &recursive_tau),
@@ -71,9 +84,11 @@ impl Fused {
             graph,
             dynamics,
             kinematics,
+            nonlinear_effects,
             coriolis,
             centrifugal,
             forward_dynamics,
+            forward_dynamics_methods,
             mass_matrix_inverse,
             dtau_dq,
             dtau_dqd,
@@ -91,6 +106,7 @@ impl Fused {
             "mass_matrix" => d.mass_matrix.iter().flatten().copied().collect(),
             "bias" => d.bias.clone(),
             "gravity" => d.gravity.clone(),
+            "nonlinear_effects" => self.nonlinear_effects.clone(),
             "coriolis_matrix" => self.coriolis.iter().flatten().copied().collect(),
             "centrifugal_matrix" => self.centrifugal.iter().flatten().copied().collect(),
             "qdd" => self.forward_dynamics.clone(),
@@ -108,6 +124,25 @@ impl Fused {
             _ => return None,
         })
     }
+}
+
+/// Run-time operations of `qdd` by each method: A, b and g then an LDL^T solve, or the
+/// articulated-body algorithm (which never forms A).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct ForwardDynamicsMethods {
+    pub factorization: usize,
+    pub articulated_body: usize,
+}
+
+/// `b + g`: the sum of the bias and gravity recursions (which share the kinematics with A), or
+/// the inverse dynamics `tau` with `qdd = 0` (one Newton-Euler pass with gravity as the base's
+/// acceleration), whichever takes fewer run-time operations.
+fn nonlinear_effects(g: &mut Graph, dynamics: &Dynamics, tau: &[Id]) -> Vec<Id> {
+    let summed: Vec<Id> = dynamics.bias.iter().zip(&dynamics.gravity).map(|(&b, &gr)| g.add(b, gr)).collect();
+    let zero = g.zero();
+    let at_rest = g.substitute(tau, &|i| matches!(i, crate::graph::Input::Qdd(_)).then_some(zero));
+    let runtime = |g: &Graph, o: &[Id]| symexec::count_split(g, o).0.arithmetic();
+    if runtime(g, &at_rest) < runtime(g, &summed) { at_rest } else { summed }
 }
 
 type Jacobians = (Vec<Vec<Id>>, Vec<Vec<Id>>);

@@ -14,6 +14,7 @@ pub mod prune;
 pub mod report;
 
 pub use crate::error::GenerateError;
+pub use fused::ForwardDynamicsMethods;
 pub use report::{AKB_TOTAL, ConstantReport, FunctionReport, Report, TermCounts};
 
 use crate::emit::{self, Derived, FunctionCode, Naming, Parameters};
@@ -87,7 +88,7 @@ pub fn generate_with(robot: &Robot, source: &str, options: &Options) -> Result<G
         .collect();
     let derived = Derived { graph: &fused.graph, nodes: &plan.derived };
     let code = module_code(robot, source, sizes, &table, &derived, &functions, &fused.base)?;
-    let mut report = report::build(robot, &akb, &table, &functions, &fused.base);
+    let mut report = report::build(robot, &akb, &table, &functions, &fused);
     report.pruning = pruning;
     report.akb = akb_stopped.map_or_else(|| "derived".to_string(), |over| format!("not used: {over}"));
     report.generation_seconds = start.elapsed().as_secs_f64();

@@ -20,6 +20,9 @@ pub struct Report {
     /// function).
     pub akb: String,
     pub functions: Vec<FunctionReport>,
+    /// The two ways to `forward_dynamics` and their run-time operations; the generated function
+    /// takes the fewer.
+    pub forward_dynamics_methods: super::fused::ForwardDynamicsMethods,
     /// Trigonometric-monomial terms of the AKB forms (after combining, zeros removed).
     pub terms: TermCounts,
     pub constants: Vec<ConstantReport>,
@@ -85,7 +88,7 @@ pub(super) fn build(
     akb: &super::Akb,
     table: &super::ConstantTable,
     functions: &[crate::emit::FunctionCode],
-    base: &super::BaseParameters,
+    fused: &super::Fused,
 ) -> Report {
     let mut reports: Vec<FunctionReport> = functions
         .iter()
@@ -110,7 +113,9 @@ pub(super) fn build(
         terms: akb.terms.clone(),
         constants: combined.map(|s| ConstantReport { name: s.name.clone(), formula: s.formula_text.clone(), value: s.value }).collect(),
         vanished_terms: akb.vanished_terms,
-        base_parameters: base
+        forward_dynamics_methods: fused.forward_dynamics_methods,
+        base_parameters: fused
+            .base
             .parameters
             .iter()
             .map(|b| ConstantReport { name: b.name.clone(), formula: b.formula.clone(), value: b.value })

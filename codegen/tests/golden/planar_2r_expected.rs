@@ -515,6 +515,19 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     let t1 = k.d0 * (s2 * (qd[0] * qd[0]));
     [t1 - s2 * (k.d0 * (t0 * t0)), t1]
 }
+/// b(q, qd) + g(q) in one call (Pinocchio's nonlinear effects): the torques that hold the arm at zero acceleration, by one Newton-Euler pass with gravity as the base's acceleration or as the bias and gravity recursions summed, whichever takes fewer operations for the robot.
+///
+/// Generated: 10 multiplications, 5 additions, 4 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+    let (s1, c1) = libm::sincos(q[0]);
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = qd[0] + qd[1];
+    let t1 = c1 * 9.81;
+    let t2 = k.d0 * (c2 * t1 - s2 * (s1 * 9.81 - qd[0] * qd[0]));
+    [k.d3 * t1 + (t2 - s2 * (k.d0 * (t0 * t0))), t2]
+}
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
 /// Generated: 14 multiplications, 9 additions, 4 trigonometric evaluations.
@@ -535,7 +548,7 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
     }
 }
-/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot) or by the articulated-body algorithm executed on the expression graph, whichever takes fewer operations for the robot (the report's `forward_dynamics_methods` gives both counts).
 ///
 /// Generated: 20 multiplications, 16 additions, 1 division, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
@@ -673,7 +686,7 @@ pub fn regressor(
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
     let t0 = qd[0] + qd[1];
-    let t1 = qdd[0] + c1 * 9.81;
+    let t1 = c1 * 9.81 + qdd[0];
     let t2 = qdd[0] + qdd[1];
     let t3 = c2 * t1 - s2 * (s1 * 9.81 - qd[0] * qd[0]);
     let t4 = 0.8 * t2;

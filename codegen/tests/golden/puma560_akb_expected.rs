@@ -1672,6 +1672,124 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         t55 - t54,
     ]
 }
+/// b(q, qd) + g(q) in one call (Pinocchio's nonlinear effects): the torques that hold the arm at zero acceleration, by one Newton-Euler pass with gravity as the base's acceleration or as the bias and gravity recursions summed, whichever takes fewer operations for the robot.
+///
+/// Generated: 189 multiplications, 144 additions, 10 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+    let (s2, c2) = libm::sincos(q[1]);
+    let (s3, c3) = libm::sincos(q[2]);
+    let (s4, c4) = libm::sincos(q[3]);
+    let (s5, c5) = libm::sincos(q[4]);
+    let (s6, c6) = libm::sincos(q[5]);
+    let t0 = 0.2435 * (qd[0] * qd[0]);
+    let t1 = qd[0] * s2;
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = t4 + t4;
+    let t11 = t0 + (0.4318 * t10 + -0.0934 * (t5 + t6));
+    let t12 = s3 * t1;
+    let t13 = c3 * t2;
+    let t14 = c3 * t1 + s3 * t2;
+    let t15 = t12 - t13;
+    let t16 = s3 * t4 - c3 * t3 + qd[2] * t15;
+    let t17 = s3 * t3 + c3 * t4 + qd[2] * t14;
+    let t18 = qd[1] + qd[2];
+    let t19 = t14 * t14;
+    let t20 = t15 * t15;
+    let t21 = t18 * t18;
+    let t22 = t14 * t15;
+    let t23 = t14 * t18;
+    let t24 = t15 * t18;
+    let t25 = t20 + t21;
+    let t26 = t19 + t21;
+    let t27 = t17 + t23;
+    let t28 = t16 + t24;
+    let t29 = -0.4331 * t28 - -0.0203 * t27 - t11;
+    let t30 = s4 * t18 - c4 * t14;
+    let t31 = s4 * t14 + c4 * t18;
+    let t32 = c4 * t16 + qd[3] * t31;
+    let t33 = s4 * t16 + qd[3] * t30;
+    let t34 = qd[3] + (t13 - t12);
+    let t35 = t30 * t34;
+    let t36 = c5 * t30 - s5 * t34;
+    let t37 = s5 * t30 + c5 * t34;
+    let t38 = c5 * t32 + s5 * t17 - qd[4] * t37;
+    let t39 = qd[4] + t31;
+    let t40 = t36 * t37;
+    let t41 = t36 * t39;
+    let t42 = t37 * t39;
+    let t43 = c6 * t36 + s6 * t39;
+    let t44 = c6 * t39 - s6 * t36;
+    let t45 = qd[5] + t37;
+    let t46 = t43 * t45;
+    let t47 = k.d0 * (c6 * t38 - s6 * t33 + qd[5] * t44) + k.izz6 * (t44 * t45);
+    let t48 = k.d0 * t46 - k.izz6 * t46;
+    let t49 = k.d0 * (t43 * t44);
+    let t50 = k.izz6 * (qd[4] * t36 - (c5 * t17 - s5 * t32));
+    let t51 = k.hz6 * (t36 * t36 + t39 * t39);
+    let t52 = k.hz6 * (t38 - t42);
+    let t53 = t49 - t50 + (k.d2 * t41 - k.d1 * t41);
+    let t54 = s2 * -9.81;
+    let t55 = c2 * -9.81;
+    let t56 = t54 - 0.4318 * t9;
+    let t57 = 0.4318 * t8 + t55;
+    let t58 = c3 * t56 + s3 * t57;
+    let t59 = c3 * t57 - s3 * t56;
+    let t60 = t58 - (-0.0203 * t25 + -0.4331 * t22);
+    let t61 = k.hz6 * (t40 - t33);
+    let t62 = c6 * t47 - s6 * t48
+        + (k.d2 * t38 - k.hz6 * (c4 * t29 - s4 * t60) - k.d1 * t42);
+    let t63 = s6 * t47 + c6 * t48
+        + (k.d2 * t40
+            + k.hz6
+                * (c5 * (s4 * t29 + c4 * t60)
+                    + s5 * (t59 - (-0.0203 * t22 + -0.4331 * t26))) - k.d1 * t33);
+    let t64 = c5 * t61 - s5 * t51;
+    let t65 = c5 * t51 + s5 * t61;
+    let t66 = k.d4 * t32 + k.d3 * (t31 * t34) + (c5 * t62 - s5 * t53);
+    let t67 = k.d4 * t35 - k.d3 * t35 + t63;
+    let t68 = k.d4 * (t30 * t31) + k.d3 * t17 + (c5 * t53 + s5 * t62);
+    let t69 = s4 * t52 + c4 * t64;
+    let t70 = s4 * t64 - c4 * t52;
+    let t71 = t69 - (k.d5 * t25 + k.d8 * t22);
+    let t72 = t65 - (k.d5 * t22 + k.d8 * t26);
+    let t73 = k.d9 * t16 - k.d8 * t11 + k.d7 * t24 - k.d6 * t27 + k.iyz3 * (t20 - t21)
+        + (c4 * t66 - s4 * t67 + -0.4331 * t70);
+    let t74 = k.d5 * t11 - k.d9 * t23 + k.d7 * t23 - k.d6 * t28 + k.iyz3 * t22
+        + (t68 - -0.0203 * t70);
+    let t75 = s4 * t66 + c4 * t67 + (-0.0203 * t65 - -0.4331 * t69)
+        + (k.iyz3 * (t17 - t23)
+            + (k.d9 * t22 + (k.d5 * t59 - k.d8 * t58) - k.d6 * (t19 - t20)));
+    let t76 = c3 * t71 - s3 * t72;
+    let t77 = s3 * t71 + c3 * t72;
+    [
+        -(s2
+            * (k.ixy2 * t10 - (k.hy2 * t0 + k.d13 * t3 + k.d10 * t3) + k.d11 * t8
+                + k.iyz2 * (t6 - t7) + (c3 * t73 - s3 * t74 - -0.0934 * t77))
+            + c2
+                * (k.d12 * t0 - k.d13 * t4 + k.d10 * t4 - k.ixy2 * (t3 + t3)
+                    + k.d11 * (t7 - t5) - k.iyz2 * t8
+                    + (s3 * t73 + c3 * t74
+                        + (-0.0934 * t76 - 0.4318 * (k.d8 * t28 - k.d5 * t27 + t70))))
+            + 0.2435
+                * (c2 * (k.hy2 * t8 - k.d12 * t9 + t76)
+                    - s2 * (k.d12 * t8 - k.hy2 * (t5 + t7) + t77))),
+        t75 + 0.4318 * t77
+            + (k.ixy2 * (t5 - t6) + (k.d12 * t55 - k.hy2 * t54 - k.d13 * t8)),
+        t75,
+        -t68,
+        t63,
+        t50 - t49,
+    ]
+}
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
 /// Generated: 319 multiplications, 262 additions, 10 trigonometric evaluations.
@@ -1901,7 +2019,7 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         ],
     }
 }
-/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot) or by the articulated-body algorithm executed on the expression graph, whichever takes fewer operations for the robot (the report's `forward_dynamics_methods` gives both counts).
 ///
 /// Generated: 391 multiplications, 322 additions, 5 divisions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
@@ -2406,272 +2524,273 @@ pub fn rnea_derivatives(
     let t70 = c4 * c6 - s6 * t67;
     let t71 = s5 * c6;
     let t72 = s5 * s6;
-    let t73 = 0.2435 * qdd[0];
-    let t74 = c2 * qdd[0];
-    let t75 = t3 + s2 * qdd[0];
-    let t76 = t4 - t74;
-    let t77 = c2 * t73;
-    let t78 = s2 * -9.81;
-    let t79 = s2 * t73 + c2 * -9.81;
-    let t80 = t8 + qdd[1];
-    let t81 = t75 - t3;
-    let t82 = t4 + t76;
-    let t83 = t3 + t75;
-    let t84 = -0.0934 * t81;
-    let t85 = t78 - t77 + (-0.0934 * (t76 - t4) - 0.4318 * t9);
-    let t86 = t79 + (0.4318 * t80 + t84);
-    let t87 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t82);
-    let t88 = c3 * t75;
-    let t89 = s3 * t76;
-    let t90 = s3 * t75;
-    let t91 = qd[2] * t13 + (t89 - t88);
-    let t92 = t14 + (t90 + c3 * t76);
-    let t93 = qdd[1] + qdd[2];
-    let t94 = c3 * t85 + s3 * t86;
-    let t95 = c3 * t86 - s3 * t85;
-    let t96 = t19 + t93;
-    let t97 = t93 - t19;
-    let t98 = t20 + t92;
-    let t99 = t21 + t91;
-    let t100 = t94 - (-0.0203 * t22 + -0.4331 * t96);
-    let t101 = t95 + (-0.0203 * t97 - -0.4331 * t23);
-    let t102 = -0.4331 * t99 - -0.0203 * t98 - t87;
-    let t103 = c4 * t93 - s4 * t91;
-    let t104 = qd[3] * t28 + (c4 * t91 + s4 * t93);
-    let t105 = c4 * t100 + s4 * t102;
-    let t106 = c4 * t102 - s4 * t100;
-    let t107 = t92 - qdd[3];
-    let t108 = c5 * t107 - s5 * t104;
-    let t109 = c5 * t104 + s5 * t107 - qd[4] * t33;
-    let t110 = t108 - t34;
-    let t111 = qdd[4] + (t103 - qd[3] * t27);
-    let t112 = t45 + k.d0 * (qd[5] * t41 + (c6 * t109 + s6 * t111));
-    let t113 = c6 * t112;
-    let t114 = s6 * t112;
-    let t115 = k.hz6 * (t37 + t111);
-    let t116 = k.hz6 * (t109 - t39);
-    let t117 = t113 - t48 + (k.d2 * t109 - k.hz6 * t106 - t52);
-    let t118 = k.d2 * t38 - t53
-        + (k.d0 * (t40 * t41) - k.izz6 * (qdd[5] + (t34 - t108)));
-    let t119 = c5 * t115;
-    let t120 = s5 * t115;
-    let t121 = t119 - t54;
-    let t122 = c5 * t117;
-    let t123 = s5 * t118;
-    let t124 = s5 * t117;
-    let t125 = c5 * t118;
-    let t126 = t122 - t123 + (t56 + k.d4 * t104);
-    let t127 = k.d4 * t30 - k.d3 * t30
-        + (t49 + t114 + (k.d2 * t37 + k.hz6 * (c5 * t105 + s5 * t101) + k.d1 * t111));
-    let t128 = c4 * t121;
-    let t129 = s4 * t116;
-    let t130 = s4 * t121;
-    let t131 = c4 * t116;
-    let t132 = t130 - t131;
-    let t133 = c4 * t126;
-    let t134 = s4 * t127;
-    let t135 = k.d6 * t98;
-    let t136 = t128 + t129 - (k.d5 * t22 + k.d8 * t96);
-    let t137 = t55 + t120 + (k.d5 * t97 - k.d8 * t23);
-    let t138 = t133 - t134 + -0.4331 * t132
-        + (k.iyz3 * (t17 - t18) + (k.d7 * t21 + (k.d9 * t91 - k.d8 * t87) - t135));
-    let t139 = t124 + t125 - (k.d3 * (qdd[3] - t92) - k.d4 * (t27 * t28))
-        - -0.0203 * t132 + (t57 + (k.d5 * t87 - k.d9 * t20) - k.d6 * t99 + k.iyz3 * t96);
-    let t140 = c3 * t136;
-    let t141 = s3 * t137;
-    let t142 = s3 * t136;
-    let t143 = c3 * t137;
-    let t144 = t140 - t141;
-    let t145 = t142 + t143;
-    let t146 = c3 * t138;
-    let t147 = s3 * t139;
-    let t148 = s3 * t138;
-    let t149 = c3 * t139;
-    let t150 = k.ixy2 * t83;
-    let t151 = t8 + t8;
-    let t152 = t6 - t5;
-    let t153 = qd[2] * t24;
-    let t154 = t12 * t24;
-    let t155 = t154 + t154;
-    let t156 = t19 + t19;
-    let t157 = t16 + t13 * t24;
-    let t158 = t15 * t24;
-    let t159 = -0.0203 * t156 + -0.4331 * t157;
-    let t160 = -0.0203 * t157 + -0.4331 * t155;
-    let t161 = c4 * t24;
-    let t162 = s4 * t24;
-    let t163 = qd[3] * t162;
-    let t164 = qd[3] * t161;
-    let t165 = t29 * t161 + t12 * t27;
-    let t166 = s5 * t12;
-    let t167 = c5 * t12;
-    let t168 = t166 - c5 * t161;
-    let t169 = s5 * t161 + t167;
-    let t170 = qd[4] * t169;
-    let t171 = qd[4] * t168;
-    let t172 = t32 * t168;
-    let t173 = t35 * t162;
-    let t174 = t33 * t168 - t32 * t169;
-    let t175 = t35 * t168 + t32 * t162;
-    let t176 = t33 * t162 - t35 * t169;
-    let t177 = c6 * t168 + s6 * t162;
-    let t178 = c6 * t162 - s6 * t168;
-    let t179 = qd[5] * t178;
-    let t180 = t42 * t177 - t40 * t169;
-    let t181 = k.izz6 * (t42 * t178 - t41 * t169);
-    let t182 = k.d0 * t180 - k.izz6 * t180;
-    let t183 = k.d0 * (t41 * t177 + t40 * t178);
-    let t184 = s6 * t182;
-    let t185 = c6 * t182;
-    let t186 = k.hz6 * (t172 + t172 + (t173 + t173));
-    let t187 = k.d1 * t176;
-    let t188 = k.d2 * t175 - k.d1 * t175;
-    let t189 = k.d2 * t174;
-    let t190 = s5 * t186;
-    let t191 = c5 * t186;
-    let t192 = k.d3 * (t29 * t162 - t12 * t28);
-    let t193 = k.d3 * t165 - k.d4 * t165;
-    let t194 = k.d4 * (t27 * t162 - t28 * t161);
-    let t195 = k.d5 * t156 + k.d8 * t157;
-    let t196 = k.d5 * t157 + k.d8 * t155;
-    let t197 = k.iyz3 * t156;
-    let t198 = k.d9 * t158;
-    let t199 = k.d7 * t158;
-    let t200 = k.iyz3 * t157;
-    let t201 = k.d9 * t157;
-    let t202 = k.d6 * (t155 - t156);
-    let t203 = t25 - t26;
-    let t204 = c5 * t28;
-    let t205 = s5 * t28;
-    let t206 = t32 * t204;
-    let t207 = t35 * t203;
-    let t208 = t33 * t204 + t32 * t205;
-    let t209 = t35 * t204 + t32 * t203;
-    let t210 = t35 * t205 + t33 * t203;
-    let t211 = s6 * t203;
-    let t212 = c6 * t204 + t211;
-    let t213 = c6 * t203 - s6 * t204;
-    let t214 = t42 * t212 + t40 * t205;
-    let t215 = k.d0 * t214 - k.izz6 * t214;
-    let t216 = k.d0 * (t41 * t212 + t40 * t213);
-    let t217 = k.hz6 * (t206 + t206 + (t207 + t207));
-    let t218 = c6 * t33;
-    let t219 = s6 * t33;
-    let t220 = t32 * t40 - t42 * t218;
-    let t221 = k.d0 * t220 - k.izz6 * t220;
-    let t222 = k.d0 * (t40 * t219 - t41 * t218);
-    let t223 = k.hz6 * (t37 + t37);
-    let t224 = k.d0 * t44 - t45;
-    let t225 = k.d0 * (t41 * t41 - t40 * t40);
-    let t226 = 0.2435 * (qd[0] + qd[0]);
-    let t227 = qd[1] * c2;
-    let t228 = qd[1] * s2;
-    let t229 = s2 * t1;
-    let t230 = t229 + t229;
-    let t231 = c2 * t2;
-    let t232 = t231 + t231;
-    let t233 = s2 * t2 + c2 * t1;
-    let t234 = t228 + t228;
-    let t235 = 0.4318 * t232;
+    let t73 = k.d9 * t12;
+    let t74 = s2 * -9.81;
+    let t75 = 0.2435 * qdd[0];
+    let t76 = c2 * qdd[0];
+    let t77 = t3 + s2 * qdd[0];
+    let t78 = t4 - t76;
+    let t79 = c2 * t75;
+    let t80 = c2 * -9.81 + s2 * t75;
+    let t81 = t8 + qdd[1];
+    let t82 = t77 - t3;
+    let t83 = t4 + t78;
+    let t84 = t3 + t77;
+    let t85 = -0.0934 * t82;
+    let t86 = t74 - t79 + (-0.0934 * (t78 - t4) - 0.4318 * t9);
+    let t87 = t80 + (0.4318 * t81 + t85);
+    let t88 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t83);
+    let t89 = c3 * t77;
+    let t90 = s3 * t78;
+    let t91 = s3 * t77;
+    let t92 = qd[2] * t13 + (t90 - t89);
+    let t93 = t14 + (t91 + c3 * t78);
+    let t94 = qdd[1] + qdd[2];
+    let t95 = c3 * t86 + s3 * t87;
+    let t96 = c3 * t87 - s3 * t86;
+    let t97 = t19 + t94;
+    let t98 = t94 - t19;
+    let t99 = t20 + t93;
+    let t100 = t21 + t92;
+    let t101 = t95 - (-0.0203 * t22 + -0.4331 * t97);
+    let t102 = t96 + (-0.0203 * t98 - -0.4331 * t23);
+    let t103 = -0.4331 * t100 - -0.0203 * t99 - t88;
+    let t104 = c4 * t94 - s4 * t92;
+    let t105 = qd[3] * t28 + (c4 * t92 + s4 * t94);
+    let t106 = c4 * t101 + s4 * t103;
+    let t107 = c4 * t103 - s4 * t101;
+    let t108 = t93 - qdd[3];
+    let t109 = c5 * t108 - s5 * t105;
+    let t110 = c5 * t105 + s5 * t108 - qd[4] * t33;
+    let t111 = t109 - t34;
+    let t112 = qdd[4] + (t104 - qd[3] * t27);
+    let t113 = t45 + k.d0 * (qd[5] * t41 + (c6 * t110 + s6 * t112));
+    let t114 = c6 * t113;
+    let t115 = s6 * t113;
+    let t116 = k.hz6 * (t37 + t112);
+    let t117 = k.hz6 * (t110 - t39);
+    let t118 = t114 - t48 + (k.d2 * t110 - k.hz6 * t107 - t52);
+    let t119 = k.d2 * t38 - t53
+        + (k.d0 * (t40 * t41) - k.izz6 * (qdd[5] + (t34 - t109)));
+    let t120 = c5 * t116;
+    let t121 = s5 * t116;
+    let t122 = t120 - t54;
+    let t123 = c5 * t118;
+    let t124 = s5 * t119;
+    let t125 = s5 * t118;
+    let t126 = c5 * t119;
+    let t127 = t123 - t124 + (t56 + k.d4 * t105);
+    let t128 = k.d4 * t30 - k.d3 * t30
+        + (t49 + t115 + (k.d2 * t37 + k.hz6 * (c5 * t106 + s5 * t102) + k.d1 * t112));
+    let t129 = c4 * t122;
+    let t130 = s4 * t117;
+    let t131 = s4 * t122;
+    let t132 = c4 * t117;
+    let t133 = t131 - t132;
+    let t134 = c4 * t127;
+    let t135 = s4 * t128;
+    let t136 = k.d6 * t99;
+    let t137 = t129 + t130 - (k.d5 * t22 + k.d8 * t97);
+    let t138 = t55 + t121 + (k.d5 * t98 - k.d8 * t23);
+    let t139 = t134 - t135 + -0.4331 * t133
+        + (k.iyz3 * (t17 - t18) + (k.d7 * t21 + (k.d9 * t92 - k.d8 * t88) - t136));
+    let t140 = t125 + t126 - (k.d3 * (qdd[3] - t93) - k.d4 * (t27 * t28))
+        - -0.0203 * t133
+        + (t57 + (k.d5 * t88 - k.d9 * t20) - k.d6 * t100 + k.iyz3 * t97);
+    let t141 = c3 * t137;
+    let t142 = s3 * t138;
+    let t143 = s3 * t137;
+    let t144 = c3 * t138;
+    let t145 = t141 - t142;
+    let t146 = t143 + t144;
+    let t147 = c3 * t139;
+    let t148 = s3 * t140;
+    let t149 = s3 * t139;
+    let t150 = c3 * t140;
+    let t151 = k.ixy2 * t84;
+    let t152 = t8 + t8;
+    let t153 = t6 - t5;
+    let t154 = qd[2] * t24;
+    let t155 = t12 * t24;
+    let t156 = t155 + t155;
+    let t157 = t19 + t19;
+    let t158 = t16 + t13 * t24;
+    let t159 = t15 * t24;
+    let t160 = -0.0203 * t157 + -0.4331 * t158;
+    let t161 = -0.0203 * t158 + -0.4331 * t156;
+    let t162 = c4 * t24;
+    let t163 = s4 * t24;
+    let t164 = qd[3] * t163;
+    let t165 = qd[3] * t162;
+    let t166 = t29 * t162 + t12 * t27;
+    let t167 = s5 * t12;
+    let t168 = c5 * t12;
+    let t169 = t167 - c5 * t162;
+    let t170 = s5 * t162 + t168;
+    let t171 = qd[4] * t170;
+    let t172 = qd[4] * t169;
+    let t173 = t32 * t169;
+    let t174 = t35 * t163;
+    let t175 = t33 * t169 - t32 * t170;
+    let t176 = t35 * t169 + t32 * t163;
+    let t177 = t33 * t163 - t35 * t170;
+    let t178 = c6 * t169 + s6 * t163;
+    let t179 = c6 * t163 - s6 * t169;
+    let t180 = qd[5] * t179;
+    let t181 = t42 * t178 - t40 * t170;
+    let t182 = k.izz6 * (t42 * t179 - t41 * t170);
+    let t183 = k.d0 * t181 - k.izz6 * t181;
+    let t184 = k.d0 * (t41 * t178 + t40 * t179);
+    let t185 = s6 * t183;
+    let t186 = c6 * t183;
+    let t187 = k.hz6 * (t173 + t173 + (t174 + t174));
+    let t188 = k.d1 * t177;
+    let t189 = k.d2 * t176 - k.d1 * t176;
+    let t190 = k.d2 * t175;
+    let t191 = s5 * t187;
+    let t192 = c5 * t187;
+    let t193 = k.d3 * (t29 * t163 - t12 * t28);
+    let t194 = k.d3 * t166 - k.d4 * t166;
+    let t195 = k.d4 * (t27 * t163 - t28 * t162);
+    let t196 = k.d5 * t157 + k.d8 * t158;
+    let t197 = k.d5 * t158 + k.d8 * t156;
+    let t198 = k.iyz3 * t157;
+    let t199 = k.d9 * t159;
+    let t200 = k.d7 * t159;
+    let t201 = k.iyz3 * t158;
+    let t202 = k.d9 * t158;
+    let t203 = k.d6 * (t156 - t157);
+    let t204 = t25 - t26;
+    let t205 = c5 * t28;
+    let t206 = s5 * t28;
+    let t207 = t32 * t205;
+    let t208 = t35 * t204;
+    let t209 = t33 * t205 + t32 * t206;
+    let t210 = t35 * t205 + t32 * t204;
+    let t211 = t35 * t206 + t33 * t204;
+    let t212 = s6 * t204;
+    let t213 = c6 * t205 + t212;
+    let t214 = c6 * t204 - s6 * t205;
+    let t215 = t42 * t213 + t40 * t206;
+    let t216 = k.d0 * t215 - k.izz6 * t215;
+    let t217 = k.d0 * (t41 * t213 + t40 * t214);
+    let t218 = k.hz6 * (t207 + t207 + (t208 + t208));
+    let t219 = c6 * t33;
+    let t220 = s6 * t33;
+    let t221 = t32 * t40 - t42 * t219;
+    let t222 = k.d0 * t221 - k.izz6 * t221;
+    let t223 = k.d0 * (t40 * t220 - t41 * t219);
+    let t224 = k.hz6 * (t37 + t37);
+    let t225 = k.d0 * t44 - t45;
+    let t226 = k.d0 * (t41 * t41 - t40 * t40);
+    let t227 = 0.2435 * (qd[0] + qd[0]);
+    let t228 = qd[1] * c2;
+    let t229 = qd[1] * s2;
+    let t230 = s2 * t1;
+    let t231 = t230 + t230;
+    let t232 = c2 * t2;
+    let t233 = t232 + t232;
+    let t234 = s2 * t2 + c2 * t1;
+    let t235 = t229 + t229;
     let t236 = 0.4318 * t233;
-    let t237 = t226 + (0.4318 * t234 + -0.0934 * (t230 + t232));
-    let t238 = s3 * t228 - c3 * t227 + qd[2] * t63;
-    let t239 = s3 * t227 + c3 * t228 + qd[2] * t62;
-    let t240 = s3 * t236 - c3 * t235;
-    let t241 = s3 * t235 + c3 * t236;
-    let t242 = t12 * t62;
-    let t243 = t242 + t242;
-    let t244 = t13 * t63;
-    let t245 = t244 + t244;
-    let t246 = t13 * t62 + t12 * t63;
-    let t247 = t15 * t62;
-    let t248 = t15 * t63;
-    let t249 = t239 + t247;
-    let t250 = t238 + t248;
-    let t251 = t240 - (-0.0203 * t245 + -0.4331 * t246);
-    let t252 = -0.4331 * t250 - -0.0203 * t249 - t237;
-    let t253 = c4 * t238 + qd[3] * t66;
-    let t254 = t27 * t64 - t29 * t65;
-    let t255 = c5 * t65 + s5 * t64;
-    let t256 = c5 * t64 - s5 * t65;
-    let t257 = c5 * t253 + s5 * t239 - qd[4] * t256;
-    let t258 = t32 * t255;
-    let t259 = t35 * t66;
-    let t260 = t32 * t256 - t33 * t255;
-    let t261 = t32 * t66 - t35 * t255;
-    let t262 = t35 * t256 + t33 * t66;
-    let t263 = s6 * t66 - c6 * t255;
-    let t264 = c6 * t66 + s6 * t255;
-    let t265 = t42 * t263 + t40 * t256;
-    let t266 = k.d0 * t265 - k.izz6 * t265;
-    let t267 = k.d0 * (t41 * t263 + t40 * t264)
-        + k.izz6 * (c5 * t239 - s5 * t253 + qd[4] * t255);
-    let t268 = k.hz6 * (t259 + t259 - (t258 + t258));
-    let t269 = k.hz6 * (t257 - t262);
-    let t270 = t267 + (k.d2 * t261 - k.d1 * t261);
-    let t271 = qd[1] + qd[1];
-    let t272 = t1 + t1;
-    let t273 = 0.4318 * t271;
+    let t237 = 0.4318 * t234;
+    let t238 = t227 + (0.4318 * t235 + -0.0934 * (t231 + t233));
+    let t239 = s3 * t229 - c3 * t228 + qd[2] * t63;
+    let t240 = s3 * t228 + c3 * t229 + qd[2] * t62;
+    let t241 = s3 * t237 - c3 * t236;
+    let t242 = s3 * t236 + c3 * t237;
+    let t243 = t12 * t62;
+    let t244 = t243 + t243;
+    let t245 = t13 * t63;
+    let t246 = t245 + t245;
+    let t247 = t13 * t62 + t12 * t63;
+    let t248 = t15 * t62;
+    let t249 = t15 * t63;
+    let t250 = t240 + t248;
+    let t251 = t239 + t249;
+    let t252 = t241 - (-0.0203 * t246 + -0.4331 * t247);
+    let t253 = -0.4331 * t251 - -0.0203 * t250 - t238;
+    let t254 = c4 * t239 + qd[3] * t66;
+    let t255 = t27 * t64 - t29 * t65;
+    let t256 = c5 * t65 + s5 * t64;
+    let t257 = c5 * t64 - s5 * t65;
+    let t258 = c5 * t254 + s5 * t240 - qd[4] * t257;
+    let t259 = t32 * t256;
+    let t260 = t35 * t66;
+    let t261 = t32 * t257 - t33 * t256;
+    let t262 = t32 * t66 - t35 * t256;
+    let t263 = t35 * t257 + t33 * t66;
+    let t264 = s6 * t66 - c6 * t256;
+    let t265 = c6 * t66 + s6 * t256;
+    let t266 = t42 * t264 + t40 * t257;
+    let t267 = k.d0 * t266 - k.izz6 * t266;
+    let t268 = k.d0 * (t41 * t264 + t40 * t265)
+        + k.izz6 * (c5 * t240 - s5 * t254 + qd[4] * t256);
+    let t269 = k.hz6 * (t260 + t260 - (t259 + t259));
+    let t270 = k.hz6 * (t258 - t263);
+    let t271 = t268 + (k.d2 * t262 - k.d1 * t262);
+    let t272 = qd[1] + qd[1];
+    let t273 = t1 + t1;
     let t274 = 0.4318 * t272;
-    let t275 = c3 * t273;
-    let t276 = s3 * t273;
-    let t277 = t15 + t15;
-    let t278 = t12 + t12;
-    let t279 = t13 + t13;
-    let t280 = -0.0203 * t277;
-    let t281 = -0.4331 * t277;
-    let t282 = -0.4331 * t279 - -0.0203 * t278;
-    let t283 = t275 + t280;
-    let t284 = t282 - t274;
-    let t285 = c4 * t13 + qd[3] * c4;
-    let t286 = s4 * t13 + qd[3] * s4;
-    let t287 = s4 * t29;
-    let t288 = t166 + c5 * t285 - qd[4] * t68;
-    let t289 = t32 * t67;
-    let t290 = c4 * t35;
-    let t291 = t33 * t67 + t32 * t68;
-    let t292 = t35 * t67 + c4 * t32;
-    let t293 = t35 * t68 + c4 * t33;
-    let t294 = t42 * t69 + t40 * t68;
-    let t295 = k.d0 * (c6 * t288 - s6 * t286 + qd[5] * t70)
+    let t275 = 0.4318 * t273;
+    let t276 = c3 * t274;
+    let t277 = s3 * t274;
+    let t278 = t15 + t15;
+    let t279 = t12 + t12;
+    let t280 = t13 + t13;
+    let t281 = -0.0203 * t278;
+    let t282 = -0.4331 * t278;
+    let t283 = -0.4331 * t280 - -0.0203 * t279;
+    let t284 = t276 + t281;
+    let t285 = t283 - t275;
+    let t286 = c4 * t13 + qd[3] * c4;
+    let t287 = s4 * t13 + qd[3] * s4;
+    let t288 = s4 * t29;
+    let t289 = t167 + c5 * t286 - qd[4] * t68;
+    let t290 = t32 * t67;
+    let t291 = c4 * t35;
+    let t292 = t33 * t67 + t32 * t68;
+    let t293 = t35 * t67 + c4 * t32;
+    let t294 = t35 * t68 + c4 * t33;
+    let t295 = t42 * t69 + t40 * t68;
+    let t296 = k.d0 * (c6 * t289 - s6 * t287 + qd[5] * t70)
         + k.izz6 * (t42 * t70 + t41 * t68);
-    let t296 = k.d0 * t294 - k.izz6 * t294;
-    let t297 = k.d0 * (t41 * t69 + t40 * t70);
-    let t298 = k.izz6 * (qd[4] * t67 - (t167 - s5 * t285));
-    let t299 = t298 - t297;
-    let t300 = c6 * t295 - s6 * t296;
-    let t301 = s6 * t295 + c6 * t296;
-    let t302 = k.hz6 * (t289 + t289 + (t290 + t290));
-    let t303 = k.hz6 * (t288 - t293);
-    let t304 = k.d2 * t288;
-    let t305 = k.d1 * t293;
-    let t306 = k.d2 * t291;
-    let t307 = k.d1 * t286;
-    let t308 = t300 + (t304 - k.hz6 * (s4 * t283 + c4 * t284) - t305);
-    let t309 = t297 - t298 + (k.d2 * t292 - k.d1 * t292);
-    let t310 = t301
-        + (k.hz6 * (c5 * (s4 * t284 - c4 * t283) + s5 * (t276 - t281)) + t306 - t307);
-    let t311 = s5 * t309;
-    let t312 = c5 * t309;
-    let t313 = k.d4 * t285 + k.d3 * (c4 * t29);
-    let t314 = k.d4 * t287 - k.d3 * t287;
-    let t315 = k.d4 * (s4 * t28 + c4 * t27) + k.d3 * t12;
-    let t316 = c5 * t308 - t311 + t313;
-    let t317 = t310 + t314;
-    let t318 = s5 * t308 + t312 + t315;
-    let t319 = k.d9 * t13;
-    let t320 = k.d7 * t13;
-    let t321 = k.d6 * t278;
-    let t322 = k.iyz3 * t277;
-    let t323 = k.d9 * t12;
+    let t297 = k.d0 * t295 - k.izz6 * t295;
+    let t298 = k.d0 * (t41 * t69 + t40 * t70);
+    let t299 = k.izz6 * (qd[4] * t67 - (t168 - s5 * t286));
+    let t300 = t299 - t298;
+    let t301 = c6 * t296 - s6 * t297;
+    let t302 = s6 * t296 + c6 * t297;
+    let t303 = k.hz6 * (t290 + t290 + (t291 + t291));
+    let t304 = k.hz6 * (t289 - t294);
+    let t305 = k.d2 * t289;
+    let t306 = k.d1 * t294;
+    let t307 = k.d2 * t292;
+    let t308 = k.d1 * t287;
+    let t309 = t301 + (t305 - k.hz6 * (s4 * t284 + c4 * t285) - t306);
+    let t310 = t298 - t299 + (k.d2 * t293 - k.d1 * t293);
+    let t311 = t302
+        + (k.hz6 * (c5 * (s4 * t285 - c4 * t284) + s5 * (t277 - t282)) + t307 - t308);
+    let t312 = s5 * t310;
+    let t313 = c5 * t310;
+    let t314 = k.d4 * t286 + k.d3 * (c4 * t29);
+    let t315 = k.d4 * t288 - k.d3 * t288;
+    let t316 = k.d4 * (s4 * t28 + c4 * t27) + k.d3 * t12;
+    let t317 = c5 * t309 - t312 + t314;
+    let t318 = t311 + t315;
+    let t319 = s5 * t309 + t313 + t316;
+    let t320 = k.d9 * t13;
+    let t321 = k.d7 * t13;
+    let t322 = k.d6 * t279;
+    let t323 = k.iyz3 * t278;
     let t324 = k.d7 * t12;
-    let t325 = k.d6 * t279;
-    let t326 = t300 + (t304 - k.hz6 * (s4 * t280 + c4 * t282) - t305);
-    let t327 = t301 + (t306 + k.hz6 * (c5 * (s4 * t282 - c4 * t280) - s5 * t281) - t307);
-    let t328 = t313 + (c5 * t326 - t311);
-    let t329 = t314 + t327;
-    let t330 = t315 + (t312 + s5 * t326);
-    let t331 = t204 - qd[4] * c5;
+    let t325 = k.d6 * t280;
+    let t326 = t301 + (t305 - k.hz6 * (s4 * t281 + c4 * t283) - t306);
+    let t327 = t302 + (t307 + k.hz6 * (c5 * (s4 * t283 - c4 * t281) - s5 * t282) - t308);
+    let t328 = t314 + (c5 * t326 - t312);
+    let t329 = t315 + t327;
+    let t330 = t316 + (t313 + s5 * t326);
+    let t331 = t205 - qd[4] * c5;
     let t332 = s5 * t32;
     let t333 = c5 * t32 - s5 * t33;
     let t334 = s5 * t35;
@@ -2679,12 +2798,12 @@ pub fn rnea_derivatives(
     let t336 = c5 * t40 - t42 * t71;
     let t337 = k.d0 * t336 - k.izz6 * t336;
     let t338 = k.d0 * (t40 * t72 - t41 * t71);
-    let t339 = k.izz6 * (t205 - qd[4] * s5);
+    let t339 = k.izz6 * (t206 - qd[4] * s5);
     let t340 = k.hz6 * (t332 + t332);
     let t341 = k.hz6 * (t331 - t335);
     let t342 = t338 - t339 + (k.d1 * t334 - k.d2 * t334);
     let t343 = s6 * t42;
-    let t344 = k.d0 * (qd[5] * c6 - t218) + k.izz6 * (c6 * t42);
+    let t344 = k.d0 * (qd[5] * c6 - t219) + k.izz6 * (c6 * t42);
     let t345 = k.d0 * t343 - k.izz6 * t343;
     let t346 = k.d0 * (s6 * t41 + c6 * t40);
     let t347 = k.izz6 * t32;
@@ -2710,114 +2829,114 @@ pub fn rnea_derivatives(
     let t367 = s5 * t364;
     let t368 = c4 * t366 - s4 * t365;
     let t369 = s4 * t366 + c4 * t365;
-    let t370 = t74 - t4;
-    let t371 = t77 - t78;
+    let t370 = t76 - t4;
+    let t371 = t79 - t74;
     let t372 = t4 + t370;
-    let t373 = 0.4318 * t83;
-    let t374 = t79 + (t84 + 0.4318 * t151);
-    let t375 = t371 + (0.4318 * t152 + -0.0934 * t372);
-    let t376 = t14 + (t90 - c3 * t370);
-    let t377 = t153 + (t88 + s3 * t370);
+    let t373 = 0.4318 * t84;
+    let t374 = t80 + (t85 + 0.4318 * t152);
+    let t375 = t371 + (0.4318 * t153 + -0.0934 * t372);
+    let t376 = t14 + (t91 - c3 * t370);
+    let t377 = t154 + (t89 + s3 * t370);
     let t378 = c3 * t374 + s3 * t375;
     let t379 = c3 * t375 - s3 * t374;
-    let t380 = t158 + t377;
+    let t380 = t159 + t377;
     let t381 = t20 + t376;
-    let t382 = t378 - t159;
+    let t382 = t378 - t160;
     let t383 = -0.4331 * t381 - -0.0203 * t380 - t373;
-    let t384 = t163 + c4 * t376;
-    let t385 = t164 - s4 * t376;
-    let t386 = t170 + (c5 * t384 + s5 * t377);
-    let t387 = t181 + k.d0 * (t179 + (c6 * t386 + s6 * t385));
-    let t388 = k.izz6 * (t171 - (c5 * t377 - s5 * t384));
-    let t389 = k.hz6 * (t174 + t385);
-    let t390 = k.hz6 * (t386 - t176);
-    let t391 = c6 * t387 - t184 + (k.d2 * t386 - k.hz6 * (c4 * t383 - s4 * t382) - t187);
-    let t392 = t188 + (t183 - t388);
-    let t393 = t185 + s6 * t387
-        + (t189 + k.hz6 * (c5 * (c4 * t382 + s4 * t383) + s5 * (t379 - t160))
+    let t384 = t164 + c4 * t376;
+    let t385 = t165 - s4 * t376;
+    let t386 = t171 + (c5 * t384 + s5 * t377);
+    let t387 = t182 + k.d0 * (t180 + (c6 * t386 + s6 * t385));
+    let t388 = k.izz6 * (t172 - (c5 * t377 - s5 * t384));
+    let t389 = k.hz6 * (t175 + t385);
+    let t390 = k.hz6 * (t386 - t177);
+    let t391 = c6 * t387 - t185 + (k.d2 * t386 - k.hz6 * (c4 * t383 - s4 * t382) - t188);
+    let t392 = t189 + (t184 - t388);
+    let t393 = t186 + s6 * t387
+        + (t190 + k.hz6 * (c5 * (c4 * t382 + s4 * t383) + s5 * (t379 - t161))
             + k.d1 * t385);
-    let t394 = c5 * t389 - t190;
-    let t395 = t191 + s5 * t389;
-    let t396 = c5 * t391 - s5 * t392 + (t192 + k.d4 * t384);
-    let t397 = t193 + t393;
-    let t398 = s5 * t391 + c5 * t392 + (t194 + k.d3 * t377);
+    let t394 = c5 * t389 - t191;
+    let t395 = t192 + s5 * t389;
+    let t396 = c5 * t391 - s5 * t392 + (t193 + k.d4 * t384);
+    let t397 = t194 + t393;
+    let t398 = s5 * t391 + c5 * t392 + (t195 + k.d3 * t377);
     let t399 = c4 * t394 + s4 * t390;
     let t400 = s4 * t394 - c4 * t390;
-    let t401 = t399 - t195;
-    let t402 = t395 - t196;
+    let t401 = t399 - t196;
+    let t402 = t395 - t197;
     let t403 = c4 * t396 - s4 * t397 + -0.4331 * t400
-        + (t197 + (t57 + (k.d9 * t376 - k.d8 * t373) - k.d6 * t380));
+        + (t198 + (t57 + (k.d9 * t376 - k.d8 * t373) - k.d6 * t380));
     let t404 = t398 - -0.0203 * t400
-        + (t200 + (t199 + (k.d5 * t373 - t198) - k.d6 * t381));
+        + (t201 + (t200 + (k.d5 * t373 - t199) - k.d6 * t381));
     let t405 = s4 * t396 + c4 * t397 + (-0.0203 * t395 - -0.4331 * t399)
-        + (t201 + (k.d5 * t379 - k.d8 * t378) - t202 + k.iyz3 * (t377 - t158));
+        + (t202 + (k.d5 * t379 - k.d8 * t378) - t203 + k.iyz3 * (t377 - t159));
     let t406 = c3 * t401 - s3 * t402;
     let t407 = s3 * t401 + c3 * t402;
-    let t408 = t153 + (t88 - t89);
-    let t409 = t158 + t408;
-    let t410 = -0.4331 * t98 - -0.0203 * t409;
-    let t411 = t95 - t159;
-    let t412 = t163 + c4 * t92;
-    let t413 = t164 - s4 * t92;
-    let t414 = t170 + (c5 * t412 + s5 * t408);
-    let t415 = t181 + k.d0 * (t179 + (c6 * t414 + s6 * t413));
-    let t416 = k.izz6 * (t171 - (c5 * t408 - s5 * t412));
-    let t417 = k.hz6 * (t174 + t413);
-    let t418 = k.hz6 * (t414 - t176);
-    let t419 = c6 * t415 - t184 + (k.d2 * t414 - k.hz6 * (c4 * t410 - s4 * t411) - t187);
-    let t420 = t188 + (t183 - t416);
-    let t421 = t185 + s6 * t415
-        + (t189 + k.hz6 * (c5 * (c4 * t411 + s4 * t410) - s5 * (t94 + t160))
+    let t408 = t154 + (t89 - t90);
+    let t409 = t159 + t408;
+    let t410 = -0.4331 * t99 - -0.0203 * t409;
+    let t411 = t96 - t160;
+    let t412 = t164 + c4 * t93;
+    let t413 = t165 - s4 * t93;
+    let t414 = t171 + (c5 * t412 + s5 * t408);
+    let t415 = t182 + k.d0 * (t180 + (c6 * t414 + s6 * t413));
+    let t416 = k.izz6 * (t172 - (c5 * t408 - s5 * t412));
+    let t417 = k.hz6 * (t175 + t413);
+    let t418 = k.hz6 * (t414 - t177);
+    let t419 = c6 * t415 - t185 + (k.d2 * t414 - k.hz6 * (c4 * t410 - s4 * t411) - t188);
+    let t420 = t189 + (t184 - t416);
+    let t421 = t186 + s6 * t415
+        + (t190 + k.hz6 * (c5 * (c4 * t411 + s4 * t410) - s5 * (t95 + t161))
             + k.d1 * t413);
-    let t422 = c5 * t417 - t190;
-    let t423 = t191 + s5 * t417;
-    let t424 = c5 * t419 - s5 * t420 + (t192 + k.d4 * t412);
-    let t425 = t193 + t421;
-    let t426 = s5 * t419 + c5 * t420 + (t194 + k.d3 * t408);
+    let t422 = c5 * t417 - t191;
+    let t423 = t192 + s5 * t417;
+    let t424 = c5 * t419 - s5 * t420 + (t193 + k.d4 * t412);
+    let t425 = t194 + t421;
+    let t426 = s5 * t419 + c5 * t420 + (t195 + k.d3 * t408);
     let t427 = c4 * t422 + s4 * t418;
     let t428 = s4 * t422 - c4 * t418;
-    let t429 = t427 - t195;
-    let t430 = t423 - t196;
+    let t429 = t427 - t196;
+    let t430 = t423 - t197;
     let t431 = c4 * t424 - s4 * t425 + -0.4331 * t428
-        + (t197 + (t57 + k.d9 * t92 - k.d6 * t409));
-    let t432 = t426 - -0.0203 * t428 + (t200 + (t199 - t198 - t135));
+        + (t198 + (t57 + k.d9 * t93 - k.d6 * t409));
+    let t432 = t426 - -0.0203 * t428 + (t201 + (t200 - t199 - t136));
     let t433 = s4 * t424 + c4 * t425 + (-0.0203 * t423 - -0.4331 * t427)
-        + (t201 - (k.d5 * t94 + k.d8 * t95) - t202 + k.iyz3 * (t408 - t158));
-    let t434 = c3 * t429 - t142 - (t143 + s3 * t430);
-    let t435 = t140 + s3 * t429 + (c3 * t430 - t141);
-    let t436 = t103 + qd[3] * t203;
-    let t437 = c5 * t436 - qd[4] * t205;
-    let t438 = k.izz6 * (t42 * t213 + t41 * t205)
-        + k.d0 * (qd[5] * t213 + (c6 * t437 - s6 * t104));
-    let t439 = k.izz6 * (qd[4] * t204 + s5 * t436);
-    let t440 = k.hz6 * (t208 - t104);
-    let t441 = k.hz6 * (t437 - t210);
-    let t442 = c6 * t438 - s6 * t215 + (k.hz6 * t105 + k.d2 * t437 - k.d1 * t210);
-    let t443 = k.d2 * t209 - k.d1 * t209 + (t216 - t439);
-    let t444 = c6 * t215 + s6 * t438 + (k.d2 * t208 + k.hz6 * (c5 * t106) - k.d1 * t104);
-    let t445 = c5 * t440 - s5 * t217;
-    let t446 = c5 * t217 + s5 * t440;
-    let t447 = c5 * t442 - s5 * t443 + (k.d3 * (t29 * t203) + k.d4 * t436);
+        + (t202 - (k.d5 * t95 + k.d8 * t96) - t203 + k.iyz3 * (t408 - t159));
+    let t434 = c3 * t429 - t143 - (t144 + s3 * t430);
+    let t435 = t141 + s3 * t429 + (c3 * t430 - t142);
+    let t436 = t104 + qd[3] * t204;
+    let t437 = c5 * t436 - qd[4] * t206;
+    let t438 = k.izz6 * (t42 * t214 + t41 * t206)
+        + k.d0 * (qd[5] * t214 + (c6 * t437 - s6 * t105));
+    let t439 = k.izz6 * (qd[4] * t205 + s5 * t436);
+    let t440 = k.hz6 * (t209 - t105);
+    let t441 = k.hz6 * (t437 - t211);
+    let t442 = c6 * t438 - s6 * t216 + (k.hz6 * t106 + k.d2 * t437 - k.d1 * t211);
+    let t443 = k.d2 * t210 - k.d1 * t210 + (t217 - t439);
+    let t444 = c6 * t216 + s6 * t438 + (k.d2 * t209 + k.hz6 * (c5 * t107) - k.d1 * t105);
+    let t445 = c5 * t440 - s5 * t218;
+    let t446 = c5 * t218 + s5 * t440;
+    let t447 = c5 * t442 - s5 * t443 + (k.d3 * (t29 * t204) + k.d4 * t436);
     let t448 = k.d4 * t31 - t56 + t444;
-    let t449 = k.d4 * (t28 * t28 + t27 * t203) + (s5 * t442 + c5 * t443);
-    let t450 = c4 * t445 - t130 + (t131 + s4 * t441);
-    let t451 = t128 + s4 * t445 - (c4 * t441 - t129);
-    let t452 = c4 * t447 - s4 * t126 - (c4 * t127 + s4 * t448) + -0.4331 * t451;
+    let t449 = k.d4 * (t28 * t28 + t27 * t204) + (s5 * t442 + c5 * t443);
+    let t450 = c4 * t445 - t131 + (t132 + s4 * t441);
+    let t451 = t129 + s4 * t445 - (c4 * t441 - t130);
+    let t452 = c4 * t447 - s4 * t127 - (c4 * t128 + s4 * t448) + -0.4331 * t451;
     let t453 = t449 - -0.0203 * t451;
-    let t454 = t133 + s4 * t447 + (c4 * t448 - t134) + (-0.0203 * t446 - -0.4331 * t450);
+    let t454 = t134 + s4 * t447 + (c4 * t448 - t135) + (-0.0203 * t446 - -0.4331 * t450);
     let t455 = c3 * t450 - s3 * t446;
     let t456 = s3 * t450 + c3 * t446;
-    let t457 = k.izz6 * (t42 * t219 + t32 * t41) + k.d0 * (qd[5] * t219 + c6 * t110);
-    let t458 = k.izz6 * t109;
+    let t457 = k.izz6 * (t42 * t220 + t32 * t41) + k.d0 * (qd[5] * t220 + c6 * t111);
+    let t458 = k.izz6 * t110;
     let t459 = k.hz6 * t51;
-    let t460 = k.hz6 * (t110 - t38);
-    let t461 = c6 * t457 - s6 * t221 + (k.d2 * t110 - t53);
-    let t462 = t52 - k.d2 * t39 + (t222 - t458);
-    let t463 = c6 * t221 + s6 * t457 + (k.d2 * t51 + k.hz6 * (c5 * t101 - s5 * t105));
-    let t464 = c5 * t459 - t120 - (t55 - s5 * t223);
-    let t465 = t119 + s5 * t459 - (t54 + c5 * t223);
-    let t466 = c5 * t461 - t124 - (t125 + s5 * t462);
-    let t467 = t122 + s5 * t461 + (c5 * t462 - t123);
+    let t460 = k.hz6 * (t111 - t38);
+    let t461 = c6 * t457 - s6 * t222 + (k.d2 * t111 - t53);
+    let t462 = t52 - k.d2 * t39 + (t223 - t458);
+    let t463 = c6 * t222 + s6 * t457 + (k.d2 * t51 + k.hz6 * (c5 * t102 - s5 * t106));
+    let t464 = c5 * t459 - t121 - (t55 - s5 * t224);
+    let t465 = t120 + s5 * t459 - (t54 + c5 * t224);
+    let t466 = c5 * t461 - t125 - (t126 + s5 * t462);
+    let t467 = t123 + s5 * t461 + (c5 * t462 - t124);
     let t468 = c4 * t464 + s4 * t460;
     let t469 = s4 * t464 - c4 * t460;
     let t470 = c4 * t466 - s4 * t463 + -0.4331 * t469;
@@ -2825,68 +2944,68 @@ pub fn rnea_derivatives(
     let t472 = s4 * t466 + c4 * t463 + (-0.0203 * t465 - -0.4331 * t468);
     let t473 = c3 * t468 - s3 * t465;
     let t474 = s3 * t468 + c3 * t465;
-    let t475 = k.d0 * (c6 * t111 - s6 * t109 - qd[5] * t40) - t46;
-    let t476 = c6 * t475 - t114 - (t49 + s6 * t224);
-    let t477 = c6 * t224 - t48 + (t113 + s6 * t475);
-    let t478 = c5 * t476 - s5 * t225;
-    let t479 = c5 * t225 + s5 * t476;
+    let t475 = k.d0 * (c6 * t112 - s6 * t110 - qd[5] * t40) - t46;
+    let t476 = c6 * t475 - t115 - (t49 + s6 * t225);
+    let t477 = c6 * t225 - t48 + (t114 + s6 * t475);
+    let t478 = c5 * t476 - s5 * t226;
+    let t479 = c5 * t226 + s5 * t476;
     let t480 = c4 * t478 - s4 * t477;
     let t481 = s4 * t478 + c4 * t477;
-    let t482 = qd[3] * t65 - s4 * t238;
-    let t483 = k.izz6 * (t42 * t264 + t41 * t256)
-        + k.d0 * (qd[5] * t264 + (c6 * t257 + s6 * t482));
-    let t484 = k.hz6 * (t260 + t482);
-    let t485 = k.d2 * t257 - k.hz6 * (c4 * t252 - s4 * t251) - k.d1 * t262
-        + (c6 * t483 - s6 * t266);
-    let t486 = c6 * t266 + s6 * t483
+    let t482 = qd[3] * t65 - s4 * t239;
+    let t483 = k.izz6 * (t42 * t265 + t41 * t257)
+        + k.d0 * (qd[5] * t265 + (c6 * t258 + s6 * t482));
+    let t484 = k.hz6 * (t261 + t482);
+    let t485 = k.d2 * t258 - k.hz6 * (c4 * t253 - s4 * t252) - k.d1 * t263
+        + (c6 * t483 - s6 * t267);
+    let t486 = c6 * t267 + s6 * t483
         + (k.hz6
-            * (c5 * (c4 * t251 + s4 * t252)
-                + s5 * (t241 - (-0.0203 * t246 + -0.4331 * t243))) + k.d2 * t260
+            * (c5 * (c4 * t252 + s4 * t253)
+                + s5 * (t242 - (-0.0203 * t247 + -0.4331 * t244))) + k.d2 * t261
             + k.d1 * t482);
-    let t487 = c5 * t484 - s5 * t268;
-    let t488 = c5 * t268 + s5 * t484;
-    let t489 = k.d4 * t253 + k.d3 * (t29 * t66 + t28 * t64) + (c5 * t485 - s5 * t270);
-    let t490 = k.d4 * t254 - k.d3 * t254 + t486;
-    let t491 = k.d4 * (t27 * t66 - t28 * t65) + k.d3 * t239 + (c5 * t270 + s5 * t485);
-    let t492 = s4 * t269 + c4 * t487;
-    let t493 = s4 * t487 - c4 * t269;
-    let t494 = t492 - (k.d5 * t245 + k.d8 * t246);
-    let t495 = t488 - (k.d5 * t246 + k.d8 * t243);
-    let t496 = k.d9 * t238 - k.d8 * t237 + k.d7 * t248 - k.d6 * t249 + k.iyz3 * t245
+    let t487 = c5 * t484 - s5 * t269;
+    let t488 = c5 * t269 + s5 * t484;
+    let t489 = k.d4 * t254 + k.d3 * (t29 * t66 + t28 * t64) + (c5 * t485 - s5 * t271);
+    let t490 = k.d4 * t255 - k.d3 * t255 + t486;
+    let t491 = k.d4 * (t27 * t66 - t28 * t65) + k.d3 * t240 + (c5 * t271 + s5 * t485);
+    let t492 = s4 * t270 + c4 * t487;
+    let t493 = s4 * t487 - c4 * t270;
+    let t494 = t492 - (k.d5 * t246 + k.d8 * t247);
+    let t495 = t488 - (k.d5 * t247 + k.d8 * t244);
+    let t496 = k.d9 * t239 - k.d8 * t238 + k.d7 * t249 - k.d6 * t250 + k.iyz3 * t246
         + (c4 * t489 - s4 * t490 + -0.4331 * t493);
-    let t497 = k.d5 * t237 - k.d9 * t247 + k.d7 * t247 - k.d6 * t250 + k.iyz3 * t246
+    let t497 = k.d5 * t238 - k.d9 * t248 + k.d7 * t248 - k.d6 * t251 + k.iyz3 * t247
         + (t491 - -0.0203 * t493);
-    let t498 = k.d5 * t241 - k.d8 * t240 + k.d9 * t246 - k.d6 * (t243 - t245)
-        + k.iyz3 * (t239 - t247)
+    let t498 = k.d5 * t242 - k.d8 * t241 + k.d9 * t247 - k.d6 * (t244 - t246)
+        + k.iyz3 * (t240 - t248)
         + (s4 * t489 + c4 * t490 + (-0.0203 * t488 - -0.4331 * t492));
     let t499 = c3 * t494 - s3 * t495;
     let t500 = s3 * t494 + c3 * t495;
-    let t501 = k.hz6 * (t291 - t286);
-    let t502 = c5 * t501 - s5 * t302;
-    let t503 = c5 * t302 + s5 * t501;
-    let t504 = s4 * t303 + c4 * t502;
-    let t505 = s4 * t502 - c4 * t303;
+    let t501 = k.hz6 * (t292 - t287);
+    let t502 = c5 * t501 - s5 * t303;
+    let t503 = c5 * t303 + s5 * t501;
+    let t504 = s4 * t304 + c4 * t502;
+    let t505 = s4 * t502 - c4 * t304;
     let t506 = -0.4331 * t505;
     let t507 = -0.0203 * t505;
     let t508 = -0.0203 * t503 - -0.4331 * t504;
-    let t509 = t504 - k.d5 * t277;
-    let t510 = t503 - k.d8 * t277;
-    let t511 = t319 - k.d8 * t274 + t320 - t321 - t322 + (c4 * t316 - s4 * t317 + t506);
-    let t512 = k.d5 * t274 - t323 + t324 - t325 + (t318 - t507);
-    let t513 = k.d5 * t276 + k.d8 * t275 + (s4 * t316 + c4 * t317 + t508);
+    let t509 = t504 - k.d5 * t278;
+    let t510 = t503 - k.d8 * t278;
+    let t511 = t320 - k.d8 * t275 + t321 - t322 - t323 + (c4 * t317 - s4 * t318 + t506);
+    let t512 = k.d5 * t275 - t73 + t324 - t325 + (t319 - t507);
+    let t513 = k.d5 * t277 + k.d8 * t276 + (s4 * t317 + c4 * t318 + t508);
     let t514 = c3 * t509 - s3 * t510;
     let t515 = s3 * t509 + c3 * t510;
     let t516 = -0.0934 * t515;
-    let t517 = -0.0934 * t514 - 0.4318 * (k.d8 * t279 - k.d5 * t278 + t505);
+    let t517 = -0.0934 * t514 - 0.4318 * (k.d8 * t280 - k.d5 * t279 + t505);
     let t518 = 0.4318 * t515;
     let t519 = s4 * t328 + c4 * t329 + t508;
-    let t520 = t319 + t320 - t321 - t322 + (c4 * t328 - s4 * t329 + t506);
-    let t521 = t324 - t323 - t325 + (t330 - t507);
+    let t520 = t320 + t321 - t322 - t323 + (c4 * t328 - s4 * t329 + t506);
+    let t521 = t324 - t73 - t325 + (t330 - t507);
     let t522 = k.izz6 * (t42 * t72 + c5 * t41)
-        + k.d0 * (qd[5] * t72 + (t211 + c6 * t331));
-    let t523 = k.hz6 * (t203 + t333);
+        + k.d0 * (qd[5] * t72 + (t212 + c6 * t331));
+    let t523 = k.hz6 * (t204 + t333);
     let t524 = k.d2 * t331 - k.d1 * t335 + (c6 * t522 - s6 * t337);
-    let t525 = c6 * t337 + s6 * t522 + (k.d2 * t333 + k.d1 * t203);
+    let t525 = c6 * t337 + s6 * t522 + (k.d2 * t333 + k.d1 * t204);
     let t526 = s5 * t340 + c5 * t523;
     let t527 = s5 * t523 - c5 * t340;
     let t528 = c5 * t342 + s5 * t524;
@@ -2906,37 +3025,37 @@ pub fn rnea_derivatives(
             [
                 0.0,
                 -(c2
-                    * (t146 - t147 - -0.0934 * t145
+                    * (t147 - t148 - -0.0934 * t146
                         + (k.iyz2 * (t6 - t7)
-                            + (k.ixy2 * t82 - (t58 + (k.hy2 * t0 + k.d13 * t75))
-                                + k.d11 * t80)))
+                            + (k.ixy2 * t83 - (t58 + (k.hy2 * t0 + k.d13 * t77))
+                                + k.d11 * t81)))
                     + s2
                         * (c3 * t403 - s3 * t404 - -0.0934 * t407
-                            + (k.d11 * t152 + (t150 - (k.d13 * t370 - t59))
-                                - k.iyz2 * t151))
+                            + (k.d11 * t153 + (t151 - (k.d13 * t370 - t59))
+                                - k.iyz2 * t152))
                     + (c2
                         * (s3 * t403 + c3 * t404
                             + (-0.0934 * t406
                                 - 0.4318 * (t400 + (k.d8 * t381 - k.d5 * t380)))
-                            + (t58 - k.d13 * t3 - k.ixy2 * (t370 - t4) - k.d11 * t151
+                            + (t58 - k.d13 * t3 - k.ixy2 * (t370 - t4) - k.d11 * t152
                                 + k.iyz2 * (t5 - t6)))
                         - s2
-                            * (t148 + t149
-                                + (-0.0934 * t144
-                                    - 0.4318 * (t132 + (k.d8 * t99 - k.d5 * t98)))
+                            * (t149 + t150
+                                + (-0.0934 * t145
+                                    - 0.4318 * (t133 + (k.d8 * t100 - k.d5 * t99)))
                                 + (k.d11 * (t7 - t5)
-                                    + (k.d12 * t0 - k.d13 * t4 + t59 - t150)
+                                    + (k.d12 * t0 - k.d13 * t4 + t59 - t151)
                                     + k.iyz2 * (qdd[1] - t8))))
                     + 0.2435
-                        * (c2 * (k.d12 * t151 + k.hy2 * t152 + t406)
-                            - s2 * (t144 + (k.hy2 * (t8 - qdd[1]) - k.d12 * t9))
-                            - (c2 * (t145 + (k.d12 * t80 - k.hy2 * (t5 + t7)))
-                                + s2 * (k.d12 * t152 - k.hy2 * t151 + t407)))),
-                -(s2 * (c3 * t431 - t148 - (t149 + s3 * t432) - -0.0934 * t435)
+                        * (c2 * (k.d12 * t152 + k.hy2 * t153 + t406)
+                            - s2 * (t145 + (k.hy2 * (t8 - qdd[1]) - k.d12 * t9))
+                            - (c2 * (t146 + (k.d12 * t81 - k.hy2 * (t5 + t7)))
+                                + s2 * (k.d12 * t153 - k.hy2 * t152 + t407)))),
+                -(s2 * (c3 * t431 - t149 - (t150 + s3 * t432) - -0.0934 * t435)
                     + c2
-                        * (t146 + s3 * t431 + (c3 * t432 - t147)
+                        * (t147 + s3 * t431 + (c3 * t432 - t148)
                             + (-0.0934 * t434
-                                - 0.4318 * (t428 + (k.d8 * t98 - k.d5 * t409))))
+                                - 0.4318 * (t428 + (k.d8 * t99 - k.d5 * t409))))
                     + 0.2435 * (c2 * t434 - s2 * t435)),
                 -(s2 * (c3 * t452 - s3 * t453 - -0.0934 * t456)
                     + c2 * (s3 * t452 + c3 * t453 + (-0.0934 * t455 - 0.4318 * t451))
@@ -2949,9 +3068,9 @@ pub fn rnea_derivatives(
             [
                 0.0,
                 t405 + 0.4318 * t407
-                    + (k.ixy2 * (t151 + t151)
-                        + (k.d12 * t371 - k.hy2 * t79 - k.d13 * t152) - k.d11 * t372
-                        + k.iyz2 * t81),
+                    + (k.ixy2 * (t152 + t152)
+                        + (k.d12 * t371 - k.hy2 * t80 - k.d13 * t153) - k.d11 * t372
+                        + k.iyz2 * t82),
                 t433 + 0.4318 * t435,
                 t454 + 0.4318 * t456,
                 t472 + 0.4318 * t474,
@@ -2960,31 +3079,31 @@ pub fn rnea_derivatives(
             [0.0, t405, t433, t454, t472, t481],
             [0.0, -t398, -t426, -t449, -t467, -t479],
             [0.0, t393, t421, t444, t463, t477],
-            [0.0, t388 - t183, t416 - t183, t439 - t216, t458 - t222, -t225],
+            [0.0, t388 - t184, t416 - t184, t439 - t217, t458 - t223, -t226],
         ],
         dtau_dqd: [
             [
                 -(s2
-                    * (k.ixy2 * t234 - (k.hy2 * t226 + k.d13 * t227 + k.d10 * t227)
-                        + k.d11 * t233 + k.iyz2 * t232
+                    * (k.ixy2 * t235 - (k.hy2 * t227 + k.d13 * t228 + k.d10 * t228)
+                        + k.d11 * t234 + k.iyz2 * t233
                         + (c3 * t496 - s3 * t497 - -0.0934 * t500))
                     + c2
-                        * (k.d12 * t226 - k.d13 * t228 + k.d10 * t228
-                            - k.ixy2 * (t227 + t227) - k.d11 * t230 - k.iyz2 * t233
+                        * (k.d12 * t227 - k.d13 * t229 + k.d10 * t229
+                            - k.ixy2 * (t228 + t228) - k.d11 * t231 - k.iyz2 * t234
                             + (s3 * t496 + c3 * t497
                                 + (-0.0934 * t499
-                                    - 0.4318 * (k.d8 * t250 - k.d5 * t249 + t493))))
+                                    - 0.4318 * (k.d8 * t251 - k.d5 * t250 + t493))))
                     + 0.2435
-                        * (c2 * (k.hy2 * t233 - k.d12 * t232 + t499)
-                            - s2 * (k.d12 * t233 - k.hy2 * t230 + t500))),
+                        * (c2 * (k.hy2 * t234 - k.d12 * t233 + t499)
+                            - s2 * (k.d12 * t234 - k.hy2 * t231 + t500))),
                 -(s2
-                    * (k.ixy2 * t272 - (k.d13 * t2 + k.d10 * t2) - k.iyz2 * t271
+                    * (k.ixy2 * t273 - (k.d13 * t2 + k.d10 * t2) - k.iyz2 * t272
                         + (c3 * t511 - s3 * t512 - t516))
                     + c2
-                        * (k.d10 * t1 - k.d13 * t1 - k.ixy2 * (t2 + t2) + k.d11 * t271
+                        * (k.d10 * t1 - k.d13 * t1 - k.ixy2 * (t2 + t2) + k.d11 * t272
                             + (s3 * t511 + c3 * t512 + t517))
                     + 0.2435
-                        * (c2 * (t514 - k.d12 * t271) - s2 * (t515 - k.hy2 * t271))),
+                        * (c2 * (t514 - k.d12 * t272) - s2 * (t515 - k.hy2 * t272))),
                 -(s2 * (c3 * t520 - s3 * t521 - t516)
                     + c2 * (t517 + (s3 * t520 + c3 * t521))
                     + 0.2435 * (c2 * t514 - s2 * t515)),
@@ -2999,7 +3118,7 @@ pub fn rnea_derivatives(
                 -(s2 * (c3 * t368 - s3 * t367) + c2 * (s3 * t368 + c3 * t367)),
             ],
             [
-                k.ixy2 * (t230 - t232) - k.d13 * t233 + (t498 + 0.4318 * t500),
+                k.ixy2 * (t231 - t233) - k.d13 * t234 + (t498 + 0.4318 * t500),
                 t513 + t518,
                 t518 + t519,
                 t535 + 0.4318 * t537,
@@ -3007,9 +3126,9 @@ pub fn rnea_derivatives(
                 t369,
             ],
             [t498, t513, t519, t535, t358, t369],
-            [-t491, -t318, -t330, -t528, -t356, -t367],
-            [t486, t310, t327, t525, t348, t365],
-            [-t267, t299, t299, t339 - t338, t347 - t346, 0.0],
+            [-t491, -t319, -t330, -t528, -t356, -t367],
+            [t486, t311, t327, t525, t348, t365],
+            [-t268, t300, t300, t339 - t338, t347 - t346, 0.0],
         ],
     }
 }
@@ -3333,191 +3452,191 @@ pub fn forward_dynamics_derivatives(
     let t264 = t209 * t251 - t208 * t253 - t209 * t250 + t210 * t249;
     let t265 = t210 * t254 - (t208 * t257 + t209 * t256 + t209 * t255);
     let t266 = k.d16 - t208 * t264 - t209 * t263 + t209 * t261 + t210 * t259;
-    let t267 = s2 * -9.81;
-    let t268 = t79 + t79;
-    let t269 = t77 - t76;
-    let t270 = qd[2] * t111;
-    let t271 = t88 * t111;
-    let t272 = t271 + t271;
-    let t273 = t100 + t100;
-    let t274 = t97 + t89 * t111;
-    let t275 = t94 * t111;
-    let t276 = -0.0203 * t273 + -0.4331 * t274;
-    let t277 = -0.0203 * t274 + -0.4331 * t272;
-    let t278 = c4 * t111;
-    let t279 = s4 * t111;
-    let t280 = qd[3] * t279;
-    let t281 = qd[3] * t278;
-    let t282 = t120 * t278 + t88 * t114;
-    let t283 = s5 * t88;
-    let t284 = c5 * t88;
-    let t285 = t283 - c5 * t278;
-    let t286 = s5 * t278 + t284;
-    let t287 = qd[4] * t286;
-    let t288 = qd[4] * t285;
-    let t289 = t123 * t285;
-    let t290 = t128 * t279;
-    let t291 = t124 * t285 - t123 * t286;
-    let t292 = t128 * t285 + t123 * t279;
-    let t293 = t124 * t279 - t128 * t286;
-    let t294 = c6 * t285 + s6 * t279;
-    let t295 = c6 * t279 - s6 * t285;
-    let t296 = qd[5] * t295;
-    let t297 = t136 * t294 - t133 * t286;
-    let t298 = k.izz6 * (t136 * t295 - t134 * t286);
-    let t299 = k.d0 * t297 - k.izz6 * t297;
-    let t300 = k.d0 * (t134 * t294 + t133 * t295);
-    let t301 = s6 * t299;
-    let t302 = c6 * t299;
-    let t303 = k.hz6 * (t289 + t289 + (t290 + t290));
-    let t304 = k.d1 * t293;
-    let t305 = k.d2 * t292 - k.d1 * t292;
-    let t306 = k.d2 * t291;
-    let t307 = s5 * t303;
-    let t308 = c5 * t303;
-    let t309 = k.d3 * (t120 * t279 - t88 * t115);
-    let t310 = k.d3 * t282 - k.d4 * t282;
-    let t311 = k.d4 * (t114 * t279 - t115 * t278);
-    let t312 = k.d5 * t273 + k.d8 * t274;
-    let t313 = k.d5 * t274 + k.d8 * t272;
-    let t314 = k.iyz3 * t273;
-    let t315 = k.d9 * t275;
-    let t316 = k.d7 * t275;
-    let t317 = k.iyz3 * t274;
-    let t318 = k.d9 * t274;
-    let t319 = k.d6 * (t272 - t273);
-    let t320 = t112 - t113;
-    let t321 = c5 * t115;
-    let t322 = s5 * t115;
-    let t323 = t123 * t321;
-    let t324 = t128 * t320;
-    let t325 = t124 * t321 + t123 * t322;
-    let t326 = t128 * t321 + t123 * t320;
-    let t327 = t128 * t322 + t124 * t320;
-    let t328 = s6 * t320;
-    let t329 = c6 * t321 + t328;
-    let t330 = c6 * t320 - s6 * t321;
-    let t331 = t136 * t329 + t133 * t322;
-    let t332 = k.d0 * t331 - k.izz6 * t331;
-    let t333 = k.d0 * (t134 * t329 + t133 * t330);
-    let t334 = k.hz6 * (t323 + t323 + (t324 + t324));
-    let t335 = c6 * t124;
-    let t336 = s6 * t124;
-    let t337 = t123 * t133 - t136 * t335;
-    let t338 = k.d0 * t337 - k.izz6 * t337;
-    let t339 = k.d0 * (t133 * t336 - t134 * t335);
-    let t340 = k.hz6 * (t130 + t130);
-    let t341 = k.d0 * t138 - t139;
-    let t342 = k.d0 * (t134 * t134 - t133 * t133);
-    let t343 = 0.2435 * (qd[0] + qd[0]);
-    let t344 = qd[1] * c2;
-    let t345 = qd[1] * s2;
-    let t346 = s2 * t72;
-    let t347 = t346 + t346;
-    let t348 = c2 * t73;
-    let t349 = t348 + t348;
-    let t350 = s2 * t73 + c2 * t72;
-    let t351 = t345 + t345;
-    let t352 = 0.4318 * t349;
+    let t267 = k.d9 * t88;
+    let t268 = s2 * -9.81;
+    let t269 = t79 + t79;
+    let t270 = t77 - t76;
+    let t271 = qd[2] * t111;
+    let t272 = t88 * t111;
+    let t273 = t272 + t272;
+    let t274 = t100 + t100;
+    let t275 = t97 + t89 * t111;
+    let t276 = t94 * t111;
+    let t277 = -0.0203 * t274 + -0.4331 * t275;
+    let t278 = -0.0203 * t275 + -0.4331 * t273;
+    let t279 = c4 * t111;
+    let t280 = s4 * t111;
+    let t281 = qd[3] * t280;
+    let t282 = qd[3] * t279;
+    let t283 = t120 * t279 + t88 * t114;
+    let t284 = s5 * t88;
+    let t285 = c5 * t88;
+    let t286 = t284 - c5 * t279;
+    let t287 = s5 * t279 + t285;
+    let t288 = qd[4] * t287;
+    let t289 = qd[4] * t286;
+    let t290 = t123 * t286;
+    let t291 = t128 * t280;
+    let t292 = t124 * t286 - t123 * t287;
+    let t293 = t128 * t286 + t123 * t280;
+    let t294 = t124 * t280 - t128 * t287;
+    let t295 = c6 * t286 + s6 * t280;
+    let t296 = c6 * t280 - s6 * t286;
+    let t297 = qd[5] * t296;
+    let t298 = t136 * t295 - t133 * t287;
+    let t299 = k.izz6 * (t136 * t296 - t134 * t287);
+    let t300 = k.d0 * t298 - k.izz6 * t298;
+    let t301 = k.d0 * (t134 * t295 + t133 * t296);
+    let t302 = s6 * t300;
+    let t303 = c6 * t300;
+    let t304 = k.hz6 * (t290 + t290 + (t291 + t291));
+    let t305 = k.d1 * t294;
+    let t306 = k.d2 * t293 - k.d1 * t293;
+    let t307 = k.d2 * t292;
+    let t308 = s5 * t304;
+    let t309 = c5 * t304;
+    let t310 = k.d3 * (t120 * t280 - t88 * t115);
+    let t311 = k.d3 * t283 - k.d4 * t283;
+    let t312 = k.d4 * (t114 * t280 - t115 * t279);
+    let t313 = k.d5 * t274 + k.d8 * t275;
+    let t314 = k.d5 * t275 + k.d8 * t273;
+    let t315 = k.iyz3 * t274;
+    let t316 = k.d9 * t276;
+    let t317 = k.d7 * t276;
+    let t318 = k.iyz3 * t275;
+    let t319 = k.d9 * t275;
+    let t320 = k.d6 * (t273 - t274);
+    let t321 = t112 - t113;
+    let t322 = c5 * t115;
+    let t323 = s5 * t115;
+    let t324 = t123 * t322;
+    let t325 = t128 * t321;
+    let t326 = t124 * t322 + t123 * t323;
+    let t327 = t128 * t322 + t123 * t321;
+    let t328 = t128 * t323 + t124 * t321;
+    let t329 = s6 * t321;
+    let t330 = c6 * t322 + t329;
+    let t331 = c6 * t321 - s6 * t322;
+    let t332 = t136 * t330 + t133 * t323;
+    let t333 = k.d0 * t332 - k.izz6 * t332;
+    let t334 = k.d0 * (t134 * t330 + t133 * t331);
+    let t335 = k.hz6 * (t324 + t324 + (t325 + t325));
+    let t336 = c6 * t124;
+    let t337 = s6 * t124;
+    let t338 = t123 * t133 - t136 * t336;
+    let t339 = k.d0 * t338 - k.izz6 * t338;
+    let t340 = k.d0 * (t133 * t337 - t134 * t336);
+    let t341 = k.hz6 * (t130 + t130);
+    let t342 = k.d0 * t138 - t139;
+    let t343 = k.d0 * (t134 * t134 - t133 * t133);
+    let t344 = 0.2435 * (qd[0] + qd[0]);
+    let t345 = qd[1] * c2;
+    let t346 = qd[1] * s2;
+    let t347 = s2 * t72;
+    let t348 = t347 + t347;
+    let t349 = c2 * t73;
+    let t350 = t349 + t349;
+    let t351 = s2 * t73 + c2 * t72;
+    let t352 = t346 + t346;
     let t353 = 0.4318 * t350;
-    let t354 = t343 + (0.4318 * t351 + -0.0934 * (t347 + t349));
-    let t355 = s3 * t345 - c3 * t344 + qd[2] * t196;
-    let t356 = s3 * t344 + c3 * t345 + qd[2] * t195;
-    let t357 = s3 * t353 - c3 * t352;
-    let t358 = s3 * t352 + c3 * t353;
-    let t359 = t88 * t195;
-    let t360 = t359 + t359;
-    let t361 = t89 * t196;
-    let t362 = t361 + t361;
-    let t363 = t89 * t195 + t88 * t196;
-    let t364 = t94 * t195;
-    let t365 = t94 * t196;
-    let t366 = t356 + t364;
-    let t367 = t355 + t365;
-    let t368 = t357 - (-0.0203 * t362 + -0.4331 * t363);
-    let t369 = -0.4331 * t367 - -0.0203 * t366 - t354;
-    let t370 = c4 * t355 + qd[3] * t199;
-    let t371 = t114 * t197 - t120 * t198;
-    let t372 = c5 * t198 + s5 * t197;
-    let t373 = c5 * t197 - s5 * t198;
-    let t374 = c5 * t370 + s5 * t356 - qd[4] * t373;
-    let t375 = t123 * t372;
-    let t376 = t128 * t199;
-    let t377 = t123 * t373 - t124 * t372;
-    let t378 = t123 * t199 - t128 * t372;
-    let t379 = t128 * t373 + t124 * t199;
-    let t380 = s6 * t199 - c6 * t372;
-    let t381 = c6 * t199 + s6 * t372;
-    let t382 = t136 * t380 + t133 * t373;
-    let t383 = k.d0 * t382 - k.izz6 * t382;
-    let t384 = k.d0 * (t134 * t380 + t133 * t381)
-        + k.izz6 * (c5 * t356 - s5 * t370 + qd[4] * t372);
-    let t385 = k.hz6 * (t376 + t376 - (t375 + t375));
-    let t386 = k.hz6 * (t374 - t379);
-    let t387 = t384 + (k.d2 * t378 - k.d1 * t378);
-    let t388 = qd[1] + qd[1];
-    let t389 = t72 + t72;
-    let t390 = 0.4318 * t388;
+    let t354 = 0.4318 * t351;
+    let t355 = t344 + (0.4318 * t352 + -0.0934 * (t348 + t350));
+    let t356 = s3 * t346 - c3 * t345 + qd[2] * t196;
+    let t357 = s3 * t345 + c3 * t346 + qd[2] * t195;
+    let t358 = s3 * t354 - c3 * t353;
+    let t359 = s3 * t353 + c3 * t354;
+    let t360 = t88 * t195;
+    let t361 = t360 + t360;
+    let t362 = t89 * t196;
+    let t363 = t362 + t362;
+    let t364 = t89 * t195 + t88 * t196;
+    let t365 = t94 * t195;
+    let t366 = t94 * t196;
+    let t367 = t357 + t365;
+    let t368 = t356 + t366;
+    let t369 = t358 - (-0.0203 * t363 + -0.4331 * t364);
+    let t370 = -0.4331 * t368 - -0.0203 * t367 - t355;
+    let t371 = c4 * t356 + qd[3] * t199;
+    let t372 = t114 * t197 - t120 * t198;
+    let t373 = c5 * t198 + s5 * t197;
+    let t374 = c5 * t197 - s5 * t198;
+    let t375 = c5 * t371 + s5 * t357 - qd[4] * t374;
+    let t376 = t123 * t373;
+    let t377 = t128 * t199;
+    let t378 = t123 * t374 - t124 * t373;
+    let t379 = t123 * t199 - t128 * t373;
+    let t380 = t128 * t374 + t124 * t199;
+    let t381 = s6 * t199 - c6 * t373;
+    let t382 = c6 * t199 + s6 * t373;
+    let t383 = t136 * t381 + t133 * t374;
+    let t384 = k.d0 * t383 - k.izz6 * t383;
+    let t385 = k.d0 * (t134 * t381 + t133 * t382)
+        + k.izz6 * (c5 * t357 - s5 * t371 + qd[4] * t373);
+    let t386 = k.hz6 * (t377 + t377 - (t376 + t376));
+    let t387 = k.hz6 * (t375 - t380);
+    let t388 = t385 + (k.d2 * t379 - k.d1 * t379);
+    let t389 = qd[1] + qd[1];
+    let t390 = t72 + t72;
     let t391 = 0.4318 * t389;
-    let t392 = c3 * t390;
-    let t393 = s3 * t390;
-    let t394 = t94 + t94;
-    let t395 = t88 + t88;
-    let t396 = t89 + t89;
-    let t397 = -0.0203 * t394;
-    let t398 = -0.4331 * t394;
-    let t399 = -0.4331 * t396 - -0.0203 * t395;
-    let t400 = t392 + t397;
-    let t401 = t399 - t391;
-    let t402 = c4 * t89 + qd[3] * c4;
-    let t403 = s4 * t89 + qd[3] * s4;
-    let t404 = s4 * t120;
-    let t405 = t283 + c5 * t402 - qd[4] * t201;
-    let t406 = t123 * t200;
-    let t407 = c4 * t128;
-    let t408 = t124 * t200 + t123 * t201;
-    let t409 = t128 * t200 + c4 * t123;
-    let t410 = t128 * t201 + c4 * t124;
-    let t411 = t136 * t202 + t133 * t201;
-    let t412 = k.d0 * (c6 * t405 - s6 * t403 + qd[5] * t203)
+    let t392 = 0.4318 * t390;
+    let t393 = c3 * t391;
+    let t394 = s3 * t391;
+    let t395 = t94 + t94;
+    let t396 = t88 + t88;
+    let t397 = t89 + t89;
+    let t398 = -0.0203 * t395;
+    let t399 = -0.4331 * t395;
+    let t400 = -0.4331 * t397 - -0.0203 * t396;
+    let t401 = t393 + t398;
+    let t402 = t400 - t392;
+    let t403 = c4 * t89 + qd[3] * c4;
+    let t404 = s4 * t89 + qd[3] * s4;
+    let t405 = s4 * t120;
+    let t406 = t284 + c5 * t403 - qd[4] * t201;
+    let t407 = t123 * t200;
+    let t408 = c4 * t128;
+    let t409 = t124 * t200 + t123 * t201;
+    let t410 = t128 * t200 + c4 * t123;
+    let t411 = t128 * t201 + c4 * t124;
+    let t412 = t136 * t202 + t133 * t201;
+    let t413 = k.d0 * (c6 * t406 - s6 * t404 + qd[5] * t203)
         + k.izz6 * (t136 * t203 + t134 * t201);
-    let t413 = k.d0 * t411 - k.izz6 * t411;
-    let t414 = k.d0 * (t134 * t202 + t133 * t203);
-    let t415 = k.izz6 * (qd[4] * t200 - (t284 - s5 * t402));
-    let t416 = t415 - t414;
-    let t417 = c6 * t412 - s6 * t413;
-    let t418 = s6 * t412 + c6 * t413;
-    let t419 = k.hz6 * (t406 + t406 + (t407 + t407));
-    let t420 = k.hz6 * (t405 - t410);
-    let t421 = k.d2 * t405;
-    let t422 = k.d1 * t410;
-    let t423 = k.d2 * t408;
-    let t424 = k.d1 * t403;
-    let t425 = t417 + (t421 - k.hz6 * (s4 * t400 + c4 * t401) - t422);
-    let t426 = t414 - t415 + (k.d2 * t409 - k.d1 * t409);
-    let t427 = t418
-        + (k.hz6 * (c5 * (s4 * t401 - c4 * t400) + s5 * (t393 - t398)) + t423 - t424);
-    let t428 = s5 * t426;
-    let t429 = c5 * t426;
-    let t430 = k.d4 * t402 + k.d3 * (c4 * t120);
-    let t431 = k.d4 * t404 - k.d3 * t404;
-    let t432 = k.d4 * (s4 * t115 + c4 * t114) + k.d3 * t88;
-    let t433 = c5 * t425 - t428 + t430;
-    let t434 = t427 + t431;
-    let t435 = s5 * t425 + t429 + t432;
-    let t436 = k.d9 * t89;
-    let t437 = k.d7 * t89;
-    let t438 = k.d6 * t395;
-    let t439 = k.iyz3 * t394;
-    let t440 = k.d9 * t88;
+    let t414 = k.d0 * t412 - k.izz6 * t412;
+    let t415 = k.d0 * (t134 * t202 + t133 * t203);
+    let t416 = k.izz6 * (qd[4] * t200 - (t285 - s5 * t403));
+    let t417 = t416 - t415;
+    let t418 = c6 * t413 - s6 * t414;
+    let t419 = s6 * t413 + c6 * t414;
+    let t420 = k.hz6 * (t407 + t407 + (t408 + t408));
+    let t421 = k.hz6 * (t406 - t411);
+    let t422 = k.d2 * t406;
+    let t423 = k.d1 * t411;
+    let t424 = k.d2 * t409;
+    let t425 = k.d1 * t404;
+    let t426 = t418 + (t422 - k.hz6 * (s4 * t401 + c4 * t402) - t423);
+    let t427 = t415 - t416 + (k.d2 * t410 - k.d1 * t410);
+    let t428 = t419
+        + (k.hz6 * (c5 * (s4 * t402 - c4 * t401) + s5 * (t394 - t399)) + t424 - t425);
+    let t429 = s5 * t427;
+    let t430 = c5 * t427;
+    let t431 = k.d4 * t403 + k.d3 * (c4 * t120);
+    let t432 = k.d4 * t405 - k.d3 * t405;
+    let t433 = k.d4 * (s4 * t115 + c4 * t114) + k.d3 * t88;
+    let t434 = c5 * t426 - t429 + t431;
+    let t435 = t428 + t432;
+    let t436 = s5 * t426 + t430 + t433;
+    let t437 = k.d9 * t89;
+    let t438 = k.d7 * t89;
+    let t439 = k.d6 * t396;
+    let t440 = k.iyz3 * t395;
     let t441 = k.d7 * t88;
-    let t442 = k.d6 * t396;
-    let t443 = t417 + (t421 - k.hz6 * (s4 * t397 + c4 * t399) - t422);
-    let t444 = t418 + (t423 + k.hz6 * (c5 * (s4 * t399 - c4 * t397) - s5 * t398) - t424);
-    let t445 = t430 + (c5 * t443 - t428);
-    let t446 = t431 + t444;
-    let t447 = t432 + (t429 + s5 * t443);
-    let t448 = t321 - qd[4] * c5;
+    let t442 = k.d6 * t397;
+    let t443 = t418 + (t422 - k.hz6 * (s4 * t398 + c4 * t400) - t423);
+    let t444 = t419 + (t424 + k.hz6 * (c5 * (s4 * t400 - c4 * t398) - s5 * t399) - t425);
+    let t445 = t431 + (c5 * t443 - t429);
+    let t446 = t432 + t444;
+    let t447 = t433 + (t430 + s5 * t443);
+    let t448 = t322 - qd[4] * c5;
     let t449 = s5 * t123;
     let t450 = c5 * t123 - s5 * t124;
     let t451 = s5 * t128;
@@ -3525,13 +3644,13 @@ pub fn forward_dynamics_derivatives(
     let t453 = c5 * t133 - t136 * t204;
     let t454 = k.d0 * t453 - k.izz6 * t453;
     let t455 = k.d0 * (t133 * t205 - t134 * t204);
-    let t456 = k.izz6 * (t322 - qd[4] * s5);
+    let t456 = k.izz6 * (t323 - qd[4] * s5);
     let t457 = t456 - t455;
     let t458 = k.hz6 * (t449 + t449);
     let t459 = k.hz6 * (t448 - t452);
     let t460 = t455 - t456 + (k.d1 * t451 - k.d2 * t451);
     let t461 = s6 * t136;
-    let t462 = k.d0 * (qd[5] * c6 - t335) + k.izz6 * (c6 * t136);
+    let t462 = k.d0 * (qd[5] * c6 - t336) + k.izz6 * (c6 * t136);
     let t463 = k.d0 * t461 - k.izz6 * t461;
     let t464 = k.d0 * (s6 * t134 + c6 * t133);
     let t465 = k.izz6 * t123;
@@ -3561,86 +3680,86 @@ pub fn forward_dynamics_derivatives(
     let t489 = s4 * t486 + c4 * t485;
     let t490 = s2 * (c3 * t488 - s3 * t487) + c2 * (s3 * t488 + c3 * t487);
     let t491 = k.hz6 * t150;
-    let t492 = qd[3] * t198 - s4 * t355;
-    let t493 = k.izz6 * (t136 * t381 + t134 * t373)
-        + k.d0 * (qd[5] * t381 + (c6 * t374 + s6 * t492));
-    let t494 = k.hz6 * (t377 + t492);
-    let t495 = k.d2 * t374 - k.hz6 * (c4 * t369 - s4 * t368) - k.d1 * t379
-        + (c6 * t493 - s6 * t383);
-    let t496 = c6 * t383 + s6 * t493
+    let t492 = qd[3] * t198 - s4 * t356;
+    let t493 = k.izz6 * (t136 * t382 + t134 * t374)
+        + k.d0 * (qd[5] * t382 + (c6 * t375 + s6 * t492));
+    let t494 = k.hz6 * (t378 + t492);
+    let t495 = k.d2 * t375 - k.hz6 * (c4 * t370 - s4 * t369) - k.d1 * t380
+        + (c6 * t493 - s6 * t384);
+    let t496 = c6 * t384 + s6 * t493
         + (k.hz6
-            * (c5 * (c4 * t368 + s4 * t369)
-                + s5 * (t358 - (-0.0203 * t363 + -0.4331 * t360))) + k.d2 * t377
+            * (c5 * (c4 * t369 + s4 * t370)
+                + s5 * (t359 - (-0.0203 * t364 + -0.4331 * t361))) + k.d2 * t378
             + k.d1 * t492);
-    let t497 = c5 * t494 - s5 * t385;
-    let t498 = c5 * t385 + s5 * t494;
-    let t499 = k.d4 * t370 + k.d3 * (t120 * t199 + t115 * t197)
-        + (c5 * t495 - s5 * t387);
-    let t500 = k.d4 * t371 - k.d3 * t371 + t496;
-    let t501 = k.d4 * (t114 * t199 - t115 * t198) + k.d3 * t356
-        + (c5 * t387 + s5 * t495);
-    let t502 = s4 * t386 + c4 * t497;
-    let t503 = s4 * t497 - c4 * t386;
-    let t504 = t502 - (k.d5 * t362 + k.d8 * t363);
-    let t505 = t498 - (k.d5 * t363 + k.d8 * t360);
-    let t506 = k.d9 * t355 - k.d8 * t354 + k.d7 * t365 - k.d6 * t366 + k.iyz3 * t362
+    let t497 = c5 * t494 - s5 * t386;
+    let t498 = c5 * t386 + s5 * t494;
+    let t499 = k.d4 * t371 + k.d3 * (t120 * t199 + t115 * t197)
+        + (c5 * t495 - s5 * t388);
+    let t500 = k.d4 * t372 - k.d3 * t372 + t496;
+    let t501 = k.d4 * (t114 * t199 - t115 * t198) + k.d3 * t357
+        + (c5 * t388 + s5 * t495);
+    let t502 = s4 * t387 + c4 * t497;
+    let t503 = s4 * t497 - c4 * t387;
+    let t504 = t502 - (k.d5 * t363 + k.d8 * t364);
+    let t505 = t498 - (k.d5 * t364 + k.d8 * t361);
+    let t506 = k.d9 * t356 - k.d8 * t355 + k.d7 * t366 - k.d6 * t367 + k.iyz3 * t363
         + (c4 * t499 - s4 * t500 + -0.4331 * t503);
-    let t507 = k.d5 * t354 - k.d9 * t364 + k.d7 * t364 - k.d6 * t367 + k.iyz3 * t363
+    let t507 = k.d5 * t355 - k.d9 * t365 + k.d7 * t365 - k.d6 * t368 + k.iyz3 * t364
         + (t501 - -0.0203 * t503);
-    let t508 = k.d5 * t358 - k.d8 * t357 + k.d9 * t363 - k.d6 * (t360 - t362)
-        + k.iyz3 * (t356 - t364)
+    let t508 = k.d5 * t359 - k.d8 * t358 + k.d9 * t364 - k.d6 * (t361 - t363)
+        + k.iyz3 * (t357 - t365)
         + (s4 * t499 + c4 * t500 + (-0.0203 * t498 - -0.4331 * t502));
     let t509 = c3 * t504 - s3 * t505;
     let t510 = s3 * t504 + c3 * t505;
-    let t511 = k.ixy2 * (t347 - t349) - k.d13 * t350 + (t508 + 0.4318 * t510);
+    let t511 = k.ixy2 * (t348 - t350) - k.d13 * t351 + (t508 + 0.4318 * t510);
     let t512 = s2
-        * (k.ixy2 * t351 - (k.hy2 * t343 + k.d13 * t344 + k.d10 * t344) + k.d11 * t350
-            + k.iyz2 * t349 + (c3 * t506 - s3 * t507 - -0.0934 * t510))
+        * (k.ixy2 * t352 - (k.hy2 * t344 + k.d13 * t345 + k.d10 * t345) + k.d11 * t351
+            + k.iyz2 * t350 + (c3 * t506 - s3 * t507 - -0.0934 * t510))
         + c2
-            * (k.d12 * t343 - k.d13 * t345 + k.d10 * t345 - k.ixy2 * (t344 + t344)
-                - k.d11 * t347 - k.iyz2 * t350
+            * (k.d12 * t344 - k.d13 * t346 + k.d10 * t346 - k.ixy2 * (t345 + t345)
+                - k.d11 * t348 - k.iyz2 * t351
                 + (s3 * t506 + c3 * t507
-                    + (-0.0934 * t509 - 0.4318 * (k.d8 * t367 - k.d5 * t366 + t503))))
+                    + (-0.0934 * t509 - 0.4318 * (k.d8 * t368 - k.d5 * t367 + t503))))
         + 0.2435
-            * (c2 * (k.hy2 * t350 - k.d12 * t349 + t509)
-                - s2 * (k.d12 * t350 - k.hy2 * t347 + t510));
-    let t513 = k.hz6 * (t408 - t403);
-    let t514 = c5 * t513 - s5 * t419;
-    let t515 = c5 * t419 + s5 * t513;
-    let t516 = s4 * t420 + c4 * t514;
-    let t517 = s4 * t514 - c4 * t420;
+            * (c2 * (k.hy2 * t351 - k.d12 * t350 + t509)
+                - s2 * (k.d12 * t351 - k.hy2 * t348 + t510));
+    let t513 = k.hz6 * (t409 - t404);
+    let t514 = c5 * t513 - s5 * t420;
+    let t515 = c5 * t420 + s5 * t513;
+    let t516 = s4 * t421 + c4 * t514;
+    let t517 = s4 * t514 - c4 * t421;
     let t518 = -0.4331 * t517;
     let t519 = -0.0203 * t517;
     let t520 = -0.0203 * t515 - -0.4331 * t516;
-    let t521 = t516 - k.d5 * t394;
-    let t522 = t515 - k.d8 * t394;
-    let t523 = t436 - k.d8 * t391 + t437 - t438 - t439 + (c4 * t433 - s4 * t434 + t518);
-    let t524 = k.d5 * t391 - t440 + t441 - t442 + (t435 - t519);
-    let t525 = k.d5 * t393 + k.d8 * t392 + (s4 * t433 + c4 * t434 + t520);
+    let t521 = t516 - k.d5 * t395;
+    let t522 = t515 - k.d8 * t395;
+    let t523 = t437 - k.d8 * t392 + t438 - t439 - t440 + (c4 * t434 - s4 * t435 + t518);
+    let t524 = k.d5 * t392 - t267 + t441 - t442 + (t436 - t519);
+    let t525 = k.d5 * t394 + k.d8 * t393 + (s4 * t434 + c4 * t435 + t520);
     let t526 = c3 * t521 - s3 * t522;
     let t527 = s3 * t521 + c3 * t522;
     let t528 = -0.0934 * t527;
-    let t529 = -0.0934 * t526 - 0.4318 * (k.d8 * t396 - k.d5 * t395 + t517);
+    let t529 = -0.0934 * t526 - 0.4318 * (k.d8 * t397 - k.d5 * t396 + t517);
     let t530 = 0.4318 * t527;
     let t531 = t525 + t530;
     let t532 = s2
-        * (k.ixy2 * t389 - (k.d13 * t73 + k.d10 * t73) - k.iyz2 * t388
+        * (k.ixy2 * t390 - (k.d13 * t73 + k.d10 * t73) - k.iyz2 * t389
             + (c3 * t523 - s3 * t524 - t528))
         + c2
-            * (k.d10 * t72 - k.d13 * t72 - k.ixy2 * (t73 + t73) + k.d11 * t388
+            * (k.d10 * t72 - k.d13 * t72 - k.ixy2 * (t73 + t73) + k.d11 * t389
                 + (s3 * t523 + c3 * t524 + t529))
-        + 0.2435 * (c2 * (t526 - k.d12 * t388) - s2 * (t527 - k.hy2 * t388));
+        + 0.2435 * (c2 * (t526 - k.d12 * t389) - s2 * (t527 - k.hy2 * t389));
     let t533 = s4 * t445 + c4 * t446 + t520;
-    let t534 = t436 + t437 - t438 - t439 + (c4 * t445 - s4 * t446 + t518);
-    let t535 = t441 - t440 - t442 + (t447 - t519);
+    let t534 = t437 + t438 - t439 - t440 + (c4 * t445 - s4 * t446 + t518);
+    let t535 = t441 - t267 - t442 + (t447 - t519);
     let t536 = t530 + t533;
     let t537 = s2 * (c3 * t534 - s3 * t535 - t528)
         + c2 * (t529 + (s3 * t534 + c3 * t535)) + 0.2435 * (c2 * t526 - s2 * t527);
     let t538 = k.izz6 * (t136 * t205 + c5 * t134)
-        + k.d0 * (qd[5] * t205 + (t328 + c6 * t448));
-    let t539 = k.hz6 * (t320 + t450);
+        + k.d0 * (qd[5] * t205 + (t329 + c6 * t448));
+    let t539 = k.hz6 * (t321 + t450);
     let t540 = k.d2 * t448 - k.d1 * t452 + (c6 * t538 - s6 * t454);
-    let t541 = c6 * t454 + s6 * t538 + (k.d2 * t450 + k.d1 * t320);
+    let t541 = c6 * t454 + s6 * t538 + (k.d2 * t450 + k.d1 * t321);
     let t542 = s5 * t458 + c5 * t539;
     let t543 = s5 * t539 - c5 * t458;
     let t544 = c5 * t460 + s5 * t540;
@@ -3673,7 +3792,7 @@ pub fn forward_dynamics_derivatives(
     let t567 = t75 + t562;
     let t568 = t74 + t561;
     let t569 = -0.0934 * t566;
-    let t570 = t267 - t563 + (-0.0934 * (t562 - t75) - t82);
+    let t570 = t268 - t563 + (-0.0934 * (t562 - t75) - t82);
     let t571 = t564 + (0.4318 * t565 + t569);
     let t572 = t71 + (t84 + 0.4318 * t567);
     let t573 = c3 * t561;
@@ -3748,102 +3867,102 @@ pub fn forward_dynamics_derivatives(
     let t634 = c3 * t624;
     let t635 = k.ixy2 * t568;
     let t636 = t560 - t75;
-    let t637 = t563 - t267;
+    let t637 = t563 - t268;
     let t638 = t75 + t636;
     let t639 = 0.4318 * t568;
-    let t640 = t564 + (0.4318 * t268 + t569);
-    let t641 = t637 + (0.4318 * t269 + -0.0934 * t638);
+    let t640 = t564 + (0.4318 * t269 + t569);
+    let t641 = t637 + (0.4318 * t270 + -0.0934 * t638);
     let t642 = t91 + (t575 - c3 * t636);
-    let t643 = t270 + (t573 + s3 * t636);
+    let t643 = t271 + (t573 + s3 * t636);
     let t644 = c3 * t640 + s3 * t641;
     let t645 = c3 * t641 - s3 * t640;
-    let t646 = t275 + t643;
+    let t646 = t276 + t643;
     let t647 = t101 + t642;
-    let t648 = t644 - t276;
+    let t648 = t644 - t277;
     let t649 = -0.4331 * t647 - -0.0203 * t646 - t639;
-    let t650 = t280 + c4 * t642;
-    let t651 = t281 - s4 * t642;
-    let t652 = t287 + (c5 * t650 + s5 * t643);
-    let t653 = t298 + k.d0 * (t296 + (c6 * t652 + s6 * t651));
-    let t654 = k.izz6 * (t288 - (c5 * t643 - s5 * t650));
-    let t655 = t654 - t300;
-    let t656 = k.hz6 * (t291 + t651);
-    let t657 = k.hz6 * (t652 - t293);
-    let t658 = c6 * t653 - t301 + (k.d2 * t652 - k.hz6 * (c4 * t649 - s4 * t648) - t304);
-    let t659 = t305 + (t300 - t654);
-    let t660 = t302 + s6 * t653
-        + (t306 + k.hz6 * (c5 * (c4 * t648 + s4 * t649) + s5 * (t645 - t277))
+    let t650 = t281 + c4 * t642;
+    let t651 = t282 - s4 * t642;
+    let t652 = t288 + (c5 * t650 + s5 * t643);
+    let t653 = t299 + k.d0 * (t297 + (c6 * t652 + s6 * t651));
+    let t654 = k.izz6 * (t289 - (c5 * t643 - s5 * t650));
+    let t655 = t654 - t301;
+    let t656 = k.hz6 * (t292 + t651);
+    let t657 = k.hz6 * (t652 - t294);
+    let t658 = c6 * t653 - t302 + (k.d2 * t652 - k.hz6 * (c4 * t649 - s4 * t648) - t305);
+    let t659 = t306 + (t301 - t654);
+    let t660 = t303 + s6 * t653
+        + (t307 + k.hz6 * (c5 * (c4 * t648 + s4 * t649) + s5 * (t645 - t278))
             + k.d1 * t651);
-    let t661 = c5 * t656 - t307;
-    let t662 = t308 + s5 * t656;
-    let t663 = c5 * t658 - s5 * t659 + (t309 + k.d4 * t650);
-    let t664 = t310 + t660;
-    let t665 = s5 * t658 + c5 * t659 + (t311 + k.d3 * t643);
+    let t661 = c5 * t656 - t308;
+    let t662 = t309 + s5 * t656;
+    let t663 = c5 * t658 - s5 * t659 + (t310 + k.d4 * t650);
+    let t664 = t311 + t660;
+    let t665 = s5 * t658 + c5 * t659 + (t312 + k.d3 * t643);
     let t666 = c4 * t661 + s4 * t657;
     let t667 = s4 * t661 - c4 * t657;
-    let t668 = t666 - t312;
-    let t669 = t662 - t313;
+    let t668 = t666 - t313;
+    let t669 = t662 - t314;
     let t670 = c4 * t663 - s4 * t664 + -0.4331 * t667
-        + (t314 + (t175 + (k.d9 * t642 - k.d8 * t639) - k.d6 * t646));
+        + (t315 + (t175 + (k.d9 * t642 - k.d8 * t639) - k.d6 * t646));
     let t671 = t665 - -0.0203 * t667
-        + (t317 + (t316 + (k.d5 * t639 - t315) - k.d6 * t647));
+        + (t318 + (t317 + (k.d5 * t639 - t316) - k.d6 * t647));
     let t672 = s4 * t663 + c4 * t664 + (-0.0203 * t662 - -0.4331 * t666)
-        + (t318 + (k.d5 * t645 - k.d8 * t644) - t319 + k.iyz3 * (t643 - t275));
+        + (t319 + (k.d5 * t645 - k.d8 * t644) - t320 + k.iyz3 * (t643 - t276));
     let t673 = c3 * t668 - s3 * t669;
     let t674 = s3 * t668 + c3 * t669;
     let t675 = t672 + 0.4318 * t674
-        + (k.ixy2 * (t268 + t268) + (k.d12 * t637 - k.hy2 * t564 - k.d13 * t269)
+        + (k.ixy2 * (t269 + t269) + (k.d12 * t637 - k.hy2 * t564 - k.d13 * t270)
             - k.d11 * t638 + k.iyz2 * t566);
     let t676 = c2
         * (t631 - t632 - -0.0934 * t630
             + (t189 + (k.ixy2 * t567 - (t188 + (t186 + k.d13 * t561)) + k.d11 * t565)))
         + s2
             * (c3 * t670 - s3 * t671 - -0.0934 * t674
-                + (k.d11 * t269 + (t635 - (k.d13 * t636 - t190)) - k.iyz2 * t268))
+                + (k.d11 * t270 + (t635 - (k.d13 * t636 - t190)) - k.iyz2 * t269))
         + (c2
             * (s3 * t670 + c3 * t671
                 + (-0.0934 * t673 - 0.4318 * (t667 + (k.d8 * t647 - k.d5 * t646)))
-                + (k.iyz2 * t185 + (t188 - t187 - k.ixy2 * (t636 - t75) - k.d11 * t268)))
+                + (k.iyz2 * t185 + (t188 - t187 - k.ixy2 * (t636 - t75) - k.d11 * t269)))
             - s2
                 * (t633 + t634
                     + (-0.0934 * t629 - 0.4318 * (t617 + (k.d8 * t584 - k.d5 * t583)))
                     + (t192 + (t191 - t635) + k.iyz2 * (t240 - t79))))
         + 0.2435
-            * (c2 * (k.d12 * t268 + k.hy2 * t269 + t673)
+            * (c2 * (k.d12 * t269 + k.hy2 * t270 + t673)
                 - s2 * (t629 + (k.hy2 * (t79 - t240) - t183))
                 - (c2 * (t630 + (k.d12 * t565 - t184))
-                    + s2 * (k.d12 * t269 - k.hy2 * t268 + t674)));
-    let t677 = t270 + (t573 - t574);
-    let t678 = t275 + t677;
+                    + s2 * (k.d12 * t270 - k.hy2 * t269 + t674)));
+    let t677 = t271 + (t573 - t574);
+    let t678 = t276 + t677;
     let t679 = -0.4331 * t583 - -0.0203 * t678;
-    let t680 = t580 - t276;
-    let t681 = t280 + c4 * t577;
-    let t682 = t281 - s4 * t577;
-    let t683 = t287 + (c5 * t681 + s5 * t677);
-    let t684 = t298 + k.d0 * (t296 + (c6 * t683 + s6 * t682));
-    let t685 = k.izz6 * (t288 - (c5 * t677 - s5 * t681));
-    let t686 = t685 - t300;
-    let t687 = k.hz6 * (t291 + t682);
-    let t688 = k.hz6 * (t683 - t293);
-    let t689 = c6 * t684 - t301 + (k.d2 * t683 - k.hz6 * (c4 * t679 - s4 * t680) - t304);
-    let t690 = t305 + (t300 - t685);
-    let t691 = t302 + s6 * t684
-        + (t306 + k.hz6 * (c5 * (c4 * t680 + s4 * t679) - s5 * (t277 + t579))
+    let t680 = t580 - t277;
+    let t681 = t281 + c4 * t577;
+    let t682 = t282 - s4 * t577;
+    let t683 = t288 + (c5 * t681 + s5 * t677);
+    let t684 = t299 + k.d0 * (t297 + (c6 * t683 + s6 * t682));
+    let t685 = k.izz6 * (t289 - (c5 * t677 - s5 * t681));
+    let t686 = t685 - t301;
+    let t687 = k.hz6 * (t292 + t682);
+    let t688 = k.hz6 * (t683 - t294);
+    let t689 = c6 * t684 - t302 + (k.d2 * t683 - k.hz6 * (c4 * t679 - s4 * t680) - t305);
+    let t690 = t306 + (t301 - t685);
+    let t691 = t303 + s6 * t684
+        + (t307 + k.hz6 * (c5 * (c4 * t680 + s4 * t679) - s5 * (t278 + t579))
             + k.d1 * t682);
-    let t692 = c5 * t687 - t307;
-    let t693 = t308 + s5 * t687;
-    let t694 = c5 * t689 - s5 * t690 + (t309 + k.d4 * t681);
-    let t695 = t310 + t691;
-    let t696 = s5 * t689 + c5 * t690 + (t311 + k.d3 * t677);
+    let t692 = c5 * t687 - t308;
+    let t693 = t309 + s5 * t687;
+    let t694 = c5 * t689 - s5 * t690 + (t310 + k.d4 * t681);
+    let t695 = t311 + t691;
+    let t696 = s5 * t689 + c5 * t690 + (t312 + k.d3 * t677);
     let t697 = c4 * t692 + s4 * t688;
     let t698 = s4 * t692 - c4 * t688;
-    let t699 = t697 - t312;
-    let t700 = t693 - t313;
+    let t699 = t697 - t313;
+    let t700 = t693 - t314;
     let t701 = c4 * t694 - s4 * t695 + -0.4331 * t698
-        + (t314 + (t175 + k.d9 * t577 - k.d6 * t678));
-    let t702 = t696 - -0.0203 * t698 + (t317 + (t316 - t315 - t620));
+        + (t315 + (t175 + k.d9 * t577 - k.d6 * t678));
+    let t702 = t696 - -0.0203 * t698 + (t318 + (t317 - t316 - t620));
     let t703 = s4 * t694 + c4 * t695 + (-0.0203 * t693 - -0.4331 * t697)
-        + (t318 - (k.d5 * t579 + k.d8 * t580) - t319 + k.iyz3 * (t677 - t275));
+        + (t319 - (k.d5 * t579 + k.d8 * t580) - t320 + k.iyz3 * (t677 - t276));
     let t704 = c3 * t699 - t627 - (t628 + s3 * t700);
     let t705 = t625 + s3 * t699 + (c3 * t700 - t626);
     let t706 = t703 + 0.4318 * t705;
@@ -3852,22 +3971,22 @@ pub fn forward_dynamics_derivatives(
             * (t631 + s3 * t701 + (c3 * t702 - t632)
                 + (-0.0934 * t704 - 0.4318 * (t698 + (k.d8 * t583 - k.d5 * t678))))
         + 0.2435 * (c2 * t704 - s2 * t705);
-    let t708 = qd[3] * t320 + t588;
-    let t709 = c5 * t708 - qd[4] * t322;
-    let t710 = k.izz6 * (t136 * t330 + t134 * t322)
-        + k.d0 * (qd[5] * t330 + (c6 * t709 - s6 * t589));
-    let t711 = k.izz6 * (qd[4] * t321 + s5 * t708);
-    let t712 = t711 - t333;
-    let t713 = k.hz6 * (t325 - t589);
-    let t714 = k.hz6 * (t709 - t327);
-    let t715 = c6 * t710 - s6 * t332 + (k.hz6 * t590 + k.d2 * t709 - k.d1 * t327);
-    let t716 = k.d2 * t326 - k.d1 * t326 + (t333 - t711);
-    let t717 = c6 * t332 + s6 * t710 + (k.d2 * t325 + k.hz6 * (c5 * t591) - k.d1 * t589);
-    let t718 = c5 * t713 - s5 * t334;
-    let t719 = c5 * t334 + s5 * t713;
-    let t720 = c5 * t715 - s5 * t716 + (k.d3 * (t120 * t320) + k.d4 * t708);
+    let t708 = qd[3] * t321 + t588;
+    let t709 = c5 * t708 - qd[4] * t323;
+    let t710 = k.izz6 * (t136 * t331 + t134 * t323)
+        + k.d0 * (qd[5] * t331 + (c6 * t709 - s6 * t589));
+    let t711 = k.izz6 * (qd[4] * t322 + s5 * t708);
+    let t712 = t711 - t334;
+    let t713 = k.hz6 * (t326 - t589);
+    let t714 = k.hz6 * (t709 - t328);
+    let t715 = c6 * t710 - s6 * t333 + (k.hz6 * t590 + k.d2 * t709 - k.d1 * t328);
+    let t716 = k.d2 * t327 - k.d1 * t327 + (t334 - t711);
+    let t717 = c6 * t333 + s6 * t710 + (k.d2 * t326 + k.hz6 * (c5 * t591) - k.d1 * t589);
+    let t718 = c5 * t713 - s5 * t335;
+    let t719 = c5 * t335 + s5 * t713;
+    let t720 = c5 * t715 - s5 * t716 + (k.d3 * (t120 * t321) + k.d4 * t708);
     let t721 = k.d4 * t122 - t162 + t717;
-    let t722 = k.d4 * (t115 * t115 + t114 * t320) + (s5 * t715 + c5 * t716);
+    let t722 = k.d4 * (t115 * t115 + t114 * t321) + (s5 * t715 + c5 * t716);
     let t723 = c4 * t718 - t615 + (t616 + s4 * t714);
     let t724 = t613 + s4 * t718 - (c4 * t714 - t614);
     let t725 = c4 * t720 - s4 * t611 - (c4 * t612 + s4 * t721) + -0.4331 * t724;
@@ -3879,15 +3998,15 @@ pub fn forward_dynamics_derivatives(
     let t731 = s2 * (c3 * t725 - s3 * t726 - -0.0934 * t729)
         + c2 * (s3 * t725 + c3 * t726 + (-0.0934 * t728 - 0.4318 * t724))
         + 0.2435 * (c2 * t728 - s2 * t729);
-    let t732 = k.izz6 * (t136 * t336 + t123 * t134) + k.d0 * (qd[5] * t336 + c6 * t595);
+    let t732 = k.izz6 * (t136 * t337 + t123 * t134) + k.d0 * (qd[5] * t337 + c6 * t595);
     let t733 = k.izz6 * t594;
-    let t734 = t733 - t339;
+    let t734 = t733 - t340;
     let t735 = k.hz6 * (t595 - t131);
-    let t736 = c6 * t732 - s6 * t338 + (k.d2 * t595 - t152);
-    let t737 = t151 - k.d2 * t132 + (t339 - t733);
-    let t738 = c6 * t338 + s6 * t732 + (k.d2 * t150 + k.hz6 * (c5 * t586 - s5 * t590));
-    let t739 = c5 * t491 - t605 - (t159 - s5 * t340);
-    let t740 = s5 * t491 + t604 - (t158 + c5 * t340);
+    let t736 = c6 * t732 - s6 * t339 + (k.d2 * t595 - t152);
+    let t737 = t151 - k.d2 * t132 + (t340 - t733);
+    let t738 = c6 * t339 + s6 * t732 + (k.d2 * t150 + k.hz6 * (c5 * t586 - s5 * t590));
+    let t739 = c5 * t491 - t605 - (t159 - s5 * t341);
+    let t740 = s5 * t491 + t604 - (t158 + c5 * t341);
     let t741 = c5 * t736 - t609 - (t610 + s5 * t737);
     let t742 = t607 + s5 * t736 + (c5 * t737 - t608);
     let t743 = c4 * t739 + s4 * t735;
@@ -3902,21 +4021,21 @@ pub fn forward_dynamics_derivatives(
         + c2 * (s3 * t745 + c3 * t746 + (-0.0934 * t748 - 0.4318 * t744))
         + 0.2435 * (c2 * t748 - s2 * t749);
     let t752 = k.d0 * (c6 * t596 - s6 * t594 - qd[5] * t133) - t141;
-    let t753 = c6 * t752 - t599 - (t146 + s6 * t341);
-    let t754 = c6 * t341 - t145 + (t598 + s6 * t752);
-    let t755 = c5 * t753 - s5 * t342;
-    let t756 = c5 * t342 + s5 * t753;
+    let t753 = c6 * t752 - t599 - (t146 + s6 * t342);
+    let t754 = c6 * t342 - t145 + (t598 + s6 * t752);
+    let t755 = c5 * t753 - s5 * t343;
+    let t756 = c5 * t343 + s5 * t753;
     let t757 = c4 * t755 - s4 * t754;
     let t758 = s4 * t755 + c4 * t754;
     let t759 = s2 * (c3 * t757 - s3 * t756) + c2 * (s3 * t757 + c3 * t756);
     let t760 = t247 * t758;
-    let t761 = t259 * t416;
-    let t762 = t261 * t416;
+    let t761 = t259 * t417;
+    let t762 = t261 * t417;
     let t763 = t247 * t489;
-    let t764 = t263 * t416;
-    let t765 = t264 * t416;
-    let t766 = t265 * t416;
-    let t767 = t266 * t416;
+    let t764 = t263 * t417;
+    let t765 = t264 * t417;
+    let t766 = t265 * t417;
+    let t767 = t266 * t417;
     ForwardDynamicsDerivatives {
         dqdd_dq: [
             [
@@ -3929,7 +4048,7 @@ pub fn forward_dynamics_derivatives(
                     + t259 * t712),
                 -(t246 * t747 - (t234 * t751 + t243 * t750) - t249 * t742 + t254 * t738
                     + t259 * t734),
-                t259 * t342
+                t259 * t343
                     - (t246 * t758 - (t234 * t759 + t243 * t758) - t249 * t756
                         + t254 * t754),
             ],
@@ -3948,7 +4067,7 @@ pub fn forward_dynamics_derivatives(
                     - (t243 * t751 + t245 * t750 + t247 * t747 - t250 * t742
                         + t255 * t738),
                 -(t243 * t759 + t245 * t758 + t760 - t250 * t756 + t255 * t754
-                    + t261 * t342),
+                    + t261 * t343),
             ],
             [
                 0.0,
@@ -3960,7 +4079,7 @@ pub fn forward_dynamics_derivatives(
                     + t263 * t712),
                 -(t247 * t750 - t246 * t751 + t248 * t747 + t251 * t742 + t256 * t738
                     + t263 * t734),
-                t263 * t342
+                t263 * t343
                     - (t760 - t246 * t759 + t248 * t758 + t251 * t756 + t256 * t754),
             ],
             [
@@ -3973,7 +4092,7 @@ pub fn forward_dynamics_derivatives(
                     + t264 * t712),
                 -(t250 * t750 - t249 * t751 - t251 * t747 - t253 * t742 + t257 * t738
                     + t264 * t734),
-                t264 * t342
+                t264 * t343
                     - (t250 * t758 - t249 * t759 - t251 * t758 - t253 * t756
                         + t257 * t754),
             ],
@@ -3987,7 +4106,7 @@ pub fn forward_dynamics_derivatives(
                     + t265 * t712),
                 -(t255 * t750 - t254 * t751 + t256 * t747 - t257 * t742 + t258 * t738
                     + t265 * t734),
-                t265 * t342
+                t265 * t343
                     - (t255 * t758 - t254 * t759 + t256 * t758 - t257 * t756
                         + t258 * t754),
             ],
@@ -4001,17 +4120,17 @@ pub fn forward_dynamics_derivatives(
                     + t266 * t712),
                 -(t263 * t747 - (t259 * t751 + t261 * t750) - t264 * t742 + t265 * t738
                     + t266 * t734),
-                t266 * t342
+                t266 * t343
                     - (t263 * t758 - (t259 * t759 + t261 * t758) - t264 * t756
                         + t265 * t754),
             ],
         ],
         dqdd_dqd: [
             [
-                t259 * t384
+                t259 * t385
                     - (t246 * t508 - (t234 * t512 + t243 * t511) - t249 * t501
                         + t254 * t496),
-                -(t246 * t525 - (t234 * t532 + t243 * t531) - t249 * t435 + t254 * t427
+                -(t246 * t525 - (t234 * t532 + t243 * t531) - t249 * t436 + t254 * t428
                     + t761),
                 -(t761
                     + (t246 * t533 - (t234 * t537 + t243 * t536) - t249 * t447
@@ -4024,10 +4143,10 @@ pub fn forward_dynamics_derivatives(
             ],
             [
                 -(t243 * t512 + t245 * t511 + t247 * t508 - t250 * t501 + t255 * t496
-                    + t261 * t384),
+                    + t261 * t385),
                 t762
-                    - (t243 * t532 + t245 * t531 + t247 * t525 - t250 * t435
-                        + t255 * t427),
+                    - (t243 * t532 + t245 * t531 + t247 * t525 - t250 * t436
+                        + t255 * t428),
                 t762
                     - (t243 * t537 + t245 * t536 + t247 * t533 - t250 * t447
                         + t255 * t444),
@@ -4040,10 +4159,10 @@ pub fn forward_dynamics_derivatives(
                 -(t243 * t490 + t245 * t489 + t763 - t250 * t487 + t255 * t485),
             ],
             [
-                t263 * t384
+                t263 * t385
                     - (t247 * t511 - t246 * t512 + t248 * t508 + t251 * t501
                         + t256 * t496),
-                -(t247 * t531 - t246 * t532 + t248 * t525 + t251 * t435 + t256 * t427
+                -(t247 * t531 - t246 * t532 + t248 * t525 + t251 * t436 + t256 * t428
                     + t764),
                 -(t764
                     + (t247 * t536 - t246 * t537 + t248 * t533 + t251 * t447
@@ -4055,10 +4174,10 @@ pub fn forward_dynamics_derivatives(
                 -(t763 - t246 * t490 + t248 * t489 + t251 * t487 + t256 * t485),
             ],
             [
-                t264 * t384
+                t264 * t385
                     - (t250 * t511 - t249 * t512 - t251 * t508 - t253 * t501
                         + t257 * t496),
-                -(t250 * t531 - t249 * t532 - t251 * t525 - t253 * t435 + t257 * t427
+                -(t250 * t531 - t249 * t532 - t251 * t525 - t253 * t436 + t257 * t428
                     + t765),
                 -(t765
                     + (t250 * t536 - t249 * t537 - t251 * t533 - t253 * t447
@@ -4070,10 +4189,10 @@ pub fn forward_dynamics_derivatives(
                 -(t250 * t489 - t249 * t490 - t251 * t489 - t253 * t487 + t257 * t485),
             ],
             [
-                t265 * t384
+                t265 * t385
                     - (t255 * t511 - t254 * t512 + t256 * t508 - t257 * t501
                         + t258 * t496),
-                -(t255 * t531 - t254 * t532 + t256 * t525 - t257 * t435 + t258 * t427
+                -(t255 * t531 - t254 * t532 + t256 * t525 - t257 * t436 + t258 * t428
                     + t766),
                 -(t766
                     + (t255 * t536 - t254 * t537 + t256 * t533 - t257 * t447
@@ -4085,10 +4204,10 @@ pub fn forward_dynamics_derivatives(
                 -(t255 * t489 - t254 * t490 + t256 * t489 - t257 * t487 + t258 * t485),
             ],
             [
-                t266 * t384
+                t266 * t385
                     - (t263 * t508 - (t259 * t512 + t261 * t511) - t264 * t501
                         + t265 * t496),
-                -(t263 * t525 - (t259 * t532 + t261 * t531) - t264 * t435 + t265 * t427
+                -(t263 * t525 - (t259 * t532 + t261 * t531) - t264 * t436 + t265 * t428
                     + t767),
                 -(t767
                     + (t263 * t533 - (t259 * t537 + t261 * t536) - t264 * t447
@@ -4186,22 +4305,22 @@ pub fn regressor(
     let t58 = c6 * t54 + c4 * s6;
     let t59 = s5 * c6;
     let t60 = t49 - t50;
-    let t61 = 0.2435 * qdd[0];
-    let t62 = t3 + s2 * qdd[0];
-    let t63 = t4 - c2 * qdd[0];
-    let t64 = c2 * t61;
-    let t65 = s2 * -9.81;
-    let t66 = s2 * t61 + c2 * -9.81;
-    let t67 = t63 - t4;
+    let t61 = s2 * -9.81;
+    let t62 = 0.2435 * qdd[0];
+    let t63 = t3 + s2 * qdd[0];
+    let t64 = t4 - c2 * qdd[0];
+    let t65 = c2 * t62;
+    let t66 = c2 * -9.81 + s2 * t62;
+    let t67 = t64 - t4;
     let t68 = t8 + qdd[1];
-    let t69 = t62 - t3;
-    let t70 = t4 + t63;
+    let t69 = t63 - t3;
+    let t70 = t4 + t64;
     let t71 = 0.4318 * t68;
-    let t72 = t65 - t64 + (-0.0934 * t67 - 0.4318 * t9);
+    let t72 = t61 - t65 + (-0.0934 * t67 - 0.4318 * t9);
     let t73 = t66 + (t71 + -0.0934 * t69);
     let t74 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t70);
-    let t75 = qd[2] * t13 + (s3 * t63 - c3 * t62);
-    let t76 = qd[2] * t12 + (s3 * t62 + c3 * t63);
+    let t75 = qd[2] * t13 + (s3 * t64 - c3 * t63);
+    let t76 = qd[2] * t12 + (s3 * t63 + c3 * t64);
     let t77 = qdd[1] + qdd[2];
     let t78 = c3 * t72 + s3 * t73;
     let t79 = c3 * t73 - s3 * t72;
@@ -4244,7 +4363,7 @@ pub fn regressor(
     let t116 = t44 * t75;
     let t117 = s2 * t68 + c2 * (t7 - t5);
     let t118 = c2 * t4;
-    let t119 = s2 * t62 + t118;
+    let t119 = s2 * t63 + t118;
     let t120 = s2 * t3 - t118;
     let t121 = t68 * t100 - c2 * t0 - t9 * t101;
     let t122 = t19 * t46;
@@ -4279,7 +4398,7 @@ pub fn regressor(
             qdd[0],
             t120,
             t119,
-            c2 * (t3 + t62) - s2 * t70,
+            c2 * (t3 + t63) - s2 * t70,
             -t117,
             -(c2 * (qdd[1] - t8) + s2 * (t6 - t7)),
             t121,
@@ -4293,7 +4412,7 @@ pub fn regressor(
             t26 * t45 - t47 * t89 + t126,
             -(t131 + t132),
             0.0,
-            0.2435 * t61 + -0.0934 * (t61 + t61 + 0.4318 * t117 + -0.0934 * t130)
+            0.2435 * t62 + -0.0934 * (t62 + t62 + 0.4318 * t117 + -0.0934 * t130)
                 + 0.4318 * (t121 + 0.4318 * (t120 + t129)) + -0.4331 * t132
                 + -0.0203
                     * (t45 * t74 - t83 * t102 + t82 * t105 - t21 * t106
@@ -4324,10 +4443,10 @@ pub fn regressor(
             qdd[1],
             -t8,
             t5 - t6,
-            t3 - t62,
+            t3 - t63,
             t67,
             t66,
-            t64 - t65,
+            t65 - t61,
             t77,
             t18,
             t81,

@@ -736,6 +736,29 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
         0.0,
     ]
 }
+/// b(q, qd) + g(q) in one call (Pinocchio's nonlinear effects): the torques that hold the arm at zero acceleration, by one Newton-Euler pass with gravity as the base's acceleration or as the bias and gravity recursions summed, whichever takes fewer operations for the robot.
+///
+/// Generated: 16 multiplications, 8 additions, 2 trigonometric evaluations.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[inline]
+pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
+    let (s2, c2) = libm::sincos(q[1]);
+    let t0 = 0.425 * (qd[0] * qd[0]);
+    let t1 = qd[0] + qd[1];
+    let t2 = c2 * t0;
+    let t3 = s2 * t0;
+    let t4 = t1 * t1;
+    let t5 = k.d1 * t3;
+    let t6 = 0.375 * t5 + (k.d0 * t3 - k.hy2 * t2);
+    [
+        t6
+            + 0.425
+                * (c2 * (t5 + k.hy2 * t4) - s2 * (k.d1 * (t2 + 0.375 * t4) + k.d0 * t4)),
+        t6,
+        k.d6,
+        0.0,
+    ]
+}
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
 ///
 /// Generated: 20 multiplications, 15 additions, 2 trigonometric evaluations.
@@ -771,7 +794,7 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
         gravity: [0.0, 0.0, k.d6, 0.0],
     }
 }
-/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot).
+/// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot) or by the articulated-body algorithm executed on the expression graph, whichever takes fewer operations for the robot (the report's `forward_dynamics_methods` gives both counts).
 ///
 /// Generated: 31 multiplications, 27 additions, 1 division, 2 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]

@@ -33,6 +33,7 @@
 //! - Kinematics: the same forward recursion gives `Jdot qd` (shared with `b` in one graph); the
 //!   Jacobian uses the joint axes and origins of the forward kinematics in base axes.
 
+mod aba;
 mod chain;
 mod christoffel;
 mod crba;
@@ -197,6 +198,17 @@ pub fn inverse_dynamics_recursive(robot: &Robot, g: &mut Graph, param: &mut dyn 
     rnea_torques(g, &chain, &links, &armature, &qdd)
 }
 
+/// `qdd = A^-1 (tau - b - g)` of `robot` by the articulated-body algorithm (with `Input::Tau`
+/// nodes), the parameters given by `param` as for [`dynamics`]: the alternative to factoring A
+/// ([`forward_dynamics`]).
+pub fn forward_dynamics_articulated(robot: &Robot, g: &mut Graph, param: &mut dyn FnMut(usize, LinkParameter) -> Id) -> Vec<Id> {
+    let chain = Chain::new(robot, g);
+    let params: Vec<[Id; PER_LINK]> = (0..chain.len()).map(|i| LinkParameter::ALL.map(|p| param(i, p))).collect();
+    let armature: Vec<Id> = params.iter().map(|p| p[LinkParameter::Armature.index()]).collect();
+    let links = link_inertias(g, &chain, &params, true);
+    aba::articulated_body(g, &chain, &links, &armature)
+}
+
 fn dynamics_with(robot: &Robot, g: &mut Graph, param: &mut dyn FnMut(usize, LinkParameter) -> Id, group: bool) -> Dynamics {
     let chain = Chain::new(robot, g);
     let params: Vec<[Id; PER_LINK]> = (0..chain.len()).map(|i| LinkParameter::ALL.map(|p| param(i, p))).collect();
@@ -246,5 +258,31 @@ mod tests {
         assert_eq!(run.additions + par.additions, all.additions);
         assert_eq!(run.trig, all.trig);
         assert_eq!(par.trig, 0);
+    }
+
+    /// The articulated-body algorithm and the factorization of A give the same accelerations.
+    #[test]
+    fn articulated_body_matches_the_factorization() {
+        for (name, robot) in tables() {
+            let n = robot.dof();
+            let mut g = Graph::new();
+            let mut param = table_parameters(&robot, &mut g, true);
+            let d = dynamics(&robot, &mut g, &mut param);
+            let (factored, _) = forward_dynamics(&mut g, &d);
+            let articulated = forward_dynamics_articulated(&robot, &mut g, &mut param);
+            for k in 0..5 {
+                let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * i as f64 - 0.7 * k as f64).collect();
+                let qd: Vec<f64> = (0..n).map(|i| 1.1 - 0.35 * i as f64 + 0.2 * k as f64).collect();
+                let tau: Vec<f64> = (0..n).map(|i| 2.0 - 1.5 * i as f64 + k as f64).collect();
+                let input = input_values_with_torques(&robot, &q, &qd, &tau);
+                let (x, y) = (g.eval(&articulated, &input), g.eval(&factored, &input));
+                let scale = y.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                for (a, b) in x.iter().zip(&y) {
+                    assert!((a - b).abs() <= 1e-10 * scale, "{name}: ABA {x:?} vs LDL^T {y:?}");
+                }
+            }
+            let cost = |o: &[Id]| count_split(&g, o).0.arithmetic();
+            eprintln!("{name}: qdd by LDL^T {} operations, by ABA {}", cost(&factored), cost(&articulated));
+        }
     }
 }
