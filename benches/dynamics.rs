@@ -148,6 +148,21 @@ macro_rules! numeric_benches {
     };
 }
 
+/// What the generated functions' trigonometric preamble costs: the JS-10's A, g and b take the
+/// sine and cosine of q2 to q6 (five `libm::sincos`; `f64::sin_cos`, std's, for comparison).
+#[divan::bench_group]
+mod trigonometry {
+    use super::*;
+    #[divan::bench]
+    fn five_libm_sincos(b: Bencher) {
+        rotating(b, &states(), |s| std::array::from_fn::<_, 5, _>(|i| libm::sincos(s.q[i + 1])));
+    }
+    #[divan::bench]
+    fn five_std_sin_cos(b: Bencher) {
+        rotating(b, &states(), |s| std::array::from_fn::<_, 5, _>(|i| s.q[i + 1].sin_cos()));
+    }
+}
+
 numeric_benches!(js10_numeric, "js10-dynamics/js10.toml");
 numeric_benches!(puma560_numeric, "robots/puma560-akb.toml");
 

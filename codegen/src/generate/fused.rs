@@ -46,18 +46,24 @@ impl Fused {
         let dynamics = symexec::dynamics(robot, &mut graph, &mut param);
         let kinematics = symexec::kinematics(robot, &mut graph);
         let (coriolis, centrifugal) = symexec::coriolis_and_centrifugal(robot, &mut graph, &mut param);
-        let (factored, mass_matrix_inverse) = symexec::forward_dynamics(&mut graph, &dynamics);
-        let articulated = symexec::forward_dynamics_articulated(robot, &mut graph, &mut param);
+        let crba_tau = symexec::inverse_dynamics(&mut graph, &dynamics);
+        let recursive_tau = symexec::inverse_dynamics_recursive(robot, &mut graph, &mut param);
+        // b + g: the two recursions summed or one Newton-Euler pass at rest, whichever is
+        // shortest on its own and, separately, beside A in the forward dynamics.
+        let candidates = nonlinear_effects_candidates(&mut graph, &dynamics, &recursive_tau);
         let runtime = |g: &Graph, o: &[Id]| symexec::count_split(g, o).0.arithmetic();
+        let nonlinear_effects = candidates.iter().min_by_key(|h| runtime(&graph, h)).cloned().unwrap_or_default();
+        let factorizations = candidates.map(|h| symexec::forward_dynamics(&mut graph, &dynamics.mass_matrix, &h));
+        let [(by_sum, inverse), (by_pass, _)] = factorizations;
+        let (factored, mass_matrix_inverse) =
+            (if runtime(&graph, &by_pass) < runtime(&graph, &by_sum) { by_pass } else { by_sum }, inverse);
+        let articulated = symexec::forward_dynamics_articulated(robot, &mut graph, &mut param);
         let forward_dynamics_methods =
             ForwardDynamicsMethods { factorization: runtime(&graph, &factored), articulated_body: runtime(&graph, &articulated) };
         let forward_dynamics =
             if forward_dynamics_methods.articulated_body < forward_dynamics_methods.factorization { articulated } else { factored };
         // Derivatives: forward or reverse mode, of the CRBA torques or of one Newton-Euler
         // recursion, whichever is shortest for this robot.
-        let crba_tau = symexec::inverse_dynamics(&mut graph, &dynamics);
-        let recursive_tau = symexec::inverse_dynamics_recursive(robot, &mut graph, &mut param);
-        let nonlinear_effects = nonlinear_effects(&mut graph, &dynamics, &recursive_tau);
         let candidates = [
             symexec::forward_mode(&mut graph, &crba_tau),
             symexec::forward_mode(&mut graph, &recursive_tau),
@@ -134,15 +140,14 @@ pub struct ForwardDynamicsMethods {
     pub articulated_body: usize,
 }
 
-/// `b + g`: the sum of the bias and gravity recursions (which share the kinematics with A), or
-/// the inverse dynamics `tau` with `qdd = 0` (one Newton-Euler pass with gravity as the base's
-/// acceleration), whichever takes fewer run-time operations.
-fn nonlinear_effects(g: &mut Graph, dynamics: &Dynamics, tau: &[Id]) -> Vec<Id> {
+/// `b + g` two ways: the sum of the bias and gravity recursions (which share the kinematics with
+/// A), and the inverse dynamics `tau` with `qdd = 0` (one Newton-Euler pass with gravity as the
+/// base's acceleration).
+fn nonlinear_effects_candidates(g: &mut Graph, dynamics: &Dynamics, tau: &[Id]) -> [Vec<Id>; 2] {
     let summed: Vec<Id> = dynamics.bias.iter().zip(&dynamics.gravity).map(|(&b, &gr)| g.add(b, gr)).collect();
     let zero = g.zero();
     let at_rest = g.substitute(tau, &|i| matches!(i, crate::graph::Input::Qdd(_)).then_some(zero));
-    let runtime = |g: &Graph, o: &[Id]| symexec::count_split(g, o).0.arithmetic();
-    if runtime(g, &at_rest) < runtime(g, &summed) { at_rest } else { summed }
+    [summed, at_rest]
 }
 
 type Jacobians = (Vec<Vec<Id>>, Vec<Vec<Id>>);

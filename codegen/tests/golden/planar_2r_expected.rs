@@ -550,7 +550,7 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
 }
 /// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot) or by the articulated-body algorithm executed on the expression graph, whichever takes fewer operations for the robot (the report's `forward_dynamics_methods` gives both counts).
 ///
-/// Generated: 20 multiplications, 16 additions, 1 division, 4 trigonometric evaluations.
+/// Generated: 18 multiplications, 14 additions, 1 division, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics(
@@ -561,17 +561,16 @@ pub fn forward_dynamics(
 ) -> [f64; DOF] {
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = c1 * -9.81;
-    let t1 = c2 * k.d0;
-    let t2 = s1 * -9.81 * (s2 * k.d0);
-    let t3 = k.d1 + t1;
-    let t4 = qd[0] + qd[1];
-    let t5 = k.d0 * (s2 * (qd[0] * qd[0]));
-    let t6 = tau[1] - t5 - (t2 - t0 * t1);
-    let t7 = t3 * k.d5;
-    let t8 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)) - t3 * t7)
-        * (tau[0] - (t5 - s2 * (k.d0 * (t4 * t4))) - (t2 - t0 * (k.d3 + t1)) - t6 * t7);
-    [t8, t6 * k.d5 - t7 * t8]
+    let t0 = c2 * k.d0;
+    let t1 = k.d1 + t0;
+    let t2 = qd[0] + qd[1];
+    let t3 = c1 * 9.81;
+    let t4 = k.d0 * (c2 * t3 - s2 * (s1 * 9.81 - qd[0] * qd[0]));
+    let t5 = t1 * k.d5;
+    let t6 = tau[1] - t4;
+    let t7 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t1 * t5)
+        * (tau[0] - (k.d3 * t3 + (t4 - s2 * (k.d0 * (t2 * t2)))) - t5 * t6);
+    [t7, k.d5 * t6 - t5 * t7]
 }
 /// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
 ///
@@ -623,7 +622,7 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by differentiation on the expression graph: of the LDL^T solve (forward or reverse mode), or as -A^-1 times the inverse dynamics' partials at qdd, whichever is shortest for the robot.
 ///
-/// Generated: 50 multiplications, 36 additions, 1 division, 4 trigonometric evaluations.
+/// Generated: 53 multiplications, 35 additions, 1 division, 4 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics_derivatives(
@@ -634,43 +633,39 @@ pub fn forward_dynamics_derivatives(
 ) -> ForwardDynamicsDerivatives {
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
-    let t0 = s1 * -9.81;
-    let t1 = c1 * -9.81;
-    let t2 = c2 * k.d0;
-    let t3 = s2 * k.d0;
-    let t4 = t0 * t3;
-    let t5 = k.d1 + t2;
-    let t6 = k.d3 + t2;
-    let t7 = qd[0] * qd[0];
-    let t8 = qd[0] + qd[1];
-    let t9 = k.d0 * (t8 * t8);
-    let t10 = k.d0 * (s2 * t7);
-    let t11 = tau[1] - t10 - (t4 - t1 * t2);
-    let t12 = t5 * k.d5;
-    let t13 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t2 * 2.0)) - t5 * t12);
-    let t14 = t13 * (tau[0] - (t10 - s2 * t9) - (t4 - t1 * t6) - t11 * t12);
-    let t15 = t12 * t13;
-    let t16 = -t15;
-    let t17 = k.d5 + t12 * t15;
-    let t18 = t1 * t3;
-    let t19 = t18 + t0 * t2;
-    let t20 = t18 + t0 * t6;
-    let t21 = k.d0 * (c2 * t7);
-    let t22 = k.d0 * (s2 * (qd[0] + qd[0]));
-    let t23 = s2 * (k.d0 * (t8 + t8));
-    let t24 = t22 - t23;
-    let t25 = t19 + (t21 - c2 * t9) - (t14 * (t3 * 2.0) + t3 * (t11 * k.d5 - t12 * t14));
-    let t26 = t19 + t21 - t3 * t14;
+    let t0 = c2 * k.d0;
+    let t1 = s2 * k.d0;
+    let t2 = k.d1 + t0;
+    let t3 = qd[0] + qd[1];
+    let t4 = k.d0 * (t3 * t3);
+    let t5 = s1 * 9.81;
+    let t6 = c1 * 9.81;
+    let t7 = t5 - qd[0] * qd[0];
+    let t8 = k.d0 * (c2 * t6 - s2 * t7);
+    let t9 = t2 * k.d5;
+    let t10 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t2 * t9);
+    let t11 = t9 * t10;
+    let t12 = -t11;
+    let t13 = tau[1] - t8;
+    let t14 = tau[0] - (k.d3 * t6 + (t8 - s2 * t4)) - t9 * t13;
+    let t15 = k.d0 * (s2 * (qd[0] + qd[0]));
+    let t16 = s2 * (k.d0 * (t3 + t3));
+    let t17 = s2 * t6;
+    let t18 = k.d0 * (c2 * t5 + t17);
+    let t19 = t10 * t16;
+    let t20 = t10 * (t18 + k.d3 * t5 - t9 * t18);
+    let t21 = k.d0 * (c2 * t7 + t17);
+    let t22 = t1 * k.d5;
+    let t23 = t10 * (c2 * t4 + t21 - (t9 * t21 - t13 * t22))
+        - t14 * (t10 * (t10 * (t1 * t9 + t2 * t22 - t1 * 2.0)));
+    let t24 = t10 * (t16 - t15 + t9 * t15);
     ForwardDynamicsDerivatives {
         dqdd_dq: [
-            [t15 * t19 - t13 * t20, t15 * t26 - t13 * t25],
-            [t15 * t20 - t17 * t19, t15 * t25 - t17 * t26],
+            [t20, t23],
+            [k.d5 * t18 - t9 * t20, k.d5 * t21 - (t9 * t23 - t10 * t14 * t22)],
         ],
-        dqdd_dqd: [
-            [t15 * t22 - t13 * t24, t13 * t23],
-            [t15 * t24 - t17 * t22, -(t15 * t23)],
-        ],
-        dqdd_dtau: [[t13, t16], [t16, t17]],
+        dqdd_dqd: [[t24, t19], [-(k.d5 * t15 + t9 * t24), -(t9 * t19)]],
+        dqdd_dtau: [[t10, t12], [t12, k.d5 + t9 * t11]],
     }
 }
 /// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By reverse-mode differentiation of one Newton-Euler recursion with respect to the standard parameters on the expression graph.
@@ -686,7 +681,7 @@ pub fn regressor(
     let (s1, c1) = libm::sincos(q[0]);
     let (s2, c2) = libm::sincos(q[1]);
     let t0 = qd[0] + qd[1];
-    let t1 = c1 * 9.81 + qdd[0];
+    let t1 = qdd[0] + c1 * 9.81;
     let t2 = qdd[0] + qdd[1];
     let t3 = c2 * t1 - s2 * (s1 * 9.81 - qd[0] * qd[0]);
     let t4 = 0.8 * t2;

@@ -2021,7 +2021,7 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
 }
 /// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot) or by the articulated-body algorithm executed on the expression graph, whichever takes fewer operations for the robot (the report's `forward_dynamics_methods` gives both counts).
 ///
-/// Generated: 391 multiplications, 322 additions, 5 divisions, 10 trigonometric evaluations.
+/// Generated: 380 multiplications, 317 additions, 5 divisions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics(
@@ -2035,238 +2035,237 @@ pub fn forward_dynamics(
     let (s4, c4) = libm::sincos(q[3]);
     let (s5, c5) = libm::sincos(q[4]);
     let (s6, c6) = libm::sincos(q[5]);
-    let t0 = s2 * 9.81;
-    let t1 = c2 * 9.81;
-    let t2 = c3 * t0 + s3 * t1;
-    let t3 = k.d0 * (s6 * s6);
-    let t4 = k.d0 * (c6 * s6);
-    let t5 = k.izz6 * s5;
-    let t6 = k.izz6 * c5;
-    let t7 = c4 * t5;
-    let t8 = s4 * t5;
-    let t9 = s2 * (c3 * t7 + s3 * t6) + c2 * (s3 * t7 - c3 * t6);
-    let t10 = k.d2 + (k.d0 - t3);
-    let t11 = k.d1 + t3;
-    let t12 = t10 - k.izz6;
-    let t13 = s5 * s5 * t12;
-    let t14 = c5 * s5 * t12;
-    let t15 = c5 * t4;
-    let t16 = s5 * t4;
-    let t17 = k.hz6 * s5;
-    let t18 = k.hz6 * c5;
-    let t19 = c4 * t18;
-    let t20 = s4 * t18;
-    let t21 = c4 * t15 - s4 * t11 + -0.4331 * t20;
-    let t22 = t16 - -0.0203 * t20;
-    let t23 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t19);
-    let t24 = c3 * t19 - s3 * t17;
-    let t25 = s3 * t19 + c3 * t17;
-    let t26 = t23 + 0.4318 * t25;
-    let t27 = s2 * (c3 * t21 - s3 * t22 - -0.0934 * t25)
-        + c2 * (s3 * t21 + c3 * t22 + (-0.0934 * t24 - 0.4318 * t20))
-        + 0.2435 * (c2 * t24 - s2 * t25);
-    let t28 = k.d4 + (t10 - t13);
-    let t29 = k.d3 + (k.izz6 + t13);
-    let t30 = s4 * s4;
-    let t31 = c4 * s4;
-    let t32 = t28 - t11;
-    let t33 = t30 * t32 + t15 * (t31 + t31);
+    let t0 = k.d0 * (s6 * s6);
+    let t1 = k.d0 * (c6 * s6);
+    let t2 = k.izz6 * s5;
+    let t3 = k.izz6 * c5;
+    let t4 = c4 * t2;
+    let t5 = s4 * t2;
+    let t6 = s2 * (c3 * t4 + s3 * t3) + c2 * (s3 * t4 - c3 * t3);
+    let t7 = k.d2 + (k.d0 - t0);
+    let t8 = k.d1 + t0;
+    let t9 = t7 - k.izz6;
+    let t10 = s5 * s5 * t9;
+    let t11 = c5 * s5 * t9;
+    let t12 = c5 * t1;
+    let t13 = s5 * t1;
+    let t14 = k.hz6 * s5;
+    let t15 = k.hz6 * c5;
+    let t16 = c4 * t15;
+    let t17 = s4 * t15;
+    let t18 = c4 * t12 - s4 * t8 + -0.4331 * t17;
+    let t19 = t13 - -0.0203 * t17;
+    let t20 = s4 * t12 + c4 * t8 + (-0.0203 * t14 - -0.4331 * t16);
+    let t21 = c3 * t16 - s3 * t14;
+    let t22 = s3 * t16 + c3 * t14;
+    let t23 = t20 + 0.4318 * t22;
+    let t24 = s2 * (c3 * t18 - s3 * t19 - -0.0934 * t22)
+        + c2 * (s3 * t18 + c3 * t19 + (-0.0934 * t21 - 0.4318 * t17))
+        + 0.2435 * (c2 * t21 - s2 * t22);
+    let t25 = k.d4 + (t7 - t10);
+    let t26 = k.d3 + (k.izz6 + t10);
+    let t27 = s4 * s4;
+    let t28 = c4 * s4;
+    let t29 = t25 - t8;
+    let t30 = t27 * t29 + t12 * (t28 + t28);
+    let t31 = c4 * t11;
+    let t32 = s4 * t13;
+    let t33 = s4 * t11 + c4 * t13;
     let t34 = c4 * t14;
-    let t35 = s4 * t16;
-    let t36 = s4 * t14 + c4 * t16;
-    let t37 = c4 * t17;
-    let t38 = s4 * t17;
-    let t39 = -0.4331 * t37;
-    let t40 = -0.4331 * t38;
-    let t41 = t35 - t34 + t39;
-    let t42 = t29 + -0.0203 * t37;
-    let t43 = t40 - t36;
-    let t44 = c3 * t38;
-    let t45 = s3 * t38;
-    let t46 = t37 * -0.0406;
-    let t47 = t18 * -0.8662;
-    let t48 = t29 + t46;
-    let t49 = t31 * t32 + t15 * (1.0 - (t30 + t30)) - -0.0203 * t38;
-    let t50 = k.d9 + (t28 - t33 - t47);
-    let t51 = k.d7 + (t11 + t33 + (t46 - t47));
-    let t52 = t34 - t35 - (t39 - -0.0203 * t18) - k.d6;
-    let t53 = k.iyz3 + (t36 - t40);
-    let t54 = k.d5 + t37;
-    let t55 = k.d8 - t18;
-    let t56 = s3 * s3;
-    let t57 = c3 * s3;
-    let t58 = t50 - t48;
-    let t59 = t56 * t58 + t52 * (t57 + t57);
-    let t60 = c3 * t49 - s3 * t53;
-    let t61 = c3 * t54 - s3 * t55;
-    let t62 = s3 * t54 + c3 * t55;
-    let t63 = -0.0934 * t61;
-    let t64 = s3 * t49 + c3 * t53 - -0.0934 * t62;
-    let t65 = t61 * 0.8636;
-    let t66 = t38 * -0.1868;
-    let t67 = t48 + t59 + (t65 + t66);
-    let t68 = k.d12 + t61;
-    let t69 = k.hy2 + t62;
-    let t70 = c2 * s2;
-    let t71 = 0.2435 * (qd[0] * qd[0]);
-    let t72 = qd[0] * s2;
-    let t73 = qd[0] * c2;
-    let t74 = qd[1] * t73;
-    let t75 = qd[1] * t72;
-    let t76 = t72 * t72;
-    let t77 = t73 * t73;
-    let t78 = qd[1] * qd[1];
-    let t79 = t72 * t73;
-    let t80 = t77 + t78;
-    let t81 = t75 + t75;
-    let t82 = 0.4318 * t80;
-    let t83 = 0.4318 * t79;
-    let t84 = t71 + (0.4318 * t81 + -0.0934 * (t76 + t77));
-    let t85 = s3 * t72;
-    let t86 = c3 * t73;
-    let t87 = c3 * t72 + s3 * t73;
-    let t88 = t85 - t86;
-    let t89 = s3 * t75 - c3 * t74 + qd[2] * t88;
-    let t90 = s3 * t74 + c3 * t75 + qd[2] * t87;
-    let t91 = qd[1] + qd[2];
-    let t92 = s3 * t83 - c3 * t82;
-    let t93 = s3 * t82 + c3 * t83;
-    let t94 = t87 * t87;
-    let t95 = t88 * t88;
-    let t96 = t91 * t91;
-    let t97 = t87 * t88;
-    let t98 = t87 * t91;
-    let t99 = t88 * t91;
-    let t100 = t95 + t96;
-    let t101 = t94 + t96;
-    let t102 = t90 + t98;
-    let t103 = t89 + t99;
-    let t104 = t92 - (-0.0203 * t100 + -0.4331 * t97);
-    let t105 = -0.4331 * t103 - -0.0203 * t102 - t84;
-    let t106 = s4 * t91 - c4 * t87;
-    let t107 = s4 * t87 + c4 * t91;
-    let t108 = c4 * t89 + qd[3] * t107;
-    let t109 = s4 * t89 + qd[3] * t106;
-    let t110 = qd[3] + (t86 - t85);
-    let t111 = t106 * t110;
-    let t112 = c5 * t106 - s5 * t110;
-    let t113 = s5 * t106 + c5 * t110;
-    let t114 = c5 * t108 + s5 * t90 - qd[4] * t113;
-    let t115 = qd[4] + t107;
-    let t116 = t112 * t113;
-    let t117 = t112 * t115;
-    let t118 = t113 * t115;
-    let t119 = c6 * t112 + s6 * t115;
-    let t120 = c6 * t115 - s6 * t112;
-    let t121 = qd[5] + t113;
-    let t122 = t119 * t121;
-    let t123 = k.d0 * (c6 * t114 - s6 * t109 + qd[5] * t120) + k.izz6 * (t120 * t121);
-    let t124 = k.d0 * t122 - k.izz6 * t122;
-    let t125 = k.d0 * (t119 * t120);
-    let t126 = k.izz6 * (qd[4] * t112 - (c5 * t90 - s5 * t108));
-    let t127 = k.hz6 * (t109 - t116);
-    let t128 = k.hz6 * (t112 * t112 + t115 * t115);
-    let t129 = k.hz6 * (t114 - t118);
-    let t130 = c6 * t123 - s6 * t124
-        + (k.d2 * t114 - k.hz6 * (c4 * t105 - s4 * t104) - k.d1 * t118);
-    let t131 = t125 - t126 + (k.d2 * t117 - k.d1 * t117);
-    let t132 = s6 * t123 + c6 * t124
-        + (k.hz6
-            * (c5 * (c4 * t104 + s4 * t105)
-                + s5 * (t93 - (-0.0203 * t97 + -0.4331 * t101))) + k.d2 * t116
-            - k.d1 * t109);
-    let t133 = c5 * t127 + s5 * t128;
-    let t134 = c5 * t128 - s5 * t127;
-    let t135 = c5 * t130 - s5 * t131 + (k.d4 * t108 + k.d3 * (t107 * t110));
-    let t136 = t132 + (k.d4 * t111 - k.d3 * t111);
-    let t137 = s5 * t130 + c5 * t131 + (k.d4 * (t106 * t107) + k.d3 * t90);
-    let t138 = s4 * t129 - c4 * t133;
-    let t139 = s4 * t133 + c4 * t129;
-    let t140 = t138 - (k.d5 * t100 + k.d8 * t97);
-    let t141 = t134 - (k.d5 * t97 + k.d8 * t101);
-    let t142 = c4 * t135 - s4 * t136 - -0.4331 * t139
-        + (k.d9 * t89 - k.d8 * t84 + k.d7 * t99 - k.d6 * t102 + k.iyz3 * (t95 - t96));
-    let t143 = t137 + -0.0203 * t139
-        + (k.d5 * t84 - k.d9 * t98 + k.d7 * t98 - k.d6 * t103 + k.iyz3 * t97);
-    let t144 = s4 * t135 + c4 * t136 + (-0.0203 * t134 - -0.4331 * t138)
-        + (k.d5 * t93 - k.d8 * t92 + k.d9 * t97 - k.d6 * (t94 - t95)
-            + k.iyz3 * (t90 - t98));
-    let t145 = c3 * t140 - s3 * t141;
-    let t146 = s3 * t140 + c3 * t141;
-    let t147 = c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17 + (tau[4] - t132);
-    let t148 = tau[5] - (t126 - t125);
-    let t149 = t6 * k.d16;
-    let t150 = t8 * k.d16;
-    let t151 = t9 * k.d16;
-    let t152 = 1.0 / (k.ia5 + t11);
-    let t153 = t16 * t152;
-    let t154 = t23 * t152;
-    let t155 = t26 * t152;
-    let t156 = t27 * t152;
-    let t157 = 1.0 / (k.ia4 + t29 - t6 * t149 - t16 * t153);
-    let t158 = t8 * t149;
-    let t159 = t43 - t158 + t23 * t153;
-    let t160 = t157 * t159;
-    let t161 = t43 - 0.4318 * t45 - t158 + t26 * t153;
-    let t162 = t157 * t161;
-    let t163 = t9 * t149
-        - (s2 * (c3 * t41 + s3 * t42 + -0.0934 * t45)
-            + c2 * (s3 * t41 - c3 * t42 - (-0.0934 * t44 + 0.4318 * t37))
-            + 0.2435 * (s2 * t45 - c2 * t44)) - t27 * t153;
-    let t164 = t157 * t163;
-    let t165 = t8 * t150;
-    let t166 = 1.0 / (k.ia3 + t51 - t165 - t23 * t154 - t159 * t160);
-    let t167 = t51 + 0.4318 * t61 - t165 - t26 * t154 - t160 * t161;
-    let t168 = t166 * t167;
-    let t169 = t9 * t150;
-    let t170 = 0.2435 * (c2 * t62 + s2 * t61) - (s2 * (t60 - t63) + c2 * t64) + t169
-        + t27 * t154 - t160 * t163;
-    let t171 = t166 * t170;
-    let t172 = 1.0
-        / (k.ia2 + (k.d10 + (t51 + t65)) - t165 - t26 * t155 - t161 * t162
-            - t167 * t168);
-    let t173 = 0.2435 * (s2 * t68 + c2 * t69)
-        - (s2 * (k.d11 + (t60 - (t63 + 0.4318 * t38))) + c2 * (k.iyz2 + t64)) + t169
-        + t27 * t155 - t162 * t163 - t168 * t170;
-    let t174 = t172 * t173;
-    let t175 = t137 + tau[3] - t2 * t38 - t148 * t149 + t147 * t153;
-    let t176 = t148 * t150;
-    let t177 = tau[2] - t144 - (t0 * t62 - t1 * t61) - t176 - t147 * t154 - t160 * t175;
-    let t178 = 9.81 * (c2 * t68 - s2 * t69)
-        + (tau[1] - (t144 + 0.4318 * t146 + (k.ixy2 * (t76 - t77) - k.d13 * t79))) - t176
-        - t147 * t155 - t162 * t175 - t168 * t177;
-    let t179 = 1.0
+    let t35 = s4 * t14;
+    let t36 = -0.4331 * t34;
+    let t37 = -0.4331 * t35;
+    let t38 = t32 - t31 + t36;
+    let t39 = t26 + -0.0203 * t34;
+    let t40 = t37 - t33;
+    let t41 = c3 * t35;
+    let t42 = s3 * t35;
+    let t43 = t34 * -0.0406;
+    let t44 = t15 * -0.8662;
+    let t45 = t26 + t43;
+    let t46 = t28 * t29 + t12 * (1.0 - (t27 + t27)) - -0.0203 * t35;
+    let t47 = k.d9 + (t25 - t30 - t44);
+    let t48 = k.d7 + (t8 + t30 + (t43 - t44));
+    let t49 = t31 - t32 - (t36 - -0.0203 * t15) - k.d6;
+    let t50 = k.iyz3 + (t33 - t37);
+    let t51 = k.d5 + t34;
+    let t52 = k.d8 - t15;
+    let t53 = s3 * s3;
+    let t54 = c3 * s3;
+    let t55 = t47 - t45;
+    let t56 = t53 * t55 + t49 * (t54 + t54);
+    let t57 = c3 * t46 - s3 * t50;
+    let t58 = c3 * t51 - s3 * t52;
+    let t59 = s3 * t51 + c3 * t52;
+    let t60 = -0.0934 * t58;
+    let t61 = s3 * t46 + c3 * t50 - -0.0934 * t59;
+    let t62 = t58 * 0.8636;
+    let t63 = t35 * -0.1868;
+    let t64 = t45 + t56 + (t62 + t63);
+    let t65 = c2 * s2;
+    let t66 = 0.2435 * (qd[0] * qd[0]);
+    let t67 = qd[0] * s2;
+    let t68 = qd[0] * c2;
+    let t69 = qd[1] * t68;
+    let t70 = qd[1] * t67;
+    let t71 = t67 * t67;
+    let t72 = t68 * t68;
+    let t73 = qd[1] * qd[1];
+    let t74 = t67 * t68;
+    let t75 = t72 + t73;
+    let t76 = t70 + t70;
+    let t77 = t66 + (0.4318 * t76 + -0.0934 * (t71 + t72));
+    let t78 = s3 * t67;
+    let t79 = c3 * t68;
+    let t80 = c3 * t67 + s3 * t68;
+    let t81 = t78 - t79;
+    let t82 = s3 * t70 - c3 * t69 + qd[2] * t81;
+    let t83 = s3 * t69 + c3 * t70 + qd[2] * t80;
+    let t84 = qd[1] + qd[2];
+    let t85 = t80 * t80;
+    let t86 = t81 * t81;
+    let t87 = t84 * t84;
+    let t88 = t80 * t81;
+    let t89 = t80 * t84;
+    let t90 = t81 * t84;
+    let t91 = t86 + t87;
+    let t92 = t85 + t87;
+    let t93 = t83 + t89;
+    let t94 = t82 + t90;
+    let t95 = -0.4331 * t94 - -0.0203 * t93 - t77;
+    let t96 = s4 * t84 - c4 * t80;
+    let t97 = s4 * t80 + c4 * t84;
+    let t98 = c4 * t82 + qd[3] * t97;
+    let t99 = s4 * t82 + qd[3] * t96;
+    let t100 = qd[3] + (t79 - t78);
+    let t101 = t96 * t100;
+    let t102 = c5 * t96 - s5 * t100;
+    let t103 = s5 * t96 + c5 * t100;
+    let t104 = c5 * t98 + s5 * t83 - qd[4] * t103;
+    let t105 = qd[4] + t97;
+    let t106 = t102 * t103;
+    let t107 = t102 * t105;
+    let t108 = t103 * t105;
+    let t109 = c6 * t102 + s6 * t105;
+    let t110 = c6 * t105 - s6 * t102;
+    let t111 = qd[5] + t103;
+    let t112 = t109 * t111;
+    let t113 = k.d0 * (c6 * t104 - s6 * t99 + qd[5] * t110) + k.izz6 * (t110 * t111);
+    let t114 = k.d0 * t112 - k.izz6 * t112;
+    let t115 = k.d0 * (t109 * t110);
+    let t116 = k.izz6 * (qd[4] * t102 - (c5 * t83 - s5 * t98));
+    let t117 = k.hz6 * (t102 * t102 + t105 * t105);
+    let t118 = k.hz6 * (t104 - t108);
+    let t119 = t115 - t116 + (k.d2 * t107 - k.d1 * t107);
+    let t120 = s2 * -9.81;
+    let t121 = c2 * -9.81;
+    let t122 = t120 - 0.4318 * t75;
+    let t123 = 0.4318 * t74 + t121;
+    let t124 = c3 * t122 + s3 * t123;
+    let t125 = c3 * t123 - s3 * t122;
+    let t126 = t124 - (-0.0203 * t91 + -0.4331 * t88);
+    let t127 = k.hz6 * (t106 - t99);
+    let t128 = c6 * t113 - s6 * t114
+        + (k.d2 * t104 - k.hz6 * (c4 * t95 - s4 * t126) - k.d1 * t108);
+    let t129 = s6 * t113 + c6 * t114
+        + (k.d2 * t106
+            + k.hz6
+                * (c5 * (s4 * t95 + c4 * t126)
+                    + s5 * (t125 - (-0.0203 * t88 + -0.4331 * t92))) - k.d1 * t99);
+    let t130 = c5 * t127 - s5 * t117;
+    let t131 = c5 * t117 + s5 * t127;
+    let t132 = k.d4 * t98 + k.d3 * (t97 * t100) + (c5 * t128 - s5 * t119);
+    let t133 = k.d4 * t101 - k.d3 * t101 + t129;
+    let t134 = k.d4 * (t96 * t97) + k.d3 * t83 + (c5 * t119 + s5 * t128);
+    let t135 = s4 * t118 + c4 * t130;
+    let t136 = s4 * t130 - c4 * t118;
+    let t137 = t135 - (k.d5 * t91 + k.d8 * t88);
+    let t138 = t131 - (k.d5 * t88 + k.d8 * t92);
+    let t139 = k.d9 * t82 - k.d8 * t77 + k.d7 * t90 - k.d6 * t93 + k.iyz3 * (t86 - t87)
+        + (c4 * t132 - s4 * t133 + -0.4331 * t136);
+    let t140 = k.d5 * t77 - k.d9 * t89 + k.d7 * t89 - k.d6 * t94 + k.iyz3 * t88
+        + (t134 - -0.0203 * t136);
+    let t141 = s4 * t132 + c4 * t133 + (-0.0203 * t131 - -0.4331 * t135)
+        + (k.iyz3 * (t83 - t89)
+            + (k.d9 * t88 + (k.d5 * t125 - k.d8 * t124) - k.d6 * (t85 - t86)));
+    let t142 = c3 * t137 - s3 * t138;
+    let t143 = s3 * t137 + c3 * t138;
+    let t144 = tau[5] - (t116 - t115);
+    let t145 = t3 * k.d16;
+    let t146 = t5 * k.d16;
+    let t147 = t6 * k.d16;
+    let t148 = 1.0 / (k.ia5 + t8);
+    let t149 = t13 * t148;
+    let t150 = t20 * t148;
+    let t151 = t23 * t148;
+    let t152 = t24 * t148;
+    let t153 = 1.0 / (k.ia4 + t26 - t3 * t145 - t13 * t149);
+    let t154 = t5 * t145;
+    let t155 = t40 - t154 + t20 * t149;
+    let t156 = t153 * t155;
+    let t157 = t40 - 0.4318 * t42 - t154 + t23 * t149;
+    let t158 = t153 * t157;
+    let t159 = t6 * t145
+        - (s2 * (c3 * t38 + s3 * t39 + -0.0934 * t42)
+            + c2 * (s3 * t38 - c3 * t39 - (-0.0934 * t41 + 0.4318 * t34))
+            + 0.2435 * (s2 * t42 - c2 * t41)) - t24 * t149;
+    let t160 = t153 * t159;
+    let t161 = t5 * t146;
+    let t162 = 1.0 / (k.ia3 + t48 - t161 - t20 * t150 - t155 * t156);
+    let t163 = t48 + 0.4318 * t58 - t161 - t23 * t150 - t156 * t157;
+    let t164 = t162 * t163;
+    let t165 = t6 * t146;
+    let t166 = 0.2435 * (c2 * t59 + s2 * t58) - (s2 * (t57 - t60) + c2 * t61) + t165
+        + t24 * t150 - t156 * t159;
+    let t167 = t162 * t166;
+    let t168 = 1.0
+        / (k.ia2 + (k.d10 + (t48 + t62)) - t161 - t23 * t151 - t157 * t158
+            - t163 * t164);
+    let t169 = 0.2435 * (s2 * (k.d12 + t58) + c2 * (k.hy2 + t59))
+        - (s2 * (k.d11 + (t57 - (t60 + 0.4318 * t35))) + c2 * (k.iyz2 + t61)) + t165
+        + t24 * t151 - t158 * t159 - t164 * t166;
+    let t170 = t168 * t169;
+    let t171 = t144 * t146;
+    let t172 = tau[4] - t129;
+    let t173 = t134 + tau[3] - t144 * t145 + t149 * t172;
+    let t174 = tau[2] - t141 - t171 - t150 * t172 - t156 * t173;
+    let t175 = tau[1]
+        - (t141 + 0.4318 * t143
+            + (k.ixy2 * (t71 - t72) + (k.d12 * t121 - k.hy2 * t120 - k.d13 * t74)))
+        - t171 - t151 * t172 - t158 * t173 - t164 * t174;
+    let t176 = 1.0
         / (k.ia1
             + (k.d14
-                + (t67
-                    + (s2 * s2 * (k.d13 + (t50 - t59 + t66) - t67)
+                + (t64
+                    + (s2 * s2 * (k.d13 + (t47 - t56 + t63) - t64)
                         + (k.ixy2
-                            + (t57 * t58 + t52 * (1.0 - (t56 + t56)) - 0.4318 * t62))
-                            * (t70 + t70)) + t38 * 0.487)) - t9 * t151 - t27 * t156
-            - t163 * t164 - t170 * t171 - t173 * t174)
-        * (s2
-            * (c3 * t142 - s3 * t143 - -0.0934 * t146
-                + (k.ixy2 * t81 - (k.hy2 * t71 + k.d13 * t74 + k.d10 * t74) + k.d11 * t79
-                    + k.iyz2 * (t77 - t78)))
-            + c2
-                * (s3 * t142 + c3 * t143
-                    + (-0.0934 * t145 - 0.4318 * (k.d8 * t103 - k.d5 * t102 - t139))
-                    + (k.d12 * t71 - k.d13 * t75 + k.d10 * t75 - k.ixy2 * (t74 + t74)
-                        + k.d11 * (t78 - t76) - k.iyz2 * t79))
-            + 0.2435
-                * (c2 * (t145 + (k.hy2 * t79 - k.d12 * t80))
-                    - s2 * (t146 + (k.d12 * t79 - k.hy2 * (t76 + t78)))) + tau[0]
-            + t148 * t151 + t147 * t156 - t164 * t175 - t171 * t177 - t174 * t178);
-    let t180 = t172 * t178 - t174 * t179;
-    let t181 = t166 * t177 - t168 * t180 - t171 * t179;
-    let t182 = t157 * t175 - t160 * t181 - t162 * t180 - t164 * t179;
+                            + (t54 * t55 + t49 * (1.0 - (t53 + t53)) - 0.4318 * t59))
+                            * (t65 + t65)) + t35 * 0.487)) - t6 * t147 - t24 * t152
+            - t159 * t160 - t166 * t167 - t169 * t170)
+        * (t144 * t147
+            + (s2
+                * (k.ixy2 * t76 - (k.hy2 * t66 + k.d13 * t69 + k.d10 * t69) + k.d11 * t74
+                    + k.iyz2 * (t72 - t73) + (c3 * t139 - s3 * t140 - -0.0934 * t143))
+                + c2
+                    * (k.d12 * t66 - k.d13 * t70 + k.d10 * t70 - k.ixy2 * (t69 + t69)
+                        + k.d11 * (t73 - t71) - k.iyz2 * t74
+                        + (s3 * t139 + c3 * t140
+                            + (-0.0934 * t142
+                                - 0.4318 * (k.d8 * t94 - k.d5 * t93 + t136))))
+                + 0.2435
+                    * (c2 * (k.hy2 * t74 - k.d12 * t75 + t142)
+                        - s2 * (k.d12 * t74 - k.hy2 * (t71 + t73) + t143)) + tau[0])
+            + t152 * t172 - t160 * t173 - t167 * t174 - t170 * t175);
+    let t177 = t168 * t175 - t170 * t176;
+    let t178 = t162 * t174 - t164 * t177 - t167 * t176;
+    let t179 = t153 * t173 - t156 * t178 - t158 * t177 - t160 * t176;
     [
+        t176,
+        t177,
+        t178,
         t179,
-        t180,
-        t181,
-        t182,
-        t147 * t152 + t153 * t182 - t154 * t181 - t155 * t180 + t156 * t179,
-        t148 * k.d16 - t149 * t182 - t150 * t181 - t150 * t180 + t151 * t179,
+        t148 * t172 + t149 * t179 - t150 * t178 - t151 * t177 + t152 * t176,
+        t144 * k.d16 - t145 * t179 - t146 * t178 - t146 * t177 + t147 * t176,
     ]
 }
 /// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
@@ -2524,90 +2523,89 @@ pub fn rnea_derivatives(
     let t70 = c4 * c6 - s6 * t67;
     let t71 = s5 * c6;
     let t72 = s5 * s6;
-    let t73 = k.d9 * t12;
-    let t74 = s2 * -9.81;
-    let t75 = 0.2435 * qdd[0];
-    let t76 = c2 * qdd[0];
-    let t77 = t3 + s2 * qdd[0];
-    let t78 = t4 - t76;
-    let t79 = c2 * t75;
-    let t80 = c2 * -9.81 + s2 * t75;
-    let t81 = t8 + qdd[1];
-    let t82 = t77 - t3;
-    let t83 = t4 + t78;
-    let t84 = t3 + t77;
-    let t85 = -0.0934 * t82;
-    let t86 = t74 - t79 + (-0.0934 * (t78 - t4) - 0.4318 * t9);
-    let t87 = t80 + (0.4318 * t81 + t85);
-    let t88 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t83);
-    let t89 = c3 * t77;
-    let t90 = s3 * t78;
-    let t91 = s3 * t77;
-    let t92 = qd[2] * t13 + (t90 - t89);
-    let t93 = t14 + (t91 + c3 * t78);
-    let t94 = qdd[1] + qdd[2];
-    let t95 = c3 * t86 + s3 * t87;
-    let t96 = c3 * t87 - s3 * t86;
-    let t97 = t19 + t94;
-    let t98 = t94 - t19;
-    let t99 = t20 + t93;
-    let t100 = t21 + t92;
-    let t101 = t95 - (-0.0203 * t22 + -0.4331 * t97);
-    let t102 = t96 + (-0.0203 * t98 - -0.4331 * t23);
-    let t103 = -0.4331 * t100 - -0.0203 * t99 - t88;
-    let t104 = c4 * t94 - s4 * t92;
-    let t105 = qd[3] * t28 + (c4 * t92 + s4 * t94);
-    let t106 = c4 * t101 + s4 * t103;
-    let t107 = c4 * t103 - s4 * t101;
-    let t108 = t93 - qdd[3];
-    let t109 = c5 * t108 - s5 * t105;
-    let t110 = c5 * t105 + s5 * t108 - qd[4] * t33;
-    let t111 = t109 - t34;
-    let t112 = qdd[4] + (t104 - qd[3] * t27);
-    let t113 = t45 + k.d0 * (qd[5] * t41 + (c6 * t110 + s6 * t112));
-    let t114 = c6 * t113;
-    let t115 = s6 * t113;
-    let t116 = k.hz6 * (t37 + t112);
-    let t117 = k.hz6 * (t110 - t39);
-    let t118 = t114 - t48 + (k.d2 * t110 - k.hz6 * t107 - t52);
-    let t119 = k.d2 * t38 - t53
-        + (k.d0 * (t40 * t41) - k.izz6 * (qdd[5] + (t34 - t109)));
-    let t120 = c5 * t116;
-    let t121 = s5 * t116;
-    let t122 = t120 - t54;
-    let t123 = c5 * t118;
-    let t124 = s5 * t119;
-    let t125 = s5 * t118;
-    let t126 = c5 * t119;
-    let t127 = t123 - t124 + (t56 + k.d4 * t105);
-    let t128 = k.d4 * t30 - k.d3 * t30
-        + (t49 + t115 + (k.d2 * t37 + k.hz6 * (c5 * t106 + s5 * t102) + k.d1 * t112));
-    let t129 = c4 * t122;
-    let t130 = s4 * t117;
-    let t131 = s4 * t122;
-    let t132 = c4 * t117;
-    let t133 = t131 - t132;
-    let t134 = c4 * t127;
-    let t135 = s4 * t128;
-    let t136 = k.d6 * t99;
-    let t137 = t129 + t130 - (k.d5 * t22 + k.d8 * t97);
-    let t138 = t55 + t121 + (k.d5 * t98 - k.d8 * t23);
-    let t139 = t134 - t135 + -0.4331 * t133
-        + (k.iyz3 * (t17 - t18) + (k.d7 * t21 + (k.d9 * t92 - k.d8 * t88) - t136));
-    let t140 = t125 + t126 - (k.d3 * (qdd[3] - t93) - k.d4 * (t27 * t28))
-        - -0.0203 * t133
-        + (t57 + (k.d5 * t88 - k.d9 * t20) - k.d6 * t100 + k.iyz3 * t97);
-    let t141 = c3 * t137;
-    let t142 = s3 * t138;
-    let t143 = s3 * t137;
-    let t144 = c3 * t138;
-    let t145 = t141 - t142;
-    let t146 = t143 + t144;
-    let t147 = c3 * t139;
-    let t148 = s3 * t140;
-    let t149 = s3 * t139;
-    let t150 = c3 * t140;
-    let t151 = k.ixy2 * t84;
+    let t73 = 0.2435 * qdd[0];
+    let t74 = c2 * qdd[0];
+    let t75 = t3 + s2 * qdd[0];
+    let t76 = t4 - t74;
+    let t77 = c2 * t73;
+    let t78 = s2 * -9.81;
+    let t79 = s2 * t73 + c2 * -9.81;
+    let t80 = t8 + qdd[1];
+    let t81 = t75 - t3;
+    let t82 = t4 + t76;
+    let t83 = t3 + t75;
+    let t84 = -0.0934 * t81;
+    let t85 = t78 - t77 + (-0.0934 * (t76 - t4) - 0.4318 * t9);
+    let t86 = t79 + (0.4318 * t80 + t84);
+    let t87 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t82);
+    let t88 = c3 * t75;
+    let t89 = s3 * t76;
+    let t90 = s3 * t75;
+    let t91 = qd[2] * t13 + (t89 - t88);
+    let t92 = t14 + (t90 + c3 * t76);
+    let t93 = qdd[1] + qdd[2];
+    let t94 = c3 * t85 + s3 * t86;
+    let t95 = c3 * t86 - s3 * t85;
+    let t96 = t19 + t93;
+    let t97 = t93 - t19;
+    let t98 = t20 + t92;
+    let t99 = t21 + t91;
+    let t100 = t94 - (-0.0203 * t22 + -0.4331 * t96);
+    let t101 = t95 + (-0.0203 * t97 - -0.4331 * t23);
+    let t102 = -0.4331 * t99 - -0.0203 * t98 - t87;
+    let t103 = c4 * t93 - s4 * t91;
+    let t104 = qd[3] * t28 + (c4 * t91 + s4 * t93);
+    let t105 = c4 * t100 + s4 * t102;
+    let t106 = c4 * t102 - s4 * t100;
+    let t107 = t92 - qdd[3];
+    let t108 = c5 * t107 - s5 * t104;
+    let t109 = c5 * t104 + s5 * t107 - qd[4] * t33;
+    let t110 = t108 - t34;
+    let t111 = qdd[4] + (t103 - qd[3] * t27);
+    let t112 = t45 + k.d0 * (qd[5] * t41 + (c6 * t109 + s6 * t111));
+    let t113 = c6 * t112;
+    let t114 = s6 * t112;
+    let t115 = k.hz6 * (t37 + t111);
+    let t116 = k.hz6 * (t109 - t39);
+    let t117 = t113 - t48 + (k.d2 * t109 - k.hz6 * t106 - t52);
+    let t118 = k.d2 * t38 - t53
+        + (k.d0 * (t40 * t41) - k.izz6 * (qdd[5] + (t34 - t108)));
+    let t119 = c5 * t115;
+    let t120 = s5 * t115;
+    let t121 = t119 - t54;
+    let t122 = c5 * t117;
+    let t123 = s5 * t118;
+    let t124 = s5 * t117;
+    let t125 = c5 * t118;
+    let t126 = t122 - t123 + (t56 + k.d4 * t104);
+    let t127 = k.d4 * t30 - k.d3 * t30
+        + (t49 + t114 + (k.d2 * t37 + k.hz6 * (c5 * t105 + s5 * t101) + k.d1 * t111));
+    let t128 = c4 * t121;
+    let t129 = s4 * t116;
+    let t130 = s4 * t121;
+    let t131 = c4 * t116;
+    let t132 = t130 - t131;
+    let t133 = c4 * t126;
+    let t134 = s4 * t127;
+    let t135 = k.d6 * t98;
+    let t136 = t128 + t129 - (k.d5 * t22 + k.d8 * t96);
+    let t137 = t55 + t120 + (k.d5 * t97 - k.d8 * t23);
+    let t138 = t133 - t134 + -0.4331 * t132
+        + (k.iyz3 * (t17 - t18) + (k.d7 * t21 + (k.d9 * t91 - k.d8 * t87) - t135));
+    let t139 = t124 + t125 - (k.d3 * (qdd[3] - t92) - k.d4 * (t27 * t28))
+        - -0.0203 * t132 + (t57 + (k.d5 * t87 - k.d9 * t20) - k.d6 * t99 + k.iyz3 * t96);
+    let t140 = c3 * t136;
+    let t141 = s3 * t137;
+    let t142 = s3 * t136;
+    let t143 = c3 * t137;
+    let t144 = t140 - t141;
+    let t145 = t142 + t143;
+    let t146 = c3 * t138;
+    let t147 = s3 * t139;
+    let t148 = s3 * t138;
+    let t149 = c3 * t139;
+    let t150 = k.ixy2 * t83;
+    let t151 = k.d9 * t12;
     let t152 = t8 + t8;
     let t153 = t6 - t5;
     let t154 = qd[2] * t24;
@@ -2829,14 +2827,14 @@ pub fn rnea_derivatives(
     let t367 = s5 * t364;
     let t368 = c4 * t366 - s4 * t365;
     let t369 = s4 * t366 + c4 * t365;
-    let t370 = t76 - t4;
-    let t371 = t79 - t74;
+    let t370 = t74 - t4;
+    let t371 = t77 - t78;
     let t372 = t4 + t370;
-    let t373 = 0.4318 * t84;
-    let t374 = t80 + (t85 + 0.4318 * t152);
+    let t373 = 0.4318 * t83;
+    let t374 = t79 + (t84 + 0.4318 * t152);
     let t375 = t371 + (0.4318 * t153 + -0.0934 * t372);
-    let t376 = t14 + (t91 - c3 * t370);
-    let t377 = t154 + (t89 + s3 * t370);
+    let t376 = t14 + (t90 - c3 * t370);
+    let t377 = t154 + (t88 + s3 * t370);
     let t378 = c3 * t374 + s3 * t375;
     let t379 = c3 * t375 - s3 * t374;
     let t380 = t159 + t377;
@@ -2872,12 +2870,12 @@ pub fn rnea_derivatives(
         + (t202 + (k.d5 * t379 - k.d8 * t378) - t203 + k.iyz3 * (t377 - t159));
     let t406 = c3 * t401 - s3 * t402;
     let t407 = s3 * t401 + c3 * t402;
-    let t408 = t154 + (t89 - t90);
+    let t408 = t154 + (t88 - t89);
     let t409 = t159 + t408;
-    let t410 = -0.4331 * t99 - -0.0203 * t409;
-    let t411 = t96 - t160;
-    let t412 = t164 + c4 * t93;
-    let t413 = t165 - s4 * t93;
+    let t410 = -0.4331 * t98 - -0.0203 * t409;
+    let t411 = t95 - t160;
+    let t412 = t164 + c4 * t92;
+    let t413 = t165 - s4 * t92;
     let t414 = t171 + (c5 * t412 + s5 * t408);
     let t415 = t182 + k.d0 * (t180 + (c6 * t414 + s6 * t413));
     let t416 = k.izz6 * (t172 - (c5 * t408 - s5 * t412));
@@ -2886,7 +2884,7 @@ pub fn rnea_derivatives(
     let t419 = c6 * t415 - t185 + (k.d2 * t414 - k.hz6 * (c4 * t410 - s4 * t411) - t188);
     let t420 = t189 + (t184 - t416);
     let t421 = t186 + s6 * t415
-        + (t190 + k.hz6 * (c5 * (c4 * t411 + s4 * t410) - s5 * (t95 + t161))
+        + (t190 + k.hz6 * (c5 * (c4 * t411 + s4 * t410) - s5 * (t94 + t161))
             + k.d1 * t413);
     let t422 = c5 * t417 - t191;
     let t423 = t192 + s5 * t417;
@@ -2898,45 +2896,45 @@ pub fn rnea_derivatives(
     let t429 = t427 - t196;
     let t430 = t423 - t197;
     let t431 = c4 * t424 - s4 * t425 + -0.4331 * t428
-        + (t198 + (t57 + k.d9 * t93 - k.d6 * t409));
-    let t432 = t426 - -0.0203 * t428 + (t201 + (t200 - t199 - t136));
+        + (t198 + (t57 + k.d9 * t92 - k.d6 * t409));
+    let t432 = t426 - -0.0203 * t428 + (t201 + (t200 - t199 - t135));
     let t433 = s4 * t424 + c4 * t425 + (-0.0203 * t423 - -0.4331 * t427)
-        + (t202 - (k.d5 * t95 + k.d8 * t96) - t203 + k.iyz3 * (t408 - t159));
-    let t434 = c3 * t429 - t143 - (t144 + s3 * t430);
-    let t435 = t141 + s3 * t429 + (c3 * t430 - t142);
-    let t436 = t104 + qd[3] * t204;
+        + (t202 - (k.d5 * t94 + k.d8 * t95) - t203 + k.iyz3 * (t408 - t159));
+    let t434 = c3 * t429 - t142 - (t143 + s3 * t430);
+    let t435 = t140 + s3 * t429 + (c3 * t430 - t141);
+    let t436 = t103 + qd[3] * t204;
     let t437 = c5 * t436 - qd[4] * t206;
     let t438 = k.izz6 * (t42 * t214 + t41 * t206)
-        + k.d0 * (qd[5] * t214 + (c6 * t437 - s6 * t105));
+        + k.d0 * (qd[5] * t214 + (c6 * t437 - s6 * t104));
     let t439 = k.izz6 * (qd[4] * t205 + s5 * t436);
-    let t440 = k.hz6 * (t209 - t105);
+    let t440 = k.hz6 * (t209 - t104);
     let t441 = k.hz6 * (t437 - t211);
-    let t442 = c6 * t438 - s6 * t216 + (k.hz6 * t106 + k.d2 * t437 - k.d1 * t211);
+    let t442 = c6 * t438 - s6 * t216 + (k.hz6 * t105 + k.d2 * t437 - k.d1 * t211);
     let t443 = k.d2 * t210 - k.d1 * t210 + (t217 - t439);
-    let t444 = c6 * t216 + s6 * t438 + (k.d2 * t209 + k.hz6 * (c5 * t107) - k.d1 * t105);
+    let t444 = c6 * t216 + s6 * t438 + (k.d2 * t209 + k.hz6 * (c5 * t106) - k.d1 * t104);
     let t445 = c5 * t440 - s5 * t218;
     let t446 = c5 * t218 + s5 * t440;
     let t447 = c5 * t442 - s5 * t443 + (k.d3 * (t29 * t204) + k.d4 * t436);
     let t448 = k.d4 * t31 - t56 + t444;
     let t449 = k.d4 * (t28 * t28 + t27 * t204) + (s5 * t442 + c5 * t443);
-    let t450 = c4 * t445 - t131 + (t132 + s4 * t441);
-    let t451 = t129 + s4 * t445 - (c4 * t441 - t130);
-    let t452 = c4 * t447 - s4 * t127 - (c4 * t128 + s4 * t448) + -0.4331 * t451;
+    let t450 = c4 * t445 - t130 + (t131 + s4 * t441);
+    let t451 = t128 + s4 * t445 - (c4 * t441 - t129);
+    let t452 = c4 * t447 - s4 * t126 - (c4 * t127 + s4 * t448) + -0.4331 * t451;
     let t453 = t449 - -0.0203 * t451;
-    let t454 = t134 + s4 * t447 + (c4 * t448 - t135) + (-0.0203 * t446 - -0.4331 * t450);
+    let t454 = t133 + s4 * t447 + (c4 * t448 - t134) + (-0.0203 * t446 - -0.4331 * t450);
     let t455 = c3 * t450 - s3 * t446;
     let t456 = s3 * t450 + c3 * t446;
-    let t457 = k.izz6 * (t42 * t220 + t32 * t41) + k.d0 * (qd[5] * t220 + c6 * t111);
-    let t458 = k.izz6 * t110;
+    let t457 = k.izz6 * (t42 * t220 + t32 * t41) + k.d0 * (qd[5] * t220 + c6 * t110);
+    let t458 = k.izz6 * t109;
     let t459 = k.hz6 * t51;
-    let t460 = k.hz6 * (t111 - t38);
-    let t461 = c6 * t457 - s6 * t222 + (k.d2 * t111 - t53);
+    let t460 = k.hz6 * (t110 - t38);
+    let t461 = c6 * t457 - s6 * t222 + (k.d2 * t110 - t53);
     let t462 = t52 - k.d2 * t39 + (t223 - t458);
-    let t463 = c6 * t222 + s6 * t457 + (k.d2 * t51 + k.hz6 * (c5 * t102 - s5 * t106));
-    let t464 = c5 * t459 - t121 - (t55 - s5 * t224);
-    let t465 = t120 + s5 * t459 - (t54 + c5 * t224);
-    let t466 = c5 * t461 - t125 - (t126 + s5 * t462);
-    let t467 = t123 + s5 * t461 + (c5 * t462 - t124);
+    let t463 = c6 * t222 + s6 * t457 + (k.d2 * t51 + k.hz6 * (c5 * t101 - s5 * t105));
+    let t464 = c5 * t459 - t120 - (t55 - s5 * t224);
+    let t465 = t119 + s5 * t459 - (t54 + c5 * t224);
+    let t466 = c5 * t461 - t124 - (t125 + s5 * t462);
+    let t467 = t122 + s5 * t461 + (c5 * t462 - t123);
     let t468 = c4 * t464 + s4 * t460;
     let t469 = s4 * t464 - c4 * t460;
     let t470 = c4 * t466 - s4 * t463 + -0.4331 * t469;
@@ -2944,9 +2942,9 @@ pub fn rnea_derivatives(
     let t472 = s4 * t466 + c4 * t463 + (-0.0203 * t465 - -0.4331 * t468);
     let t473 = c3 * t468 - s3 * t465;
     let t474 = s3 * t468 + c3 * t465;
-    let t475 = k.d0 * (c6 * t112 - s6 * t110 - qd[5] * t40) - t46;
-    let t476 = c6 * t475 - t115 - (t49 + s6 * t225);
-    let t477 = c6 * t225 - t48 + (t114 + s6 * t475);
+    let t475 = k.d0 * (c6 * t111 - s6 * t109 - qd[5] * t40) - t46;
+    let t476 = c6 * t475 - t114 - (t49 + s6 * t225);
+    let t477 = c6 * t225 - t48 + (t113 + s6 * t475);
     let t478 = c5 * t476 - s5 * t226;
     let t479 = c5 * t226 + s5 * t476;
     let t480 = c4 * t478 - s4 * t477;
@@ -2991,7 +2989,7 @@ pub fn rnea_derivatives(
     let t509 = t504 - k.d5 * t278;
     let t510 = t503 - k.d8 * t278;
     let t511 = t320 - k.d8 * t275 + t321 - t322 - t323 + (c4 * t317 - s4 * t318 + t506);
-    let t512 = k.d5 * t275 - t73 + t324 - t325 + (t319 - t507);
+    let t512 = k.d5 * t275 - t151 + t324 - t325 + (t319 - t507);
     let t513 = k.d5 * t277 + k.d8 * t276 + (s4 * t317 + c4 * t318 + t508);
     let t514 = c3 * t509 - s3 * t510;
     let t515 = s3 * t509 + c3 * t510;
@@ -3000,7 +2998,7 @@ pub fn rnea_derivatives(
     let t518 = 0.4318 * t515;
     let t519 = s4 * t328 + c4 * t329 + t508;
     let t520 = t320 + t321 - t322 - t323 + (c4 * t328 - s4 * t329 + t506);
-    let t521 = t324 - t73 - t325 + (t330 - t507);
+    let t521 = t324 - t151 - t325 + (t330 - t507);
     let t522 = k.izz6 * (t42 * t72 + c5 * t41)
         + k.d0 * (qd[5] * t72 + (t212 + c6 * t331));
     let t523 = k.hz6 * (t204 + t333);
@@ -3025,13 +3023,13 @@ pub fn rnea_derivatives(
             [
                 0.0,
                 -(c2
-                    * (t147 - t148 - -0.0934 * t146
+                    * (t146 - t147 - -0.0934 * t145
                         + (k.iyz2 * (t6 - t7)
-                            + (k.ixy2 * t83 - (t58 + (k.hy2 * t0 + k.d13 * t77))
-                                + k.d11 * t81)))
+                            + (k.ixy2 * t82 - (t58 + (k.hy2 * t0 + k.d13 * t75))
+                                + k.d11 * t80)))
                     + s2
                         * (c3 * t403 - s3 * t404 - -0.0934 * t407
-                            + (k.d11 * t153 + (t151 - (k.d13 * t370 - t59))
+                            + (k.d11 * t153 + (t150 - (k.d13 * t370 - t59))
                                 - k.iyz2 * t152))
                     + (c2
                         * (s3 * t403 + c3 * t404
@@ -3040,22 +3038,22 @@ pub fn rnea_derivatives(
                             + (t58 - k.d13 * t3 - k.ixy2 * (t370 - t4) - k.d11 * t152
                                 + k.iyz2 * (t5 - t6)))
                         - s2
-                            * (t149 + t150
-                                + (-0.0934 * t145
-                                    - 0.4318 * (t133 + (k.d8 * t100 - k.d5 * t99)))
+                            * (t148 + t149
+                                + (-0.0934 * t144
+                                    - 0.4318 * (t132 + (k.d8 * t99 - k.d5 * t98)))
                                 + (k.d11 * (t7 - t5)
-                                    + (k.d12 * t0 - k.d13 * t4 + t59 - t151)
+                                    + (k.d12 * t0 - k.d13 * t4 + t59 - t150)
                                     + k.iyz2 * (qdd[1] - t8))))
                     + 0.2435
                         * (c2 * (k.d12 * t152 + k.hy2 * t153 + t406)
-                            - s2 * (t145 + (k.hy2 * (t8 - qdd[1]) - k.d12 * t9))
-                            - (c2 * (t146 + (k.d12 * t81 - k.hy2 * (t5 + t7)))
+                            - s2 * (t144 + (k.hy2 * (t8 - qdd[1]) - k.d12 * t9))
+                            - (c2 * (t145 + (k.d12 * t80 - k.hy2 * (t5 + t7)))
                                 + s2 * (k.d12 * t153 - k.hy2 * t152 + t407)))),
-                -(s2 * (c3 * t431 - t149 - (t150 + s3 * t432) - -0.0934 * t435)
+                -(s2 * (c3 * t431 - t148 - (t149 + s3 * t432) - -0.0934 * t435)
                     + c2
-                        * (t147 + s3 * t431 + (c3 * t432 - t148)
+                        * (t146 + s3 * t431 + (c3 * t432 - t147)
                             + (-0.0934 * t434
-                                - 0.4318 * (t428 + (k.d8 * t99 - k.d5 * t409))))
+                                - 0.4318 * (t428 + (k.d8 * t98 - k.d5 * t409))))
                     + 0.2435 * (c2 * t434 - s2 * t435)),
                 -(s2 * (c3 * t452 - s3 * t453 - -0.0934 * t456)
                     + c2 * (s3 * t452 + c3 * t453 + (-0.0934 * t455 - 0.4318 * t451))
@@ -3069,8 +3067,8 @@ pub fn rnea_derivatives(
                 0.0,
                 t405 + 0.4318 * t407
                     + (k.ixy2 * (t152 + t152)
-                        + (k.d12 * t371 - k.hy2 * t80 - k.d13 * t153) - k.d11 * t372
-                        + k.iyz2 * t82),
+                        + (k.d12 * t371 - k.hy2 * t79 - k.d13 * t153) - k.d11 * t372
+                        + k.iyz2 * t81),
                 t433 + 0.4318 * t435,
                 t454 + 0.4318 * t456,
                 t472 + 0.4318 * t474,
@@ -3134,7 +3132,7 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by differentiation on the expression graph: of the LDL^T solve (forward or reverse mode), or as -A^-1 times the inverse dynamics' partials at qdd, whichever is shortest for the robot.
 ///
-/// Generated: 1864 multiplications, 1606 additions, 5 divisions, 10 trigonometric evaluations.
+/// Generated: 1851 multiplications, 1601 additions, 5 divisions, 10 trigonometric evaluations.
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn forward_dynamics_derivatives(
@@ -3148,1084 +3146,1086 @@ pub fn forward_dynamics_derivatives(
     let (s4, c4) = libm::sincos(q[3]);
     let (s5, c5) = libm::sincos(q[4]);
     let (s6, c6) = libm::sincos(q[5]);
-    let t0 = s2 * 9.81;
-    let t1 = c2 * 9.81;
-    let t2 = c3 * t0 + s3 * t1;
-    let t3 = k.d0 * (s6 * s6);
-    let t4 = k.d0 * (c6 * s6);
-    let t5 = k.izz6 * s5;
-    let t6 = k.izz6 * c5;
-    let t7 = c4 * t5;
-    let t8 = s4 * t5;
-    let t9 = s2 * (c3 * t7 + s3 * t6) + c2 * (s3 * t7 - c3 * t6);
-    let t10 = k.d2 + (k.d0 - t3);
-    let t11 = k.d1 + t3;
-    let t12 = t10 - k.izz6;
-    let t13 = s5 * s5 * t12;
-    let t14 = c5 * s5 * t12;
-    let t15 = c5 * t4;
-    let t16 = s5 * t4;
-    let t17 = k.hz6 * s5;
-    let t18 = k.hz6 * c5;
-    let t19 = c4 * t18;
-    let t20 = s4 * t18;
-    let t21 = c4 * t15 - s4 * t11 + -0.4331 * t20;
-    let t22 = t16 - -0.0203 * t20;
-    let t23 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t19);
-    let t24 = c3 * t19 - s3 * t17;
-    let t25 = s3 * t19 + c3 * t17;
-    let t26 = t23 + 0.4318 * t25;
-    let t27 = s2 * (c3 * t21 - s3 * t22 - -0.0934 * t25)
-        + c2 * (s3 * t21 + c3 * t22 + (-0.0934 * t24 - 0.4318 * t20))
-        + 0.2435 * (c2 * t24 - s2 * t25);
-    let t28 = k.d4 + (t10 - t13);
-    let t29 = k.d3 + (k.izz6 + t13);
-    let t30 = s4 * s4;
-    let t31 = c4 * s4;
-    let t32 = t28 - t11;
-    let t33 = t30 * t32 + t15 * (t31 + t31);
+    let t0 = k.d0 * (s6 * s6);
+    let t1 = k.d0 * (c6 * s6);
+    let t2 = k.izz6 * s5;
+    let t3 = k.izz6 * c5;
+    let t4 = c4 * t2;
+    let t5 = s4 * t2;
+    let t6 = s2 * (c3 * t4 + s3 * t3) + c2 * (s3 * t4 - c3 * t3);
+    let t7 = k.d2 + (k.d0 - t0);
+    let t8 = k.d1 + t0;
+    let t9 = t7 - k.izz6;
+    let t10 = s5 * s5 * t9;
+    let t11 = c5 * s5 * t9;
+    let t12 = c5 * t1;
+    let t13 = s5 * t1;
+    let t14 = k.hz6 * s5;
+    let t15 = k.hz6 * c5;
+    let t16 = c4 * t15;
+    let t17 = s4 * t15;
+    let t18 = c4 * t12 - s4 * t8 + -0.4331 * t17;
+    let t19 = t13 - -0.0203 * t17;
+    let t20 = s4 * t12 + c4 * t8 + (-0.0203 * t14 - -0.4331 * t16);
+    let t21 = c3 * t16 - s3 * t14;
+    let t22 = s3 * t16 + c3 * t14;
+    let t23 = t20 + 0.4318 * t22;
+    let t24 = s2 * (c3 * t18 - s3 * t19 - -0.0934 * t22)
+        + c2 * (s3 * t18 + c3 * t19 + (-0.0934 * t21 - 0.4318 * t17))
+        + 0.2435 * (c2 * t21 - s2 * t22);
+    let t25 = k.d4 + (t7 - t10);
+    let t26 = k.d3 + (k.izz6 + t10);
+    let t27 = s4 * s4;
+    let t28 = c4 * s4;
+    let t29 = t25 - t8;
+    let t30 = t27 * t29 + t12 * (t28 + t28);
+    let t31 = c4 * t11;
+    let t32 = s4 * t13;
+    let t33 = s4 * t11 + c4 * t13;
     let t34 = c4 * t14;
-    let t35 = s4 * t16;
-    let t36 = s4 * t14 + c4 * t16;
-    let t37 = c4 * t17;
-    let t38 = s4 * t17;
-    let t39 = -0.4331 * t37;
-    let t40 = -0.4331 * t38;
-    let t41 = t35 - t34 + t39;
-    let t42 = t29 + -0.0203 * t37;
-    let t43 = t40 - t36;
-    let t44 = c3 * t38;
-    let t45 = s3 * t38;
-    let t46 = t37 * -0.0406;
-    let t47 = t18 * -0.8662;
-    let t48 = t29 + t46;
-    let t49 = t31 * t32 + t15 * (1.0 - (t30 + t30)) - -0.0203 * t38;
-    let t50 = k.d9 + (t28 - t33 - t47);
-    let t51 = k.d7 + (t11 + t33 + (t46 - t47));
-    let t52 = t34 - t35 - (t39 - -0.0203 * t18) - k.d6;
-    let t53 = k.iyz3 + (t36 - t40);
-    let t54 = k.d5 + t37;
-    let t55 = k.d8 - t18;
-    let t56 = s3 * s3;
-    let t57 = c3 * s3;
-    let t58 = t50 - t48;
-    let t59 = t56 * t58 + t52 * (t57 + t57);
-    let t60 = c3 * t49 - s3 * t53;
-    let t61 = c3 * t54 - s3 * t55;
-    let t62 = s3 * t54 + c3 * t55;
-    let t63 = -0.0934 * t61;
-    let t64 = s3 * t49 + c3 * t53 - -0.0934 * t62;
-    let t65 = t61 * 0.8636;
-    let t66 = t38 * -0.1868;
-    let t67 = t48 + t59 + (t65 + t66);
-    let t68 = k.d12 + t61;
-    let t69 = k.hy2 + t62;
-    let t70 = c2 * s2;
-    let t71 = 0.2435 * (qd[0] * qd[0]);
-    let t72 = qd[0] * s2;
-    let t73 = qd[0] * c2;
-    let t74 = qd[1] * t73;
-    let t75 = qd[1] * t72;
-    let t76 = t72 * t72;
-    let t77 = t73 * t73;
-    let t78 = qd[1] * qd[1];
-    let t79 = t72 * t73;
-    let t80 = t77 + t78;
-    let t81 = t75 + t75;
-    let t82 = 0.4318 * t80;
-    let t83 = 0.4318 * t79;
-    let t84 = -0.0934 * (t76 + t77);
-    let t85 = t71 + (0.4318 * t81 + t84);
-    let t86 = s3 * t72;
-    let t87 = c3 * t73;
-    let t88 = c3 * t72 + s3 * t73;
-    let t89 = t86 - t87;
-    let t90 = qd[2] * t89;
-    let t91 = qd[2] * t88;
-    let t92 = s3 * t75 - c3 * t74 + t90;
-    let t93 = s3 * t74 + c3 * t75 + t91;
-    let t94 = qd[1] + qd[2];
-    let t95 = s3 * t83 - c3 * t82;
-    let t96 = s3 * t82 + c3 * t83;
-    let t97 = t88 * t88;
-    let t98 = t89 * t89;
-    let t99 = t94 * t94;
-    let t100 = t88 * t89;
-    let t101 = t88 * t94;
-    let t102 = t89 * t94;
-    let t103 = t98 + t99;
-    let t104 = t97 + t99;
-    let t105 = t93 + t101;
-    let t106 = t92 + t102;
-    let t107 = -0.0203 * t103;
-    let t108 = -0.4331 * t104;
-    let t109 = t95 - (t107 + -0.4331 * t100);
-    let t110 = -0.4331 * t106 - -0.0203 * t105 - t85;
-    let t111 = t87 - t86;
-    let t112 = c4 * t88;
-    let t113 = s4 * t94;
-    let t114 = t113 - t112;
-    let t115 = s4 * t88 + c4 * t94;
-    let t116 = qd[3] * t115;
-    let t117 = qd[3] * t114;
-    let t118 = c4 * t92 + t116;
-    let t119 = s4 * t92 + t117;
-    let t120 = qd[3] + t111;
-    let t121 = t114 * t120;
-    let t122 = t115 * t120;
-    let t123 = c5 * t114 - s5 * t120;
-    let t124 = s5 * t114 + c5 * t120;
-    let t125 = qd[4] * t124;
-    let t126 = qd[4] * t123;
-    let t127 = c5 * t118 + s5 * t93 - t125;
-    let t128 = qd[4] + t115;
-    let t129 = t123 * t123;
-    let t130 = t123 * t124;
-    let t131 = t123 * t128;
-    let t132 = t124 * t128;
-    let t133 = c6 * t123 + s6 * t128;
-    let t134 = c6 * t128 - s6 * t123;
-    let t135 = qd[5] * t134;
-    let t136 = qd[5] + t124;
-    let t137 = t133 * t136;
-    let t138 = t134 * t136;
-    let t139 = k.izz6 * t138;
-    let t140 = k.d0 * (c6 * t127 - s6 * t119 + t135) + t139;
-    let t141 = k.izz6 * t137;
-    let t142 = k.d0 * t137 - t141;
-    let t143 = k.d0 * (t133 * t134);
-    let t144 = k.izz6 * (t126 - (c5 * t93 - s5 * t118));
-    let t145 = s6 * t142;
-    let t146 = c6 * t142;
-    let t147 = k.hz6 * (t119 - t130);
-    let t148 = k.hz6 * (t129 + t128 * t128);
-    let t149 = k.hz6 * (t127 - t132);
-    let t150 = t129 - t124 * t124;
-    let t151 = k.d1 * t132;
-    let t152 = k.d1 * t131;
-    let t153 = k.d2 * t131 - t152;
-    let t154 = k.d2 * t130;
-    let t155 = c6 * t140 - t145 + (k.d2 * t127 - k.hz6 * (c4 * t110 - s4 * t109) - t151);
-    let t156 = t143 - t144 + t153;
-    let t157 = s6 * t140 + t146
-        + (k.hz6 * (c5 * (c4 * t109 + s4 * t110) + s5 * (t96 - (-0.0203 * t100 + t108)))
-            + t154 - k.d1 * t119);
-    let t158 = s5 * t148;
-    let t159 = c5 * t148;
-    let t160 = c5 * t147 + t158;
-    let t161 = t159 - s5 * t147;
-    let t162 = k.d3 * t122;
-    let t163 = k.d4 * t121 - k.d3 * t121;
-    let t164 = k.d4 * (t114 * t115);
-    let t165 = c5 * t155 - s5 * t156 + (k.d4 * t118 + t162);
-    let t166 = t157 + t163;
-    let t167 = s5 * t155 + c5 * t156 + (t164 + k.d3 * t93);
-    let t168 = s4 * t149 - c4 * t160;
-    let t169 = s4 * t160 + c4 * t149;
-    let t170 = k.d5 * t103;
-    let t171 = k.d8 * t104;
-    let t172 = k.d7 * t102;
-    let t173 = k.iyz3 * (t98 - t99);
-    let t174 = k.d9 * t101;
-    let t175 = k.d7 * t101;
-    let t176 = t168 - (t170 + k.d8 * t100);
-    let t177 = t161 - (k.d5 * t100 + t171);
-    let t178 = c4 * t165 - s4 * t166 - -0.4331 * t169
-        + (k.d9 * t92 - k.d8 * t85 + t172 - k.d6 * t105 + t173);
-    let t179 = t167 + -0.0203 * t169
-        + (k.d5 * t85 - t174 + t175 - k.d6 * t106 + k.iyz3 * t100);
-    let t180 = s4 * t165 + c4 * t166 + (-0.0203 * t161 - -0.4331 * t168)
-        + (k.d5 * t96 - k.d8 * t95 + k.d9 * t100 - k.d6 * (t97 - t98)
-            + k.iyz3 * (t93 - t101));
-    let t181 = c3 * t176 - s3 * t177;
-    let t182 = s3 * t176 + c3 * t177;
-    let t183 = k.d12 * t80;
-    let t184 = k.hy2 * (t76 + t78);
-    let t185 = t76 - t77;
-    let t186 = k.hy2 * t71;
-    let t187 = k.d13 * t74;
-    let t188 = k.d10 * t74;
-    let t189 = k.iyz2 * (t77 - t78);
-    let t190 = k.d10 * t75;
-    let t191 = k.d12 * t71 - k.d13 * t75 + t190;
-    let t192 = k.d11 * (t78 - t76);
-    let t193 = s2 * s3;
-    let t194 = c2 * c3;
-    let t195 = s2 * c3 + c2 * s3;
-    let t196 = t193 - t194;
-    let t197 = t194 - t193;
-    let t198 = c4 * t195;
-    let t199 = s4 * t195;
-    let t200 = s4 * c5;
-    let t201 = s4 * s5;
-    let t202 = c6 * t200 + c4 * s6;
-    let t203 = c4 * c6 - s6 * t200;
-    let t204 = s5 * c6;
-    let t205 = s5 * s6;
-    let t206 = c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17 + (tau[4] - t157);
-    let t207 = tau[5] - (t144 - t143);
-    let t208 = t6 * k.d16;
-    let t209 = t8 * k.d16;
-    let t210 = t9 * k.d16;
-    let t211 = 1.0 / (k.ia5 + t11);
-    let t212 = t16 * t211;
-    let t213 = t23 * t211;
-    let t214 = t26 * t211;
-    let t215 = t27 * t211;
-    let t216 = 1.0 / (k.ia4 + t29 - t6 * t208 - t16 * t212);
-    let t217 = t8 * t208;
-    let t218 = t43 - t217 + t23 * t212;
-    let t219 = t216 * t218;
-    let t220 = t43 - 0.4318 * t45 - t217 + t26 * t212;
-    let t221 = t216 * t220;
-    let t222 = t9 * t208
-        - (s2 * (c3 * t41 + s3 * t42 + -0.0934 * t45)
-            + c2 * (s3 * t41 - c3 * t42 - (-0.0934 * t44 + 0.4318 * t37))
-            + 0.2435 * (s2 * t45 - c2 * t44)) - t27 * t212;
-    let t223 = t216 * t222;
-    let t224 = t8 * t209;
-    let t225 = 1.0 / (k.ia3 + t51 - t224 - t23 * t213 - t218 * t219);
-    let t226 = t51 + 0.4318 * t61 - t224 - t26 * t213 - t219 * t220;
-    let t227 = t225 * t226;
-    let t228 = t9 * t209;
-    let t229 = 0.2435 * (c2 * t62 + s2 * t61) - (s2 * (t60 - t63) + c2 * t64) + t228
-        + t27 * t213 - t219 * t222;
-    let t230 = t225 * t229;
+    let t35 = s4 * t14;
+    let t36 = -0.4331 * t34;
+    let t37 = -0.4331 * t35;
+    let t38 = t32 - t31 + t36;
+    let t39 = t26 + -0.0203 * t34;
+    let t40 = t37 - t33;
+    let t41 = c3 * t35;
+    let t42 = s3 * t35;
+    let t43 = t34 * -0.0406;
+    let t44 = t15 * -0.8662;
+    let t45 = t26 + t43;
+    let t46 = t28 * t29 + t12 * (1.0 - (t27 + t27)) - -0.0203 * t35;
+    let t47 = k.d9 + (t25 - t30 - t44);
+    let t48 = k.d7 + (t8 + t30 + (t43 - t44));
+    let t49 = t31 - t32 - (t36 - -0.0203 * t15) - k.d6;
+    let t50 = k.iyz3 + (t33 - t37);
+    let t51 = k.d5 + t34;
+    let t52 = k.d8 - t15;
+    let t53 = s3 * s3;
+    let t54 = c3 * s3;
+    let t55 = t47 - t45;
+    let t56 = t53 * t55 + t49 * (t54 + t54);
+    let t57 = c3 * t46 - s3 * t50;
+    let t58 = c3 * t51 - s3 * t52;
+    let t59 = s3 * t51 + c3 * t52;
+    let t60 = -0.0934 * t58;
+    let t61 = s3 * t46 + c3 * t50 - -0.0934 * t59;
+    let t62 = t58 * 0.8636;
+    let t63 = t35 * -0.1868;
+    let t64 = t45 + t56 + (t62 + t63);
+    let t65 = c2 * s2;
+    let t66 = 0.2435 * (qd[0] * qd[0]);
+    let t67 = qd[0] * s2;
+    let t68 = qd[0] * c2;
+    let t69 = qd[1] * t68;
+    let t70 = qd[1] * t67;
+    let t71 = t67 * t67;
+    let t72 = t68 * t68;
+    let t73 = qd[1] * qd[1];
+    let t74 = t67 * t68;
+    let t75 = t72 + t73;
+    let t76 = t70 + t70;
+    let t77 = 0.4318 * t75;
+    let t78 = -0.0934 * (t71 + t72);
+    let t79 = t66 + (0.4318 * t76 + t78);
+    let t80 = s3 * t67;
+    let t81 = c3 * t68;
+    let t82 = c3 * t67 + s3 * t68;
+    let t83 = t80 - t81;
+    let t84 = qd[2] * t83;
+    let t85 = qd[2] * t82;
+    let t86 = s3 * t70 - c3 * t69 + t84;
+    let t87 = s3 * t69 + c3 * t70 + t85;
+    let t88 = qd[1] + qd[2];
+    let t89 = t82 * t82;
+    let t90 = t83 * t83;
+    let t91 = t88 * t88;
+    let t92 = t82 * t83;
+    let t93 = t82 * t88;
+    let t94 = t83 * t88;
+    let t95 = t90 + t91;
+    let t96 = t89 + t91;
+    let t97 = t87 + t93;
+    let t98 = t86 + t94;
+    let t99 = -0.0203 * t95;
+    let t100 = -0.4331 * t96;
+    let t101 = -0.4331 * t98 - -0.0203 * t97 - t79;
+    let t102 = t81 - t80;
+    let t103 = c4 * t82;
+    let t104 = s4 * t88;
+    let t105 = t104 - t103;
+    let t106 = s4 * t82 + c4 * t88;
+    let t107 = qd[3] * t106;
+    let t108 = qd[3] * t105;
+    let t109 = c4 * t86 + t107;
+    let t110 = s4 * t86 + t108;
+    let t111 = qd[3] + t102;
+    let t112 = t105 * t111;
+    let t113 = t106 * t111;
+    let t114 = c5 * t105 - s5 * t111;
+    let t115 = s5 * t105 + c5 * t111;
+    let t116 = qd[4] * t115;
+    let t117 = qd[4] * t114;
+    let t118 = c5 * t109 + s5 * t87 - t116;
+    let t119 = qd[4] + t106;
+    let t120 = t114 * t114;
+    let t121 = t114 * t115;
+    let t122 = t114 * t119;
+    let t123 = t115 * t119;
+    let t124 = c6 * t114 + s6 * t119;
+    let t125 = c6 * t119 - s6 * t114;
+    let t126 = qd[5] * t125;
+    let t127 = qd[5] + t115;
+    let t128 = t124 * t127;
+    let t129 = t125 * t127;
+    let t130 = k.izz6 * t129;
+    let t131 = k.d0 * (c6 * t118 - s6 * t110 + t126) + t130;
+    let t132 = k.izz6 * t128;
+    let t133 = k.d0 * t128 - t132;
+    let t134 = k.d0 * (t124 * t125);
+    let t135 = k.izz6 * (t117 - (c5 * t87 - s5 * t109));
+    let t136 = s6 * t133;
+    let t137 = c6 * t133;
+    let t138 = k.hz6 * (t120 + t119 * t119);
+    let t139 = k.hz6 * (t118 - t123);
+    let t140 = t120 - t115 * t115;
+    let t141 = k.d1 * t123;
+    let t142 = k.d1 * t122;
+    let t143 = k.d2 * t122 - t142;
+    let t144 = k.d2 * t121;
+    let t145 = t134 - t135 + t143;
+    let t146 = s5 * t138;
+    let t147 = c5 * t138;
+    let t148 = k.d3 * t113;
+    let t149 = k.d4 * t112 - k.d3 * t112;
+    let t150 = k.d4 * (t105 * t106);
+    let t151 = k.d5 * t95;
+    let t152 = k.d8 * t96;
+    let t153 = k.d7 * t94;
+    let t154 = k.iyz3 * (t90 - t91);
+    let t155 = k.d9 * t93;
+    let t156 = k.d7 * t93;
+    let t157 = k.d12 * t75;
+    let t158 = k.hy2 * (t71 + t73);
+    let t159 = t71 - t72;
+    let t160 = k.hy2 * t66;
+    let t161 = k.d13 * t69;
+    let t162 = k.d10 * t69;
+    let t163 = k.iyz2 * (t72 - t73);
+    let t164 = k.d10 * t70;
+    let t165 = k.d12 * t66 - k.d13 * t70 + t164;
+    let t166 = k.d11 * (t73 - t71);
+    let t167 = s2 * s3;
+    let t168 = c2 * c3;
+    let t169 = s2 * c3 + c2 * s3;
+    let t170 = t167 - t168;
+    let t171 = t168 - t167;
+    let t172 = c4 * t169;
+    let t173 = s4 * t169;
+    let t174 = s4 * c5;
+    let t175 = s4 * s5;
+    let t176 = c6 * t174 + c4 * s6;
+    let t177 = c4 * c6 - s6 * t174;
+    let t178 = s5 * c6;
+    let t179 = s5 * s6;
+    let t180 = s2 * -9.81;
+    let t181 = c2 * -9.81;
+    let t182 = t180 - t77;
+    let t183 = 0.4318 * t74 + t181;
+    let t184 = c3 * t182 + s3 * t183;
+    let t185 = c3 * t183 - s3 * t182;
+    let t186 = t184 - (t99 + -0.4331 * t92);
+    let t187 = k.hz6 * (t121 - t110);
+    let t188 = c6 * t131 - t136 + (k.d2 * t118 - k.hz6 * (c4 * t101 - s4 * t186) - t141);
+    let t189 = s6 * t131 + t137
+        + (t144
+            + k.hz6
+                * (c5 * (s4 * t101 + c4 * t186) + s5 * (t185 - (-0.0203 * t92 + t100)))
+            - k.d1 * t110);
+    let t190 = c5 * t187 - t146;
+    let t191 = t147 + s5 * t187;
+    let t192 = k.d4 * t109 + t148 + (c5 * t188 - s5 * t145);
+    let t193 = t149 + t189;
+    let t194 = t150 + k.d3 * t87 + (c5 * t145 + s5 * t188);
+    let t195 = s4 * t139 + c4 * t190;
+    let t196 = s4 * t190 - c4 * t139;
+    let t197 = t195 - (t151 + k.d8 * t92);
+    let t198 = t191 - (k.d5 * t92 + t152);
+    let t199 = k.d9 * t86 - k.d8 * t79 + t153 - k.d6 * t97 + t154
+        + (c4 * t192 - s4 * t193 + -0.4331 * t196);
+    let t200 = k.d5 * t79 - t155 + t156 - k.d6 * t98 + k.iyz3 * t92
+        + (t194 - -0.0203 * t196);
+    let t201 = s4 * t192 + c4 * t193 + (-0.0203 * t191 - -0.4331 * t195)
+        + (k.iyz3 * (t87 - t93)
+            + (k.d9 * t92 + (k.d5 * t185 - k.d8 * t184) - k.d6 * (t89 - t90)));
+    let t202 = c3 * t197 - s3 * t198;
+    let t203 = s3 * t197 + c3 * t198;
+    let t204 = tau[5] - (t135 - t134);
+    let t205 = t3 * k.d16;
+    let t206 = t5 * k.d16;
+    let t207 = t6 * k.d16;
+    let t208 = 1.0 / (k.ia5 + t8);
+    let t209 = t13 * t208;
+    let t210 = t20 * t208;
+    let t211 = t23 * t208;
+    let t212 = t24 * t208;
+    let t213 = 1.0 / (k.ia4 + t26 - t3 * t205 - t13 * t209);
+    let t214 = t5 * t205;
+    let t215 = t40 - t214 + t20 * t209;
+    let t216 = t213 * t215;
+    let t217 = t40 - 0.4318 * t42 - t214 + t23 * t209;
+    let t218 = t213 * t217;
+    let t219 = t6 * t205
+        - (s2 * (c3 * t38 + s3 * t39 + -0.0934 * t42)
+            + c2 * (s3 * t38 - c3 * t39 - (-0.0934 * t41 + 0.4318 * t34))
+            + 0.2435 * (s2 * t42 - c2 * t41)) - t24 * t209;
+    let t220 = t213 * t219;
+    let t221 = t5 * t206;
+    let t222 = 1.0 / (k.ia3 + t48 - t221 - t20 * t210 - t215 * t216);
+    let t223 = t48 + 0.4318 * t58 - t221 - t23 * t210 - t216 * t217;
+    let t224 = t222 * t223;
+    let t225 = t6 * t206;
+    let t226 = 0.2435 * (c2 * t59 + s2 * t58) - (s2 * (t57 - t60) + c2 * t61) + t225
+        + t24 * t210 - t216 * t219;
+    let t227 = t222 * t226;
+    let t228 = 1.0
+        / (k.ia2 + (k.d10 + (t48 + t62)) - t221 - t23 * t211 - t217 * t218
+            - t223 * t224);
+    let t229 = 0.2435 * (s2 * (k.d12 + t58) + c2 * (k.hy2 + t59))
+        - (s2 * (k.d11 + (t57 - (t60 + 0.4318 * t35))) + c2 * (k.iyz2 + t61)) + t225
+        + t24 * t211 - t218 * t219 - t224 * t226;
+    let t230 = t228 * t229;
     let t231 = 1.0
-        / (k.ia2 + (k.d10 + (t51 + t65)) - t224 - t26 * t214 - t220 * t221
-            - t226 * t227);
-    let t232 = 0.2435 * (s2 * t68 + c2 * t69)
-        - (s2 * (k.d11 + (t60 - (t63 + 0.4318 * t38))) + c2 * (k.iyz2 + t64)) + t228
-        + t27 * t214 - t221 * t222 - t227 * t229;
-    let t233 = t231 * t232;
-    let t234 = 1.0
         / (k.ia1
             + (k.d14
-                + (t67
-                    + (s2 * s2 * (k.d13 + (t50 - t59 + t66) - t67)
+                + (t64
+                    + (s2 * s2 * (k.d13 + (t47 - t56 + t63) - t64)
                         + (k.ixy2
-                            + (t57 * t58 + t52 * (1.0 - (t56 + t56)) - 0.4318 * t62))
-                            * (t70 + t70)) + t38 * 0.487)) - t9 * t210 - t27 * t215
-            - t222 * t223 - t229 * t230 - t232 * t233);
-    let t235 = t167 + tau[3] - t2 * t38 - t207 * t208 + t206 * t212;
-    let t236 = t207 * t209;
-    let t237 = tau[2] - t180 - (t0 * t62 - t1 * t61) - t236 - t206 * t213 - t219 * t235;
-    let t238 = 9.81 * (c2 * t68 - s2 * t69)
-        + (tau[1] - (t180 + 0.4318 * t182 + (k.ixy2 * t185 - k.d13 * t79))) - t236
-        - t206 * t214 - t221 * t235 - t227 * t237;
-    let t239 = t234
-        * (s2
-            * (c3 * t178 - s3 * t179 - -0.0934 * t182
-                + (k.ixy2 * t81 - (t186 + t187 + t188) + k.d11 * t79 + t189))
-            + c2
-                * (s3 * t178 + c3 * t179
-                    + (-0.0934 * t181 - 0.4318 * (k.d8 * t106 - k.d5 * t105 - t169))
-                    + (t191 - k.ixy2 * (t74 + t74) + t192 - k.iyz2 * t79))
-            + 0.2435
-                * (c2 * (t181 + (k.hy2 * t79 - t183))
-                    - s2 * (t182 + (k.d12 * t79 - t184))) + tau[0] + t207 * t210
-            + t206 * t215 - t223 * t235 - t230 * t237 - t233 * t238);
-    let t240 = t231 * t238 - t233 * t239;
-    let t241 = t225 * t237 - t227 * t240 - t230 * t239;
-    let t242 = t216 * t235 - t219 * t241 - t221 * t240 - t223 * t239;
-    let t243 = t233 * t234;
-    let t244 = -t243;
-    let t245 = t231 + t233 * t243;
-    let t246 = t227 * t243 - t230 * t234;
-    let t247 = t230 * t243 - t227 * t245;
-    let t248 = t225 - t227 * t247 - t230 * t246;
-    let t249 = t221 * t243 - t219 * t246 - t223 * t234;
-    let t250 = t223 * t243 - (t219 * t247 + t221 * t245);
-    let t251 = t219 * t248 + t221 * t247 + t223 * t246;
+                            + (t54 * t55 + t49 * (1.0 - (t53 + t53)) - 0.4318 * t59))
+                            * (t65 + t65)) + t35 * 0.487)) - t6 * t207 - t24 * t212
+            - t219 * t220 - t226 * t227 - t229 * t230);
+    let t232 = t204 * t206;
+    let t233 = t230 * t231;
+    let t234 = -t233;
+    let t235 = t228 + t230 * t233;
+    let t236 = t224 * t233 - t227 * t231;
+    let t237 = t227 * t233 - t224 * t235;
+    let t238 = t222 - t224 * t237 - t227 * t236;
+    let t239 = t218 * t233 - t216 * t236 - t220 * t231;
+    let t240 = t220 * t233 - (t216 * t237 + t218 * t235);
+    let t241 = t216 * t238 + t218 * t237 + t220 * t236;
+    let t242 = -t241;
+    let t243 = t213 + t216 * t241 - t218 * t240 - t220 * t239;
+    let t244 = t209 * t239 - t210 * t236 + t211 * t233 + t212 * t231;
+    let t245 = t209 * t240 - t210 * t237 - t211 * t235 - t212 * t233;
+    let t246 = t212 * t236 - (t209 * t241 + t210 * t238 + t211 * t237);
+    let t247 = t209 * t243 + t210 * t241 - t211 * t240 + t212 * t239;
+    let t248 = t208 + t209 * t247 - t210 * t246 - t211 * t245 + t212 * t244;
+    let t249 = t206 * t233 - (t205 * t239 + t206 * t236) + t207 * t231;
+    let t250 = t206 * t237;
+    let t251 = t205 * t240 + t250 + t206 * t235 + t207 * t233;
     let t252 = -t251;
-    let t253 = t216 + t219 * t251 - t221 * t250 - t223 * t249;
-    let t254 = t212 * t249 - t213 * t246 + t214 * t243 + t215 * t234;
-    let t255 = t212 * t250 - t213 * t247 - t214 * t245 - t215 * t243;
-    let t256 = t215 * t246 - (t212 * t251 + t213 * t248 + t214 * t247);
-    let t257 = t212 * t253 + t213 * t251 - t214 * t250 + t215 * t249;
-    let t258 = t211 + t212 * t257 - t213 * t256 - t214 * t255 + t215 * t254;
-    let t259 = t209 * t243 - (t208 * t249 + t209 * t246) + t210 * t234;
-    let t260 = t209 * t247;
-    let t261 = t208 * t250 + t260 + t209 * t245 + t210 * t243;
-    let t262 = -t261;
-    let t263 = t208 * t251 - t209 * t248 - t260 + t210 * t246;
-    let t264 = t209 * t251 - t208 * t253 - t209 * t250 + t210 * t249;
-    let t265 = t210 * t254 - (t208 * t257 + t209 * t256 + t209 * t255);
-    let t266 = k.d16 - t208 * t264 - t209 * t263 + t209 * t261 + t210 * t259;
-    let t267 = k.d9 * t88;
-    let t268 = s2 * -9.81;
-    let t269 = t79 + t79;
-    let t270 = t77 - t76;
-    let t271 = qd[2] * t111;
-    let t272 = t88 * t111;
-    let t273 = t272 + t272;
-    let t274 = t100 + t100;
-    let t275 = t97 + t89 * t111;
-    let t276 = t94 * t111;
-    let t277 = -0.0203 * t274 + -0.4331 * t275;
-    let t278 = -0.0203 * t275 + -0.4331 * t273;
-    let t279 = c4 * t111;
-    let t280 = s4 * t111;
-    let t281 = qd[3] * t280;
-    let t282 = qd[3] * t279;
-    let t283 = t120 * t279 + t88 * t114;
-    let t284 = s5 * t88;
-    let t285 = c5 * t88;
-    let t286 = t284 - c5 * t279;
-    let t287 = s5 * t279 + t285;
-    let t288 = qd[4] * t287;
-    let t289 = qd[4] * t286;
-    let t290 = t123 * t286;
-    let t291 = t128 * t280;
-    let t292 = t124 * t286 - t123 * t287;
-    let t293 = t128 * t286 + t123 * t280;
-    let t294 = t124 * t280 - t128 * t287;
-    let t295 = c6 * t286 + s6 * t280;
-    let t296 = c6 * t280 - s6 * t286;
-    let t297 = qd[5] * t296;
-    let t298 = t136 * t295 - t133 * t287;
-    let t299 = k.izz6 * (t136 * t296 - t134 * t287);
-    let t300 = k.d0 * t298 - k.izz6 * t298;
-    let t301 = k.d0 * (t134 * t295 + t133 * t296);
-    let t302 = s6 * t300;
-    let t303 = c6 * t300;
-    let t304 = k.hz6 * (t290 + t290 + (t291 + t291));
-    let t305 = k.d1 * t294;
-    let t306 = k.d2 * t293 - k.d1 * t293;
-    let t307 = k.d2 * t292;
-    let t308 = s5 * t304;
-    let t309 = c5 * t304;
-    let t310 = k.d3 * (t120 * t280 - t88 * t115);
-    let t311 = k.d3 * t283 - k.d4 * t283;
-    let t312 = k.d4 * (t114 * t280 - t115 * t279);
-    let t313 = k.d5 * t274 + k.d8 * t275;
-    let t314 = k.d5 * t275 + k.d8 * t273;
-    let t315 = k.iyz3 * t274;
-    let t316 = k.d9 * t276;
-    let t317 = k.d7 * t276;
-    let t318 = k.iyz3 * t275;
-    let t319 = k.d9 * t275;
-    let t320 = k.d6 * (t273 - t274);
-    let t321 = t112 - t113;
-    let t322 = c5 * t115;
-    let t323 = s5 * t115;
-    let t324 = t123 * t322;
-    let t325 = t128 * t321;
-    let t326 = t124 * t322 + t123 * t323;
-    let t327 = t128 * t322 + t123 * t321;
-    let t328 = t128 * t323 + t124 * t321;
-    let t329 = s6 * t321;
-    let t330 = c6 * t322 + t329;
-    let t331 = c6 * t321 - s6 * t322;
-    let t332 = t136 * t330 + t133 * t323;
-    let t333 = k.d0 * t332 - k.izz6 * t332;
-    let t334 = k.d0 * (t134 * t330 + t133 * t331);
-    let t335 = k.hz6 * (t324 + t324 + (t325 + t325));
-    let t336 = c6 * t124;
-    let t337 = s6 * t124;
-    let t338 = t123 * t133 - t136 * t336;
-    let t339 = k.d0 * t338 - k.izz6 * t338;
-    let t340 = k.d0 * (t133 * t337 - t134 * t336);
-    let t341 = k.hz6 * (t130 + t130);
-    let t342 = k.d0 * t138 - t139;
-    let t343 = k.d0 * (t134 * t134 - t133 * t133);
-    let t344 = 0.2435 * (qd[0] + qd[0]);
-    let t345 = qd[1] * c2;
-    let t346 = qd[1] * s2;
-    let t347 = s2 * t72;
-    let t348 = t347 + t347;
-    let t349 = c2 * t73;
-    let t350 = t349 + t349;
-    let t351 = s2 * t73 + c2 * t72;
-    let t352 = t346 + t346;
-    let t353 = 0.4318 * t350;
-    let t354 = 0.4318 * t351;
-    let t355 = t344 + (0.4318 * t352 + -0.0934 * (t348 + t350));
-    let t356 = s3 * t346 - c3 * t345 + qd[2] * t196;
-    let t357 = s3 * t345 + c3 * t346 + qd[2] * t195;
-    let t358 = s3 * t354 - c3 * t353;
-    let t359 = s3 * t353 + c3 * t354;
-    let t360 = t88 * t195;
-    let t361 = t360 + t360;
-    let t362 = t89 * t196;
-    let t363 = t362 + t362;
-    let t364 = t89 * t195 + t88 * t196;
-    let t365 = t94 * t195;
-    let t366 = t94 * t196;
-    let t367 = t357 + t365;
-    let t368 = t356 + t366;
-    let t369 = t358 - (-0.0203 * t363 + -0.4331 * t364);
-    let t370 = -0.4331 * t368 - -0.0203 * t367 - t355;
-    let t371 = c4 * t356 + qd[3] * t199;
-    let t372 = t114 * t197 - t120 * t198;
-    let t373 = c5 * t198 + s5 * t197;
-    let t374 = c5 * t197 - s5 * t198;
-    let t375 = c5 * t371 + s5 * t357 - qd[4] * t374;
-    let t376 = t123 * t373;
-    let t377 = t128 * t199;
-    let t378 = t123 * t374 - t124 * t373;
-    let t379 = t123 * t199 - t128 * t373;
-    let t380 = t128 * t374 + t124 * t199;
-    let t381 = s6 * t199 - c6 * t373;
-    let t382 = c6 * t199 + s6 * t373;
-    let t383 = t136 * t381 + t133 * t374;
-    let t384 = k.d0 * t383 - k.izz6 * t383;
-    let t385 = k.d0 * (t134 * t381 + t133 * t382)
-        + k.izz6 * (c5 * t357 - s5 * t371 + qd[4] * t373);
-    let t386 = k.hz6 * (t377 + t377 - (t376 + t376));
-    let t387 = k.hz6 * (t375 - t380);
-    let t388 = t385 + (k.d2 * t379 - k.d1 * t379);
-    let t389 = qd[1] + qd[1];
-    let t390 = t72 + t72;
-    let t391 = 0.4318 * t389;
-    let t392 = 0.4318 * t390;
-    let t393 = c3 * t391;
-    let t394 = s3 * t391;
-    let t395 = t94 + t94;
-    let t396 = t88 + t88;
-    let t397 = t89 + t89;
-    let t398 = -0.0203 * t395;
-    let t399 = -0.4331 * t395;
-    let t400 = -0.4331 * t397 - -0.0203 * t396;
-    let t401 = t393 + t398;
-    let t402 = t400 - t392;
-    let t403 = c4 * t89 + qd[3] * c4;
-    let t404 = s4 * t89 + qd[3] * s4;
-    let t405 = s4 * t120;
-    let t406 = t284 + c5 * t403 - qd[4] * t201;
-    let t407 = t123 * t200;
-    let t408 = c4 * t128;
-    let t409 = t124 * t200 + t123 * t201;
-    let t410 = t128 * t200 + c4 * t123;
-    let t411 = t128 * t201 + c4 * t124;
-    let t412 = t136 * t202 + t133 * t201;
-    let t413 = k.d0 * (c6 * t406 - s6 * t404 + qd[5] * t203)
-        + k.izz6 * (t136 * t203 + t134 * t201);
-    let t414 = k.d0 * t412 - k.izz6 * t412;
-    let t415 = k.d0 * (t134 * t202 + t133 * t203);
-    let t416 = k.izz6 * (qd[4] * t200 - (t285 - s5 * t403));
-    let t417 = t416 - t415;
-    let t418 = c6 * t413 - s6 * t414;
-    let t419 = s6 * t413 + c6 * t414;
-    let t420 = k.hz6 * (t407 + t407 + (t408 + t408));
-    let t421 = k.hz6 * (t406 - t411);
-    let t422 = k.d2 * t406;
-    let t423 = k.d1 * t411;
-    let t424 = k.d2 * t409;
-    let t425 = k.d1 * t404;
-    let t426 = t418 + (t422 - k.hz6 * (s4 * t401 + c4 * t402) - t423);
-    let t427 = t415 - t416 + (k.d2 * t410 - k.d1 * t410);
-    let t428 = t419
-        + (k.hz6 * (c5 * (s4 * t402 - c4 * t401) + s5 * (t394 - t399)) + t424 - t425);
-    let t429 = s5 * t427;
-    let t430 = c5 * t427;
-    let t431 = k.d4 * t403 + k.d3 * (c4 * t120);
-    let t432 = k.d4 * t405 - k.d3 * t405;
-    let t433 = k.d4 * (s4 * t115 + c4 * t114) + k.d3 * t88;
-    let t434 = c5 * t426 - t429 + t431;
-    let t435 = t428 + t432;
-    let t436 = s5 * t426 + t430 + t433;
-    let t437 = k.d9 * t89;
-    let t438 = k.d7 * t89;
-    let t439 = k.d6 * t396;
-    let t440 = k.iyz3 * t395;
-    let t441 = k.d7 * t88;
-    let t442 = k.d6 * t397;
-    let t443 = t418 + (t422 - k.hz6 * (s4 * t398 + c4 * t400) - t423);
-    let t444 = t419 + (t424 + k.hz6 * (c5 * (s4 * t400 - c4 * t398) - s5 * t399) - t425);
-    let t445 = t431 + (c5 * t443 - t429);
-    let t446 = t432 + t444;
-    let t447 = t433 + (t430 + s5 * t443);
-    let t448 = t322 - qd[4] * c5;
-    let t449 = s5 * t123;
-    let t450 = c5 * t123 - s5 * t124;
-    let t451 = s5 * t128;
-    let t452 = c5 * t128;
-    let t453 = c5 * t133 - t136 * t204;
-    let t454 = k.d0 * t453 - k.izz6 * t453;
-    let t455 = k.d0 * (t133 * t205 - t134 * t204);
-    let t456 = k.izz6 * (t323 - qd[4] * s5);
-    let t457 = t456 - t455;
-    let t458 = k.hz6 * (t449 + t449);
-    let t459 = k.hz6 * (t448 - t452);
-    let t460 = t455 - t456 + (k.d1 * t451 - k.d2 * t451);
-    let t461 = s6 * t136;
-    let t462 = k.d0 * (qd[5] * c6 - t336) + k.izz6 * (c6 * t136);
-    let t463 = k.d0 * t461 - k.izz6 * t461;
-    let t464 = k.d0 * (s6 * t134 + c6 * t133);
-    let t465 = k.izz6 * t123;
-    let t466 = t465 - t464;
-    let t467 = s6 * t462 + c6 * t463;
-    let t468 = k.hz6 * (t128 + t128);
-    let t469 = k.hz6 * (t124 + t124);
-    let t470 = c6 * t462 - s6 * t463 - (k.d2 * t124 + k.d1 * t124);
-    let t471 = t464 - t465 + (k.d2 * t123 - k.d1 * t123);
-    let t472 = s5 * t468;
-    let t473 = c5 * t468;
-    let t474 = c5 * t470 - s5 * t471;
-    let t475 = s5 * t470 + c5 * t471;
-    let t476 = c4 * t472 + s4 * t469;
-    let t477 = s4 * t474 + c4 * t467 + (-0.0203 * t473 + -0.4331 * t476);
-    let t478 = c4 * t469 - s4 * t472;
-    let t479 = c3 * t476 + s3 * t473;
-    let t480 = c3 * t473 - s3 * t476;
-    let t481 = t477 + 0.4318 * t480;
-    let t482 = k.d0 * t134 + k.izz6 * t134;
-    let t483 = k.d0 * t133 - k.izz6 * t133;
-    let t484 = c6 * t482 - s6 * t483;
-    let t485 = s6 * t482 + c6 * t483;
-    let t486 = c5 * t484;
-    let t487 = s5 * t484;
-    let t488 = c4 * t486 - s4 * t485;
-    let t489 = s4 * t486 + c4 * t485;
-    let t490 = s2 * (c3 * t488 - s3 * t487) + c2 * (s3 * t488 + c3 * t487);
-    let t491 = k.hz6 * t150;
-    let t492 = qd[3] * t198 - s4 * t356;
-    let t493 = k.izz6 * (t136 * t382 + t134 * t374)
-        + k.d0 * (qd[5] * t382 + (c6 * t375 + s6 * t492));
-    let t494 = k.hz6 * (t378 + t492);
-    let t495 = k.d2 * t375 - k.hz6 * (c4 * t370 - s4 * t369) - k.d1 * t380
-        + (c6 * t493 - s6 * t384);
-    let t496 = c6 * t384 + s6 * t493
+    let t253 = t205 * t241 - t206 * t238 - t250 + t207 * t236;
+    let t254 = t206 * t241 - t205 * t243 - t206 * t240 + t207 * t239;
+    let t255 = t207 * t244 - (t205 * t247 + t206 * t246 + t206 * t245);
+    let t256 = k.d16 - t205 * t254 - t206 * t253 + t206 * t251 + t207 * t249;
+    let t257 = tau[4] - t189;
+    let t258 = t194 + tau[3] - t204 * t205 + t209 * t257;
+    let t259 = tau[2] - t201 - t232 - t210 * t257 - t216 * t258;
+    let t260 = tau[1]
+        - (t201 + 0.4318 * t203
+            + (k.ixy2 * t159 + (k.d12 * t181 - k.hy2 * t180 - k.d13 * t74))) - t232
+        - t211 * t257 - t218 * t258 - t224 * t259;
+    let t261 = t231
+        * (t204 * t207
+            + (s2
+                * (k.ixy2 * t76 - (t160 + t161 + t162) + k.d11 * t74 + t163
+                    + (c3 * t199 - s3 * t200 - -0.0934 * t203))
+                + c2
+                    * (t165 - k.ixy2 * (t69 + t69) + t166 - k.iyz2 * t74
+                        + (s3 * t199 + c3 * t200
+                            + (-0.0934 * t202
+                                - 0.4318 * (k.d8 * t98 - k.d5 * t97 + t196))))
+                + 0.2435
+                    * (c2 * (k.hy2 * t74 - t157 + t202)
+                        - s2 * (k.d12 * t74 - t158 + t203)) + tau[0]) + t212 * t257
+            - t220 * t258 - t227 * t259 - t230 * t260);
+    let t262 = t228 * t260 - t230 * t261;
+    let t263 = t222 * t259 - t224 * t262 - t227 * t261;
+    let t264 = t213 * t258 - t216 * t263 - t218 * t262 - t220 * t261;
+    let t265 = k.d9 * t82;
+    let t266 = t74 + t74;
+    let t267 = t72 - t71;
+    let t268 = qd[2] * t102;
+    let t269 = t82 * t102;
+    let t270 = t269 + t269;
+    let t271 = t92 + t92;
+    let t272 = t89 + t83 * t102;
+    let t273 = t88 * t102;
+    let t274 = -0.0203 * t271 + -0.4331 * t272;
+    let t275 = -0.0203 * t272 + -0.4331 * t270;
+    let t276 = c4 * t102;
+    let t277 = s4 * t102;
+    let t278 = qd[3] * t277;
+    let t279 = qd[3] * t276;
+    let t280 = t111 * t276 + t82 * t105;
+    let t281 = s5 * t82;
+    let t282 = c5 * t82;
+    let t283 = t281 - c5 * t276;
+    let t284 = s5 * t276 + t282;
+    let t285 = qd[4] * t284;
+    let t286 = qd[4] * t283;
+    let t287 = t114 * t283;
+    let t288 = t119 * t277;
+    let t289 = t115 * t283 - t114 * t284;
+    let t290 = t119 * t283 + t114 * t277;
+    let t291 = t115 * t277 - t119 * t284;
+    let t292 = c6 * t283 + s6 * t277;
+    let t293 = c6 * t277 - s6 * t283;
+    let t294 = qd[5] * t293;
+    let t295 = t127 * t292 - t124 * t284;
+    let t296 = k.izz6 * (t127 * t293 - t125 * t284);
+    let t297 = k.d0 * t295 - k.izz6 * t295;
+    let t298 = k.d0 * (t125 * t292 + t124 * t293);
+    let t299 = s6 * t297;
+    let t300 = c6 * t297;
+    let t301 = k.hz6 * (t287 + t287 + (t288 + t288));
+    let t302 = k.d1 * t291;
+    let t303 = k.d2 * t290 - k.d1 * t290;
+    let t304 = k.d2 * t289;
+    let t305 = s5 * t301;
+    let t306 = c5 * t301;
+    let t307 = k.d3 * (t111 * t277 - t82 * t106);
+    let t308 = k.d3 * t280 - k.d4 * t280;
+    let t309 = k.d4 * (t105 * t277 - t106 * t276);
+    let t310 = k.d5 * t271 + k.d8 * t272;
+    let t311 = k.d5 * t272 + k.d8 * t270;
+    let t312 = k.iyz3 * t271;
+    let t313 = k.d9 * t273;
+    let t314 = k.d7 * t273;
+    let t315 = k.iyz3 * t272;
+    let t316 = k.d9 * t272;
+    let t317 = k.d6 * (t270 - t271);
+    let t318 = t103 - t104;
+    let t319 = c5 * t106;
+    let t320 = s5 * t106;
+    let t321 = t114 * t319;
+    let t322 = t119 * t318;
+    let t323 = t115 * t319 + t114 * t320;
+    let t324 = t119 * t319 + t114 * t318;
+    let t325 = t119 * t320 + t115 * t318;
+    let t326 = s6 * t318;
+    let t327 = c6 * t319 + t326;
+    let t328 = c6 * t318 - s6 * t319;
+    let t329 = t127 * t327 + t124 * t320;
+    let t330 = k.d0 * t329 - k.izz6 * t329;
+    let t331 = k.d0 * (t125 * t327 + t124 * t328);
+    let t332 = k.hz6 * (t321 + t321 + (t322 + t322));
+    let t333 = c6 * t115;
+    let t334 = s6 * t115;
+    let t335 = t114 * t124 - t127 * t333;
+    let t336 = k.d0 * t335 - k.izz6 * t335;
+    let t337 = k.d0 * (t124 * t334 - t125 * t333);
+    let t338 = k.hz6 * (t121 + t121);
+    let t339 = k.d0 * t129 - t130;
+    let t340 = k.d0 * (t125 * t125 - t124 * t124);
+    let t341 = 0.2435 * (qd[0] + qd[0]);
+    let t342 = qd[1] * c2;
+    let t343 = qd[1] * s2;
+    let t344 = s2 * t67;
+    let t345 = t344 + t344;
+    let t346 = c2 * t68;
+    let t347 = t346 + t346;
+    let t348 = s2 * t68 + c2 * t67;
+    let t349 = t343 + t343;
+    let t350 = 0.4318 * t347;
+    let t351 = 0.4318 * t348;
+    let t352 = t341 + (0.4318 * t349 + -0.0934 * (t345 + t347));
+    let t353 = s3 * t343 - c3 * t342 + qd[2] * t170;
+    let t354 = s3 * t342 + c3 * t343 + qd[2] * t169;
+    let t355 = s3 * t351 - c3 * t350;
+    let t356 = s3 * t350 + c3 * t351;
+    let t357 = t82 * t169;
+    let t358 = t357 + t357;
+    let t359 = t83 * t170;
+    let t360 = t359 + t359;
+    let t361 = t83 * t169 + t82 * t170;
+    let t362 = t88 * t169;
+    let t363 = t88 * t170;
+    let t364 = t354 + t362;
+    let t365 = t353 + t363;
+    let t366 = t355 - (-0.0203 * t360 + -0.4331 * t361);
+    let t367 = -0.4331 * t365 - -0.0203 * t364 - t352;
+    let t368 = c4 * t353 + qd[3] * t173;
+    let t369 = t105 * t171 - t111 * t172;
+    let t370 = c5 * t172 + s5 * t171;
+    let t371 = c5 * t171 - s5 * t172;
+    let t372 = c5 * t368 + s5 * t354 - qd[4] * t371;
+    let t373 = t114 * t370;
+    let t374 = t119 * t173;
+    let t375 = t114 * t371 - t115 * t370;
+    let t376 = t114 * t173 - t119 * t370;
+    let t377 = t119 * t371 + t115 * t173;
+    let t378 = s6 * t173 - c6 * t370;
+    let t379 = c6 * t173 + s6 * t370;
+    let t380 = t127 * t378 + t124 * t371;
+    let t381 = k.d0 * t380 - k.izz6 * t380;
+    let t382 = k.d0 * (t125 * t378 + t124 * t379)
+        + k.izz6 * (c5 * t354 - s5 * t368 + qd[4] * t370);
+    let t383 = k.hz6 * (t374 + t374 - (t373 + t373));
+    let t384 = k.hz6 * (t372 - t377);
+    let t385 = t382 + (k.d2 * t376 - k.d1 * t376);
+    let t386 = qd[1] + qd[1];
+    let t387 = t67 + t67;
+    let t388 = 0.4318 * t386;
+    let t389 = 0.4318 * t387;
+    let t390 = c3 * t388;
+    let t391 = s3 * t388;
+    let t392 = t88 + t88;
+    let t393 = t82 + t82;
+    let t394 = t83 + t83;
+    let t395 = -0.0203 * t392;
+    let t396 = -0.4331 * t392;
+    let t397 = -0.4331 * t394 - -0.0203 * t393;
+    let t398 = t390 + t395;
+    let t399 = t397 - t389;
+    let t400 = c4 * t83 + qd[3] * c4;
+    let t401 = s4 * t83 + qd[3] * s4;
+    let t402 = s4 * t111;
+    let t403 = t281 + c5 * t400 - qd[4] * t175;
+    let t404 = t114 * t174;
+    let t405 = c4 * t119;
+    let t406 = t115 * t174 + t114 * t175;
+    let t407 = t119 * t174 + c4 * t114;
+    let t408 = t119 * t175 + c4 * t115;
+    let t409 = t127 * t176 + t124 * t175;
+    let t410 = k.d0 * (c6 * t403 - s6 * t401 + qd[5] * t177)
+        + k.izz6 * (t127 * t177 + t125 * t175);
+    let t411 = k.d0 * t409 - k.izz6 * t409;
+    let t412 = k.d0 * (t125 * t176 + t124 * t177);
+    let t413 = k.izz6 * (qd[4] * t174 - (t282 - s5 * t400));
+    let t414 = t413 - t412;
+    let t415 = c6 * t410 - s6 * t411;
+    let t416 = s6 * t410 + c6 * t411;
+    let t417 = k.hz6 * (t404 + t404 + (t405 + t405));
+    let t418 = k.hz6 * (t403 - t408);
+    let t419 = k.d2 * t403;
+    let t420 = k.d1 * t408;
+    let t421 = k.d2 * t406;
+    let t422 = k.d1 * t401;
+    let t423 = t415 + (t419 - k.hz6 * (s4 * t398 + c4 * t399) - t420);
+    let t424 = t412 - t413 + (k.d2 * t407 - k.d1 * t407);
+    let t425 = t416
+        + (k.hz6 * (c5 * (s4 * t399 - c4 * t398) + s5 * (t391 - t396)) + t421 - t422);
+    let t426 = s5 * t424;
+    let t427 = c5 * t424;
+    let t428 = k.d4 * t400 + k.d3 * (c4 * t111);
+    let t429 = k.d4 * t402 - k.d3 * t402;
+    let t430 = k.d4 * (s4 * t106 + c4 * t105) + k.d3 * t82;
+    let t431 = c5 * t423 - t426 + t428;
+    let t432 = t425 + t429;
+    let t433 = s5 * t423 + t427 + t430;
+    let t434 = k.d9 * t83;
+    let t435 = k.d7 * t83;
+    let t436 = k.d6 * t393;
+    let t437 = k.iyz3 * t392;
+    let t438 = k.d7 * t82;
+    let t439 = k.d6 * t394;
+    let t440 = t415 + (t419 - k.hz6 * (s4 * t395 + c4 * t397) - t420);
+    let t441 = t416 + (t421 + k.hz6 * (c5 * (s4 * t397 - c4 * t395) - s5 * t396) - t422);
+    let t442 = t428 + (c5 * t440 - t426);
+    let t443 = t429 + t441;
+    let t444 = t430 + (t427 + s5 * t440);
+    let t445 = t319 - qd[4] * c5;
+    let t446 = s5 * t114;
+    let t447 = c5 * t114 - s5 * t115;
+    let t448 = s5 * t119;
+    let t449 = c5 * t119;
+    let t450 = c5 * t124 - t127 * t178;
+    let t451 = k.d0 * t450 - k.izz6 * t450;
+    let t452 = k.d0 * (t124 * t179 - t125 * t178);
+    let t453 = k.izz6 * (t320 - qd[4] * s5);
+    let t454 = t453 - t452;
+    let t455 = k.hz6 * (t446 + t446);
+    let t456 = k.hz6 * (t445 - t449);
+    let t457 = t452 - t453 + (k.d1 * t448 - k.d2 * t448);
+    let t458 = s6 * t127;
+    let t459 = k.d0 * (qd[5] * c6 - t333) + k.izz6 * (c6 * t127);
+    let t460 = k.d0 * t458 - k.izz6 * t458;
+    let t461 = k.d0 * (s6 * t125 + c6 * t124);
+    let t462 = k.izz6 * t114;
+    let t463 = t462 - t461;
+    let t464 = s6 * t459 + c6 * t460;
+    let t465 = k.hz6 * (t119 + t119);
+    let t466 = k.hz6 * (t115 + t115);
+    let t467 = c6 * t459 - s6 * t460 - (k.d2 * t115 + k.d1 * t115);
+    let t468 = t461 - t462 + (k.d2 * t114 - k.d1 * t114);
+    let t469 = s5 * t465;
+    let t470 = c5 * t465;
+    let t471 = c5 * t467 - s5 * t468;
+    let t472 = s5 * t467 + c5 * t468;
+    let t473 = c4 * t469 + s4 * t466;
+    let t474 = s4 * t471 + c4 * t464 + (-0.0203 * t470 + -0.4331 * t473);
+    let t475 = c4 * t466 - s4 * t469;
+    let t476 = c3 * t473 + s3 * t470;
+    let t477 = c3 * t470 - s3 * t473;
+    let t478 = t474 + 0.4318 * t477;
+    let t479 = k.d0 * t125 + k.izz6 * t125;
+    let t480 = k.d0 * t124 - k.izz6 * t124;
+    let t481 = c6 * t479 - s6 * t480;
+    let t482 = s6 * t479 + c6 * t480;
+    let t483 = c5 * t481;
+    let t484 = s5 * t481;
+    let t485 = c4 * t483 - s4 * t482;
+    let t486 = s4 * t483 + c4 * t482;
+    let t487 = s2 * (c3 * t485 - s3 * t484) + c2 * (s3 * t485 + c3 * t484);
+    let t488 = k.hz6 * t140;
+    let t489 = qd[3] * t172 - s4 * t353;
+    let t490 = k.izz6 * (t127 * t379 + t125 * t371)
+        + k.d0 * (qd[5] * t379 + (c6 * t372 + s6 * t489));
+    let t491 = k.hz6 * (t375 + t489);
+    let t492 = k.d2 * t372 - k.hz6 * (c4 * t367 - s4 * t366) - k.d1 * t377
+        + (c6 * t490 - s6 * t381);
+    let t493 = c6 * t381 + s6 * t490
         + (k.hz6
-            * (c5 * (c4 * t369 + s4 * t370)
-                + s5 * (t359 - (-0.0203 * t364 + -0.4331 * t361))) + k.d2 * t378
-            + k.d1 * t492);
-    let t497 = c5 * t494 - s5 * t386;
-    let t498 = c5 * t386 + s5 * t494;
-    let t499 = k.d4 * t371 + k.d3 * (t120 * t199 + t115 * t197)
-        + (c5 * t495 - s5 * t388);
-    let t500 = k.d4 * t372 - k.d3 * t372 + t496;
-    let t501 = k.d4 * (t114 * t199 - t115 * t198) + k.d3 * t357
-        + (c5 * t388 + s5 * t495);
-    let t502 = s4 * t387 + c4 * t497;
-    let t503 = s4 * t497 - c4 * t387;
-    let t504 = t502 - (k.d5 * t363 + k.d8 * t364);
-    let t505 = t498 - (k.d5 * t364 + k.d8 * t361);
-    let t506 = k.d9 * t356 - k.d8 * t355 + k.d7 * t366 - k.d6 * t367 + k.iyz3 * t363
-        + (c4 * t499 - s4 * t500 + -0.4331 * t503);
-    let t507 = k.d5 * t355 - k.d9 * t365 + k.d7 * t365 - k.d6 * t368 + k.iyz3 * t364
-        + (t501 - -0.0203 * t503);
-    let t508 = k.d5 * t359 - k.d8 * t358 + k.d9 * t364 - k.d6 * (t361 - t363)
-        + k.iyz3 * (t357 - t365)
-        + (s4 * t499 + c4 * t500 + (-0.0203 * t498 - -0.4331 * t502));
-    let t509 = c3 * t504 - s3 * t505;
-    let t510 = s3 * t504 + c3 * t505;
-    let t511 = k.ixy2 * (t348 - t350) - k.d13 * t351 + (t508 + 0.4318 * t510);
-    let t512 = s2
-        * (k.ixy2 * t352 - (k.hy2 * t344 + k.d13 * t345 + k.d10 * t345) + k.d11 * t351
-            + k.iyz2 * t350 + (c3 * t506 - s3 * t507 - -0.0934 * t510))
+            * (c5 * (c4 * t366 + s4 * t367)
+                + s5 * (t356 - (-0.0203 * t361 + -0.4331 * t358))) + k.d2 * t375
+            + k.d1 * t489);
+    let t494 = c5 * t491 - s5 * t383;
+    let t495 = c5 * t383 + s5 * t491;
+    let t496 = k.d4 * t368 + k.d3 * (t111 * t173 + t106 * t171)
+        + (c5 * t492 - s5 * t385);
+    let t497 = k.d4 * t369 - k.d3 * t369 + t493;
+    let t498 = k.d4 * (t105 * t173 - t106 * t172) + k.d3 * t354
+        + (c5 * t385 + s5 * t492);
+    let t499 = s4 * t384 + c4 * t494;
+    let t500 = s4 * t494 - c4 * t384;
+    let t501 = t499 - (k.d5 * t360 + k.d8 * t361);
+    let t502 = t495 - (k.d5 * t361 + k.d8 * t358);
+    let t503 = k.d9 * t353 - k.d8 * t352 + k.d7 * t363 - k.d6 * t364 + k.iyz3 * t360
+        + (c4 * t496 - s4 * t497 + -0.4331 * t500);
+    let t504 = k.d5 * t352 - k.d9 * t362 + k.d7 * t362 - k.d6 * t365 + k.iyz3 * t361
+        + (t498 - -0.0203 * t500);
+    let t505 = k.d5 * t356 - k.d8 * t355 + k.d9 * t361 - k.d6 * (t358 - t360)
+        + k.iyz3 * (t354 - t362)
+        + (s4 * t496 + c4 * t497 + (-0.0203 * t495 - -0.4331 * t499));
+    let t506 = c3 * t501 - s3 * t502;
+    let t507 = s3 * t501 + c3 * t502;
+    let t508 = k.ixy2 * (t345 - t347) - k.d13 * t348 + (t505 + 0.4318 * t507);
+    let t509 = s2
+        * (k.ixy2 * t349 - (k.hy2 * t341 + k.d13 * t342 + k.d10 * t342) + k.d11 * t348
+            + k.iyz2 * t347 + (c3 * t503 - s3 * t504 - -0.0934 * t507))
         + c2
-            * (k.d12 * t344 - k.d13 * t346 + k.d10 * t346 - k.ixy2 * (t345 + t345)
-                - k.d11 * t348 - k.iyz2 * t351
-                + (s3 * t506 + c3 * t507
-                    + (-0.0934 * t509 - 0.4318 * (k.d8 * t368 - k.d5 * t367 + t503))))
+            * (k.d12 * t341 - k.d13 * t343 + k.d10 * t343 - k.ixy2 * (t342 + t342)
+                - k.d11 * t345 - k.iyz2 * t348
+                + (s3 * t503 + c3 * t504
+                    + (-0.0934 * t506 - 0.4318 * (k.d8 * t365 - k.d5 * t364 + t500))))
         + 0.2435
-            * (c2 * (k.hy2 * t351 - k.d12 * t350 + t509)
-                - s2 * (k.d12 * t351 - k.hy2 * t348 + t510));
-    let t513 = k.hz6 * (t409 - t404);
-    let t514 = c5 * t513 - s5 * t420;
-    let t515 = c5 * t420 + s5 * t513;
-    let t516 = s4 * t421 + c4 * t514;
-    let t517 = s4 * t514 - c4 * t421;
-    let t518 = -0.4331 * t517;
-    let t519 = -0.0203 * t517;
-    let t520 = -0.0203 * t515 - -0.4331 * t516;
-    let t521 = t516 - k.d5 * t395;
-    let t522 = t515 - k.d8 * t395;
-    let t523 = t437 - k.d8 * t392 + t438 - t439 - t440 + (c4 * t434 - s4 * t435 + t518);
-    let t524 = k.d5 * t392 - t267 + t441 - t442 + (t436 - t519);
-    let t525 = k.d5 * t394 + k.d8 * t393 + (s4 * t434 + c4 * t435 + t520);
-    let t526 = c3 * t521 - s3 * t522;
-    let t527 = s3 * t521 + c3 * t522;
-    let t528 = -0.0934 * t527;
-    let t529 = -0.0934 * t526 - 0.4318 * (k.d8 * t397 - k.d5 * t396 + t517);
-    let t530 = 0.4318 * t527;
-    let t531 = t525 + t530;
-    let t532 = s2
-        * (k.ixy2 * t390 - (k.d13 * t73 + k.d10 * t73) - k.iyz2 * t389
-            + (c3 * t523 - s3 * t524 - t528))
+            * (c2 * (k.hy2 * t348 - k.d12 * t347 + t506)
+                - s2 * (k.d12 * t348 - k.hy2 * t345 + t507));
+    let t510 = k.hz6 * (t406 - t401);
+    let t511 = c5 * t510 - s5 * t417;
+    let t512 = c5 * t417 + s5 * t510;
+    let t513 = s4 * t418 + c4 * t511;
+    let t514 = s4 * t511 - c4 * t418;
+    let t515 = -0.4331 * t514;
+    let t516 = -0.0203 * t514;
+    let t517 = -0.0203 * t512 - -0.4331 * t513;
+    let t518 = t513 - k.d5 * t392;
+    let t519 = t512 - k.d8 * t392;
+    let t520 = t434 - k.d8 * t389 + t435 - t436 - t437 + (c4 * t431 - s4 * t432 + t515);
+    let t521 = k.d5 * t389 - t265 + t438 - t439 + (t433 - t516);
+    let t522 = k.d5 * t391 + k.d8 * t390 + (s4 * t431 + c4 * t432 + t517);
+    let t523 = c3 * t518 - s3 * t519;
+    let t524 = s3 * t518 + c3 * t519;
+    let t525 = -0.0934 * t524;
+    let t526 = -0.0934 * t523 - 0.4318 * (k.d8 * t394 - k.d5 * t393 + t514);
+    let t527 = 0.4318 * t524;
+    let t528 = t522 + t527;
+    let t529 = s2
+        * (k.ixy2 * t387 - (k.d13 * t68 + k.d10 * t68) - k.iyz2 * t386
+            + (c3 * t520 - s3 * t521 - t525))
         + c2
-            * (k.d10 * t72 - k.d13 * t72 - k.ixy2 * (t73 + t73) + k.d11 * t389
-                + (s3 * t523 + c3 * t524 + t529))
-        + 0.2435 * (c2 * (t526 - k.d12 * t389) - s2 * (t527 - k.hy2 * t389));
-    let t533 = s4 * t445 + c4 * t446 + t520;
-    let t534 = t437 + t438 - t439 - t440 + (c4 * t445 - s4 * t446 + t518);
-    let t535 = t441 - t267 - t442 + (t447 - t519);
-    let t536 = t530 + t533;
-    let t537 = s2 * (c3 * t534 - s3 * t535 - t528)
-        + c2 * (t529 + (s3 * t534 + c3 * t535)) + 0.2435 * (c2 * t526 - s2 * t527);
-    let t538 = k.izz6 * (t136 * t205 + c5 * t134)
-        + k.d0 * (qd[5] * t205 + (t329 + c6 * t448));
-    let t539 = k.hz6 * (t321 + t450);
-    let t540 = k.d2 * t448 - k.d1 * t452 + (c6 * t538 - s6 * t454);
-    let t541 = c6 * t454 + s6 * t538 + (k.d2 * t450 + k.d1 * t321);
-    let t542 = s5 * t458 + c5 * t539;
-    let t543 = s5 * t539 - c5 * t458;
-    let t544 = c5 * t460 + s5 * t540;
-    let t545 = k.d4 * t115 + k.d3 * t115 + (c5 * t540 - s5 * t460);
-    let t546 = k.d4 * t114 - k.d3 * t114 + t541;
-    let t547 = s4 * t459 + c4 * t542;
-    let t548 = s4 * t542 - c4 * t459;
-    let t549 = c4 * t545 - s4 * t546 + -0.4331 * t548;
-    let t550 = t544 - -0.0203 * t548;
-    let t551 = s4 * t545 + c4 * t546 + (-0.0203 * t543 - -0.4331 * t547);
-    let t552 = c3 * t547 - s3 * t543;
-    let t553 = s3 * t547 + c3 * t543;
-    let t554 = t551 + 0.4318 * t553;
-    let t555 = s2 * (c3 * t549 - s3 * t550 - -0.0934 * t553)
-        + c2 * (s3 * t549 + c3 * t550 + (-0.0934 * t552 - 0.4318 * t548))
-        + 0.2435 * (c2 * t552 - s2 * t553);
-    let t556 = c4 * t474 - s4 * t467 + -0.4331 * t478;
-    let t557 = t475 - -0.0203 * t478;
-    let t558 = 0.2435 * (c2 * t479 + s2 * t480)
-        - (s2 * (c3 * t556 - s3 * t557 - -0.0934 * t480)
-            + c2 * (s3 * t556 + c3 * t557 - (-0.0934 * t479 + 0.4318 * t478)));
-    let t559 = 0.2435 * t239;
-    let t560 = c2 * t239;
-    let t561 = t74 + s2 * t239;
-    let t562 = t75 - t560;
-    let t563 = c2 * t559;
-    let t564 = c2 * -9.81 + s2 * t559;
-    let t565 = t79 + t240;
-    let t566 = t561 - t74;
-    let t567 = t75 + t562;
-    let t568 = t74 + t561;
-    let t569 = -0.0934 * t566;
-    let t570 = t268 - t563 + (-0.0934 * (t562 - t75) - t82);
-    let t571 = t564 + (0.4318 * t565 + t569);
-    let t572 = t71 + (t84 + 0.4318 * t567);
-    let t573 = c3 * t561;
-    let t574 = s3 * t562;
-    let t575 = s3 * t561;
-    let t576 = t90 + (t574 - t573);
-    let t577 = t91 + (t575 + c3 * t562);
-    let t578 = t240 + t241;
-    let t579 = c3 * t570 + s3 * t571;
-    let t580 = c3 * t571 - s3 * t570;
-    let t581 = t100 + t578;
-    let t582 = t578 - t100;
-    let t583 = t101 + t577;
-    let t584 = t102 + t576;
-    let t585 = t579 - (t107 + -0.4331 * t581);
-    let t586 = t580 + (-0.0203 * t582 - t108);
-    let t587 = -0.4331 * t584 - -0.0203 * t583 - t572;
-    let t588 = c4 * t578 - s4 * t576;
-    let t589 = t116 + (c4 * t576 + s4 * t578);
-    let t590 = c4 * t585 + s4 * t587;
-    let t591 = c4 * t587 - s4 * t585;
-    let t592 = t577 - t242;
-    let t593 = c5 * t592 - s5 * t589;
-    let t594 = c5 * t589 + s5 * t592 - t125;
-    let t595 = t593 - t126;
-    let t596 = t206 * t211 + t212 * t242 - t213 * t241 - t214 * t240 + t215 * t239
-        + (t588 - t117);
-    let t597 = t139 + k.d0 * (t135 + (c6 * t594 + s6 * t596));
-    let t598 = c6 * t597;
-    let t599 = s6 * t597;
-    let t600 = k.hz6 * (t130 + t596);
-    let t601 = k.hz6 * (t594 - t132);
-    let t602 = t598 - t145 + (k.d2 * t594 - k.hz6 * t591 - t151);
-    let t603 = t153
-        + (t143
+            * (k.d10 * t67 - k.d13 * t67 - k.ixy2 * (t68 + t68) + k.d11 * t386
+                + (s3 * t520 + c3 * t521 + t526))
+        + 0.2435 * (c2 * (t523 - k.d12 * t386) - s2 * (t524 - k.hy2 * t386));
+    let t530 = s4 * t442 + c4 * t443 + t517;
+    let t531 = t434 + t435 - t436 - t437 + (c4 * t442 - s4 * t443 + t515);
+    let t532 = t438 - t265 - t439 + (t444 - t516);
+    let t533 = t527 + t530;
+    let t534 = s2 * (c3 * t531 - s3 * t532 - t525)
+        + c2 * (t526 + (s3 * t531 + c3 * t532)) + 0.2435 * (c2 * t523 - s2 * t524);
+    let t535 = k.izz6 * (t127 * t179 + c5 * t125)
+        + k.d0 * (qd[5] * t179 + (t326 + c6 * t445));
+    let t536 = k.hz6 * (t318 + t447);
+    let t537 = k.d2 * t445 - k.d1 * t449 + (c6 * t535 - s6 * t451);
+    let t538 = c6 * t451 + s6 * t535 + (k.d2 * t447 + k.d1 * t318);
+    let t539 = s5 * t455 + c5 * t536;
+    let t540 = s5 * t536 - c5 * t455;
+    let t541 = c5 * t457 + s5 * t537;
+    let t542 = k.d4 * t106 + k.d3 * t106 + (c5 * t537 - s5 * t457);
+    let t543 = k.d4 * t105 - k.d3 * t105 + t538;
+    let t544 = s4 * t456 + c4 * t539;
+    let t545 = s4 * t539 - c4 * t456;
+    let t546 = c4 * t542 - s4 * t543 + -0.4331 * t545;
+    let t547 = t541 - -0.0203 * t545;
+    let t548 = s4 * t542 + c4 * t543 + (-0.0203 * t540 - -0.4331 * t544);
+    let t549 = c3 * t544 - s3 * t540;
+    let t550 = s3 * t544 + c3 * t540;
+    let t551 = t548 + 0.4318 * t550;
+    let t552 = s2 * (c3 * t546 - s3 * t547 - -0.0934 * t550)
+        + c2 * (s3 * t546 + c3 * t547 + (-0.0934 * t549 - 0.4318 * t545))
+        + 0.2435 * (c2 * t549 - s2 * t550);
+    let t553 = c4 * t471 - s4 * t464 + -0.4331 * t475;
+    let t554 = t472 - -0.0203 * t475;
+    let t555 = 0.2435 * (c2 * t476 + s2 * t477)
+        - (s2 * (c3 * t553 - s3 * t554 - -0.0934 * t477)
+            + c2 * (s3 * t553 + c3 * t554 - (-0.0934 * t476 + 0.4318 * t475)));
+    let t556 = 0.2435 * t261;
+    let t557 = c2 * t261;
+    let t558 = t69 + s2 * t261;
+    let t559 = t70 - t557;
+    let t560 = c2 * t556;
+    let t561 = t181 + s2 * t556;
+    let t562 = t74 + t262;
+    let t563 = t558 - t69;
+    let t564 = t70 + t559;
+    let t565 = t69 + t558;
+    let t566 = -0.0934 * t563;
+    let t567 = t180 - t560 + (-0.0934 * (t559 - t70) - t77);
+    let t568 = t561 + (0.4318 * t562 + t566);
+    let t569 = t66 + (t78 + 0.4318 * t564);
+    let t570 = c3 * t558;
+    let t571 = s3 * t559;
+    let t572 = s3 * t558;
+    let t573 = t84 + (t571 - t570);
+    let t574 = t85 + (t572 + c3 * t559);
+    let t575 = t262 + t263;
+    let t576 = c3 * t567 + s3 * t568;
+    let t577 = c3 * t568 - s3 * t567;
+    let t578 = t92 + t575;
+    let t579 = t575 - t92;
+    let t580 = t93 + t574;
+    let t581 = t94 + t573;
+    let t582 = t576 - (t99 + -0.4331 * t578);
+    let t583 = t577 + (-0.0203 * t579 - t100);
+    let t584 = -0.4331 * t581 - -0.0203 * t580 - t569;
+    let t585 = c4 * t575 - s4 * t573;
+    let t586 = t107 + (c4 * t573 + s4 * t575);
+    let t587 = c4 * t582 + s4 * t584;
+    let t588 = c4 * t584 - s4 * t582;
+    let t589 = t574 - t264;
+    let t590 = c5 * t589 - s5 * t586;
+    let t591 = c5 * t586 + s5 * t589 - t116;
+    let t592 = t590 - t117;
+    let t593 = t208 * t257 + t209 * t264 - t210 * t263 - t211 * t262 + t212 * t261
+        + (t585 - t108);
+    let t594 = t130 + k.d0 * (t126 + (c6 * t591 + s6 * t593));
+    let t595 = c6 * t594;
+    let t596 = s6 * t594;
+    let t597 = k.hz6 * (t121 + t593);
+    let t598 = k.hz6 * (t591 - t123);
+    let t599 = t595 - t136 + (k.d2 * t591 - k.hz6 * t588 - t141);
+    let t600 = t143
+        + (t134
             - k.izz6
-                * (t207 * k.d16 - t208 * t242 - t209 * t241 - t209 * t240 + t210 * t239
-                    + (t126 - t593)));
-    let t604 = c5 * t600;
+                * (t204 * k.d16 - t205 * t264 - t206 * t263 - t206 * t262 + t207 * t261
+                    + (t117 - t590)));
+    let t601 = c5 * t597;
+    let t602 = s5 * t597;
+    let t603 = t601 - t146;
+    let t604 = c5 * t599;
     let t605 = s5 * t600;
-    let t606 = t604 - t158;
-    let t607 = c5 * t602;
-    let t608 = s5 * t603;
-    let t609 = s5 * t602;
-    let t610 = c5 * t603;
-    let t611 = t607 - t608 + (t162 + k.d4 * t589);
-    let t612 = t163
-        + (t146 + t599 + (t154 + k.hz6 * (c5 * t590 + s5 * t586) + k.d1 * t596));
-    let t613 = c4 * t606;
-    let t614 = s4 * t601;
-    let t615 = s4 * t606;
-    let t616 = c4 * t601;
-    let t617 = t615 - t616;
-    let t618 = c4 * t611;
-    let t619 = s4 * t612;
-    let t620 = k.d6 * t583;
-    let t621 = t613 + t614 - (t170 + k.d8 * t581);
-    let t622 = t159 + t605 + (k.d5 * t582 - t171);
-    let t623 = t618 - t619 + -0.4331 * t617
-        + (t173 + (t172 + (k.d9 * t576 - k.d8 * t572) - t620));
-    let t624 = t609 + t610 - (k.d3 * (t242 - t577) - t164) - -0.0203 * t617
-        + (t175 + (k.d5 * t572 - t174) - k.d6 * t584 + k.iyz3 * t581);
-    let t625 = c3 * t621;
-    let t626 = s3 * t622;
-    let t627 = s3 * t621;
-    let t628 = c3 * t622;
-    let t629 = t625 - t626;
-    let t630 = t627 + t628;
-    let t631 = c3 * t623;
-    let t632 = s3 * t624;
-    let t633 = s3 * t623;
-    let t634 = c3 * t624;
-    let t635 = k.ixy2 * t568;
-    let t636 = t560 - t75;
-    let t637 = t563 - t268;
-    let t638 = t75 + t636;
-    let t639 = 0.4318 * t568;
-    let t640 = t564 + (0.4318 * t269 + t569);
-    let t641 = t637 + (0.4318 * t270 + -0.0934 * t638);
-    let t642 = t91 + (t575 - c3 * t636);
-    let t643 = t271 + (t573 + s3 * t636);
-    let t644 = c3 * t640 + s3 * t641;
-    let t645 = c3 * t641 - s3 * t640;
-    let t646 = t276 + t643;
-    let t647 = t101 + t642;
-    let t648 = t644 - t277;
-    let t649 = -0.4331 * t647 - -0.0203 * t646 - t639;
-    let t650 = t281 + c4 * t642;
-    let t651 = t282 - s4 * t642;
-    let t652 = t288 + (c5 * t650 + s5 * t643);
-    let t653 = t299 + k.d0 * (t297 + (c6 * t652 + s6 * t651));
-    let t654 = k.izz6 * (t289 - (c5 * t643 - s5 * t650));
-    let t655 = t654 - t301;
-    let t656 = k.hz6 * (t292 + t651);
-    let t657 = k.hz6 * (t652 - t294);
-    let t658 = c6 * t653 - t302 + (k.d2 * t652 - k.hz6 * (c4 * t649 - s4 * t648) - t305);
-    let t659 = t306 + (t301 - t654);
-    let t660 = t303 + s6 * t653
-        + (t307 + k.hz6 * (c5 * (c4 * t648 + s4 * t649) + s5 * (t645 - t278))
-            + k.d1 * t651);
-    let t661 = c5 * t656 - t308;
-    let t662 = t309 + s5 * t656;
-    let t663 = c5 * t658 - s5 * t659 + (t310 + k.d4 * t650);
-    let t664 = t311 + t660;
-    let t665 = s5 * t658 + c5 * t659 + (t312 + k.d3 * t643);
-    let t666 = c4 * t661 + s4 * t657;
-    let t667 = s4 * t661 - c4 * t657;
-    let t668 = t666 - t313;
-    let t669 = t662 - t314;
-    let t670 = c4 * t663 - s4 * t664 + -0.4331 * t667
-        + (t315 + (t175 + (k.d9 * t642 - k.d8 * t639) - k.d6 * t646));
-    let t671 = t665 - -0.0203 * t667
-        + (t318 + (t317 + (k.d5 * t639 - t316) - k.d6 * t647));
-    let t672 = s4 * t663 + c4 * t664 + (-0.0203 * t662 - -0.4331 * t666)
-        + (t319 + (k.d5 * t645 - k.d8 * t644) - t320 + k.iyz3 * (t643 - t276));
-    let t673 = c3 * t668 - s3 * t669;
-    let t674 = s3 * t668 + c3 * t669;
-    let t675 = t672 + 0.4318 * t674
-        + (k.ixy2 * (t269 + t269) + (k.d12 * t637 - k.hy2 * t564 - k.d13 * t270)
-            - k.d11 * t638 + k.iyz2 * t566);
-    let t676 = c2
-        * (t631 - t632 - -0.0934 * t630
-            + (t189 + (k.ixy2 * t567 - (t188 + (t186 + k.d13 * t561)) + k.d11 * t565)))
+    let t606 = s5 * t599;
+    let t607 = c5 * t600;
+    let t608 = t604 - t605 + (t148 + k.d4 * t586);
+    let t609 = t149
+        + (t137 + t596 + (t144 + k.hz6 * (c5 * t587 + s5 * t583) + k.d1 * t593));
+    let t610 = c4 * t603;
+    let t611 = s4 * t598;
+    let t612 = s4 * t603;
+    let t613 = c4 * t598;
+    let t614 = t612 - t613;
+    let t615 = c4 * t608;
+    let t616 = s4 * t609;
+    let t617 = k.d6 * t580;
+    let t618 = t610 + t611 - (t151 + k.d8 * t578);
+    let t619 = t147 + t602 + (k.d5 * t579 - t152);
+    let t620 = t615 - t616 + -0.4331 * t614
+        + (t154 + (t153 + (k.d9 * t573 - k.d8 * t569) - t617));
+    let t621 = t606 + t607 - (k.d3 * (t264 - t574) - t150) - -0.0203 * t614
+        + (t156 + (k.d5 * t569 - t155) - k.d6 * t581 + k.iyz3 * t578);
+    let t622 = c3 * t618;
+    let t623 = s3 * t619;
+    let t624 = s3 * t618;
+    let t625 = c3 * t619;
+    let t626 = t622 - t623;
+    let t627 = t624 + t625;
+    let t628 = c3 * t620;
+    let t629 = s3 * t621;
+    let t630 = s3 * t620;
+    let t631 = c3 * t621;
+    let t632 = k.ixy2 * t565;
+    let t633 = t557 - t70;
+    let t634 = t560 - t180;
+    let t635 = t70 + t633;
+    let t636 = 0.4318 * t565;
+    let t637 = t561 + (0.4318 * t266 + t566);
+    let t638 = t634 + (0.4318 * t267 + -0.0934 * t635);
+    let t639 = t85 + (t572 - c3 * t633);
+    let t640 = t268 + (t570 + s3 * t633);
+    let t641 = c3 * t637 + s3 * t638;
+    let t642 = c3 * t638 - s3 * t637;
+    let t643 = t273 + t640;
+    let t644 = t93 + t639;
+    let t645 = t641 - t274;
+    let t646 = -0.4331 * t644 - -0.0203 * t643 - t636;
+    let t647 = t278 + c4 * t639;
+    let t648 = t279 - s4 * t639;
+    let t649 = t285 + (c5 * t647 + s5 * t640);
+    let t650 = t296 + k.d0 * (t294 + (c6 * t649 + s6 * t648));
+    let t651 = k.izz6 * (t286 - (c5 * t640 - s5 * t647));
+    let t652 = t651 - t298;
+    let t653 = k.hz6 * (t289 + t648);
+    let t654 = k.hz6 * (t649 - t291);
+    let t655 = c6 * t650 - t299 + (k.d2 * t649 - k.hz6 * (c4 * t646 - s4 * t645) - t302);
+    let t656 = t303 + (t298 - t651);
+    let t657 = t300 + s6 * t650
+        + (t304 + k.hz6 * (c5 * (c4 * t645 + s4 * t646) + s5 * (t642 - t275))
+            + k.d1 * t648);
+    let t658 = c5 * t653 - t305;
+    let t659 = t306 + s5 * t653;
+    let t660 = c5 * t655 - s5 * t656 + (t307 + k.d4 * t647);
+    let t661 = t308 + t657;
+    let t662 = s5 * t655 + c5 * t656 + (t309 + k.d3 * t640);
+    let t663 = c4 * t658 + s4 * t654;
+    let t664 = s4 * t658 - c4 * t654;
+    let t665 = t663 - t310;
+    let t666 = t659 - t311;
+    let t667 = c4 * t660 - s4 * t661 + -0.4331 * t664
+        + (t312 + (t156 + (k.d9 * t639 - k.d8 * t636) - k.d6 * t643));
+    let t668 = t662 - -0.0203 * t664
+        + (t315 + (t314 + (k.d5 * t636 - t313) - k.d6 * t644));
+    let t669 = s4 * t660 + c4 * t661 + (-0.0203 * t659 - -0.4331 * t663)
+        + (t316 + (k.d5 * t642 - k.d8 * t641) - t317 + k.iyz3 * (t640 - t273));
+    let t670 = c3 * t665 - s3 * t666;
+    let t671 = s3 * t665 + c3 * t666;
+    let t672 = t669 + 0.4318 * t671
+        + (k.ixy2 * (t266 + t266) + (k.d12 * t634 - k.hy2 * t561 - k.d13 * t267)
+            - k.d11 * t635 + k.iyz2 * t563);
+    let t673 = c2
+        * (t628 - t629 - -0.0934 * t627
+            + (t163 + (k.ixy2 * t564 - (t162 + (t160 + k.d13 * t558)) + k.d11 * t562)))
         + s2
-            * (c3 * t670 - s3 * t671 - -0.0934 * t674
-                + (k.d11 * t270 + (t635 - (k.d13 * t636 - t190)) - k.iyz2 * t269))
+            * (c3 * t667 - s3 * t668 - -0.0934 * t671
+                + (k.d11 * t267 + (t632 - (k.d13 * t633 - t164)) - k.iyz2 * t266))
         + (c2
-            * (s3 * t670 + c3 * t671
-                + (-0.0934 * t673 - 0.4318 * (t667 + (k.d8 * t647 - k.d5 * t646)))
-                + (k.iyz2 * t185 + (t188 - t187 - k.ixy2 * (t636 - t75) - k.d11 * t269)))
+            * (s3 * t667 + c3 * t668
+                + (-0.0934 * t670 - 0.4318 * (t664 + (k.d8 * t644 - k.d5 * t643)))
+                + (k.iyz2 * t159 + (t162 - t161 - k.ixy2 * (t633 - t70) - k.d11 * t266)))
             - s2
-                * (t633 + t634
-                    + (-0.0934 * t629 - 0.4318 * (t617 + (k.d8 * t584 - k.d5 * t583)))
-                    + (t192 + (t191 - t635) + k.iyz2 * (t240 - t79))))
+                * (t630 + t631
+                    + (-0.0934 * t626 - 0.4318 * (t614 + (k.d8 * t581 - k.d5 * t580)))
+                    + (t166 + (t165 - t632) + k.iyz2 * (t262 - t74))))
         + 0.2435
-            * (c2 * (k.d12 * t269 + k.hy2 * t270 + t673)
-                - s2 * (t629 + (k.hy2 * (t79 - t240) - t183))
-                - (c2 * (t630 + (k.d12 * t565 - t184))
-                    + s2 * (k.d12 * t270 - k.hy2 * t269 + t674)));
-    let t677 = t271 + (t573 - t574);
-    let t678 = t276 + t677;
-    let t679 = -0.4331 * t583 - -0.0203 * t678;
-    let t680 = t580 - t277;
-    let t681 = t281 + c4 * t577;
-    let t682 = t282 - s4 * t577;
-    let t683 = t288 + (c5 * t681 + s5 * t677);
-    let t684 = t299 + k.d0 * (t297 + (c6 * t683 + s6 * t682));
-    let t685 = k.izz6 * (t289 - (c5 * t677 - s5 * t681));
-    let t686 = t685 - t301;
-    let t687 = k.hz6 * (t292 + t682);
-    let t688 = k.hz6 * (t683 - t294);
-    let t689 = c6 * t684 - t302 + (k.d2 * t683 - k.hz6 * (c4 * t679 - s4 * t680) - t305);
-    let t690 = t306 + (t301 - t685);
-    let t691 = t303 + s6 * t684
-        + (t307 + k.hz6 * (c5 * (c4 * t680 + s4 * t679) - s5 * (t278 + t579))
-            + k.d1 * t682);
-    let t692 = c5 * t687 - t308;
-    let t693 = t309 + s5 * t687;
-    let t694 = c5 * t689 - s5 * t690 + (t310 + k.d4 * t681);
-    let t695 = t311 + t691;
-    let t696 = s5 * t689 + c5 * t690 + (t312 + k.d3 * t677);
-    let t697 = c4 * t692 + s4 * t688;
-    let t698 = s4 * t692 - c4 * t688;
-    let t699 = t697 - t313;
-    let t700 = t693 - t314;
-    let t701 = c4 * t694 - s4 * t695 + -0.4331 * t698
-        + (t315 + (t175 + k.d9 * t577 - k.d6 * t678));
-    let t702 = t696 - -0.0203 * t698 + (t318 + (t317 - t316 - t620));
-    let t703 = s4 * t694 + c4 * t695 + (-0.0203 * t693 - -0.4331 * t697)
-        + (t319 - (k.d5 * t579 + k.d8 * t580) - t320 + k.iyz3 * (t677 - t276));
-    let t704 = c3 * t699 - t627 - (t628 + s3 * t700);
-    let t705 = t625 + s3 * t699 + (c3 * t700 - t626);
-    let t706 = t703 + 0.4318 * t705;
-    let t707 = s2 * (c3 * t701 - t633 - (t634 + s3 * t702) - -0.0934 * t705)
+            * (c2 * (k.d12 * t266 + k.hy2 * t267 + t670)
+                - s2 * (t626 + (k.hy2 * (t74 - t262) - t157))
+                - (c2 * (t627 + (k.d12 * t562 - t158))
+                    + s2 * (k.d12 * t267 - k.hy2 * t266 + t671)));
+    let t674 = t268 + (t570 - t571);
+    let t675 = t273 + t674;
+    let t676 = -0.4331 * t580 - -0.0203 * t675;
+    let t677 = t577 - t274;
+    let t678 = t278 + c4 * t574;
+    let t679 = t279 - s4 * t574;
+    let t680 = t285 + (c5 * t678 + s5 * t674);
+    let t681 = t296 + k.d0 * (t294 + (c6 * t680 + s6 * t679));
+    let t682 = k.izz6 * (t286 - (c5 * t674 - s5 * t678));
+    let t683 = t682 - t298;
+    let t684 = k.hz6 * (t289 + t679);
+    let t685 = k.hz6 * (t680 - t291);
+    let t686 = c6 * t681 - t299 + (k.d2 * t680 - k.hz6 * (c4 * t676 - s4 * t677) - t302);
+    let t687 = t303 + (t298 - t682);
+    let t688 = t300 + s6 * t681
+        + (t304 + k.hz6 * (c5 * (c4 * t677 + s4 * t676) - s5 * (t275 + t576))
+            + k.d1 * t679);
+    let t689 = c5 * t684 - t305;
+    let t690 = t306 + s5 * t684;
+    let t691 = c5 * t686 - s5 * t687 + (t307 + k.d4 * t678);
+    let t692 = t308 + t688;
+    let t693 = s5 * t686 + c5 * t687 + (t309 + k.d3 * t674);
+    let t694 = c4 * t689 + s4 * t685;
+    let t695 = s4 * t689 - c4 * t685;
+    let t696 = t694 - t310;
+    let t697 = t690 - t311;
+    let t698 = c4 * t691 - s4 * t692 + -0.4331 * t695
+        + (t312 + (t156 + k.d9 * t574 - k.d6 * t675));
+    let t699 = t693 - -0.0203 * t695 + (t315 + (t314 - t313 - t617));
+    let t700 = s4 * t691 + c4 * t692 + (-0.0203 * t690 - -0.4331 * t694)
+        + (t316 - (k.d5 * t576 + k.d8 * t577) - t317 + k.iyz3 * (t674 - t273));
+    let t701 = c3 * t696 - t624 - (t625 + s3 * t697);
+    let t702 = t622 + s3 * t696 + (c3 * t697 - t623);
+    let t703 = t700 + 0.4318 * t702;
+    let t704 = s2 * (c3 * t698 - t630 - (t631 + s3 * t699) - -0.0934 * t702)
         + c2
-            * (t631 + s3 * t701 + (c3 * t702 - t632)
-                + (-0.0934 * t704 - 0.4318 * (t698 + (k.d8 * t583 - k.d5 * t678))))
-        + 0.2435 * (c2 * t704 - s2 * t705);
-    let t708 = qd[3] * t321 + t588;
-    let t709 = c5 * t708 - qd[4] * t323;
-    let t710 = k.izz6 * (t136 * t331 + t134 * t323)
-        + k.d0 * (qd[5] * t331 + (c6 * t709 - s6 * t589));
-    let t711 = k.izz6 * (qd[4] * t322 + s5 * t708);
-    let t712 = t711 - t334;
-    let t713 = k.hz6 * (t326 - t589);
-    let t714 = k.hz6 * (t709 - t328);
-    let t715 = c6 * t710 - s6 * t333 + (k.hz6 * t590 + k.d2 * t709 - k.d1 * t328);
-    let t716 = k.d2 * t327 - k.d1 * t327 + (t334 - t711);
-    let t717 = c6 * t333 + s6 * t710 + (k.d2 * t326 + k.hz6 * (c5 * t591) - k.d1 * t589);
-    let t718 = c5 * t713 - s5 * t335;
-    let t719 = c5 * t335 + s5 * t713;
-    let t720 = c5 * t715 - s5 * t716 + (k.d3 * (t120 * t321) + k.d4 * t708);
-    let t721 = k.d4 * t122 - t162 + t717;
-    let t722 = k.d4 * (t115 * t115 + t114 * t321) + (s5 * t715 + c5 * t716);
-    let t723 = c4 * t718 - t615 + (t616 + s4 * t714);
-    let t724 = t613 + s4 * t718 - (c4 * t714 - t614);
-    let t725 = c4 * t720 - s4 * t611 - (c4 * t612 + s4 * t721) + -0.4331 * t724;
-    let t726 = t722 - -0.0203 * t724;
-    let t727 = t618 + s4 * t720 + (c4 * t721 - t619) + (-0.0203 * t719 - -0.4331 * t723);
-    let t728 = c3 * t723 - s3 * t719;
-    let t729 = s3 * t723 + c3 * t719;
-    let t730 = t727 + 0.4318 * t729;
-    let t731 = s2 * (c3 * t725 - s3 * t726 - -0.0934 * t729)
-        + c2 * (s3 * t725 + c3 * t726 + (-0.0934 * t728 - 0.4318 * t724))
-        + 0.2435 * (c2 * t728 - s2 * t729);
-    let t732 = k.izz6 * (t136 * t337 + t123 * t134) + k.d0 * (qd[5] * t337 + c6 * t595);
-    let t733 = k.izz6 * t594;
-    let t734 = t733 - t340;
-    let t735 = k.hz6 * (t595 - t131);
-    let t736 = c6 * t732 - s6 * t339 + (k.d2 * t595 - t152);
-    let t737 = t151 - k.d2 * t132 + (t340 - t733);
-    let t738 = c6 * t339 + s6 * t732 + (k.d2 * t150 + k.hz6 * (c5 * t586 - s5 * t590));
-    let t739 = c5 * t491 - t605 - (t159 - s5 * t341);
-    let t740 = s5 * t491 + t604 - (t158 + c5 * t341);
-    let t741 = c5 * t736 - t609 - (t610 + s5 * t737);
-    let t742 = t607 + s5 * t736 + (c5 * t737 - t608);
-    let t743 = c4 * t739 + s4 * t735;
-    let t744 = s4 * t739 - c4 * t735;
-    let t745 = c4 * t741 - s4 * t738 + -0.4331 * t744;
-    let t746 = t742 - -0.0203 * t744;
-    let t747 = s4 * t741 + c4 * t738 + (-0.0203 * t740 - -0.4331 * t743);
-    let t748 = c3 * t743 - s3 * t740;
-    let t749 = s3 * t743 + c3 * t740;
-    let t750 = t747 + 0.4318 * t749;
-    let t751 = s2 * (c3 * t745 - s3 * t746 - -0.0934 * t749)
-        + c2 * (s3 * t745 + c3 * t746 + (-0.0934 * t748 - 0.4318 * t744))
-        + 0.2435 * (c2 * t748 - s2 * t749);
-    let t752 = k.d0 * (c6 * t596 - s6 * t594 - qd[5] * t133) - t141;
-    let t753 = c6 * t752 - t599 - (t146 + s6 * t342);
-    let t754 = c6 * t342 - t145 + (t598 + s6 * t752);
-    let t755 = c5 * t753 - s5 * t343;
-    let t756 = c5 * t343 + s5 * t753;
-    let t757 = c4 * t755 - s4 * t754;
-    let t758 = s4 * t755 + c4 * t754;
-    let t759 = s2 * (c3 * t757 - s3 * t756) + c2 * (s3 * t757 + c3 * t756);
-    let t760 = t247 * t758;
-    let t761 = t259 * t417;
-    let t762 = t261 * t417;
-    let t763 = t247 * t489;
-    let t764 = t263 * t417;
-    let t765 = t264 * t417;
-    let t766 = t265 * t417;
-    let t767 = t266 * t417;
+            * (t628 + s3 * t698 + (c3 * t699 - t629)
+                + (-0.0934 * t701 - 0.4318 * (t695 + (k.d8 * t580 - k.d5 * t675))))
+        + 0.2435 * (c2 * t701 - s2 * t702);
+    let t705 = qd[3] * t318 + t585;
+    let t706 = c5 * t705 - qd[4] * t320;
+    let t707 = k.izz6 * (t127 * t328 + t125 * t320)
+        + k.d0 * (qd[5] * t328 + (c6 * t706 - s6 * t586));
+    let t708 = k.izz6 * (qd[4] * t319 + s5 * t705);
+    let t709 = t708 - t331;
+    let t710 = k.hz6 * (t323 - t586);
+    let t711 = k.hz6 * (t706 - t325);
+    let t712 = c6 * t707 - s6 * t330 + (k.hz6 * t587 + k.d2 * t706 - k.d1 * t325);
+    let t713 = k.d2 * t324 - k.d1 * t324 + (t331 - t708);
+    let t714 = c6 * t330 + s6 * t707 + (k.d2 * t323 + k.hz6 * (c5 * t588) - k.d1 * t586);
+    let t715 = c5 * t710 - s5 * t332;
+    let t716 = c5 * t332 + s5 * t710;
+    let t717 = c5 * t712 - s5 * t713 + (k.d3 * (t111 * t318) + k.d4 * t705);
+    let t718 = k.d4 * t113 - t148 + t714;
+    let t719 = k.d4 * (t106 * t106 + t105 * t318) + (s5 * t712 + c5 * t713);
+    let t720 = c4 * t715 - t612 + (t613 + s4 * t711);
+    let t721 = t610 + s4 * t715 - (c4 * t711 - t611);
+    let t722 = c4 * t717 - s4 * t608 - (c4 * t609 + s4 * t718) + -0.4331 * t721;
+    let t723 = t719 - -0.0203 * t721;
+    let t724 = t615 + s4 * t717 + (c4 * t718 - t616) + (-0.0203 * t716 - -0.4331 * t720);
+    let t725 = c3 * t720 - s3 * t716;
+    let t726 = s3 * t720 + c3 * t716;
+    let t727 = t724 + 0.4318 * t726;
+    let t728 = s2 * (c3 * t722 - s3 * t723 - -0.0934 * t726)
+        + c2 * (s3 * t722 + c3 * t723 + (-0.0934 * t725 - 0.4318 * t721))
+        + 0.2435 * (c2 * t725 - s2 * t726);
+    let t729 = k.izz6 * (t127 * t334 + t114 * t125) + k.d0 * (qd[5] * t334 + c6 * t592);
+    let t730 = k.izz6 * t591;
+    let t731 = t730 - t337;
+    let t732 = k.hz6 * (t592 - t122);
+    let t733 = c6 * t729 - s6 * t336 + (k.d2 * t592 - t142);
+    let t734 = t141 - k.d2 * t123 + (t337 - t730);
+    let t735 = c6 * t336 + s6 * t729 + (k.d2 * t140 + k.hz6 * (c5 * t583 - s5 * t587));
+    let t736 = c5 * t488 - t602 - (t147 - s5 * t338);
+    let t737 = s5 * t488 + t601 - (t146 + c5 * t338);
+    let t738 = c5 * t733 - t606 - (t607 + s5 * t734);
+    let t739 = t604 + s5 * t733 + (c5 * t734 - t605);
+    let t740 = c4 * t736 + s4 * t732;
+    let t741 = s4 * t736 - c4 * t732;
+    let t742 = c4 * t738 - s4 * t735 + -0.4331 * t741;
+    let t743 = t739 - -0.0203 * t741;
+    let t744 = s4 * t738 + c4 * t735 + (-0.0203 * t737 - -0.4331 * t740);
+    let t745 = c3 * t740 - s3 * t737;
+    let t746 = s3 * t740 + c3 * t737;
+    let t747 = t744 + 0.4318 * t746;
+    let t748 = s2 * (c3 * t742 - s3 * t743 - -0.0934 * t746)
+        + c2 * (s3 * t742 + c3 * t743 + (-0.0934 * t745 - 0.4318 * t741))
+        + 0.2435 * (c2 * t745 - s2 * t746);
+    let t749 = k.d0 * (c6 * t593 - s6 * t591 - qd[5] * t124) - t132;
+    let t750 = c6 * t749 - t596 - (t137 + s6 * t339);
+    let t751 = c6 * t339 - t136 + (t595 + s6 * t749);
+    let t752 = c5 * t750 - s5 * t340;
+    let t753 = c5 * t340 + s5 * t750;
+    let t754 = c4 * t752 - s4 * t751;
+    let t755 = s4 * t752 + c4 * t751;
+    let t756 = s2 * (c3 * t754 - s3 * t753) + c2 * (s3 * t754 + c3 * t753);
+    let t757 = t237 * t755;
+    let t758 = t249 * t414;
+    let t759 = t251 * t414;
+    let t760 = t237 * t486;
+    let t761 = t253 * t414;
+    let t762 = t254 * t414;
+    let t763 = t255 * t414;
+    let t764 = t256 * t414;
     ForwardDynamicsDerivatives {
         dqdd_dq: [
             [
                 0.0,
-                -(t246 * t672 - (t234 * t676 + t243 * t675) - t249 * t665 + t254 * t660
-                    + t259 * t655),
-                -(t246 * t703 - (t234 * t707 + t243 * t706) - t249 * t696 + t254 * t691
-                    + t259 * t686),
-                -(t246 * t727 - (t234 * t731 + t243 * t730) - t249 * t722 + t254 * t717
-                    + t259 * t712),
-                -(t246 * t747 - (t234 * t751 + t243 * t750) - t249 * t742 + t254 * t738
-                    + t259 * t734),
-                t259 * t343
-                    - (t246 * t758 - (t234 * t759 + t243 * t758) - t249 * t756
-                        + t254 * t754),
+                -(t236 * t669 - (t231 * t673 + t233 * t672) - t239 * t662 + t244 * t657
+                    + t249 * t652),
+                -(t236 * t700 - (t231 * t704 + t233 * t703) - t239 * t693 + t244 * t688
+                    + t249 * t683),
+                -(t236 * t724 - (t231 * t728 + t233 * t727) - t239 * t719 + t244 * t714
+                    + t249 * t709),
+                -(t236 * t744 - (t231 * t748 + t233 * t747) - t239 * t739 + t244 * t735
+                    + t249 * t731),
+                t249 * t340
+                    - (t236 * t755 - (t231 * t756 + t233 * t755) - t239 * t753
+                        + t244 * t751),
             ],
             [
                 0.0,
-                t261 * t655
-                    - (t243 * t676 + t245 * t675 + t247 * t672 - t250 * t665
-                        + t255 * t660),
-                t261 * t686
-                    - (t243 * t707 + t245 * t706 + t247 * t703 - t250 * t696
-                        + t255 * t691),
-                t261 * t712
-                    - (t243 * t731 + t245 * t730 + t247 * t727 - t250 * t722
-                        + t255 * t717),
-                t261 * t734
-                    - (t243 * t751 + t245 * t750 + t247 * t747 - t250 * t742
-                        + t255 * t738),
-                -(t243 * t759 + t245 * t758 + t760 - t250 * t756 + t255 * t754
-                    + t261 * t343),
+                t251 * t652
+                    - (t233 * t673 + t235 * t672 + t237 * t669 - t240 * t662
+                        + t245 * t657),
+                t251 * t683
+                    - (t233 * t704 + t235 * t703 + t237 * t700 - t240 * t693
+                        + t245 * t688),
+                t251 * t709
+                    - (t233 * t728 + t235 * t727 + t237 * t724 - t240 * t719
+                        + t245 * t714),
+                t251 * t731
+                    - (t233 * t748 + t235 * t747 + t237 * t744 - t240 * t739
+                        + t245 * t735),
+                -(t233 * t756 + t235 * t755 + t757 - t240 * t753 + t245 * t751
+                    + t251 * t340),
             ],
             [
                 0.0,
-                -(t247 * t675 - t246 * t676 + t248 * t672 + t251 * t665 + t256 * t660
-                    + t263 * t655),
-                -(t247 * t706 - t246 * t707 + t248 * t703 + t251 * t696 + t256 * t691
-                    + t263 * t686),
-                -(t247 * t730 - t246 * t731 + t248 * t727 + t251 * t722 + t256 * t717
-                    + t263 * t712),
-                -(t247 * t750 - t246 * t751 + t248 * t747 + t251 * t742 + t256 * t738
-                    + t263 * t734),
-                t263 * t343
-                    - (t760 - t246 * t759 + t248 * t758 + t251 * t756 + t256 * t754),
+                -(t237 * t672 - t236 * t673 + t238 * t669 + t241 * t662 + t246 * t657
+                    + t253 * t652),
+                -(t237 * t703 - t236 * t704 + t238 * t700 + t241 * t693 + t246 * t688
+                    + t253 * t683),
+                -(t237 * t727 - t236 * t728 + t238 * t724 + t241 * t719 + t246 * t714
+                    + t253 * t709),
+                -(t237 * t747 - t236 * t748 + t238 * t744 + t241 * t739 + t246 * t735
+                    + t253 * t731),
+                t253 * t340
+                    - (t757 - t236 * t756 + t238 * t755 + t241 * t753 + t246 * t751),
             ],
             [
                 0.0,
-                -(t250 * t675 - t249 * t676 - t251 * t672 - t253 * t665 + t257 * t660
-                    + t264 * t655),
-                -(t250 * t706 - t249 * t707 - t251 * t703 - t253 * t696 + t257 * t691
-                    + t264 * t686),
-                -(t250 * t730 - t249 * t731 - t251 * t727 - t253 * t722 + t257 * t717
-                    + t264 * t712),
-                -(t250 * t750 - t249 * t751 - t251 * t747 - t253 * t742 + t257 * t738
-                    + t264 * t734),
-                t264 * t343
-                    - (t250 * t758 - t249 * t759 - t251 * t758 - t253 * t756
-                        + t257 * t754),
+                -(t240 * t672 - t239 * t673 - t241 * t669 - t243 * t662 + t247 * t657
+                    + t254 * t652),
+                -(t240 * t703 - t239 * t704 - t241 * t700 - t243 * t693 + t247 * t688
+                    + t254 * t683),
+                -(t240 * t727 - t239 * t728 - t241 * t724 - t243 * t719 + t247 * t714
+                    + t254 * t709),
+                -(t240 * t747 - t239 * t748 - t241 * t744 - t243 * t739 + t247 * t735
+                    + t254 * t731),
+                t254 * t340
+                    - (t240 * t755 - t239 * t756 - t241 * t755 - t243 * t753
+                        + t247 * t751),
             ],
             [
                 0.0,
-                -(t255 * t675 - t254 * t676 + t256 * t672 - t257 * t665 + t258 * t660
-                    + t265 * t655),
-                -(t255 * t706 - t254 * t707 + t256 * t703 - t257 * t696 + t258 * t691
-                    + t265 * t686),
-                -(t255 * t730 - t254 * t731 + t256 * t727 - t257 * t722 + t258 * t717
-                    + t265 * t712),
-                -(t255 * t750 - t254 * t751 + t256 * t747 - t257 * t742 + t258 * t738
-                    + t265 * t734),
-                t265 * t343
-                    - (t255 * t758 - t254 * t759 + t256 * t758 - t257 * t756
-                        + t258 * t754),
+                -(t245 * t672 - t244 * t673 + t246 * t669 - t247 * t662 + t248 * t657
+                    + t255 * t652),
+                -(t245 * t703 - t244 * t704 + t246 * t700 - t247 * t693 + t248 * t688
+                    + t255 * t683),
+                -(t245 * t727 - t244 * t728 + t246 * t724 - t247 * t719 + t248 * t714
+                    + t255 * t709),
+                -(t245 * t747 - t244 * t748 + t246 * t744 - t247 * t739 + t248 * t735
+                    + t255 * t731),
+                t255 * t340
+                    - (t245 * t755 - t244 * t756 + t246 * t755 - t247 * t753
+                        + t248 * t751),
             ],
             [
                 0.0,
-                -(t263 * t672 - (t259 * t676 + t261 * t675) - t264 * t665 + t265 * t660
-                    + t266 * t655),
-                -(t263 * t703 - (t259 * t707 + t261 * t706) - t264 * t696 + t265 * t691
-                    + t266 * t686),
-                -(t263 * t727 - (t259 * t731 + t261 * t730) - t264 * t722 + t265 * t717
-                    + t266 * t712),
-                -(t263 * t747 - (t259 * t751 + t261 * t750) - t264 * t742 + t265 * t738
-                    + t266 * t734),
-                t266 * t343
-                    - (t263 * t758 - (t259 * t759 + t261 * t758) - t264 * t756
-                        + t265 * t754),
+                -(t253 * t669 - (t249 * t673 + t251 * t672) - t254 * t662 + t255 * t657
+                    + t256 * t652),
+                -(t253 * t700 - (t249 * t704 + t251 * t703) - t254 * t693 + t255 * t688
+                    + t256 * t683),
+                -(t253 * t724 - (t249 * t728 + t251 * t727) - t254 * t719 + t255 * t714
+                    + t256 * t709),
+                -(t253 * t744 - (t249 * t748 + t251 * t747) - t254 * t739 + t255 * t735
+                    + t256 * t731),
+                t256 * t340
+                    - (t253 * t755 - (t249 * t756 + t251 * t755) - t254 * t753
+                        + t255 * t751),
             ],
         ],
         dqdd_dqd: [
             [
-                t259 * t385
-                    - (t246 * t508 - (t234 * t512 + t243 * t511) - t249 * t501
-                        + t254 * t496),
-                -(t246 * t525 - (t234 * t532 + t243 * t531) - t249 * t436 + t254 * t428
+                t249 * t382
+                    - (t236 * t505 - (t231 * t509 + t233 * t508) - t239 * t498
+                        + t244 * t493),
+                -(t236 * t522 - (t231 * t529 + t233 * t528) - t239 * t433 + t244 * t425
+                    + t758),
+                -(t758
+                    + (t236 * t530 - (t231 * t534 + t233 * t533) - t239 * t444
+                        + t244 * t441)),
+                -(t236 * t548 - (t231 * t552 + t233 * t551) - t239 * t541 + t244 * t538
+                    + t249 * t454),
+                -(t231 * t555 - t233 * t478 + t236 * t474 - t239 * t472 + t244 * t464
+                    + t249 * t463),
+                -(t236 * t486 - (t231 * t487 + t233 * t486) - t239 * t484 + t244 * t482),
+            ],
+            [
+                -(t233 * t509 + t235 * t508 + t237 * t505 - t240 * t498 + t245 * t493
+                    + t251 * t382),
+                t759
+                    - (t233 * t529 + t235 * t528 + t237 * t522 - t240 * t433
+                        + t245 * t425),
+                t759
+                    - (t233 * t534 + t235 * t533 + t237 * t530 - t240 * t444
+                        + t245 * t441),
+                t251 * t454
+                    - (t233 * t552 + t235 * t551 + t237 * t548 - t240 * t541
+                        + t245 * t538),
+                t251 * t463
+                    - (t235 * t478 - t233 * t555 + t237 * t474 - t240 * t472
+                        + t245 * t464),
+                -(t233 * t487 + t235 * t486 + t760 - t240 * t484 + t245 * t482),
+            ],
+            [
+                t253 * t382
+                    - (t237 * t508 - t236 * t509 + t238 * t505 + t241 * t498
+                        + t246 * t493),
+                -(t237 * t528 - t236 * t529 + t238 * t522 + t241 * t433 + t246 * t425
                     + t761),
                 -(t761
-                    + (t246 * t533 - (t234 * t537 + t243 * t536) - t249 * t447
-                        + t254 * t444)),
-                -(t246 * t551 - (t234 * t555 + t243 * t554) - t249 * t544 + t254 * t541
-                    + t259 * t457),
-                -(t234 * t558 - t243 * t481 + t246 * t477 - t249 * t475 + t254 * t467
-                    + t259 * t466),
-                -(t246 * t489 - (t234 * t490 + t243 * t489) - t249 * t487 + t254 * t485),
+                    + (t237 * t533 - t236 * t534 + t238 * t530 + t241 * t444
+                        + t246 * t441)),
+                -(t237 * t551 - t236 * t552 + t238 * t548 + t241 * t541 + t246 * t538
+                    + t253 * t454),
+                -(t236 * t555 + t237 * t478 + t238 * t474 + t241 * t472 + t246 * t464
+                    + t253 * t463),
+                -(t760 - t236 * t487 + t238 * t486 + t241 * t484 + t246 * t482),
             ],
             [
-                -(t243 * t512 + t245 * t511 + t247 * t508 - t250 * t501 + t255 * t496
-                    + t261 * t385),
-                t762
-                    - (t243 * t532 + t245 * t531 + t247 * t525 - t250 * t436
-                        + t255 * t428),
-                t762
-                    - (t243 * t537 + t245 * t536 + t247 * t533 - t250 * t447
-                        + t255 * t444),
-                t261 * t457
-                    - (t243 * t555 + t245 * t554 + t247 * t551 - t250 * t544
-                        + t255 * t541),
-                t261 * t466
-                    - (t245 * t481 - t243 * t558 + t247 * t477 - t250 * t475
-                        + t255 * t467),
-                -(t243 * t490 + t245 * t489 + t763 - t250 * t487 + t255 * t485),
+                t254 * t382
+                    - (t240 * t508 - t239 * t509 - t241 * t505 - t243 * t498
+                        + t247 * t493),
+                -(t240 * t528 - t239 * t529 - t241 * t522 - t243 * t433 + t247 * t425
+                    + t762),
+                -(t762
+                    + (t240 * t533 - t239 * t534 - t241 * t530 - t243 * t444
+                        + t247 * t441)),
+                -(t240 * t551 - t239 * t552 - t241 * t548 - t243 * t541 + t247 * t538
+                    + t254 * t454),
+                -(t239 * t555 + t240 * t478 - t241 * t474 - t243 * t472 + t247 * t464
+                    + t254 * t463),
+                -(t240 * t486 - t239 * t487 - t241 * t486 - t243 * t484 + t247 * t482),
             ],
             [
-                t263 * t385
-                    - (t247 * t511 - t246 * t512 + t248 * t508 + t251 * t501
-                        + t256 * t496),
-                -(t247 * t531 - t246 * t532 + t248 * t525 + t251 * t436 + t256 * t428
+                t255 * t382
+                    - (t245 * t508 - t244 * t509 + t246 * t505 - t247 * t498
+                        + t248 * t493),
+                -(t245 * t528 - t244 * t529 + t246 * t522 - t247 * t433 + t248 * t425
+                    + t763),
+                -(t763
+                    + (t245 * t533 - t244 * t534 + t246 * t530 - t247 * t444
+                        + t248 * t441)),
+                -(t245 * t551 - t244 * t552 + t246 * t548 - t247 * t541 + t248 * t538
+                    + t255 * t454),
+                -(t244 * t555 + t245 * t478 + t246 * t474 - t247 * t472 + t248 * t464
+                    + t255 * t463),
+                -(t245 * t486 - t244 * t487 + t246 * t486 - t247 * t484 + t248 * t482),
+            ],
+            [
+                t256 * t382
+                    - (t253 * t505 - (t249 * t509 + t251 * t508) - t254 * t498
+                        + t255 * t493),
+                -(t253 * t522 - (t249 * t529 + t251 * t528) - t254 * t433 + t255 * t425
                     + t764),
                 -(t764
-                    + (t247 * t536 - t246 * t537 + t248 * t533 + t251 * t447
-                        + t256 * t444)),
-                -(t247 * t554 - t246 * t555 + t248 * t551 + t251 * t544 + t256 * t541
-                    + t263 * t457),
-                -(t246 * t558 + t247 * t481 + t248 * t477 + t251 * t475 + t256 * t467
-                    + t263 * t466),
-                -(t763 - t246 * t490 + t248 * t489 + t251 * t487 + t256 * t485),
-            ],
-            [
-                t264 * t385
-                    - (t250 * t511 - t249 * t512 - t251 * t508 - t253 * t501
-                        + t257 * t496),
-                -(t250 * t531 - t249 * t532 - t251 * t525 - t253 * t436 + t257 * t428
-                    + t765),
-                -(t765
-                    + (t250 * t536 - t249 * t537 - t251 * t533 - t253 * t447
-                        + t257 * t444)),
-                -(t250 * t554 - t249 * t555 - t251 * t551 - t253 * t544 + t257 * t541
-                    + t264 * t457),
-                -(t249 * t558 + t250 * t481 - t251 * t477 - t253 * t475 + t257 * t467
-                    + t264 * t466),
-                -(t250 * t489 - t249 * t490 - t251 * t489 - t253 * t487 + t257 * t485),
-            ],
-            [
-                t265 * t385
-                    - (t255 * t511 - t254 * t512 + t256 * t508 - t257 * t501
-                        + t258 * t496),
-                -(t255 * t531 - t254 * t532 + t256 * t525 - t257 * t436 + t258 * t428
-                    + t766),
-                -(t766
-                    + (t255 * t536 - t254 * t537 + t256 * t533 - t257 * t447
-                        + t258 * t444)),
-                -(t255 * t554 - t254 * t555 + t256 * t551 - t257 * t544 + t258 * t541
-                    + t265 * t457),
-                -(t254 * t558 + t255 * t481 + t256 * t477 - t257 * t475 + t258 * t467
-                    + t265 * t466),
-                -(t255 * t489 - t254 * t490 + t256 * t489 - t257 * t487 + t258 * t485),
-            ],
-            [
-                t266 * t385
-                    - (t263 * t508 - (t259 * t512 + t261 * t511) - t264 * t501
-                        + t265 * t496),
-                -(t263 * t525 - (t259 * t532 + t261 * t531) - t264 * t436 + t265 * t428
-                    + t767),
-                -(t767
-                    + (t263 * t533 - (t259 * t537 + t261 * t536) - t264 * t447
-                        + t265 * t444)),
-                -(t263 * t551 - (t259 * t555 + t261 * t554) - t264 * t544 + t265 * t541
-                    + t266 * t457),
-                -(t259 * t558 - t261 * t481 + t263 * t477 - t264 * t475 + t265 * t467
-                    + t266 * t466),
-                -(t263 * t489 - (t259 * t490 + t261 * t489) - t264 * t487 + t265 * t485),
+                    + (t253 * t530 - (t249 * t534 + t251 * t533) - t254 * t444
+                        + t255 * t441)),
+                -(t253 * t548 - (t249 * t552 + t251 * t551) - t254 * t541 + t255 * t538
+                    + t256 * t454),
+                -(t249 * t555 - t251 * t478 + t253 * t474 - t254 * t472 + t255 * t464
+                    + t256 * t463),
+                -(t253 * t486 - (t249 * t487 + t251 * t486) - t254 * t484 + t255 * t482),
             ],
         ],
         dqdd_dtau: [
-            [t234, t244, t246, t249, t254, t259],
-            [t244, t245, t247, t250, t255, t262],
-            [t246, t247, t248, t252, t256, t263],
-            [t249, t250, t252, t253, t257, t264],
-            [t254, t255, t256, t257, t258, t265],
-            [t259, t262, t263, t264, t265, t266],
+            [t231, t234, t236, t239, t244, t249],
+            [t234, t235, t237, t240, t245, t252],
+            [t236, t237, t238, t242, t246, t253],
+            [t239, t240, t242, t243, t247, t254],
+            [t244, t245, t246, t247, t248, t255],
+            [t249, t252, t253, t254, t255, t256],
         ],
     }
 }
@@ -4305,22 +4305,22 @@ pub fn regressor(
     let t58 = c6 * t54 + c4 * s6;
     let t59 = s5 * c6;
     let t60 = t49 - t50;
-    let t61 = s2 * -9.81;
-    let t62 = 0.2435 * qdd[0];
-    let t63 = t3 + s2 * qdd[0];
-    let t64 = t4 - c2 * qdd[0];
-    let t65 = c2 * t62;
-    let t66 = c2 * -9.81 + s2 * t62;
-    let t67 = t64 - t4;
+    let t61 = 0.2435 * qdd[0];
+    let t62 = t3 + s2 * qdd[0];
+    let t63 = t4 - c2 * qdd[0];
+    let t64 = c2 * t61;
+    let t65 = s2 * -9.81;
+    let t66 = s2 * t61 + c2 * -9.81;
+    let t67 = t63 - t4;
     let t68 = t8 + qdd[1];
-    let t69 = t63 - t3;
-    let t70 = t4 + t64;
+    let t69 = t62 - t3;
+    let t70 = t4 + t63;
     let t71 = 0.4318 * t68;
-    let t72 = t61 - t65 + (-0.0934 * t67 - 0.4318 * t9);
+    let t72 = t65 - t64 + (-0.0934 * t67 - 0.4318 * t9);
     let t73 = t66 + (t71 + -0.0934 * t69);
     let t74 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t70);
-    let t75 = qd[2] * t13 + (s3 * t64 - c3 * t63);
-    let t76 = qd[2] * t12 + (s3 * t63 + c3 * t64);
+    let t75 = qd[2] * t13 + (s3 * t63 - c3 * t62);
+    let t76 = qd[2] * t12 + (s3 * t62 + c3 * t63);
     let t77 = qdd[1] + qdd[2];
     let t78 = c3 * t72 + s3 * t73;
     let t79 = c3 * t73 - s3 * t72;
@@ -4363,7 +4363,7 @@ pub fn regressor(
     let t116 = t44 * t75;
     let t117 = s2 * t68 + c2 * (t7 - t5);
     let t118 = c2 * t4;
-    let t119 = s2 * t63 + t118;
+    let t119 = s2 * t62 + t118;
     let t120 = s2 * t3 - t118;
     let t121 = t68 * t100 - c2 * t0 - t9 * t101;
     let t122 = t19 * t46;
@@ -4398,7 +4398,7 @@ pub fn regressor(
             qdd[0],
             t120,
             t119,
-            c2 * (t3 + t63) - s2 * t70,
+            c2 * (t3 + t62) - s2 * t70,
             -t117,
             -(c2 * (qdd[1] - t8) + s2 * (t6 - t7)),
             t121,
@@ -4412,7 +4412,7 @@ pub fn regressor(
             t26 * t45 - t47 * t89 + t126,
             -(t131 + t132),
             0.0,
-            0.2435 * t62 + -0.0934 * (t62 + t62 + 0.4318 * t117 + -0.0934 * t130)
+            0.2435 * t61 + -0.0934 * (t61 + t61 + 0.4318 * t117 + -0.0934 * t130)
                 + 0.4318 * (t121 + 0.4318 * (t120 + t129)) + -0.4331 * t132
                 + -0.0203
                     * (t45 * t74 - t83 * t102 + t82 * t105 - t21 * t106
@@ -4443,10 +4443,10 @@ pub fn regressor(
             qdd[1],
             -t8,
             t5 - t6,
-            t3 - t63,
+            t3 - t62,
             t67,
             t66,
-            t65 - t61,
+            t64 - t65,
             t77,
             t18,
             t81,

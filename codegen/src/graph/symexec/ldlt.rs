@@ -6,7 +6,6 @@
 //! only divisions are the reciprocals `1/D_i`, each computed once and then multiplied. Which end
 //! of the chain pivots first changes how many structural zeros survive, so both are tried.
 
-use super::Dynamics;
 use crate::graph::{Graph, Id, Input};
 
 /// `A = L D L^T` as graph nodes.
@@ -88,26 +87,26 @@ fn minus_dot(g: &mut Graph, start: Id, a: &[Id], b: &[Id]) -> Id {
     acc
 }
 
-/// Forward dynamics on the graph: `qdd = A^-1 (tau - b - g)` with `tau` as `Input::Tau` nodes,
-/// and `A^-1` (n x n), each from a factorization of `dynamics.mass_matrix`.
+/// Forward dynamics on the graph: `qdd = A^-1 (tau - h)` with `tau` as `Input::Tau` nodes and
+/// `h = b + g` the nonlinear effects, and `A^-1` (n x n), each from a factorization of
+/// `mass_matrix`.
 ///
 /// The pivots run in both orders, base to tip and tip to base (`A = L^T D L`, Featherstone's
 /// order for kinematic trees), and each output takes the one with fewer run-time operations:
 /// tip first is as short or shorter on every table of the repository (the PUMA 560's qdd: 718
 /// against 739), but nothing guarantees that for every robot.
-pub fn forward_dynamics(g: &mut Graph, dynamics: &Dynamics) -> (Vec<Id>, Vec<Vec<Id>>) {
-    let n = dynamics.bias.len();
+pub fn forward_dynamics(g: &mut Graph, mass_matrix: &[Vec<Id>], nonlinear_effects: &[Id]) -> (Vec<Id>, Vec<Vec<Id>>) {
+    let n = nonlinear_effects.len();
     let rhs: Vec<Id> = (0..n)
         .map(|i| {
             let tau = g.input(Input::Tau(i));
-            let t = g.sub(tau, dynamics.bias[i]);
-            g.sub(t, dynamics.gravity[i])
+            g.sub(tau, nonlinear_effects[i])
         })
         .collect();
     let base_first: Vec<usize> = (0..n).collect();
     let tip_first: Vec<usize> = (0..n).rev().collect();
-    let (qdd_a, inverse_a) = in_order(g, &dynamics.mass_matrix, &rhs, &base_first);
-    let (qdd_b, inverse_b) = in_order(g, &dynamics.mass_matrix, &rhs, &tip_first);
+    let (qdd_a, inverse_a) = in_order(g, mass_matrix, &rhs, &base_first);
+    let (qdd_b, inverse_b) = in_order(g, mass_matrix, &rhs, &tip_first);
     let cost = |g: &Graph, outputs: &[Id]| super::count_split(g, outputs).0.arithmetic();
     let flat = |m: &[Vec<Id>]| m.iter().flatten().copied().collect::<Vec<Id>>();
     let qdd = if cost(g, &qdd_b) <= cost(g, &qdd_a) { qdd_b } else { qdd_a };

@@ -268,7 +268,8 @@ mod tests {
             let mut g = Graph::new();
             let mut param = table_parameters(&robot, &mut g, true);
             let d = dynamics(&robot, &mut g, &mut param);
-            let (factored, _) = forward_dynamics(&mut g, &d);
+            let h: Vec<Id> = d.bias.iter().zip(&d.gravity).map(|(&b, &gr)| g.add(b, gr)).collect();
+            let (factored, _) = forward_dynamics(&mut g, &d.mass_matrix, &h);
             let articulated = forward_dynamics_articulated(&robot, &mut g, &mut param);
             for k in 0..5 {
                 let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * i as f64 - 0.7 * k as f64).collect();
