@@ -99,13 +99,18 @@ fn dynamics_without_zero_propagation_match() {
     on_every_table!(matches_numeric_all_inputs);
 }
 
-/// Forward dynamics and A^-1 by LDL^T on the graph against the numeric articulated-body
-/// algorithm (a different method) and the Cholesky inverse: qdd within `max(TOL, cond(A) eps)`,
-/// as a solve loses up to cond(A) times the rounding of its inputs (A^-1 likewise); one
-/// division per pivot at most.
+/// Forward dynamics and A^-1 by LDL^T on the graph, and qdd by the articulated-body algorithm on
+/// the graph, against the numeric articulated-body algorithm and the Cholesky inverse: within
+/// `max(TOL, cond(A) eps)`, as a solve loses up to cond(A) times the rounding of its inputs (A^-1
+/// likewise); one division per pivot at most.
 fn forward_dynamics_match<const N: usize>(name: &str, robot: &Robot) {
-    let (mut g, dy, _) = build(robot, true);
-    let (qdd, inverse) = symexec::forward_dynamics(&mut g, &dy);
+    let mut g = Graph::new();
+    let mut param = symexec::table_parameters(robot, &mut g, true);
+    let dy = symexec::dynamics(robot, &mut g, &mut param);
+    let h: Vec<Id> = dy.bias.iter().zip(&dy.gravity).map(|(&b, &gr)| g.add(b, gr)).collect();
+    let (qdd, inverse) = symexec::forward_dynamics(&mut g, &dy.mass_matrix, &h);
+    let articulated = symexec::forward_dynamics_articulated(robot, &mut g, &mut param);
+    assert!(g.count(&articulated).divisions <= N, "{name}: ABA {:?}", g.count(&articulated));
     let inverse: Vec<Id> = inverse.into_iter().flatten().collect();
     assert!(g.count(&qdd).divisions <= N && g.count(&inverse).divisions <= N, "{name}: {:?}", g.count(&qdd));
     let model = Model::<N>::new(robot).unwrap();
@@ -120,13 +125,14 @@ fn forward_dynamics_match<const N: usize>(name: &str, robot: &Robot) {
         let tol = TOL.max(a.norm() * inv.norm() * f64::EPSILON);
         let expected = model.aba(&q, &qd, &tau).unwrap();
         common::assert_relative(&format!("{name}: qdd at q = {q:?}"), &g.eval(&qdd, &input), expected.as_slice(), tol);
+        common::assert_relative(&format!("{name}: ABA qdd at q = {q:?}"), &g.eval(&articulated, &input), expected.as_slice(), tol);
         // Row-major graph outputs, column-major nalgebra storage: A^-1 is symmetric.
         common::assert_relative(&format!("{name}: A^-1 at q = {q:?}"), &g.eval(&inverse, &input), inv.as_slice(), tol);
     }
 }
 
 #[test]
-fn forward_dynamics_by_ldlt_match_the_articulated_body_algorithm() {
+fn forward_dynamics_on_the_graph_match_the_articulated_body_algorithm() {
     on_every_table!(forward_dynamics_match);
 }
 

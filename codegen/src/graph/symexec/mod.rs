@@ -259,31 +259,4 @@ mod tests {
         assert_eq!(run.trig, all.trig);
         assert_eq!(par.trig, 0);
     }
-
-    /// The articulated-body algorithm and the factorization of A give the same accelerations.
-    #[test]
-    fn articulated_body_matches_the_factorization() {
-        for (name, robot) in tables() {
-            let n = robot.dof();
-            let mut g = Graph::new();
-            let mut param = table_parameters(&robot, &mut g, true);
-            let d = dynamics(&robot, &mut g, &mut param);
-            let h: Vec<Id> = d.bias.iter().zip(&d.gravity).map(|(&b, &gr)| g.add(b, gr)).collect();
-            let (factored, _) = forward_dynamics(&mut g, &d.mass_matrix, &h);
-            let articulated = forward_dynamics_articulated(&robot, &mut g, &mut param);
-            for k in 0..5 {
-                let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.4 * i as f64 - 0.7 * k as f64).collect();
-                let qd: Vec<f64> = (0..n).map(|i| 1.1 - 0.35 * i as f64 + 0.2 * k as f64).collect();
-                let tau: Vec<f64> = (0..n).map(|i| 2.0 - 1.5 * i as f64 + k as f64).collect();
-                let input = input_values_with_torques(&robot, &q, &qd, &tau);
-                let (x, y) = (g.eval(&articulated, &input), g.eval(&factored, &input));
-                let scale = y.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-                for (a, b) in x.iter().zip(&y) {
-                    assert!((a - b).abs() <= 1e-10 * scale, "{name}: ABA {x:?} vs LDL^T {y:?}");
-                }
-            }
-            let cost = |o: &[Id]| count_split(&g, o).0.arithmetic();
-            eprintln!("{name}: qdd by LDL^T {} operations, by ABA {}", cost(&factored), cost(&articulated));
-        }
-    }
 }
