@@ -9,7 +9,7 @@ use std::process::{Command, Output};
 const Q: &str = "0.1,-0.4,0.7,0.2,-0.5,0.3";
 const QD: &str = "0.3,-0.2,0.5,-0.1,0.4,-0.6";
 const TAU: &str = "20,-35,12,1.5,-0.8,0.4";
-const KEYS: [&str; 11] = ["A", "B", "C", "g", "b", "J", "position", "rotation", "jdot_qdot", "Ainv", "friction"];
+const KEYS: [&str; 12] = ["A", "B", "C", "g", "b", "nonlinear_effects", "J", "position", "rotation", "jdot_qdot", "Ainv", "friction"];
 
 fn json(o: &Output) -> Value {
     assert!(o.status.success(), "{}", stderr(o));
