@@ -32,6 +32,10 @@
 //!   origin shifts and the link forces. The base is at rest, so the first link starts from zero.
 //! - Kinematics: the same forward recursion gives `Jdot qd` (shared with `b` in one graph); the
 //!   Jacobian uses the joint axes and origins of the forward kinematics in base axes.
+//! - Forward dynamics: an LDL^T of A on the graph (`ldlt`), or Featherstone's articulated-body
+//!   algorithm with spatial quantities as pairs of 3-vectors in the joint frames (`aba`); the
+//!   generator keeps the shorter (the LDL^T, for every table of the repository: A's structural
+//!   zeros make its factor sparse, while the articulated inertias fill in).
 
 mod aba;
 mod chain;
