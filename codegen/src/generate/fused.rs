@@ -54,9 +54,9 @@ impl Fused {
         let runtime = |g: &Graph, o: &[Id]| symexec::count_split(g, o).0.arithmetic();
         let nonlinear_effects = candidates.iter().min_by_key(|h| runtime(&graph, h)).cloned().unwrap_or_default();
         let factorizations = candidates.map(|h| symexec::forward_dynamics(&mut graph, &dynamics.mass_matrix, &h));
-        let [(by_sum, inverse), (by_pass, _)] = factorizations;
-        let (factored, mass_matrix_inverse) =
-            (if runtime(&graph, &by_pass) < runtime(&graph, &by_sum) { by_pass } else { by_sum }, inverse);
+        // A^-1 does not depend on the right-hand side: both factorizations give the same nodes.
+        let [(by_sum, mass_matrix_inverse), (by_pass, _)] = factorizations;
+        let factored = if runtime(&graph, &by_pass) < runtime(&graph, &by_sum) { by_pass } else { by_sum };
         let articulated = symexec::forward_dynamics_articulated(robot, &mut graph, &mut param);
         let forward_dynamics_methods =
             ForwardDynamicsMethods { factorization: runtime(&graph, &factored), articulated_body: runtime(&graph, &articulated) };
