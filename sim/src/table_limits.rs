@@ -15,15 +15,7 @@ use controller::unified::ConfigError;
 /// assert_eq!(Some(config.torque_limits[0]), table.joints[0].limits.torque);
 /// ```
 pub fn torque_limits<const N: usize>(robot: &Robot) -> Result<[f64; N], ConfigError> {
-    if robot.joints.len() != N {
-        return Err(ConfigError {
-            field: "torque_limits".into(),
-            problem: format!(
-                "come from a table with {} joints, but the controller has {N}; use the table of the robot it controls",
-                robot.joints.len()
-            ),
-        });
-    }
+    same_joint_count::<N>(robot, "torque_limits", "come")?;
     Ok(std::array::from_fn(|i| robot.joints[i].limits.torque.unwrap_or(f64::INFINITY)))
 }
 
@@ -39,16 +31,23 @@ pub fn torque_limits<const N: usize>(robot: &Robot) -> Result<[f64; N], ConfigEr
 /// assert_eq!((config.friction.viscous[1], config.friction.coulomb[1]), (0.8, 1.5));
 /// ```
 pub fn table_friction<const N: usize>(robot: &Robot) -> Result<([f64; N], [f64; N]), ConfigError> {
-    if robot.joints.len() != N {
-        return Err(ConfigError {
-            field: "friction".into(),
-            problem: format!(
-                "comes from a table with {} joints, but the controller has {N}; use the table of the robot it controls",
-                robot.joints.len()
-            ),
-        });
-    }
+    same_joint_count::<N>(robot, "friction", "comes")?;
     Ok((std::array::from_fn(|i| robot.joints[i].friction.viscous), std::array::from_fn(|i| robot.joints[i].friction.coulomb)))
+}
+
+/// An error on `field` unless the table has the controller's `N` joints (`verb` agrees with the
+/// field's name: the limits "come", the friction "comes").
+fn same_joint_count<const N: usize>(robot: &Robot, field: &str, verb: &str) -> Result<(), ConfigError> {
+    if robot.joints.len() == N {
+        return Ok(());
+    }
+    Err(ConfigError {
+        field: field.into(),
+        problem: format!(
+            "{verb} from a table with {} joints, but the controller has {N}; use the table of the robot it controls",
+            robot.joints.len()
+        ),
+    })
 }
 
 #[cfg(test)]
@@ -71,6 +70,9 @@ mod tests {
     fn a_table_of_another_robot_is_an_error() {
         let e = torque_limits::<7>(&js10_table().unwrap()).unwrap_err();
         assert_eq!(e.field, "torque_limits");
-        assert!(e.to_string().contains("6 joints, but the controller has 7"), "{e}");
+        assert!(e.to_string().contains("come from a table with 6 joints, but the controller has 7"), "{e}");
+        let e = table_friction::<5>(&js10_table().unwrap()).unwrap_err();
+        assert_eq!(e.field, "friction");
+        assert!(e.to_string().contains("comes from a table with 6 joints, but the controller has 5"), "{e}");
     }
 }
