@@ -56,9 +56,10 @@ pub(super) fn articulated_body(g: &mut Graph, chain: &Chain, links: &[Inertia], 
         let v = motion_to_child(g, jt, parent);
         let v = add_motion(g, v, joint_velocity);
         bias_acceleration.push(cross_motion(g, v, joint_velocity));
-        let momentum = apply_rigid(g, link, v);
+        let rigid = from_rigid(g, link);
+        let momentum = apply(g, &rigid, v);
         bias_force.push(cross_force(g, v, momentum));
-        inertia.push(from_rigid(g, link));
+        inertia.push(rigid);
         parent = v;
     }
     // Pass 2, tip to base: articulated inertias and bias forces, projected joint by joint.
@@ -188,9 +189,7 @@ fn rotate(g: &mut Graph, r: &M3, i: &Articulated) -> Articulated {
 /// The inertia about a new origin, the old one at `p` from it (same axes): with `P = [p]x`,
 /// `a' = a - b P - (b P)^T - P c P`, `b' = b + P c`, `c' = c`.
 fn shift(g: &mut Graph, p: V3, i: &Articulated) -> Articulated {
-    let z = g.zero();
-    let np: V3 = p.map(|x| g.neg(x));
-    let cross: M3 = [[z, np[2], p[1]], [p[2], z, np[0]], [np[1], p[0], z]];
+    let cross = cross_matrix(g, p);
     let bp = g.mat_mul(&i.b, &cross);
     let pc = g.mat_mul(&cross, &i.c);
     let pcp = g.mat_mul(&pc, &cross);
@@ -225,20 +224,18 @@ fn minus_outer(g: &mut Graph, i: &Articulated, u: SpatialForce, d_inv: Id) -> Ar
     Articulated { a: upper(a), b, c: upper(c) }
 }
 
-fn from_rigid(g: &mut Graph, l: &Inertia) -> Articulated {
+/// `[p]x`, the matrix of `x -> p x x`.
+fn cross_matrix(g: &mut Graph, p: V3) -> M3 {
     let z = g.zero();
-    let nh = l.h.map(|x| g.neg(x));
-    let b = [[z, nh[2], l.h[1]], [l.h[2], z, nh[0]], [nh[1], l.h[0], z]];
-    Articulated { a: l.j, b, c: symmetric([l.m; 3], z, z, z) }
+    let np: V3 = p.map(|x| g.neg(x));
+    [[z, np[2], p[1]], [p[2], z, np[0]], [np[1], p[0], z]]
 }
 
-/// `I m` of a rigid body: `n = j w + h x v`, `f = m v - h x w`.
-fn apply_rigid(g: &mut Graph, l: &Inertia, m: SpatialMotion) -> SpatialForce {
-    let jw = g.mat_vec(&l.j, m.w);
-    let hv = g.cross(l.h, m.v);
-    let mv = g.scale3(l.m, m.v);
-    let hw = g.cross(l.h, m.w);
-    SpatialForce { n: g.add3(jw, hv), f: g.sub3(mv, hw) }
+/// A rigid body's inertia as an articulated one: `a = j`, `b = [h]x`, `c = m 1` (the graph's
+/// folding makes `apply` on it the rigid-body product `n = j w + h x v`, `f = m v - h x w`).
+fn from_rigid(g: &mut Graph, l: &Inertia) -> Articulated {
+    let z = g.zero();
+    Articulated { a: l.j, b: cross_matrix(g, l.h), c: symmetric([l.m; 3], z, z, z) }
 }
 
 /// `I m` of an articulated inertia.
