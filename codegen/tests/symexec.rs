@@ -107,7 +107,7 @@ fn forward_dynamics_match<const N: usize>(name: &str, robot: &Robot) {
     let mut g = Graph::new();
     let mut param = symexec::table_parameters(robot, &mut g, true);
     let dy = symexec::dynamics(robot, &mut g, &mut param);
-    let h: Vec<Id> = dy.bias.iter().zip(&dy.gravity).map(|(&b, &gr)| g.add(b, gr)).collect();
+    let h = dy.nonlinear_effects(&mut g);
     let (qdd, inverse) = symexec::forward_dynamics(&mut g, &dy.mass_matrix, &h);
     let articulated = symexec::forward_dynamics_articulated(robot, &mut g, &mut param);
     assert!(g.count(&articulated).divisions <= N, "{name}: ABA {:?}", g.count(&articulated));

@@ -144,7 +144,7 @@ pub struct ForwardDynamicsMethods {
 /// A), and the inverse dynamics `tau` with `qdd = 0` (one Newton-Euler pass with gravity as the
 /// base's acceleration).
 fn nonlinear_effects_candidates(g: &mut Graph, dynamics: &Dynamics, tau: &[Id]) -> [Vec<Id>; 2] {
-    let summed: Vec<Id> = dynamics.bias.iter().zip(&dynamics.gravity).map(|(&b, &gr)| g.add(b, gr)).collect();
+    let summed = dynamics.nonlinear_effects(g);
     let zero = g.zero();
     let at_rest = g.substitute(tau, &|i| matches!(i, crate::graph::Input::Qdd(_)).then_some(zero));
     [summed, at_rest]

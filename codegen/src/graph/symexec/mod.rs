@@ -131,6 +131,12 @@ impl Dynamics {
         (0..n).flat_map(|i| (i..n).map(move |j| (i, j))).map(|(i, j)| self.mass_matrix[i][j]).collect()
     }
 
+    /// `b + g`, entry by entry: the right-hand side's nonlinear effects for
+    /// [`forward_dynamics`].
+    pub fn nonlinear_effects(&self, g: &mut Graph) -> Vec<Id> {
+        self.bias.iter().zip(&self.gravity).map(|(&b, &gr)| g.add(b, gr)).collect()
+    }
+
     /// Every output: A's upper triangle, then b, then g.
     pub fn outputs(&self) -> Vec<Id> {
         let mut v = self.mass_matrix_outputs();
