@@ -51,7 +51,7 @@ impl Fused {
         // b + g: the two recursions summed or one Newton-Euler pass at rest, whichever is
         // shortest on its own and, separately, beside A in the forward dynamics.
         let candidates = nonlinear_effects_candidates(&mut graph, &dynamics, &recursive_tau);
-        let runtime = |g: &Graph, o: &[Id]| symexec::count_split(g, o).0.arithmetic();
+        let runtime = symexec::runtime_operations;
         let nonlinear_effects = candidates.iter().min_by_key(|h| runtime(&graph, h)).cloned().unwrap_or_default();
         let factorizations = candidates.map(|h| symexec::forward_dynamics(&mut graph, &dynamics.mass_matrix, &h));
         // A^-1 does not depend on the right-hand side: both factorizations give the same nodes.
@@ -156,7 +156,7 @@ type Jacobians = (Vec<Vec<Id>>, Vec<Vec<Id>>);
 fn shortest<const K: usize>(g: &Graph, candidates: [Jacobians; K]) -> Jacobians {
     let cost = |(a, b): &Jacobians| {
         let outputs: Vec<Id> = a.iter().chain(b).flatten().copied().collect();
-        symexec::count_split(g, &outputs).0.arithmetic()
+        symexec::runtime_operations(g, &outputs)
     };
     candidates.into_iter().min_by_key(cost).unwrap_or_default()
 }

@@ -107,7 +107,7 @@ pub fn forward_dynamics(g: &mut Graph, mass_matrix: &[Vec<Id>], nonlinear_effect
     let tip_first: Vec<usize> = (0..n).rev().collect();
     let (qdd_a, inverse_a) = in_order(g, mass_matrix, &rhs, &base_first);
     let (qdd_b, inverse_b) = in_order(g, mass_matrix, &rhs, &tip_first);
-    let cost = |g: &Graph, outputs: &[Id]| super::count_split(g, outputs).0.arithmetic();
+    let cost = super::runtime_operations;
     let flat = |m: &[Vec<Id>]| m.iter().flatten().copied().collect::<Vec<Id>>();
     let qdd = if cost(g, &qdd_b) <= cost(g, &qdd_a) { qdd_b } else { qdd_a };
     let inverse = if cost(g, &flat(&inverse_b)) <= cost(g, &flat(&inverse_a)) { inverse_b } else { inverse_a };

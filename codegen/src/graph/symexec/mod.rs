@@ -170,6 +170,12 @@ impl Kinematics {
     }
 }
 
+/// The run-time operations of `outputs` (the first part of [`count_split`]): what the generator
+/// compares when it chooses between ways to compute the same quantity.
+pub fn runtime_operations(g: &Graph, outputs: &[Id]) -> usize {
+    count_split(g, outputs).0.arithmetic()
+}
+
 /// Operation counts of `outputs` split into the run-time part (nodes that depend on q or qd) and
 /// the parameter-only part (nodes built from constants alone, which generated code can evaluate
 /// once per parameter set instead of once per call). The two add up to [`Graph::count`].
