@@ -149,10 +149,21 @@ macro_rules! numeric_benches {
 }
 
 /// What the generated functions' trigonometric preamble costs: the JS-10's A, g and b take the
-/// sine and cosine of q2 to q6 (five `libm::sincos`; `f64::sin_cos`, std's, for comparison).
+/// sine and cosine of q2 to q6, in one call of the module's own `sincos` (five `libm::sincos` and
+/// five of std's `f64::sin_cos` for comparison).
 #[divan::bench_group]
 mod trigonometry {
     use super::*;
+    mod module {
+        include!("../codegen/src/emit/sincos.rs");
+        pub fn five(x: [f64; 5]) -> ([f64; 5], [f64; 5]) {
+            sincos(x)
+        }
+    }
+    #[divan::bench]
+    fn module_sincos_of_five(b: Bencher) {
+        rotating(b, &states(), |s| module::five(std::array::from_fn(|i| s.q[i + 1])));
+    }
     #[divan::bench]
     fn five_libm_sincos(b: Bencher) {
         rotating(b, &states(), |s| std::array::from_fn::<_, 5, _>(|i| libm::sincos(s.q[i + 1])));

@@ -57,7 +57,8 @@ fn scara_with_a_prismatic_joint() {
 fn puma560_with_angle_sums() {
     let g = generated("robots/puma560-akb.toml");
     assert_eq!(g.report.basis, "angle sums");
-    assert!(g.code.contains("libm::sincos(q[1] + q[2])"), "s23 and c23 from one sincos");
+    // s23 and c23 are one angle of the module's sincos, not products of s2, c2, s3, c3.
+    assert!(g.code.contains("[s2, s23, s4, s5], [c2, c23, c4, c5]") && g.code.contains("q[1] + q[2]"), "s23 and c23 from one sincos");
     assert_golden("puma560_akb_expected.rs", &g.code);
     let report = serde_json::to_string_pretty(&g.report.to_json_without_timings()).unwrap() + "\n";
     assert_golden("puma560_akb_report_expected.json", &report);

@@ -134,7 +134,7 @@ fn use_counts(g: &Graph, order: &[Id], outputs: &[Id], given: &HashSet<Id>) -> V
     uses
 }
 
-/// One `sincos` per angle that needs its sine, its cosine or both.
+/// One call of the module's `sincos` for every angle that needs its sine, its cosine or both.
 fn trig_preamble(g: &Graph, order: &[Id], naming: &Naming<'_>) -> TokenStream {
     let mut trig = std::collections::BTreeMap::<usize, (bool, bool)>::new();
     for &id in order {
@@ -144,15 +144,27 @@ fn trig_preamble(g: &Graph, order: &[Id], naming: &Naming<'_>) -> TokenStream {
             _ => {}
         }
     }
-    let mut stmts = TokenStream::new();
-    for (&i, &(s, c)) in &trig {
-        let sn = if s { ident::trig("s", &naming.angles[i]) } else { format_ident!("_") };
-        let cn = if c { ident::trig("c", &naming.angles[i]) } else { format_ident!("_") };
-        let joints = naming.angles[i].iter().map(|&j| index(j));
-        stmts.extend(quote!(let (#sn, #cn) = libm::sincos(#(q[#joints])+*);));
+    if trig.is_empty() {
+        return TokenStream::new();
     }
-    stmts
+    let name = |i: usize, used: bool, prefix: &str| if used { ident::trig(prefix, &naming.angles[i]) } else { format_ident!("_") };
+    let sines = trig.iter().map(|(&i, &(s, _))| name(i, s, "s"));
+    let cosines = trig.iter().map(|(&i, &(_, c))| name(i, c, "c"));
+    let angles = trig.keys().map(|&i| {
+        let joints = naming.angles[i].iter().map(|&j| index(j));
+        quote!(#(q[#joints])+*)
+    });
+    let operations = order.iter().filter(|&&id| g.node(id).is_operation()).count();
+    let call = if operations > INLINE_TRIG_UP_TO { format_ident!("sincos_call") } else { format_ident!("sincos") };
+    quote!(let ([#(#sines),*], [#(#cosines),*]) = #call([#(#angles),*]);)
 }
+
+/// Functions of up to this many operations inline the module's `sincos` (see `sincos.rs`);
+/// longer ones call it. Measured on the JS-10 against five `libm::sincos`: inlined, `mass_matrix`
+/// takes 20 % less time (30 % with `-C target-cpu=native`) but `rnea_derivatives` (2933
+/// operations) 25 % more, the vector code's registers taken from the function's own values;
+/// called, the derivatives take what they took with `libm`.
+const INLINE_TRIG_UP_TO: usize = 2000;
 
 /// The expression of one node from its operands' (float arithmetic is not associative: the
 /// right operand of a sum or product keeps its parentheses).

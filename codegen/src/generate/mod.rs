@@ -220,7 +220,8 @@ fn module_code(
     let structs = STRUCTS.iter().map(|s| emit::struct_item(s));
     let constants = emit::constants_items(robot, table, derived, base);
     let items = functions.iter().map(emit::function_item);
-    Ok(emit::format(quote!(#header #(#structs)* #constants #(#items)*))?)
+    let trig = emit::trig_items();
+    Ok(emit::format(quote!(#header #(#structs)* #constants #(#items)* #trig))?)
 }
 
 #[cfg(test)]

@@ -469,7 +469,7 @@ pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-    let (_, c2) = libm::sincos(q[1]);
+    let ([_], [c2]) = sincos([q[1]]);
     let t0 = k.k2_1 + c2 * k.k1_2;
     [[k.k0 + k.k1_1 * c2, t0], [t0, k.k3_1]]
 }
@@ -479,7 +479,7 @@ pub fn mass_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn coriolis_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; PAIRS]; DOF] {
-    let (s2, _) = libm::sincos(q[1]);
+    let ([s2], [_]) = sincos([q[1]]);
     [[-(k.k1_1 * s2)], [0.0]]
 }
 /// The centrifugal matrix C(q), DOF x DOF (eq. 17).
@@ -488,7 +488,7 @@ pub fn coriolis_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; PAIRS]; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-    let (s2, _) = libm::sincos(q[1]);
+    let ([s2], [_]) = sincos([q[1]]);
     let t0 = k.k1_2 * s2;
     [[0.0, -t0], [t0, 0.0]]
 }
@@ -498,8 +498,7 @@ pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c2 * k.k1_3;
     let t1 = s2 * k.k1_3 * s1;
     [(k.k4_1 + t0) * c1 - t1, t0 * c1 - t1]
@@ -510,7 +509,7 @@ pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-    let (s2, _) = libm::sincos(q[1]);
+    let ([s2], [_]) = sincos([q[1]]);
     let t0 = qd[0] + qd[1];
     let t1 = k.d0 * (s2 * (qd[0] * qd[0]));
     [t1 - s2 * (k.d0 * (t0 * t0)), t1]
@@ -521,8 +520,7 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = qd[0] + qd[1];
     let t1 = c1 * 9.81;
     let t2 = k.d0 * (c2 * t1 - s2 * (s1 * 9.81 - qd[0] * qd[0]));
@@ -534,8 +532,7 @@ pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c1 * -9.81;
     let t1 = c2 * k.d0;
     let t2 = s1 * -9.81 * (s2 * k.d0);
@@ -559,8 +556,7 @@ pub fn forward_dynamics(
     qd: &[f64; DOF],
     tau: &[f64; DOF],
 ) -> [f64; DOF] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c2 * k.d0;
     let t1 = k.d1 + t0;
     let t2 = qd[0] + qd[1];
@@ -578,7 +574,7 @@ pub fn forward_dynamics(
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-    let (_, c2) = libm::sincos(q[1]);
+    let ([_], [c2]) = sincos([q[1]]);
     let t0 = c2 * k.d0;
     let t1 = k.d1 + t0;
     let t2 = t1 * k.d5;
@@ -598,8 +594,7 @@ pub fn rnea_derivatives(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
 ) -> RneaDerivatives {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = s1 * -9.81;
     let t1 = c2 * k.d0;
     let t2 = s2 * k.d0;
@@ -631,8 +626,7 @@ pub fn forward_dynamics_derivatives(
     qd: &[f64; DOF],
     tau: &[f64; DOF],
 ) -> ForwardDynamicsDerivatives {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c2 * k.d0;
     let t1 = s2 * k.d0;
     let t2 = k.d1 + t0;
@@ -678,8 +672,7 @@ pub fn regressor(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
 ) -> [[f64; BASE]; DOF] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = qd[0] + qd[1];
     let t1 = qdd[0] + c1 * 9.81;
     let t2 = qdd[0] + qdd[1];
@@ -716,8 +709,7 @@ pub fn regressor(
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn pose(q: &[f64; DOF]) -> Pose {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c1 * c2 - s1 * s2;
     let t1 = c1 * s2 + s1 * c2;
     Pose {
@@ -731,8 +723,7 @@ pub fn pose(q: &[f64; DOF]) -> Pose {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c1 + 0.8 * (c1 * c2 - s1 * s2);
     let t1 = s1 + 0.8 * (c1 * s2 + s1 * c2);
     [[-t1, s1 - t1], [t0, t0 - c1], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [1.0, 1.0]]
@@ -743,8 +734,7 @@ pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = qd[0] * qd[0];
     let t1 = qd[0] + qd[1];
     let t2 = s2 * t0;
@@ -759,8 +749,7 @@ pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = qd[0] * qd[0];
     let t1 = qd[0] + qd[1];
     let t2 = s2 * t0;
@@ -789,8 +778,7 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
+    let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c1 * -9.81;
     let t1 = c2 * k.d0;
     let t2 = s1 * -9.81 * (s2 * k.d0);
@@ -825,4 +813,98 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
             jdot_qdot: [-(t9 * t13 + t6 * t10), t6 * t9 - t10 * t13, 0.0, 0.0, 0.0, 0.0],
         },
     }
+}
+/// `(sin x, cos x)` of every angle, each within an ulp or two of the correctly rounded value:
+/// `x = k pi/2 + r` by a three-part Cody-Waite reduction (exact for `|x| < SINCOS_LIMIT`), the
+/// fdlibm polynomials for `sin r` and `cos r` on `[-pi/4, pi/4]`, and the quadrant `k mod 4`
+/// applied by swapping and sign bits instead of branches: random joint angles would mispredict
+/// a quadrant branch half the time, which costs more than the polynomials. Angles outside the
+/// limit, infinities and NaN go to `libm::sincos`.
+#[allow(dead_code, clippy::excessive_precision, clippy::needless_range_loop)]
+#[inline(always)]
+fn sincos<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
+    if !x.iter().fold(true, |ok, v| ok & (v.abs() < SINCOS_LIMIT)) {
+        return sincos_libm(x);
+    }
+    let lanes = |f: &dyn Fn(usize) -> f64| -> [f64; K] { core::array::from_fn(f) };
+    let t = lanes(&|i| x[i] * core::f64::consts::FRAC_2_PI + ROUND);
+    let k = lanes(&|i| t[i] - ROUND);
+    let r = lanes(&|i| (x[i] - k[i] * PIO2_1) - k[i] * PIO2_23);
+    let z = lanes(&|i| r[i] * r[i]);
+    let z2 = lanes(&|i| z[i] * z[i]);
+    let z4 = lanes(&|i| z2[i] * z2[i]);
+    let [s1, s2, s3, s4, s5, s6] = SIN;
+    let sin_poly = lanes(
+        &|i| (s1 + z[i] * s2) + z2[i] * (s3 + z[i] * s4) + z4[i] * (s5 + z[i] * s6),
+    );
+    let sin_r = lanes(&|i| r[i] + (r[i] * z[i]) * sin_poly[i]);
+    let [c1, c2, c3, c4, c5, c6] = COS;
+    let cos_poly = lanes(
+        &|i| (c1 + z[i] * c2) + z2[i] * (c3 + z[i] * c4) + z4[i] * (c5 + z[i] * c6),
+    );
+    let cos_r = lanes(&|i| (1.0 - 0.5 * z[i]) + z2[i] * cos_poly[i]);
+    let mut s = [0.0; K];
+    let mut c = [0.0; K];
+    for i in 0..K {
+        let quadrant = t[i].to_bits();
+        let swap = 0u64.wrapping_sub(quadrant & 1);
+        let (sin_bits, cos_bits) = (sin_r[i].to_bits(), cos_r[i].to_bits());
+        let sine = (sin_bits & !swap) | (cos_bits & swap);
+        let cosine = (cos_bits & !swap) | (sin_bits & swap);
+        s[i] = f64::from_bits(sine ^ ((quadrant & 2) << 62));
+        c[i] = f64::from_bits(cosine ^ ((quadrant.wrapping_add(1) & 2) << 62));
+    }
+    (s, c)
+}
+/// [`sincos`] behind a call, for the longest functions (the derivatives, thousands of
+/// operations): there the inlined vector code costs more in registers than the call saves.
+#[allow(dead_code)]
+#[inline(never)]
+fn sincos_call<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
+    sincos(x)
+}
+/// 1.5 * 2^52: adding it rounds `x 2/pi` to the nearest integer k, whose lowest bits are then
+/// the lowest bits of the sum's representation.
+#[allow(dead_code)]
+const ROUND: f64 = 6755399441055744.0;
+/// pi/2 = PIO2_1 + PIO2_23 to about 2^-120: PIO2_1 has 33 bits, so that `k PIO2_1` is exact for
+/// `|k| < 2^20`; the rest is small enough that its rounding stays far below an ulp of `r`.
+#[allow(dead_code, clippy::excessive_precision)]
+const PIO2_1: f64 = 1.57079632673412561417e+00;
+#[allow(dead_code, clippy::excessive_precision)]
+const PIO2_23: f64 = 6.07710050650619224932e-11;
+/// fdlibm's minimax coefficients: `sin r = r + r z (S1 + z S2 + ...)`, `cos r = 1 - z/2 + z^2
+/// (C1 + z C2 + ...)` with `z = r^2`, `|r| <= pi/4`.
+#[allow(dead_code, clippy::excessive_precision)]
+const SIN: [f64; 6] = [
+    -1.66666666666666324348e-01,
+    8.33333333332248946124e-03,
+    -1.98412698298579493134e-04,
+    2.75573137070700676789e-06,
+    -2.50507602534068634195e-08,
+    1.58969099521155010221e-10,
+];
+#[allow(dead_code, clippy::excessive_precision)]
+const COS: [f64; 6] = [
+    4.16666666666666019037e-02,
+    -1.38888888888741095749e-03,
+    2.48015872894767294178e-05,
+    -2.75573143513906633035e-07,
+    2.08757232129817482790e-09,
+    -1.13596475577881948265e-11,
+];
+/// Below this `|x|` the reduction in [`sincos`] is exact to a few ulps of `r`.
+#[allow(dead_code)]
+const SINCOS_LIMIT: f64 = 1.0e5;
+/// [`sincos`] for angles it does not take.
+#[allow(dead_code, clippy::needless_range_loop)]
+#[cold]
+#[inline(never)]
+fn sincos_libm<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
+    let mut s = [0.0; K];
+    let mut c = [0.0; K];
+    for i in 0..K {
+        (s[i], c[i]) = libm::sincos(x[i]);
+    }
+    (s, c)
 }

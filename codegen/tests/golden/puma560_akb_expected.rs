@@ -1189,10 +1189,7 @@ pub fn friction(k: &Constants, qd: &[f64; DOF]) -> [f64; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s23, c23) = libm::sincos(q[1] + q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
+    let ([s2, s23, s4, s5], [c2, c23, c4, c5]) = sincos([q[1], q[1] + q[2], q[3], q[4]]);
     let t0 = k.k3 * c5;
     let t1 = c5 * t0;
     let t2 = (k.k2 + t1) * c4;
@@ -1268,10 +1265,7 @@ pub fn mass_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn coriolis_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; PAIRS]; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s23, c23) = libm::sincos(q[1] + q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
+    let ([s2, s23, s4, s5], [c2, c23, c4, c5]) = sincos([q[1], q[1] + q[2], q[3], q[4]]);
     let t0 = k.k1_3 * s5;
     let t1 = k.k3_1 * c5;
     let t2 = t1 - k.k1_1;
@@ -1449,10 +1443,7 @@ pub fn coriolis_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; PAIRS]; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s23, c23) = libm::sincos(q[1] + q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
+    let ([s2, s23, s4, s5], [c2, c23, c4, c5]) = sincos([q[1], q[1] + q[2], q[3], q[4]]);
     let t0 = k.k3 * c5;
     let t1 = (k.k2 + c5 * t0) * c4;
     let t2 = k.k3_1 * c5;
@@ -1540,10 +1531,7 @@ pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s23, c23) = libm::sincos(q[1] + q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
+    let ([s2, s23, s4, s5], [c2, c23, c4, c5]) = sincos([q[1], q[1] + q[2], q[3], q[4]]);
     let t0 = c5 * k.k1_11;
     let t1 = s5 * k.k1_11;
     let t2 = c23 * (c4 * t1 - k.k6_3);
@@ -1563,11 +1551,13 @@ pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
     let t2 = qd[0] * c2;
@@ -1678,11 +1668,13 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
     let t2 = qd[0] * c2;
@@ -1796,11 +1788,13 @@ pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = s2 * 9.81;
     let t1 = c2 * 9.81;
     let t2 = c3 * t0 + s3 * t1;
@@ -2030,11 +2024,13 @@ pub fn forward_dynamics(
     qd: &[f64; DOF],
     tau: &[f64; DOF],
 ) -> [f64; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = k.d0 * (s6 * s6);
     let t1 = k.d0 * (c6 * s6);
     let t2 = k.izz6 * s5;
@@ -2274,11 +2270,13 @@ pub fn forward_dynamics(
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = k.d0 * (s6 * s6);
     let t1 = k.d0 * (c6 * s6);
     let t2 = k.izz6 * s5;
@@ -2445,11 +2443,13 @@ pub fn rnea_derivatives(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
 ) -> RneaDerivatives {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos_call([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
     let t2 = qd[0] * c2;
@@ -3141,11 +3141,13 @@ pub fn forward_dynamics_derivatives(
     qd: &[f64; DOF],
     tau: &[f64; DOF],
 ) -> ForwardDynamicsDerivatives {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos_call([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = k.d0 * (s6 * s6);
     let t1 = k.d0 * (c6 * s6);
     let t2 = k.izz6 * s5;
@@ -4239,11 +4241,13 @@ pub fn regressor(
     qd: &[f64; DOF],
     qdd: &[f64; DOF],
 ) -> [[f64; BASE]; DOF] {
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = sincos([
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
     let t2 = qd[0] * c2;
@@ -4644,12 +4648,14 @@ pub fn regressor(
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn pose(q: &[f64; DOF]) -> Pose {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s1, s2, s3, s4, s5, s6], [c1, c2, c3, c4, c5, c6]) = sincos([
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = c1 * c2;
     let t1 = c1 * s2;
     let t2 = s1 * c2;
@@ -4688,11 +4694,13 @@ pub fn pose(q: &[f64; DOF]) -> Pose {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
+    let ([s1, s2, s3, s4, s5], [c1, c2, c3, c4, c5]) = sincos([
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+    ]);
     let t0 = -s1;
     let t1 = s1 * 0.2435;
     let t2 = c1 * 0.2435;
@@ -4737,12 +4745,14 @@ pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s1, s2, s3, s4, s5, s6], [c1, c2, c3, c4, c5, c6]) = sincos([
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = qd[0] * s2;
     let t1 = qd[0] * c2;
     let t2 = qd[1] * t1;
@@ -4823,12 +4833,14 @@ pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s1, s2, s3, s4, s5, s6], [c1, c2, c3, c4, c5, c6]) = sincos([
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = qd[0] * s2;
     let t1 = qd[0] * c2;
     let t2 = qd[1] * t1;
@@ -4941,12 +4953,14 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[inline]
 pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
-    let (s1, c1) = libm::sincos(q[0]);
-    let (s2, c2) = libm::sincos(q[1]);
-    let (s3, c3) = libm::sincos(q[2]);
-    let (s4, c4) = libm::sincos(q[3]);
-    let (s5, c5) = libm::sincos(q[4]);
-    let (s6, c6) = libm::sincos(q[5]);
+    let ([s1, s2, s3, s4, s5, s6], [c1, c2, c3, c4, c5, c6]) = sincos([
+        q[0],
+        q[1],
+        q[2],
+        q[3],
+        q[4],
+        q[5],
+    ]);
     let t0 = s2 * 9.81;
     let t1 = c2 * 9.81;
     let t2 = c3 * t0 + s3 * t1;
@@ -5241,4 +5255,98 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
             ],
         },
     }
+}
+/// `(sin x, cos x)` of every angle, each within an ulp or two of the correctly rounded value:
+/// `x = k pi/2 + r` by a three-part Cody-Waite reduction (exact for `|x| < SINCOS_LIMIT`), the
+/// fdlibm polynomials for `sin r` and `cos r` on `[-pi/4, pi/4]`, and the quadrant `k mod 4`
+/// applied by swapping and sign bits instead of branches: random joint angles would mispredict
+/// a quadrant branch half the time, which costs more than the polynomials. Angles outside the
+/// limit, infinities and NaN go to `libm::sincos`.
+#[allow(dead_code, clippy::excessive_precision, clippy::needless_range_loop)]
+#[inline(always)]
+fn sincos<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
+    if !x.iter().fold(true, |ok, v| ok & (v.abs() < SINCOS_LIMIT)) {
+        return sincos_libm(x);
+    }
+    let lanes = |f: &dyn Fn(usize) -> f64| -> [f64; K] { core::array::from_fn(f) };
+    let t = lanes(&|i| x[i] * core::f64::consts::FRAC_2_PI + ROUND);
+    let k = lanes(&|i| t[i] - ROUND);
+    let r = lanes(&|i| (x[i] - k[i] * PIO2_1) - k[i] * PIO2_23);
+    let z = lanes(&|i| r[i] * r[i]);
+    let z2 = lanes(&|i| z[i] * z[i]);
+    let z4 = lanes(&|i| z2[i] * z2[i]);
+    let [s1, s2, s3, s4, s5, s6] = SIN;
+    let sin_poly = lanes(
+        &|i| (s1 + z[i] * s2) + z2[i] * (s3 + z[i] * s4) + z4[i] * (s5 + z[i] * s6),
+    );
+    let sin_r = lanes(&|i| r[i] + (r[i] * z[i]) * sin_poly[i]);
+    let [c1, c2, c3, c4, c5, c6] = COS;
+    let cos_poly = lanes(
+        &|i| (c1 + z[i] * c2) + z2[i] * (c3 + z[i] * c4) + z4[i] * (c5 + z[i] * c6),
+    );
+    let cos_r = lanes(&|i| (1.0 - 0.5 * z[i]) + z2[i] * cos_poly[i]);
+    let mut s = [0.0; K];
+    let mut c = [0.0; K];
+    for i in 0..K {
+        let quadrant = t[i].to_bits();
+        let swap = 0u64.wrapping_sub(quadrant & 1);
+        let (sin_bits, cos_bits) = (sin_r[i].to_bits(), cos_r[i].to_bits());
+        let sine = (sin_bits & !swap) | (cos_bits & swap);
+        let cosine = (cos_bits & !swap) | (sin_bits & swap);
+        s[i] = f64::from_bits(sine ^ ((quadrant & 2) << 62));
+        c[i] = f64::from_bits(cosine ^ ((quadrant.wrapping_add(1) & 2) << 62));
+    }
+    (s, c)
+}
+/// [`sincos`] behind a call, for the longest functions (the derivatives, thousands of
+/// operations): there the inlined vector code costs more in registers than the call saves.
+#[allow(dead_code)]
+#[inline(never)]
+fn sincos_call<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
+    sincos(x)
+}
+/// 1.5 * 2^52: adding it rounds `x 2/pi` to the nearest integer k, whose lowest bits are then
+/// the lowest bits of the sum's representation.
+#[allow(dead_code)]
+const ROUND: f64 = 6755399441055744.0;
+/// pi/2 = PIO2_1 + PIO2_23 to about 2^-120: PIO2_1 has 33 bits, so that `k PIO2_1` is exact for
+/// `|k| < 2^20`; the rest is small enough that its rounding stays far below an ulp of `r`.
+#[allow(dead_code, clippy::excessive_precision)]
+const PIO2_1: f64 = 1.57079632673412561417e+00;
+#[allow(dead_code, clippy::excessive_precision)]
+const PIO2_23: f64 = 6.07710050650619224932e-11;
+/// fdlibm's minimax coefficients: `sin r = r + r z (S1 + z S2 + ...)`, `cos r = 1 - z/2 + z^2
+/// (C1 + z C2 + ...)` with `z = r^2`, `|r| <= pi/4`.
+#[allow(dead_code, clippy::excessive_precision)]
+const SIN: [f64; 6] = [
+    -1.66666666666666324348e-01,
+    8.33333333332248946124e-03,
+    -1.98412698298579493134e-04,
+    2.75573137070700676789e-06,
+    -2.50507602534068634195e-08,
+    1.58969099521155010221e-10,
+];
+#[allow(dead_code, clippy::excessive_precision)]
+const COS: [f64; 6] = [
+    4.16666666666666019037e-02,
+    -1.38888888888741095749e-03,
+    2.48015872894767294178e-05,
+    -2.75573143513906633035e-07,
+    2.08757232129817482790e-09,
+    -1.13596475577881948265e-11,
+];
+/// Below this `|x|` the reduction in [`sincos`] is exact to a few ulps of `r`.
+#[allow(dead_code)]
+const SINCOS_LIMIT: f64 = 1.0e5;
+/// [`sincos`] for angles it does not take.
+#[allow(dead_code, clippy::needless_range_loop)]
+#[cold]
+#[inline(never)]
+fn sincos_libm<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
+    let mut s = [0.0; K];
+    let mut c = [0.0; K];
+    for i in 0..K {
+        (s[i], c[i]) = libm::sincos(x[i]);
+    }
+    (s, c)
 }
