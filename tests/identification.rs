@@ -10,7 +10,7 @@ use js10_sim::scenario::identification::{self, IdentificationScenario};
 use serde_json::Value;
 use std::path::Path;
 
-/// The targets: with 1 % torque noise, the identified model predicts the validation
+/// The targets: with 1 % torque noise, the identified model predicts the validation
 /// torques within 2 % RMS (the table's model is far off), and section 4.1 with it is within
 /// 10 % of the run with the exact model.
 #[test]

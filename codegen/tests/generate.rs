@@ -74,7 +74,7 @@ fn builder_writes_module_and_report_and_rejects_bad_tables() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The operation-count targets, read from the report (counts are deterministic).
+/// The operation-count targets, read from the report (counts are deterministic).
 #[test]
 fn operation_counts_meet_the_targets() {
     let puma = generate_table("robots/puma560-akb.toml").report;

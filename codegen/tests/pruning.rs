@@ -159,8 +159,8 @@ fn puma560_operation_counts_fall_with_the_tolerance() {
     let counts: Vec<usize> = TOLERANCES.iter().map(|&t| count(Some(t))).collect();
     eprintln!("PUMA 560: exact {exact}, at 0.1 / 1 / 5 %: {counts:?} operations");
     assert_eq!(exact, 612);
-    // Measured: 542, 472, 388. The target at 1 % (250, AKB 305) is not reached by the
-    // per-element rule: see docs/pruning.md.
+    // Measured: 542, 472, 388. 250 at 1 % (AKB: 305) is below what any per-element rule can
+    // reach on this table (447): see docs/pruning.md.
     assert!(counts[0] <= 542 && counts[1] <= 472 && counts[2] <= 388, "{counts:?}");
     assert!(counts.windows(2).all(|w| w[1] < w[0]) && counts[0] < exact, "{counts:?}");
 }
