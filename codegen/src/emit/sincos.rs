@@ -5,9 +5,10 @@
 /// `(sin x, cos x)` of every angle: `x = k pi/2 + r` by a Cody-Waite reduction in two parts,
 /// the fdlibm polynomials for `sin r` and `cos r` on `[-pi/4, pi/4]` (evaluated by Estrin's
 /// scheme), and the quadrant `k mod 4` applied by swapping and sign bits instead of branches,
-/// which random joint angles would mispredict. Within an ulp of `libm`'s values wherever they
-/// are at least 1e-6 in magnitude and within half an ulp of 1 everywhere, for `|x| <
-/// SINCOS_LIMIT`; a call with any angle beyond (or infinite, or NaN) is `libm::sincos`'s.
+/// which random joint angles would mispredict. For `|x| < SINCOS_LIMIT`: within an ulp of
+/// `libm`'s values where they are at least 1e-6 in magnitude, within half an ulp of 1 everywhere
+/// (measured by this crate's tests, which fail beyond 2 ulps and 1 ulp of 1). A call with any
+/// angle beyond, infinite or NaN returns `libm::sincos`'s values.
 #[allow(dead_code, clippy::excessive_precision, clippy::needless_range_loop)]
 #[inline(always)]
 fn sincos<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
@@ -59,8 +60,8 @@ fn sincos_call<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
 /// the lowest bits of the sum's representation.
 #[allow(dead_code)]
 const ROUND: f64 = 6755399441055744.0;
-/// pi/2 = PIO2_1 + PIO2_23 to about 2^-120: PIO2_1 has 33 bits, so that `k PIO2_1` is exact for
-/// `|k| < 2^20`; the rest is small enough that its rounding stays far below an ulp of `r`.
+/// pi/2 = PIO2_1 + PIO2_23 within 7e-27: PIO2_1 has 33 bits, so that `k PIO2_1` is exact for
+/// `|k| < 2^20`, and `x - k PIO2_1` is then exact too (Sterbenz).
 #[allow(dead_code, clippy::excessive_precision)]
 const PIO2_1: f64 = 1.57079632673412561417e+00;
 #[allow(dead_code, clippy::excessive_precision)]
@@ -85,7 +86,8 @@ const COS: [f64; 6] = [
     2.08757232129817482790e-09,
     -1.13596475577881948265e-11,
 ];
-/// Below this `|x|` the reduction in [`sincos`] is exact to a few ulps of `r`.
+/// Below this `|x|` (`|k| < 2^16`) the reduction's own error, at most `|k|` times 1.4e-26, stays
+/// below 1e-21.
 #[allow(dead_code)]
 const SINCOS_LIMIT: f64 = 1.0e5;
 

@@ -814,12 +814,13 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
         },
     }
 }
-/// `(sin x, cos x)` of every angle, each within an ulp or two of the correctly rounded value:
-/// `x = k pi/2 + r` by a three-part Cody-Waite reduction (exact for `|x| < SINCOS_LIMIT`), the
-/// fdlibm polynomials for `sin r` and `cos r` on `[-pi/4, pi/4]`, and the quadrant `k mod 4`
-/// applied by swapping and sign bits instead of branches: random joint angles would mispredict
-/// a quadrant branch half the time, which costs more than the polynomials. Angles outside the
-/// limit, infinities and NaN go to `libm::sincos`.
+/// `(sin x, cos x)` of every angle: `x = k pi/2 + r` by a Cody-Waite reduction in two parts,
+/// the fdlibm polynomials for `sin r` and `cos r` on `[-pi/4, pi/4]` (evaluated by Estrin's
+/// scheme), and the quadrant `k mod 4` applied by swapping and sign bits instead of branches,
+/// which random joint angles would mispredict. For `|x| < SINCOS_LIMIT`: within an ulp of
+/// `libm`'s values where they are at least 1e-6 in magnitude, within half an ulp of 1 everywhere
+/// (measured by this crate's tests, which fail beyond 2 ulps and 1 ulp of 1). A call with any
+/// angle beyond, infinite or NaN returns `libm::sincos`'s values.
 #[allow(dead_code, clippy::excessive_precision, clippy::needless_range_loop)]
 #[inline(always)]
 fn sincos<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
@@ -867,8 +868,8 @@ fn sincos_call<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
 /// the lowest bits of the sum's representation.
 #[allow(dead_code)]
 const ROUND: f64 = 6755399441055744.0;
-/// pi/2 = PIO2_1 + PIO2_23 to about 2^-120: PIO2_1 has 33 bits, so that `k PIO2_1` is exact for
-/// `|k| < 2^20`; the rest is small enough that its rounding stays far below an ulp of `r`.
+/// pi/2 = PIO2_1 + PIO2_23 within 7e-27: PIO2_1 has 33 bits, so that `k PIO2_1` is exact for
+/// `|k| < 2^20`, and `x - k PIO2_1` is then exact too (Sterbenz).
 #[allow(dead_code, clippy::excessive_precision)]
 const PIO2_1: f64 = 1.57079632673412561417e+00;
 #[allow(dead_code, clippy::excessive_precision)]
@@ -893,7 +894,8 @@ const COS: [f64; 6] = [
     2.08757232129817482790e-09,
     -1.13596475577881948265e-11,
 ];
-/// Below this `|x|` the reduction in [`sincos`] is exact to a few ulps of `r`.
+/// Below this `|x|` (`|k| < 2^16`) the reduction's own error, at most `|k|` times 1.4e-26, stays
+/// below 1e-21.
 #[allow(dead_code)]
 const SINCOS_LIMIT: f64 = 1.0e5;
 /// [`sincos`] for angles it does not take.
