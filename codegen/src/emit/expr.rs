@@ -154,7 +154,8 @@ fn trig_preamble(g: &Graph, order: &[Id], naming: &Naming<'_>) -> TokenStream {
         let joints = naming.angles[i].iter().map(|&j| index(j));
         quote!(#(q[#joints])+*)
     });
-    let operations = order.iter().filter(|&&id| g.node(id).is_operation()).count();
+    // What one call computes: the nodes read from `Constants` are not counted.
+    let operations = order.iter().filter(|&&id| !naming.precomputed.contains_key(&id) && g.node(id).is_operation()).count();
     let call = if operations > INLINE_TRIG_UP_TO { format_ident!("sincos_call") } else { format_ident!("sincos") };
     quote!(let ([#(#sines),*], [#(#cosines),*]) = #call([#(#angles),*]);)
 }
