@@ -44,7 +44,7 @@ fn two_generating_build_scripts_in_one_build_succeed() {
     let codegen = format!("{:?}", common::root("codegen").display().to_string());
     std::fs::write(
         dir.join("Cargo.toml"),
-        "[workspace]\nmembers = [\"a\", \"b\"]\nresolver = \"3\"\n\n[profile.release.build-override]\nopt-level = 3\ncodegen-units = 16\n",
+        "[workspace]\nmembers = [\"a\", \"b\"]\nresolver = \"3\"\n\n[profile.release.build-override]\nopt-level = 3\ncodegen-units = 16\n\n[profile.release.package.symbolica]\nopt-level = 0\n",
     )
     .unwrap();
     for name in ["a", "b"] {
