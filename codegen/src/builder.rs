@@ -11,7 +11,6 @@
 //! // src/lib.rs: include!(concat!(env!("OUT_DIR"), "/js10.rs"));
 //! ```
 
-use crate::emit::StatementOrder;
 use crate::error::BuildError;
 use crate::generate::{Options, Report, generate_with};
 use crate::model::{LoadOptions, Purpose, Robot};
@@ -53,8 +52,7 @@ impl Default for Builder {
 
 impl Builder {
     pub fn new() -> Self {
-        let generation = Options { order: StatementOrder::of_build_target(), ..Options::default() };
-        Builder { tables: Vec::new(), out_dir: None, cargo_metadata: true, options: LoadOptions::default(), generation }
+        Builder { tables: Vec::new(), out_dir: None, cargo_metadata: true, options: LoadOptions::default(), generation: Options::default() }
     }
 
     /// Adds a table (TOML).
@@ -107,26 +105,6 @@ impl Builder {
     /// ```
     pub fn prune(mut self, tolerance: f64) -> Self {
         self.generation.prune = Some(tolerance);
-        self
-    }
-
-    /// The order of the generated functions' statements; by default the one measured faster on
-    /// the target being built ([`StatementOrder::of_build_target`]). The values are the same
-    /// either way, to the last bit.
-    ///
-    /// ```
-    /// use codegen::emit::StatementOrder;
-    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/scara.toml");
-    /// let dir = std::env::temp_dir().join(format!("builder-order-doc-{}", std::process::id()));
-    /// let code = |order| {
-    ///     let out = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).statement_order(order).generate().unwrap();
-    ///     std::fs::read_to_string(&out[0].code).unwrap()
-    /// };
-    /// let (pressure, creation) = (code(StatementOrder::RegisterPressure), code(StatementOrder::Creation));
-    /// assert_ne!(pressure, creation);
-    /// ```
-    pub fn statement_order(mut self, order: StatementOrder) -> Self {
-        self.generation.order = order;
         self
     }
 

@@ -1,7 +1,6 @@
 //! `js10 generate TABLE -o FILE.rs [--report FILE.json]`.
 
 use clap::Args;
-use codegen::emit::StatementOrder;
 use codegen::generate::{Options, generate_with};
 use codegen::model::{LoadOptions, Purpose, Robot};
 use std::path::PathBuf;
@@ -32,8 +31,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         eprintln!("warning: {w}");
     }
     let source = args.table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let generated = generate_with(&loaded.robot, &source, &Options { prune: args.prune, order: StatementOrder::of_build_target() })
-        .map_err(|e| e.to_string())?;
+    let generated = generate_with(&loaded.robot, &source, &Options { prune: args.prune }).map_err(|e| e.to_string())?;
     std::fs::write(&args.output, &generated.code).map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&generated.report).map_err(|e| e.to_string())?;

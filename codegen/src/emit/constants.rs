@@ -2,7 +2,6 @@
 //! numbers), `Constants` (what the functions read) and the structure check.
 
 use super::expr::{Naming, Parameters, body};
-use super::schedule::StatementOrder;
 use super::{doc, f64_tokens, index, quiet_code, quiet_item};
 use crate::generate::base::BaseParameters;
 use crate::generate::constant_table::{ConstantTable, Formula};
@@ -221,11 +220,10 @@ fn constants_struct(robot: &Robot, table: &ConstantTable, derived: &Derived<'_>,
     let viscous = robot.joints.iter().map(|j| f64_tokens(j.friction.viscous));
     let coulomb = robot.joints.iter().map(|j| f64_tokens(j.friction.coulomb));
     let base_values = base.parameters.iter().map(|b| f64_tokens(b.value));
-    // The derived fields' shared subexpressions, from the standard parameters `s`, computed
-    // once per parameter set: their order does not matter.
+    // The derived fields' shared subexpressions, from the standard parameters `s`.
     let (none, angles) = (HashMap::new(), Vec::new());
     let naming = Naming { angles: &angles, constants: &[], precomputed: &none, parameters: Parameters::Standard };
-    let (derived_stmts, derived_exprs) = body(derived.graph, derived.nodes, &naming, StatementOrder::Creation);
+    let (derived_stmts, derived_exprs) = body(derived.graph, derived.nodes, &naming);
     let formulas = table.slots.iter().map(|s| formula_tokens(table, &s.formula, &derived_exprs));
     let checks: Vec<TokenStream> = table
         .checks

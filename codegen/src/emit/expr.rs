@@ -1,10 +1,8 @@
 //! Expression graphs become statements: one `sincos` per trigonometric input, one `let` per
-//! node used more than once (named `t0`, `t1`, ... in the order they are written, see
-//! [`super::schedule`]), every other node inline with only the parentheses the evaluation order
-//! needs.
+//! node used more than once (named `t0`, `t1`, ... in evaluation order), every other node
+//! inline with only the parentheses the evaluation order needs.
 
 use super::ident;
-use super::schedule::{StatementOrder, schedule};
 use crate::graph::{Graph, Id, Input, Node};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -93,10 +91,10 @@ impl Prec {
 
 type Expr = (TokenStream, Prec);
 
-/// The statements computing `outputs`, written in `order`, and the expression of each output.
-pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>, order: StatementOrder) -> (TokenStream, Vec<TokenStream>) {
+/// The statements computing `outputs` and the expression of each output.
+pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec<TokenStream>) {
     let given: HashSet<Id> = naming.precomputed.keys().copied().collect();
-    let order = schedule(g, outputs, &given, order);
+    let order = g.reachable_given(outputs, &given);
     let uses = use_counts(g, &order, outputs, &given);
     let mut stmts = trig_preamble(g, &order, naming);
     let mut exprs: Vec<Option<Expr>> = vec![None; g.len()];

@@ -2,7 +2,6 @@
 
 use super::expr::{Naming, body};
 use super::items::{type_tokens, value_tokens};
-use super::schedule::StatementOrder;
 use super::{doc, quiet_code};
 use crate::generate::catalogue::{Arg, Function, Sizes};
 use crate::graph::{Graph, Id, OpCount};
@@ -21,8 +20,6 @@ pub struct FunctionCode<'a> {
     pub sizes: Sizes,
     /// A paragraph appended to the function's docs (a pruned module's bound).
     pub note: Option<String>,
-    /// The order of the statements.
-    pub order: StatementOrder,
 }
 
 impl FunctionCode<'_> {
@@ -35,7 +32,7 @@ impl FunctionCode<'_> {
 
 /// The function item.
 pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
-    let (stmts, outs) = body(f.graph, &f.outputs, &f.naming, f.order);
+    let (stmts, outs) = body(f.graph, &f.outputs, &f.naming);
     let value = value_tokens(&f.spec.value, f.sizes, &mut outs.into_iter());
     let counts = f.counts();
     // Divisions are named only where there are any (forward dynamics, the inverse).

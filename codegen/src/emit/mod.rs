@@ -12,13 +12,11 @@ pub mod expr;
 mod function;
 pub mod ident;
 mod items;
-pub mod schedule;
 
 pub use constants::{Derived, constants_items};
 pub use expr::{Naming, Parameters, body, f64_tokens, formula_text, index};
 pub use function::{FunctionCode, function_item};
 pub use items::{header_items, struct_item};
-pub use schedule::StatementOrder;
 
 use proc_macro2::TokenStream;
 use quote::quote;

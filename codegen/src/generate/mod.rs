@@ -17,7 +17,7 @@ pub use crate::error::GenerateError;
 pub use fused::ForwardDynamicsMethods;
 pub use report::{AKB_TOTAL, ConstantReport, FunctionReport, Report, TermCounts};
 
-use crate::emit::{self, Derived, FunctionCode, Naming, Parameters, StatementOrder};
+use crate::emit::{self, Derived, FunctionCode, Naming, Parameters};
 use crate::graph::{Graph, Id};
 use crate::model::Robot;
 use akb::Akb;
@@ -50,9 +50,6 @@ pub struct Options {
     /// Significance pruning of A, B, C and g at this tolerance, a fraction in `[0, 1)` (see
     /// [`prune`]); `None`: exact.
     pub prune: Option<f64>,
-    /// The order of the per-call functions' statements (register pressure by default; the
-    /// [`Builder`](crate::Builder) chooses by the target, see [`StatementOrder::for_target`]).
-    pub order: StatementOrder,
 }
 
 /// [`generate`] with options: with `prune`, the AKB forms of A, B, C and g drop the terms
@@ -86,7 +83,7 @@ pub fn generate_with(robot: &Robot, source: &str, options: &Options) -> Result<G
             };
             let naming = Naming { angles, constants: &names, precomputed, parameters: Parameters::Fields };
             let note = pruning.as_ref().map(|p| pruning_note(p, spec.name, *backend));
-            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, sizes, note, order: options.order }
+            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, sizes, note }
         })
         .collect();
     let derived = Derived { graph: &fused.graph, nodes: &plan.derived };

@@ -510,9 +510,9 @@ pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
 #[inline]
 pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     let ([s2], [_]) = sincos([q[1]]);
-    let t0 = k.d0 * (s2 * (qd[0] * qd[0]));
-    let t1 = qd[0] + qd[1];
-    [t0 - s2 * (k.d0 * (t1 * t1)), t0]
+    let t0 = qd[0] + qd[1];
+    let t1 = k.d0 * (s2 * (qd[0] * qd[0]));
+    [t1 - s2 * (k.d0 * (t0 * t0)), t1]
 }
 /// b(q, qd) + g(q) in one call (Pinocchio's nonlinear effects): the torques that hold the arm at zero acceleration, by one Newton-Euler pass with gravity as the base's acceleration or as the bias and gravity recursions summed, whichever takes fewer operations for the robot.
 ///
@@ -535,14 +535,14 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c1 * -9.81;
     let t1 = c2 * k.d0;
-    let t2 = k.d1 + t1;
-    let t3 = s1 * -9.81 * (s2 * k.d0);
-    let t4 = k.d0 * (s2 * (qd[0] * qd[0]));
-    let t5 = qd[0] + qd[1];
+    let t2 = s1 * -9.81 * (s2 * k.d0);
+    let t3 = k.d1 + t1;
+    let t4 = qd[0] + qd[1];
+    let t5 = k.d0 * (s2 * (qd[0] * qd[0]));
     Dynamics {
-        mass_matrix: [[k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)), t2], [t2, k.d4]],
-        bias: [t4 - s2 * (k.d0 * (t5 * t5)), t4],
-        gravity: [t3 - t0 * (k.d3 + t1), t3 - t0 * t1],
+        mass_matrix: [[k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)), t3], [t3, k.d4]],
+        bias: [t5 - s2 * (k.d0 * (t4 * t4)), t5],
+        gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
     }
 }
 /// The joint accelerations qdd = A^-1 (tau - b - g) under torques tau, by an LDL^T factorization of A (no square roots, one reciprocal per pivot) or by the articulated-body algorithm executed on the expression graph, whichever takes fewer operations for the robot (the report's `forward_dynamics_methods` gives both counts).
@@ -559,14 +559,14 @@ pub fn forward_dynamics(
     let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c2 * k.d0;
     let t1 = k.d1 + t0;
-    let t2 = t1 * k.d5;
-    let t3 = qd[0] + qd[1];
-    let t4 = c1 * 9.81;
-    let t5 = k.d0 * (c2 * t4 - s2 * (s1 * 9.81 - qd[0] * qd[0]));
-    let t6 = tau[1] - t5;
-    let t7 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t1 * t2)
-        * (tau[0] - (k.d3 * t4 + (t5 - s2 * (k.d0 * (t3 * t3)))) - t2 * t6);
-    [t7, k.d5 * t6 - t2 * t7]
+    let t2 = qd[0] + qd[1];
+    let t3 = c1 * 9.81;
+    let t4 = k.d0 * (c2 * t3 - s2 * (s1 * 9.81 - qd[0] * qd[0]));
+    let t5 = t1 * k.d5;
+    let t6 = tau[1] - t4;
+    let t7 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t1 * t5)
+        * (tau[0] - (k.d3 * t3 + (t4 - s2 * (k.d0 * (t2 * t2)))) - t5 * t6);
+    [t7, k.d5 * t6 - t5 * t7]
 }
 /// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
 ///
@@ -598,21 +598,21 @@ pub fn rnea_derivatives(
     let t0 = s1 * -9.81;
     let t1 = c2 * k.d0;
     let t2 = s2 * k.d0;
-    let t3 = c1 * -9.81 * t2;
-    let t4 = t3 + t0 * t1;
-    let t5 = k.d0 * (c2 * (qd[0] * qd[0]));
-    let t6 = qd[0] + qd[1];
-    let t7 = s2 * (k.d0 * (t6 + t6));
-    let t8 = k.d0 * (s2 * (qd[0] + qd[0]));
+    let t3 = qd[0] + qd[1];
+    let t4 = c1 * -9.81 * t2;
+    let t5 = t4 + t0 * t1;
+    let t6 = k.d0 * (c2 * (qd[0] * qd[0]));
+    let t7 = k.d0 * (s2 * (qd[0] + qd[0]));
+    let t8 = s2 * (k.d0 * (t3 + t3));
     RneaDerivatives {
         dtau_dq: [
             [
-                t3 + t0 * (k.d3 + t1),
-                t4 + (t5 - c2 * (k.d0 * (t6 * t6))) - (qdd[0] * (t2 * 2.0) + t2 * qdd[1]),
+                t4 + t0 * (k.d3 + t1),
+                t5 + (t6 - c2 * (k.d0 * (t3 * t3))) - (qdd[0] * (t2 * 2.0) + t2 * qdd[1]),
             ],
-            [t4, t4 + t5 - t2 * qdd[0]],
+            [t5, t5 + t6 - t2 * qdd[0]],
         ],
-        dtau_dqd: [[t8 - t7, -t7], [t8, 0.0]],
+        dtau_dqd: [[t7 - t8, -t8], [t7, 0.0]],
     }
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by differentiation on the expression graph: of the LDL^T solve (forward or reverse mode), or as -A^-1 times the inverse dynamics' partials at qdd, whichever is shortest for the robot.
@@ -628,38 +628,38 @@ pub fn forward_dynamics_derivatives(
 ) -> ForwardDynamicsDerivatives {
     let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c2 * k.d0;
-    let t1 = k.d1 + t0;
-    let t2 = t1 * k.d5;
-    let t3 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t1 * t2);
-    let t4 = t2 * t3;
-    let t5 = -t4;
-    let t6 = s2 * k.d0;
-    let t7 = t6 * k.d5;
-    let t8 = qd[0] + qd[1];
-    let t9 = k.d0 * (t8 * t8);
-    let t10 = s2 * (k.d0 * (t8 + t8));
-    let t11 = t3 * t10;
-    let t12 = s1 * 9.81;
-    let t13 = t12 - qd[0] * qd[0];
-    let t14 = c1 * 9.81;
-    let t15 = k.d0 * (c2 * t14 - s2 * t13);
-    let t16 = tau[1] - t15;
-    let t17 = s2 * t14;
-    let t18 = k.d0 * (c2 * t13 + t17);
-    let t19 = k.d0 * (c2 * t12 + t17);
-    let t20 = t3 * (t19 + k.d3 * t12 - t2 * t19);
-    let t21 = tau[0] - (k.d3 * t14 + (t15 - s2 * t9)) - t2 * t16;
-    let t22 = t3 * (c2 * t9 + t18 - (t2 * t18 - t16 * t7))
-        - t21 * (t3 * (t3 * (t6 * t2 + t1 * t7 - t6 * 2.0)));
-    let t23 = k.d0 * (s2 * (qd[0] + qd[0]));
-    let t24 = t3 * (t10 - t23 + t2 * t23);
+    let t1 = s2 * k.d0;
+    let t2 = k.d1 + t0;
+    let t3 = qd[0] + qd[1];
+    let t4 = k.d0 * (t3 * t3);
+    let t5 = s1 * 9.81;
+    let t6 = c1 * 9.81;
+    let t7 = t5 - qd[0] * qd[0];
+    let t8 = k.d0 * (c2 * t6 - s2 * t7);
+    let t9 = t2 * k.d5;
+    let t10 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t2 * t9);
+    let t11 = t9 * t10;
+    let t12 = -t11;
+    let t13 = tau[1] - t8;
+    let t14 = tau[0] - (k.d3 * t6 + (t8 - s2 * t4)) - t9 * t13;
+    let t15 = k.d0 * (s2 * (qd[0] + qd[0]));
+    let t16 = s2 * (k.d0 * (t3 + t3));
+    let t17 = s2 * t6;
+    let t18 = k.d0 * (c2 * t5 + t17);
+    let t19 = t10 * t16;
+    let t20 = t10 * (t18 + k.d3 * t5 - t9 * t18);
+    let t21 = k.d0 * (c2 * t7 + t17);
+    let t22 = t1 * k.d5;
+    let t23 = t10 * (c2 * t4 + t21 - (t9 * t21 - t13 * t22))
+        - t14 * (t10 * (t10 * (t1 * t9 + t2 * t22 - t1 * 2.0)));
+    let t24 = t10 * (t16 - t15 + t9 * t15);
     ForwardDynamicsDerivatives {
         dqdd_dq: [
-            [t20, t22],
-            [k.d5 * t19 - t2 * t20, k.d5 * t18 - (t2 * t22 - t3 * t21 * t7)],
+            [t20, t23],
+            [k.d5 * t18 - t9 * t20, k.d5 * t21 - (t9 * t23 - t10 * t14 * t22)],
         ],
-        dqdd_dqd: [[t24, t11], [-(k.d5 * t23 + t2 * t24), -(t2 * t11)]],
-        dqdd_dtau: [[t3, t5], [t5, k.d5 + t2 * t4]],
+        dqdd_dqd: [[t24, t19], [-(k.d5 * t15 + t9 * t24), -(t9 * t19)]],
+        dqdd_dtau: [[t10, t12], [t12, k.d5 + t9 * t11]],
     }
 }
 /// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By reverse-mode differentiation of one Newton-Euler recursion with respect to the standard parameters on the expression graph.
@@ -675,15 +675,15 @@ pub fn regressor(
     let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = qd[0] + qd[1];
     let t1 = qdd[0] + c1 * 9.81;
-    let t2 = c2 * t1 - s2 * (s1 * 9.81 - qd[0] * qd[0]);
-    let t3 = qdd[0] + qdd[1];
-    let t4 = 0.8 * t3;
+    let t2 = qdd[0] + qdd[1];
+    let t3 = c2 * t1 - s2 * (s1 * 9.81 - qd[0] * qd[0]);
+    let t4 = 0.8 * t2;
     [
         [
             qdd[0],
             qdd[0] + t1,
-            t3,
-            t4 + (t2 + c2 * t3 - s2 * (t0 * t0) + t4),
+            t2,
+            t4 + (t3 + c2 * t2 - s2 * (t0 * t0) + t4),
             0.0,
             qd[0],
             ((qd[0] > 0.0) as u8 as f64 - (qd[0] < 0.0) as u8 as f64),
@@ -693,8 +693,8 @@ pub fn regressor(
         [
             0.0,
             0.0,
-            t3,
-            t4 + (t2 + t4),
+            t2,
+            t4 + (t3 + t4),
             qdd[1],
             0.0,
             0.0,
@@ -736,12 +736,12 @@ pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
 pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
     let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = qd[0] * qd[0];
-    let t1 = s2 * t0;
-    let t2 = qd[0] + qd[1];
-    let t3 = c2 * t0 + 0.8 * (t2 * t2);
-    let t4 = c1 * c2 - s1 * s2;
-    let t5 = c1 * s2 + s1 * c2;
-    [-(t4 * t3 + t1 * t5), t1 * t4 - t5 * t3, 0.0, 0.0, 0.0, 0.0]
+    let t1 = qd[0] + qd[1];
+    let t2 = s2 * t0;
+    let t3 = c1 * c2 - s1 * s2;
+    let t4 = c1 * s2 + s1 * c2;
+    let t5 = c2 * t0 + 0.8 * (t1 * t1);
+    [-(t3 * t5 + t2 * t4), t2 * t3 - t4 * t5, 0.0, 0.0, 0.0, 0.0]
 }
 /// The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd.
 ///
@@ -751,25 +751,25 @@ pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
 pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
     let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = qd[0] * qd[0];
-    let t1 = s2 * t0;
-    let t2 = qd[0] + qd[1];
-    let t3 = c2 * t0 + 0.8 * (t2 * t2);
-    let t4 = c1 * c2 - s1 * s2;
-    let t5 = c1 + 0.8 * t4;
-    let t6 = c1 * s2 + s1 * c2;
-    let t7 = s1 + 0.8 * t6;
+    let t1 = qd[0] + qd[1];
+    let t2 = s2 * t0;
+    let t3 = c1 * c2 - s1 * s2;
+    let t4 = c1 * s2 + s1 * c2;
+    let t5 = c1 + 0.8 * t3;
+    let t6 = s1 + 0.8 * t4;
+    let t7 = c2 * t0 + 0.8 * (t1 * t1);
     Kinematics {
-        position: [t5, t7, 0.0],
-        rotation: [[t4, -t6, 0.0], [t6, t4, 0.0], [0.0, 0.0, 1.0]],
+        position: [t5, t6, 0.0],
+        rotation: [[t3, -t4, 0.0], [t4, t3, 0.0], [0.0, 0.0, 1.0]],
         jacobian: [
-            [-t7, s1 - t7],
+            [-t6, s1 - t6],
             [t5, t5 - c1],
             [0.0, 0.0],
             [0.0, 0.0],
             [0.0, 0.0],
             [1.0, 1.0],
         ],
-        jdot_qdot: [-(t4 * t3 + t1 * t6), t1 * t4 - t6 * t3, 0.0, 0.0, 0.0, 0.0],
+        jdot_qdot: [-(t3 * t7 + t2 * t4), t2 * t3 - t4 * t7, 0.0, 0.0, 0.0, 0.0],
     }
 }
 /// A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
@@ -781,36 +781,36 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
     let t0 = c1 * -9.81;
     let t1 = c2 * k.d0;
-    let t2 = k.d1 + t1;
-    let t3 = s1 * -9.81 * (s2 * k.d0);
+    let t2 = s1 * -9.81 * (s2 * k.d0);
+    let t3 = k.d1 + t1;
     let t4 = qd[0] * qd[0];
-    let t5 = s2 * t4;
-    let t6 = k.d0 * t5;
-    let t7 = qd[0] + qd[1];
-    let t8 = t7 * t7;
-    let t9 = c2 * t4 + 0.8 * t8;
-    let t10 = c1 * c2 - s1 * s2;
-    let t11 = c1 + 0.8 * t10;
-    let t12 = c1 * s2 + s1 * c2;
-    let t13 = s1 + 0.8 * t12;
+    let t5 = qd[0] + qd[1];
+    let t6 = s2 * t4;
+    let t7 = t5 * t5;
+    let t8 = k.d0 * t6;
+    let t9 = c1 * c2 - s1 * s2;
+    let t10 = c1 * s2 + s1 * c2;
+    let t11 = c1 + 0.8 * t9;
+    let t12 = s1 + 0.8 * t10;
+    let t13 = c2 * t4 + 0.8 * t7;
     All {
         dynamics: Dynamics {
-            mass_matrix: [[k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)), t2], [t2, k.d4]],
-            bias: [t6 - s2 * (k.d0 * t8), t6],
-            gravity: [t3 - t0 * (k.d3 + t1), t3 - t0 * t1],
+            mass_matrix: [[k.ia1 + (k.d2 + (k.d1 + t1 * 2.0)), t3], [t3, k.d4]],
+            bias: [t8 - s2 * (k.d0 * t7), t8],
+            gravity: [t2 - t0 * (k.d3 + t1), t2 - t0 * t1],
         },
         kinematics: Kinematics {
-            position: [t11, t13, 0.0],
-            rotation: [[t10, -t12, 0.0], [t12, t10, 0.0], [0.0, 0.0, 1.0]],
+            position: [t11, t12, 0.0],
+            rotation: [[t9, -t10, 0.0], [t10, t9, 0.0], [0.0, 0.0, 1.0]],
             jacobian: [
-                [-t13, s1 - t13],
+                [-t12, s1 - t12],
                 [t11, t11 - c1],
                 [0.0, 0.0],
                 [0.0, 0.0],
                 [0.0, 0.0],
                 [1.0, 1.0],
             ],
-            jdot_qdot: [-(t10 * t9 + t5 * t12), t5 * t10 - t12 * t9, 0.0, 0.0, 0.0, 0.0],
+            jdot_qdot: [-(t9 * t13 + t6 * t10), t6 * t9 - t10 * t13, 0.0, 0.0, 0.0, 0.0],
         },
     }
 }

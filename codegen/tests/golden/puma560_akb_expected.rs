@@ -1193,42 +1193,42 @@ pub fn mass_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let t0 = k.k3 * c5;
     let t1 = c5 * t0;
     let t2 = (k.k2 + t1) * c4;
-    let t3 = k.k1_6 - t0;
-    let t4 = s4 * (s5 * t3);
-    let t5 = t0 - k.k1_1;
-    let t6 = c4 * (k.k1_3 * s5 - t2);
-    let t7 = s5 * k.k1_5;
-    let t8 = k.k11_1 - c4 * t7;
-    let t9 = c5 * k.k1_5;
-    let t10 = k.k10_1 + t9;
-    let t11 = c2 * k.k12_1 + s2 * k.k13_1 + c23 * t10 + s23 * t8
-        + s4 * (s5 * (s23 * k.k1_7 - s2 * k.k1_8 + c23 * t3) - t2 * s23);
-    let t12 = s5 * k.k1_7;
-    let t13 = c23 * (t10 + t4) + s23 * (t8 + s4 * (t12 - t2));
-    let t14 = c23 * k.k1_7;
-    let t15 = c2 * k.k1_8;
-    let t16 = c23 * (k.k14 - t1)
-        + s5 * (c4 * (t14 - t15 + s23 * (t0 - k.k1_6)) - c23 * (s4 * k.k1_5));
-    let t17 = c23 * (c4 * t9) - s23 * t7
-        + s4 * (s23 * k.k15 + c5 * (t14 - s23 * k.k1_6 - t15));
-    let t18 = s5 * k.k16;
-    let t19 = s4 * t18;
-    let t20 = c5 * k.k16;
-    let t21 = c23 * t20 - s23 * (c4 * t18);
-    let t22 = k.k1_4 * s23;
-    let t23 = k.k1_4 * c23;
-    let t24 = s23 * k.k1_8;
-    let t25 = s2 * t24;
-    let t26 = c2 * t24;
-    let t27 = c23 * k.k1_8;
-    let t28 = c2 * t27;
-    let t29 = s2 * t27;
-    let t30 = s4 * (s5 * (t3 + t26 - t29));
-    let t31 = s5 * (k.k1_7 - t28 - t25) + c4 * (k.k15 + c5 * (t29 - (k.k1_6 + t26)));
-    let t32 = k.k18 + c2 * (c23 * k.k6_2 - s23 * k.k7_2)
-        + s2 * (c23 * k.k7_2 + s23 * k.k6_2) + c5 * (t5 - t26 + t29)
-        + c4 * (s5 * (k.k1_3 - t28 - t25) - t2);
-    let t33 = t12 + c4 * (k.k15 - c5 * k.k1_6);
+    let t3 = c4 * (k.k1_3 * s5 - t2);
+    let t4 = k.k1_6 - t0;
+    let t5 = s5 * k.k1_5;
+    let t6 = k.k11_1 - c4 * t5;
+    let t7 = c5 * k.k1_5;
+    let t8 = k.k10_1 + t7;
+    let t9 = c2 * k.k12_1 + s2 * k.k13_1 + c23 * t8 + s23 * t6
+        + s4 * (s5 * (s23 * k.k1_7 - s2 * k.k1_8 + c23 * t4) - t2 * s23);
+    let t10 = s5 * k.k1_7;
+    let t11 = s4 * (s5 * t4);
+    let t12 = c23 * (t8 + t11) + s23 * (t6 + s4 * (t10 - t2));
+    let t13 = c23 * k.k1_7;
+    let t14 = c2 * k.k1_8;
+    let t15 = c23 * (k.k14 - t1)
+        + s5 * (c4 * (t13 - t14 + s23 * (t0 - k.k1_6)) - c23 * (s4 * k.k1_5));
+    let t16 = c23 * (c4 * t7) - s23 * t5
+        + s4 * (s23 * k.k15 + c5 * (t13 - s23 * k.k1_6 - t14));
+    let t17 = s5 * k.k16;
+    let t18 = c5 * k.k16;
+    let t19 = c23 * t18 - s23 * (c4 * t17);
+    let t20 = k.k1_4 * s23;
+    let t21 = k.k1_4 * c23;
+    let t22 = t0 - k.k1_1;
+    let t23 = s23 * k.k1_8;
+    let t24 = c23 * k.k1_8;
+    let t25 = c2 * t24;
+    let t26 = s2 * t23;
+    let t27 = c2 * t23;
+    let t28 = s2 * t24;
+    let t29 = k.k18 + c2 * (c23 * k.k6_2 - s23 * k.k7_2)
+        + s2 * (c23 * k.k7_2 + s23 * k.k6_2) + c5 * (t22 - t27 + t28)
+        + c4 * (s5 * (k.k1_3 - t25 - t26) - t2);
+    let t30 = s4 * (s5 * (t4 + t27 - t28));
+    let t31 = s5 * (k.k1_7 - t25 - t26) + c4 * (k.k15 + c5 * (t28 - (k.k1_6 + t27)));
+    let t32 = s4 * t17;
+    let t33 = t10 + c4 * (k.k15 - c5 * k.k1_6);
     [
         [
             k.k0 - k.k1_1 * c5 - k.k1_2 * s5 * s4 + c4 * t2
@@ -1236,27 +1236,27 @@ pub fn mass_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
                 + c23
                     * ((k.k6_1 - c4 * (k.k1_4 * s5)) * c2
                         + (k.k5_1 + k.k1_3 * c5 + c4 * (s5 * (k.k3_1 * c5 - k.k1_1)))
-                            * s23 + (c5 * (k.k1_1 - t0) - k.k4 + t6) * c23),
-            t11,
-            t13,
+                            * s23 + (c5 * (k.k1_1 - t0) - k.k4 + t3) * c23),
+            t9,
+            t12,
+            t15,
             t16,
-            t17,
-            t21,
-        ],
-        [
-            t11,
-            k.k17 + c2 * (k.k6_1 * c23 - k.k7_1 * s23)
-                + s2 * (k.k7_1 * c23 + k.k6_1 * s23) + c5 * (t5 - c2 * t22 + s2 * t23)
-                + c4 * (s5 * (k.k1_3 - c2 * t23 - s2 * t22) - t2),
-            t32,
-            t30,
-            t31,
             t19,
         ],
-        [t13, t32, t6 + (k.k19 + c5 * t5), t4, t33, t19],
-        [t16, t30, t4, k.k20 - t1, 0.0, t20],
-        [t17, t31, t33, 0.0, k.k21, 0.0],
-        [t21, t19, t19, t20, 0.0, k.k22],
+        [
+            t9,
+            k.k17 + c2 * (k.k6_1 * c23 - k.k7_1 * s23)
+                + s2 * (k.k7_1 * c23 + k.k6_1 * s23) + c5 * (t22 - c2 * t20 + s2 * t21)
+                + c4 * (s5 * (k.k1_3 - c2 * t21 - s2 * t20) - t2),
+            t29,
+            t30,
+            t31,
+            t32,
+        ],
+        [t12, t29, t3 + (k.k19 + c5 * t22), t11, t33, t32],
+        [t15, t30, t11, k.k20 - t1, 0.0, t18],
+        [t16, t31, t33, 0.0, k.k21, 0.0],
+        [t19, t32, t32, t18, 0.0, k.k22],
     ]
 }
 /// The Coriolis matrix B(q), DOF x PAIRS, columns in the order (1,2), (1,3), ..., (DOF-1,DOF) of eq. (16).
@@ -1270,171 +1270,171 @@ pub fn coriolis_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; PAIRS]; DOF] {
     let t1 = k.k3_1 * c5;
     let t2 = t1 - k.k1_1;
     let t3 = s5 * t2;
-    let t4 = t2 * c23;
-    let t5 = c5 * t1;
-    let t6 = c4 * (k.k2_1 + t5);
-    let t7 = t0 - t6;
-    let t8 = t6 - t0;
-    let t9 = s4 * t8;
-    let t10 = s4 * t7;
-    let t11 = s23 * t6;
-    let t12 = k.k27 - t5;
-    let t13 = t5 - k.k27;
-    let t14 = s4 * t13;
-    let t15 = s4 * t12;
-    let t16 = k.k1_1 - t1;
-    let t17 = c23 * t16;
-    let t18 = s5 * t1;
-    let t19 = c23 * t18;
-    let t20 = k.k1_3 * c5;
-    let t21 = c4 * t20;
-    let t22 = c4 * (k.k1_4 * s5);
-    let t23 = t22 - k.k6_1;
-    let t24 = s23 * t23;
-    let t25 = k.k7_1 + k.k1_4 * c5;
-    let t26 = c2 * t25;
-    let t27 = k.k1_2 * s5;
-    let t28 = s23 * (t27 * s4 + (t5 + k.k26) - c4 * t6);
-    let t29 = c4 * t27;
-    let t30 = k.k1_4 * s23;
-    let t31 = s2 * t30;
-    let t32 = c2 * t30;
-    let t33 = t32 + t16;
-    let t34 = k.k1_4 * c23;
-    let t35 = c2 * t34;
-    let t36 = s2 * t34;
-    let t37 = s4 * (t6 + s5 * (t31 + (t35 - k.k1_3)));
-    let t38 = s23 * (k.k4_1 + c5 * (t1 - k.k1_10) + c4 * (t6 - s5 * k.k1_9));
-    let t39 = c5 * k.k3_2;
-    let t40 = c23 * (k.k5_2 + c5 * k.k1_9 + c4 * (s5 * (t39 - k.k1_10)));
-    let t41 = k.k3_1 * s5;
-    let t42 = k.k1_3 + c4 * t41;
-    let t43 = s23 * t42;
-    let t44 = s23 * (c4 * (c5 * (s4 * t41 - k.k1_2))) + c23 * (t15 - t27);
-    let t45 = k.k1_3 * c23;
-    let t46 = k.k1_4 * c2;
-    let t47 = k.k1_3 * s23;
-    let t48 = k.k1_2 * c5;
-    let t49 = c5 * k.k29;
-    let t50 = s4 * t49;
-    let t51 = -t50;
-    let t52 = s5 * k.k28;
-    let t53 = c4 * t52;
-    let t54 = c23 * t53 - s23 * t49;
-    let t55 = -t53;
-    let t56 = s23 * (s4 * t52);
-    let t57 = s5 * k.k29;
-    let t58 = c4 * t57;
-    let t59 = c23 * t58;
-    let t60 = c23 * t57 + s23 * (c4 * t49);
-    let t61 = c5 * k.k28;
-    let t62 = s23 * t61;
-    let t63 = -(s4 * t61);
-    let t64 = t59 - t62;
-    let t65 = t62 - t59;
-    let t66 = k.k1_4 * s2;
-    let t67 = s23 * k.k31;
-    let t68 = c23 * k.k30;
-    let t69 = c4 * (k.k3_1 * c4);
-    let t70 = c5 * (t69 - k.k3_1);
-    let t71 = c4 * (c5 * (k.k1_3 - t35 - t31)) + s5 * (k.k1_1 + t32 - t36 + t70);
-    let t72 = t21 + s5 * (k.k1_1 + t70);
+    let t4 = k.k1_3 * c5;
+    let t5 = c4 * (k.k1_4 * s5);
+    let t6 = k.k7_1 + k.k1_4 * c5;
+    let t7 = k.k1_2 * s5;
+    let t8 = k.k1_4 * s23;
+    let t9 = k.k1_4 * c23;
+    let t10 = c2 * t9;
+    let t11 = s2 * t8;
+    let t12 = c2 * t8;
+    let t13 = s2 * t9;
+    let t14 = c5 * t1;
+    let t15 = c4 * (k.k2_1 + t14);
+    let t16 = c5 * k.k3_2;
+    let t17 = t5 - k.k6_1;
+    let t18 = c2 * t6;
+    let t19 = c23 * (k.k5_2 + c5 * k.k1_9 + c4 * (s5 * (t16 - k.k1_10)));
+    let t20 = s23 * (k.k4_1 + c5 * (t1 - k.k1_10) + c4 * (t15 - s5 * k.k1_9));
+    let t21 = s23 * t17;
+    let t22 = k.k3_1 * s5;
+    let t23 = k.k1_3 + c4 * t22;
+    let t24 = k.k1_1 - t1;
+    let t25 = t12 + t24;
+    let t26 = k.k1_3 * c23;
+    let t27 = k.k1_4 * c2;
+    let t28 = c4 * t7;
+    let t29 = k.k1_3 * s23;
+    let t30 = t2 * c23;
+    let t31 = k.k1_2 * c5;
+    let t32 = t0 - t15;
+    let t33 = s4 * t32;
+    let t34 = s23 * (t7 * s4 + (t14 + k.k26) - c4 * t15);
+    let t35 = k.k27 - t14;
+    let t36 = s4 * t35;
+    let t37 = s23 * (c4 * (c5 * (s4 * t22 - k.k1_2))) + c23 * (t36 - t7);
+    let t38 = c5 * k.k29;
+    let t39 = s5 * k.k28;
+    let t40 = c4 * t39;
+    let t41 = c23 * t40 - s23 * t38;
+    let t42 = s5 * k.k29;
+    let t43 = c5 * k.k28;
+    let t44 = k.k1_4 * s2;
+    let t45 = c23 * t24;
+    let t46 = s23 * t15;
+    let t47 = s23 * k.k31;
+    let t48 = s23 * t23;
+    let t49 = c23 * k.k30;
+    let t50 = c4 * t42;
+    let t51 = c23 * t50;
+    let t52 = s23 * t43;
+    let t53 = t51 - t52;
+    let t54 = s4 * (t15 + s5 * (t11 + (t10 - k.k1_3)));
+    let t55 = c4 * (k.k3_1 * c4);
+    let t56 = c5 * (t55 - k.k3_1);
+    let t57 = c4 * (c5 * (k.k1_3 - t10 - t11)) + s5 * (k.k1_1 + t12 - t13 + t56);
+    let t58 = -(s4 * t43);
+    let t59 = t15 - t0;
+    let t60 = s4 * t59;
+    let t61 = c4 * t4;
+    let t62 = t61 + s5 * (k.k1_1 + t56);
+    let t63 = t14 - k.k27;
+    let t64 = s5 * t1;
+    let t65 = c23 * t64;
+    let t66 = s23 * (s4 * t39);
+    let t67 = c23 * t42 + s23 * (c4 * t38);
+    let t68 = s4 * t63;
+    let t69 = s4 * t38;
+    let t70 = -t69;
+    let t71 = t52 - t51;
+    let t72 = -t40;
     [
         [
-            c4 * (k.k1_1 * s5) - k.k25_1 + s2 * (k.k7_1 * s23) + c5 * (t31 - t42)
-                + c2 * (c2 * k.k9_2 + s2 * k.k8_1 + t24)
-                + c23 * (s2 * t23 - t26 + t40 + t38),
-            c4 * (s5 * t33) - (k.k5_1 + t20 + c2 * (k.k6_1 * s23))
-                + c23 * (t38 + (t40 - t26)),
-            s4 * (c23 * (c23 * t6 + s5 * (t46 - t45 + s23 * t16)) - t6) - t29,
-            s5 * (t32 + (k.k1_1 - c4 * (c4 * t1))) - s4 * t48
+            c4 * (k.k1_1 * s5) - k.k25_1 + s2 * (k.k7_1 * s23) + c5 * (t11 - t23)
+                + c2 * (c2 * k.k9_2 + s2 * k.k8_1 + t21)
+                + c23 * (s2 * t17 - t18 + t19 + t20),
+            c4 * (s5 * t25) - (k.k5_1 + t4 + c2 * (k.k6_1 * s23))
+                + c23 * (t20 + (t19 - t18)),
+            s4 * (c23 * (c23 * t15 + s5 * (t27 - t26 + s23 * t24)) - t15) - t28,
+            s5 * (t12 + (k.k1_1 - c4 * (c4 * t1))) - s4 * t31
                 + c23
-                    * (s5 * (t4 - t47)
+                    * (s5 * (t30 - t29)
                         + c4
-                            * (c5 * (c23 * t42 - t46 + s23 * (t39 - k.k1_1))
+                            * (c5 * (c23 * t23 - t27 + s23 * (t16 - k.k1_1))
                                 - k.k3_1 * s23)),
             0.0,
-            s23 * (t3 * s4 - (t48 + k.k10_2)) + c23 * (k.k11_2 - t29 + t10),
-            t28,
-            t44,
-            t54,
-            t28,
-            t44,
-            t54,
-            c5 * (c23 * (t41 - k.k1_2 * s4) + c4 * (t45 - t46 + t2 * s23))
+            s23 * (t3 * s4 - (t31 + k.k10_2)) + c23 * (k.k11_2 - t28 + t33),
+            t34,
+            t37,
+            t41,
+            t34,
+            t37,
+            t41,
+            c5 * (c23 * (t22 - k.k1_2 * s4) + c4 * (t26 - t27 + t2 * s23))
                 - s23 * (c4 * k.k30),
-            s23 * (s4 * t57),
-            c23 * t52 + s23 * (c4 * t61),
+            s23 * (s4 * t42),
+            c23 * t39 + s23 * (c4 * t43),
         ],
         [
             0.0,
             0.0,
-            t67 + c4 * (s5 * (t47 - t66 + t17) - t11),
-            s4 * (t68 + c5 * (t17 - t66 + t43)),
-            t64,
-            c2 * (t24 - c23 * t25) + s2 * ((k.k6_1 - t22) * c23 - s23 * t25),
-            t37,
-            t71,
-            0.0,
-            t37,
-            t71,
-            0.0,
-            s4 * (k.k30 + c5 * (t33 - t36)),
-            t58,
-            t63,
-        ],
-        [
-            0.0,
-            0.0,
-            t67 + c4 * (c23 * (s5 * t16) + s23 * t7),
-            s4 * (t68 + c5 * (t17 + t43)),
-            t64,
-            0.0,
-            t9,
-            t72,
-            0.0,
-            t9,
-            t72,
-            0.0,
-            s4 * (k.k30 + c5 * t16),
-            t58,
-            t63,
-        ],
-        [
-            c4 * (t11 + s5 * (t4 + (t66 - t47))) - t67,
-            c4 * (t3 * c23 + s23 * t8) - t67,
-            0.0,
-            t19 + s23 * (c4 * t13),
-            t56,
-            t10,
-            0.0,
-            t15,
+            t47 + c4 * (s5 * (t29 - t44 + t45) - t46),
+            s4 * (t49 + c5 * (t45 - t44 + t48)),
             t53,
-            0.0,
-            t15,
-            t53,
-            t18,
-            0.0,
-            t52,
-        ],
-        [
-            s4 * (c5 * (t4 + t66 - t43) - t68),
-            s4 * (c5 * (t4 - t43) - t68),
-            s23 * (c4 * t12) - t19,
-            0.0,
-            t60,
-            s5 * (c5 * (k.k3_1 - t69) - k.k1_1) - t21,
-            t14,
-            0.0,
-            t51,
-            t14,
-            0.0,
-            t51,
-            0.0,
+            c2 * (t21 - c23 * t6) + s2 * ((k.k6_1 - t5) * c23 - s23 * t6),
+            t54,
             t57,
             0.0,
+            t54,
+            t57,
+            0.0,
+            s4 * (k.k30 + c5 * (t25 - t13)),
+            t50,
+            t58,
         ],
-        [t65, t65, -t56, -t60, 0.0, 0.0, t55, t50, 0.0, t55, t50, 0.0, -t57, 0.0, 0.0],
+        [
+            0.0,
+            0.0,
+            t47 + c4 * (c23 * (s5 * t24) + s23 * t32),
+            s4 * (t49 + c5 * (t45 + t48)),
+            t53,
+            0.0,
+            t60,
+            t62,
+            0.0,
+            t60,
+            t62,
+            0.0,
+            s4 * (k.k30 + c5 * t24),
+            t50,
+            t58,
+        ],
+        [
+            c4 * (t46 + s5 * (t30 + (t44 - t29))) - t47,
+            c4 * (t3 * c23 + s23 * t59) - t47,
+            0.0,
+            t65 + s23 * (c4 * t63),
+            t66,
+            t33,
+            0.0,
+            t36,
+            t40,
+            0.0,
+            t36,
+            t40,
+            t64,
+            0.0,
+            t39,
+        ],
+        [
+            s4 * (c5 * (t30 + t44 - t48) - t49),
+            s4 * (c5 * (t30 - t48) - t49),
+            s23 * (c4 * t35) - t65,
+            0.0,
+            t67,
+            s5 * (c5 * (k.k3_1 - t55) - k.k1_1) - t61,
+            t68,
+            0.0,
+            t70,
+            t68,
+            0.0,
+            t70,
+            0.0,
+            t42,
+            0.0,
+        ],
+        [t71, t71, -t66, -t67, 0.0, 0.0, t72, t69, 0.0, t72, t69, 0.0, -t42, 0.0, 0.0],
     ]
 }
 /// The centrifugal matrix C(q), DOF x DOF (eq. 17).
@@ -1446,77 +1446,77 @@ pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let ([s2, s23, s4, s5], [c2, c23, c4, c5]) = sincos([q[1], q[1] + q[2], q[3], q[4]]);
     let t0 = k.k3 * c5;
     let t1 = (k.k2 + c5 * t0) * c4;
-    let t2 = k.k1_6 - t0;
-    let t3 = t0 - k.k1_6;
-    let t4 = (c5 * (k.k1_1 - t0) - k.k4 + c4 * (k.k1_3 * s5 - t1)) * s23;
-    let t5 = k.k3_1 * c5;
-    let t6 = c23 * (c4 * (s5 * (k.k1_1 - t5)) - (k.k5_1 + k.k1_3 * c5));
-    let t7 = c4 * (s5 * k.k1_5);
-    let t8 = k.k11_1 - t7;
-    let t9 = c5 * k.k1_5;
-    let t10 = k.k10_1 + t9;
-    let t11 = s4 * (s5 * k.k1_7 - t1);
-    let t12 = c23 * k.k1_7;
-    let t13 = c2 * k.k1_8;
-    let t14 = s5 * (t12 - t13 + s23 * t3) - t1 * c23;
-    let t15 = s23 * k.k1_8;
-    let t16 = s2 * t15;
-    let t17 = c2 * t15;
-    let t18 = k.k1_6 + t17;
-    let t19 = c23 * k.k1_8;
-    let t20 = c2 * t19;
-    let t21 = s2 * t19;
-    let t22 = k.k1_7 - t20 - t16;
-    let t23 = c23 * (c4 * k.k1_5);
-    let t24 = c4 * (s5 * k.k1_8);
-    let t25 = k.k6_2 - t24;
-    let t26 = t24 - k.k6_2;
-    let t27 = s23 * t25;
-    let t28 = k.k7_2 + c5 * k.k1_8;
-    let t29 = c2 * t28;
-    let t30 = s23 * t28;
-    let t31 = c23 * t28;
-    let t32 = k.k1_7 + c4 * (k.k3 * s5);
-    let t33 = c4 * (s5 * k.k1_6);
+    let t2 = k.k3_1 * c5;
+    let t3 = k.k1_6 - t0;
+    let t4 = c4 * (s5 * k.k1_5);
+    let t5 = k.k11_1 - t4;
+    let t6 = c5 * k.k1_5;
+    let t7 = k.k10_1 + t6;
+    let t8 = s4 * (s5 * k.k1_7 - t1);
+    let t9 = t0 - k.k1_6;
+    let t10 = c23 * k.k1_7;
+    let t11 = c2 * k.k1_8;
+    let t12 = s23 * k.k1_8;
+    let t13 = c23 * k.k1_8;
+    let t14 = c2 * t13;
+    let t15 = s2 * t12;
+    let t16 = c2 * t12;
+    let t17 = s2 * t13;
+    let t18 = k.k1_6 + t16;
+    let t19 = k.k1_7 - t14 - t15;
+    let t20 = s5 * (t10 - t11 + s23 * t9) - t1 * c23;
+    let t21 = c23 * (c4 * k.k1_5);
+    let t22 = c4 * (s5 * k.k1_8);
+    let t23 = k.k6_2 - t22;
+    let t24 = k.k7_2 + c5 * k.k1_8;
+    let t25 = c2 * t24;
+    let t26 = c23 * (c4 * (s5 * (k.k1_1 - t2)) - (k.k5_1 + k.k1_3 * c5));
+    let t27 = (c5 * (k.k1_1 - t0) - k.k4 + c4 * (k.k1_3 * s5 - t1)) * s23;
+    let t28 = s23 * t23;
+    let t29 = k.k1_7 + c4 * (k.k3 * s5);
+    let t30 = c4 * (s5 * k.k1_6);
+    let t31 = s23 * t24;
+    let t32 = t22 - k.k6_2;
+    let t33 = c23 * t24;
     let t34 = c5 * k.k1_7;
     let t35 = c5 * (k.k3 - c4 * (k.k3 * c4));
     [
         [
             0.0,
-            c2 * k.k13_1 - s2 * k.k12_1 + c23 * t8 - s23 * t10 + s4 * t14,
-            s23 * (s4 * (s5 * t3) - t10) + c23 * (t8 + t11),
-            s5 * (s4 * (t13 - t12 + s23 * t2) - t23),
-            s5 * (s4 * (t13 + (s23 * k.k1_6 - t12)) - t23) - s23 * t9,
+            c2 * k.k13_1 - s2 * k.k12_1 + c23 * t5 - s23 * t7 + s4 * t20,
+            s23 * (s4 * (s5 * t9) - t7) + c23 * (t5 + t8),
+            s5 * (s4 * (t11 - t10 + s23 * t3) - t21),
+            s5 * (s4 * (t11 + (s23 * k.k1_6 - t10)) - t21) - s23 * t6,
             0.0,
         ],
         [
-            k.k25 - t33 - s2 * (s23 * k.k7_2) + c5 * (t32 - t16)
-                + c2 * (t27 - (k.k9_1 * c2 + k.k8 * s2))
-                + c23 * (t29 + s2 * t25 + t6 + t4),
+            k.k25 - t30 - s2 * (s23 * k.k7_2) + c5 * (t29 - t15)
+                + c2 * (t28 - (k.k9_1 * c2 + k.k8 * s2))
+                + c23 * (t25 + s2 * t23 + t26 + t27),
             0.0,
-            c2 * (s23 * t26 - t31) + s2 * (c23 * t25 - t30),
-            c4 * (s5 * (t2 + t17 - t21)),
-            c5 * t22 + c4 * (s5 * (t18 - t21)),
+            c2 * (s23 * t32 - t33) + s2 * (c23 * t23 - t31),
+            c4 * (s5 * (t3 + t16 - t17)),
+            c5 * t19 + c4 * (s5 * (t18 - t17)),
             0.0,
         ],
         [
-            k.k5 + t34 + c2 * (s23 * k.k6_2) + c4 * (s5 * (t3 - t17))
-                + c23 * (t4 + (t29 + t6)),
-            c2 * (t27 + t31) + s2 * (t30 + c23 * t26),
+            k.k5 + t34 + c2 * (s23 * k.k6_2) + c4 * (s5 * (t9 - t16))
+                + c23 * (t27 + (t25 + t26)),
+            c2 * (t28 + t33) + s2 * (t31 + c23 * t32),
             0.0,
-            c4 * (s5 * t2),
-            t33 + t34,
+            c4 * (s5 * t3),
+            t30 + t34,
             0.0,
         ],
-        [t7 + s4 * (t1 + c23 * t14), s4 * (s5 * t22 - t1), t11, 0.0, 0.0, 0.0],
+        [t4 + s4 * (t1 + c23 * t20), s4 * (s5 * t19 - t1), t8, 0.0, 0.0, 0.0],
         [
-            s4 * t9 + s5 * (c4 * (t0 * c4) - k.k1_6 - t17)
+            s4 * t6 + s5 * (c4 * (t0 * c4) - k.k1_6 - t16)
                 + c23
-                    * (s5 * (s23 * k.k1_7 + c23 * t2)
+                    * (s5 * (s23 * k.k1_7 + c23 * t3)
                         + c4
                             * (k.k3 * s23
-                                + c5 * (t13 - c23 * t32 + s23 * (k.k1_6 - t5)))),
-            c4 * (c5 * (t16 + (t20 - k.k1_7))) + s5 * (t21 - t18 + t35),
+                                + c5 * (t11 - c23 * t29 + s23 * (k.k1_6 - t2)))),
+            c4 * (c5 * (t15 + (t14 - k.k1_7))) + s5 * (t17 - t18 + t35),
             s5 * (t35 - k.k1_6) - c4 * t34,
             -(t0 * s5),
             0.0,
@@ -1533,15 +1533,15 @@ pub fn centrifugal_matrix(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
 pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
     let ([s2, s23, s4, s5], [c2, c23, c4, c5]) = sincos([q[1], q[1] + q[2], q[3], q[4]]);
     let t0 = c5 * k.k1_11;
-    let t1 = s23 * (k.k7_3 + t0);
-    let t2 = s5 * k.k1_11;
-    let t3 = c23 * (c4 * t2 - k.k6_3);
+    let t1 = s5 * k.k1_11;
+    let t2 = c23 * (c4 * t1 - k.k6_3);
+    let t3 = s23 * (k.k7_3 + t0);
     [
         0.0,
-        s2 * k.k24_1 - c2 * k.k23_1 + t3 + t1,
-        t3 + t1,
-        -(s23 * (s4 * t2)),
-        c23 * t2 + s23 * (c4 * t0),
+        s2 * k.k24_1 - c2 * k.k23_1 + t2 + t3,
+        t2 + t3,
+        -(s23 * (s4 * t1)),
+        c23 * t1 + s23 * (c4 * t0),
         0.0,
     ]
 }
@@ -1560,106 +1560,106 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
-    let t2 = qd[1] * t1;
-    let t3 = t2 + t2;
-    let t4 = t1 * t1;
-    let t5 = s3 * t1;
-    let t6 = qd[0] * c2;
-    let t7 = t1 * t6;
-    let t8 = 0.4318 * t7;
-    let t9 = qd[1] * t6;
-    let t10 = t6 * t6;
-    let t11 = t0 + (0.4318 * t3 + -0.0934 * (t4 + t10));
-    let t12 = c3 * t1 + s3 * t6;
-    let t13 = c3 * t6;
-    let t14 = t5 - t13;
-    let t15 = qd[3] + (t13 - t5);
-    let t16 = s3 * t2 - c3 * t9 + qd[2] * t14;
-    let t17 = t14 * t14;
-    let t18 = t12 * t14;
-    let t19 = s3 * t9 + c3 * t2 + qd[2] * t12;
-    let t20 = t12 * t12;
-    let t21 = qd[1] * qd[1];
-    let t22 = t10 + t21;
-    let t23 = 0.4318 * t22;
-    let t24 = s3 * t8 - c3 * t23;
-    let t25 = s3 * t23 + c3 * t8;
-    let t26 = qd[1] + qd[2];
-    let t27 = t12 * t26;
-    let t28 = t14 * t26;
-    let t29 = t16 + t28;
-    let t30 = t19 + t27;
-    let t31 = -0.4331 * t29 - -0.0203 * t30 - t11;
-    let t32 = t26 * t26;
-    let t33 = t20 + t32;
-    let t34 = t17 + t32;
-    let t35 = t24 - (-0.0203 * t34 + -0.4331 * t18);
-    let t36 = s4 * t26 - c4 * t12;
-    let t37 = s4 * t12 + c4 * t26;
-    let t38 = c4 * t16 + qd[3] * t37;
-    let t39 = qd[4] + t37;
-    let t40 = t36 * t15;
-    let t41 = s4 * t16 + qd[3] * t36;
-    let t42 = c5 * t36 - s5 * t15;
-    let t43 = s5 * t36 + c5 * t15;
-    let t44 = c5 * t38 + s5 * t19 - qd[4] * t43;
-    let t45 = t42 * t43;
-    let t46 = k.hz6 * (t41 - t45);
-    let t47 = t43 * t39;
-    let t48 = k.hz6 * (t44 - t47);
-    let t49 = qd[5] + t43;
-    let t50 = t42 * t39;
-    let t51 = k.izz6 * (qd[4] * t42 - (c5 * t19 - s5 * t38));
-    let t52 = k.hz6 * (t42 * t42 + t39 * t39);
-    let t53 = c5 * t46 + s5 * t52;
-    let t54 = c5 * t52 - s5 * t46;
-    let t55 = t54 - (k.d5 * t18 + k.d8 * t33);
-    let t56 = s4 * t48 - c4 * t53;
-    let t57 = t56 - (k.d5 * t34 + k.d8 * t18);
-    let t58 = s4 * t53 + c4 * t48;
-    let t59 = c3 * t57 - s3 * t55;
-    let t60 = s3 * t57 + c3 * t55;
-    let t61 = c6 * t42 + s6 * t39;
-    let t62 = c6 * t39 - s6 * t42;
-    let t63 = k.d0 * (t61 * t62);
-    let t64 = t61 * t49;
-    let t65 = k.d0 * (c6 * t44 - s6 * t41 + qd[5] * t62) + k.izz6 * (t62 * t49);
-    let t66 = k.d0 * t64 - k.izz6 * t64;
-    let t67 = c6 * t65 - s6 * t66
-        + (k.d2 * t44 - k.hz6 * (c4 * t31 - s4 * t35) - k.d1 * t47);
-    let t68 = s6 * t65 + c6 * t66
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = t4 + t4;
+    let t11 = 0.4318 * t9;
+    let t12 = 0.4318 * t8;
+    let t13 = t0 + (0.4318 * t10 + -0.0934 * (t5 + t6));
+    let t14 = s3 * t1;
+    let t15 = c3 * t2;
+    let t16 = c3 * t1 + s3 * t2;
+    let t17 = t14 - t15;
+    let t18 = s3 * t4 - c3 * t3 + qd[2] * t17;
+    let t19 = s3 * t3 + c3 * t4 + qd[2] * t16;
+    let t20 = qd[1] + qd[2];
+    let t21 = s3 * t12 - c3 * t11;
+    let t22 = s3 * t11 + c3 * t12;
+    let t23 = t16 * t16;
+    let t24 = t17 * t17;
+    let t25 = t20 * t20;
+    let t26 = t16 * t17;
+    let t27 = t16 * t20;
+    let t28 = t17 * t20;
+    let t29 = t24 + t25;
+    let t30 = t23 + t25;
+    let t31 = t19 + t27;
+    let t32 = t18 + t28;
+    let t33 = t21 - (-0.0203 * t29 + -0.4331 * t26);
+    let t34 = -0.4331 * t32 - -0.0203 * t31 - t13;
+    let t35 = s4 * t20 - c4 * t16;
+    let t36 = s4 * t16 + c4 * t20;
+    let t37 = c4 * t18 + qd[3] * t36;
+    let t38 = s4 * t18 + qd[3] * t35;
+    let t39 = qd[3] + (t15 - t14);
+    let t40 = t35 * t39;
+    let t41 = c5 * t35 - s5 * t39;
+    let t42 = s5 * t35 + c5 * t39;
+    let t43 = c5 * t37 + s5 * t19 - qd[4] * t42;
+    let t44 = qd[4] + t36;
+    let t45 = t41 * t42;
+    let t46 = t41 * t44;
+    let t47 = t42 * t44;
+    let t48 = c6 * t41 + s6 * t44;
+    let t49 = c6 * t44 - s6 * t41;
+    let t50 = qd[5] + t42;
+    let t51 = t48 * t50;
+    let t52 = k.d0 * (c6 * t43 - s6 * t38 + qd[5] * t49) + k.izz6 * (t49 * t50);
+    let t53 = k.d0 * t51 - k.izz6 * t51;
+    let t54 = k.d0 * (t48 * t49);
+    let t55 = k.izz6 * (qd[4] * t41 - (c5 * t19 - s5 * t37));
+    let t56 = k.hz6 * (t38 - t45);
+    let t57 = k.hz6 * (t41 * t41 + t44 * t44);
+    let t58 = k.hz6 * (t43 - t47);
+    let t59 = c6 * t52 - s6 * t53
+        + (k.d2 * t43 - k.hz6 * (c4 * t34 - s4 * t33) - k.d1 * t47);
+    let t60 = t54 - t55 + (k.d2 * t46 - k.d1 * t46);
+    let t61 = s6 * t52 + c6 * t53
         + (k.hz6
-            * (c5 * (c4 * t35 + s4 * t31) + s5 * (t25 - (-0.0203 * t18 + -0.4331 * t33)))
-            + k.d2 * t45 - k.d1 * t41);
-    let t69 = t68 + (k.d4 * t40 - k.d3 * t40);
-    let t70 = t63 - t51 + (k.d2 * t50 - k.d1 * t50);
-    let t71 = c5 * t67 - s5 * t70 + (k.d4 * t38 + k.d3 * (t37 * t15));
-    let t72 = s5 * t67 + c5 * t70 + (k.d4 * (t36 * t37) + k.d3 * t19);
-    let t73 = t72 + -0.0203 * t58
-        + (k.d5 * t11 - k.d9 * t27 + k.d7 * t27 - k.d6 * t29 + k.iyz3 * t18);
-    let t74 = c4 * t71 - s4 * t69 - -0.4331 * t58
-        + (k.d9 * t16 - k.d8 * t11 + k.d7 * t28 - k.d6 * t30 + k.iyz3 * (t17 - t32));
-    let t75 = s4 * t71 + c4 * t69 + (-0.0203 * t54 - -0.4331 * t56)
-        + (k.d5 * t25 - k.d8 * t24 + k.d9 * t18 - k.d6 * (t20 - t17)
+            * (c5 * (c4 * t33 + s4 * t34) + s5 * (t22 - (-0.0203 * t26 + -0.4331 * t30)))
+            + k.d2 * t45 - k.d1 * t38);
+    let t62 = c5 * t56 + s5 * t57;
+    let t63 = c5 * t57 - s5 * t56;
+    let t64 = c5 * t59 - s5 * t60 + (k.d4 * t37 + k.d3 * (t36 * t39));
+    let t65 = t61 + (k.d4 * t40 - k.d3 * t40);
+    let t66 = s5 * t59 + c5 * t60 + (k.d4 * (t35 * t36) + k.d3 * t19);
+    let t67 = s4 * t58 - c4 * t62;
+    let t68 = s4 * t62 + c4 * t58;
+    let t69 = t67 - (k.d5 * t29 + k.d8 * t26);
+    let t70 = t63 - (k.d5 * t26 + k.d8 * t30);
+    let t71 = c4 * t64 - s4 * t65 - -0.4331 * t68
+        + (k.d9 * t18 - k.d8 * t13 + k.d7 * t28 - k.d6 * t31 + k.iyz3 * (t24 - t25));
+    let t72 = t66 + -0.0203 * t68
+        + (k.d5 * t13 - k.d9 * t27 + k.d7 * t27 - k.d6 * t32 + k.iyz3 * t26);
+    let t73 = s4 * t64 + c4 * t65 + (-0.0203 * t63 - -0.4331 * t67)
+        + (k.d5 * t22 - k.d8 * t21 + k.d9 * t26 - k.d6 * (t23 - t24)
             + k.iyz3 * (t19 - t27));
+    let t74 = c3 * t69 - s3 * t70;
+    let t75 = s3 * t69 + c3 * t70;
     [
         -(s2
-            * (c3 * t74 - s3 * t73 - -0.0934 * t60
-                + (k.ixy2 * t3 - (k.hy2 * t0 + k.d13 * t9 + k.d10 * t9) + k.d11 * t7
-                    + k.iyz2 * (t10 - t21)))
+            * (c3 * t71 - s3 * t72 - -0.0934 * t75
+                + (k.ixy2 * t10 - (k.hy2 * t0 + k.d13 * t3 + k.d10 * t3) + k.d11 * t8
+                    + k.iyz2 * (t6 - t7)))
             + c2
-                * (s3 * t74 + c3 * t73
-                    + (-0.0934 * t59 - 0.4318 * (k.d8 * t29 - k.d5 * t30 - t58))
-                    + (k.d12 * t0 - k.d13 * t2 + k.d10 * t2 - k.ixy2 * (t9 + t9)
-                        + k.d11 * (t21 - t4) - k.iyz2 * t7))
+                * (s3 * t71 + c3 * t72
+                    + (-0.0934 * t74 - 0.4318 * (k.d8 * t32 - k.d5 * t31 - t68))
+                    + (k.d12 * t0 - k.d13 * t4 + k.d10 * t4 - k.ixy2 * (t3 + t3)
+                        + k.d11 * (t7 - t5) - k.iyz2 * t8))
             + 0.2435
-                * (c2 * (t59 + (k.hy2 * t7 - k.d12 * t22))
-                    - s2 * (t60 + (k.d12 * t7 - k.hy2 * (t4 + t21))))),
-        t75 + 0.4318 * t60 + (k.ixy2 * (t4 - t10) - k.d13 * t7),
-        t75,
-        -t72,
-        t68,
-        t51 - t63,
+                * (c2 * (t74 + (k.hy2 * t8 - k.d12 * t9))
+                    - s2 * (t75 + (k.d12 * t8 - k.hy2 * (t5 + t7))))),
+        t73 + 0.4318 * t75 + (k.ixy2 * (t5 - t6) - k.d13 * t8),
+        t73,
+        -t66,
+        t61,
+        t55 - t54,
     ]
 }
 /// b(q, qd) + g(q) in one call (Pinocchio's nonlinear effects): the torques that hold the arm at zero acceleration, by one Newton-Euler pass with gravity as the base's acceleration or as the bias and gravity recursions summed, whichever takes fewer operations for the robot.
@@ -1677,109 +1677,109 @@ pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64
     ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
-    let t2 = qd[1] * t1;
-    let t3 = t2 + t2;
-    let t4 = t1 * t1;
-    let t5 = s3 * t1;
-    let t6 = qd[0] * c2;
-    let t7 = t1 * t6;
-    let t8 = qd[1] * t6;
-    let t9 = t6 * t6;
-    let t10 = t0 + (0.4318 * t3 + -0.0934 * (t4 + t9));
-    let t11 = c3 * t1 + s3 * t6;
-    let t12 = c3 * t6;
-    let t13 = t5 - t12;
-    let t14 = qd[3] + (t12 - t5);
-    let t15 = s3 * t2 - c3 * t8 + qd[2] * t13;
-    let t16 = t13 * t13;
-    let t17 = t11 * t13;
-    let t18 = s3 * t8 + c3 * t2 + qd[2] * t11;
-    let t19 = t11 * t11;
-    let t20 = qd[1] * qd[1];
-    let t21 = t9 + t20;
-    let t22 = qd[1] + qd[2];
-    let t23 = t11 * t22;
-    let t24 = t13 * t22;
-    let t25 = t15 + t24;
-    let t26 = t18 + t23;
-    let t27 = -0.4331 * t25 - -0.0203 * t26 - t10;
-    let t28 = t22 * t22;
-    let t29 = t19 + t28;
-    let t30 = t16 + t28;
-    let t31 = s4 * t22 - c4 * t11;
-    let t32 = s4 * t11 + c4 * t22;
-    let t33 = c4 * t15 + qd[3] * t32;
-    let t34 = qd[4] + t32;
-    let t35 = t31 * t14;
-    let t36 = s4 * t15 + qd[3] * t31;
-    let t37 = c5 * t31 - s5 * t14;
-    let t38 = s5 * t31 + c5 * t14;
-    let t39 = c5 * t33 + s5 * t18 - qd[4] * t38;
-    let t40 = t37 * t38;
-    let t41 = k.hz6 * (t40 - t36);
-    let t42 = t38 * t34;
-    let t43 = k.hz6 * (t39 - t42);
-    let t44 = qd[5] + t38;
-    let t45 = t37 * t34;
-    let t46 = k.izz6 * (qd[4] * t37 - (c5 * t18 - s5 * t33));
-    let t47 = k.hz6 * (t37 * t37 + t34 * t34);
-    let t48 = c5 * t41 - s5 * t47;
-    let t49 = c5 * t47 + s5 * t41;
-    let t50 = t49 - (k.d5 * t17 + k.d8 * t29);
-    let t51 = s4 * t43 + c4 * t48;
-    let t52 = t51 - (k.d5 * t30 + k.d8 * t17);
-    let t53 = s4 * t48 - c4 * t43;
-    let t54 = c3 * t52 - s3 * t50;
-    let t55 = s3 * t52 + c3 * t50;
-    let t56 = c6 * t37 + s6 * t34;
-    let t57 = c6 * t34 - s6 * t37;
-    let t58 = k.d0 * (t56 * t57);
-    let t59 = t56 * t44;
-    let t60 = k.d0 * (c6 * t39 - s6 * t36 + qd[5] * t57) + k.izz6 * (t57 * t44);
-    let t61 = k.d0 * t59 - k.izz6 * t59;
-    let t62 = t58 - t46 + (k.d2 * t45 - k.d1 * t45);
-    let t63 = s2 * -9.81;
-    let t64 = t63 - 0.4318 * t21;
-    let t65 = c2 * -9.81;
-    let t66 = 0.4318 * t7 + t65;
-    let t67 = c3 * t64 + s3 * t66;
-    let t68 = t67 - (-0.0203 * t30 + -0.4331 * t17);
-    let t69 = c3 * t66 - s3 * t64;
-    let t70 = s6 * t60 + c6 * t61
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = t4 + t4;
+    let t11 = t0 + (0.4318 * t10 + -0.0934 * (t5 + t6));
+    let t12 = s3 * t1;
+    let t13 = c3 * t2;
+    let t14 = c3 * t1 + s3 * t2;
+    let t15 = t12 - t13;
+    let t16 = s3 * t4 - c3 * t3 + qd[2] * t15;
+    let t17 = s3 * t3 + c3 * t4 + qd[2] * t14;
+    let t18 = qd[1] + qd[2];
+    let t19 = t14 * t14;
+    let t20 = t15 * t15;
+    let t21 = t18 * t18;
+    let t22 = t14 * t15;
+    let t23 = t14 * t18;
+    let t24 = t15 * t18;
+    let t25 = t20 + t21;
+    let t26 = t19 + t21;
+    let t27 = t17 + t23;
+    let t28 = t16 + t24;
+    let t29 = -0.4331 * t28 - -0.0203 * t27 - t11;
+    let t30 = s4 * t18 - c4 * t14;
+    let t31 = s4 * t14 + c4 * t18;
+    let t32 = c4 * t16 + qd[3] * t31;
+    let t33 = s4 * t16 + qd[3] * t30;
+    let t34 = qd[3] + (t13 - t12);
+    let t35 = t30 * t34;
+    let t36 = c5 * t30 - s5 * t34;
+    let t37 = s5 * t30 + c5 * t34;
+    let t38 = c5 * t32 + s5 * t17 - qd[4] * t37;
+    let t39 = qd[4] + t31;
+    let t40 = t36 * t37;
+    let t41 = t36 * t39;
+    let t42 = t37 * t39;
+    let t43 = c6 * t36 + s6 * t39;
+    let t44 = c6 * t39 - s6 * t36;
+    let t45 = qd[5] + t37;
+    let t46 = t43 * t45;
+    let t47 = k.d0 * (c6 * t38 - s6 * t33 + qd[5] * t44) + k.izz6 * (t44 * t45);
+    let t48 = k.d0 * t46 - k.izz6 * t46;
+    let t49 = k.d0 * (t43 * t44);
+    let t50 = k.izz6 * (qd[4] * t36 - (c5 * t17 - s5 * t32));
+    let t51 = k.hz6 * (t36 * t36 + t39 * t39);
+    let t52 = k.hz6 * (t38 - t42);
+    let t53 = t49 - t50 + (k.d2 * t41 - k.d1 * t41);
+    let t54 = s2 * -9.81;
+    let t55 = c2 * -9.81;
+    let t56 = t54 - 0.4318 * t9;
+    let t57 = 0.4318 * t8 + t55;
+    let t58 = c3 * t56 + s3 * t57;
+    let t59 = c3 * t57 - s3 * t56;
+    let t60 = t58 - (-0.0203 * t25 + -0.4331 * t22);
+    let t61 = k.hz6 * (t40 - t33);
+    let t62 = c6 * t47 - s6 * t48
+        + (k.d2 * t38 - k.hz6 * (c4 * t29 - s4 * t60) - k.d1 * t42);
+    let t63 = s6 * t47 + c6 * t48
         + (k.d2 * t40
             + k.hz6
-                * (c5 * (s4 * t27 + c4 * t68)
-                    + s5 * (t69 - (-0.0203 * t17 + -0.4331 * t29))) - k.d1 * t36);
-    let t71 = k.d4 * t35 - k.d3 * t35 + t70;
-    let t72 = c6 * t60 - s6 * t61
-        + (k.d2 * t39 - k.hz6 * (c4 * t27 - s4 * t68) - k.d1 * t42);
-    let t73 = k.d4 * t33 + k.d3 * (t32 * t14) + (c5 * t72 - s5 * t62);
-    let t74 = k.d4 * (t31 * t32) + k.d3 * t18 + (c5 * t62 + s5 * t72);
-    let t75 = k.d5 * t10 - k.d9 * t23 + k.d7 * t23 - k.d6 * t25 + k.iyz3 * t17
-        + (t74 - -0.0203 * t53);
-    let t76 = k.d9 * t15 - k.d8 * t10 + k.d7 * t24 - k.d6 * t26 + k.iyz3 * (t16 - t28)
-        + (c4 * t73 - s4 * t71 + -0.4331 * t53);
-    let t77 = s4 * t73 + c4 * t71 + (-0.0203 * t49 - -0.4331 * t51)
-        + (k.iyz3 * (t18 - t23)
-            + (k.d9 * t17 + (k.d5 * t69 - k.d8 * t67) - k.d6 * (t19 - t16)));
+                * (c5 * (s4 * t29 + c4 * t60)
+                    + s5 * (t59 - (-0.0203 * t22 + -0.4331 * t26))) - k.d1 * t33);
+    let t64 = c5 * t61 - s5 * t51;
+    let t65 = c5 * t51 + s5 * t61;
+    let t66 = k.d4 * t32 + k.d3 * (t31 * t34) + (c5 * t62 - s5 * t53);
+    let t67 = k.d4 * t35 - k.d3 * t35 + t63;
+    let t68 = k.d4 * (t30 * t31) + k.d3 * t17 + (c5 * t53 + s5 * t62);
+    let t69 = s4 * t52 + c4 * t64;
+    let t70 = s4 * t64 - c4 * t52;
+    let t71 = t69 - (k.d5 * t25 + k.d8 * t22);
+    let t72 = t65 - (k.d5 * t22 + k.d8 * t26);
+    let t73 = k.d9 * t16 - k.d8 * t11 + k.d7 * t24 - k.d6 * t27 + k.iyz3 * (t20 - t21)
+        + (c4 * t66 - s4 * t67 + -0.4331 * t70);
+    let t74 = k.d5 * t11 - k.d9 * t23 + k.d7 * t23 - k.d6 * t28 + k.iyz3 * t22
+        + (t68 - -0.0203 * t70);
+    let t75 = s4 * t66 + c4 * t67 + (-0.0203 * t65 - -0.4331 * t69)
+        + (k.iyz3 * (t17 - t23)
+            + (k.d9 * t22 + (k.d5 * t59 - k.d8 * t58) - k.d6 * (t19 - t20)));
+    let t76 = c3 * t71 - s3 * t72;
+    let t77 = s3 * t71 + c3 * t72;
     [
         -(s2
-            * (k.ixy2 * t3 - (k.hy2 * t0 + k.d13 * t8 + k.d10 * t8) + k.d11 * t7
-                + k.iyz2 * (t9 - t20) + (c3 * t76 - s3 * t75 - -0.0934 * t55))
+            * (k.ixy2 * t10 - (k.hy2 * t0 + k.d13 * t3 + k.d10 * t3) + k.d11 * t8
+                + k.iyz2 * (t6 - t7) + (c3 * t73 - s3 * t74 - -0.0934 * t77))
             + c2
-                * (k.d12 * t0 - k.d13 * t2 + k.d10 * t2 - k.ixy2 * (t8 + t8)
-                    + k.d11 * (t20 - t4) - k.iyz2 * t7
-                    + (s3 * t76 + c3 * t75
-                        + (-0.0934 * t54 - 0.4318 * (k.d8 * t25 - k.d5 * t26 + t53))))
+                * (k.d12 * t0 - k.d13 * t4 + k.d10 * t4 - k.ixy2 * (t3 + t3)
+                    + k.d11 * (t7 - t5) - k.iyz2 * t8
+                    + (s3 * t73 + c3 * t74
+                        + (-0.0934 * t76 - 0.4318 * (k.d8 * t28 - k.d5 * t27 + t70))))
             + 0.2435
-                * (c2 * (k.hy2 * t7 - k.d12 * t21 + t54)
-                    - s2 * (k.d12 * t7 - k.hy2 * (t4 + t20) + t55))),
-        t77 + 0.4318 * t55
-            + (k.ixy2 * (t4 - t9) + (k.d12 * t65 - k.hy2 * t63 - k.d13 * t7)),
-        t77,
-        -t74,
-        t70,
-        t46 - t58,
+                * (c2 * (k.hy2 * t8 - k.d12 * t9 + t76)
+                    - s2 * (k.d12 * t8 - k.hy2 * (t5 + t7) + t77))),
+        t75 + 0.4318 * t77
+            + (k.ixy2 * (t5 - t6) + (k.d12 * t55 - k.hy2 * t54 - k.d13 * t8)),
+        t75,
+        -t68,
+        t63,
+        t50 - t49,
     ]
 }
 /// A(q), b(q, qd) and g(q) together, sharing trigonometric terms and subexpressions: the per-cycle call.
@@ -1799,216 +1799,216 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let t1 = c2 * 9.81;
     let t2 = c3 * t0 + s3 * t1;
     let t3 = k.d0 * (s6 * s6);
-    let t4 = k.d2 + (k.d0 - t3);
-    let t5 = k.d1 + t3;
-    let t6 = t4 - k.izz6;
-    let t7 = k.d0 * (c6 * s6);
-    let t8 = c5 * t7;
-    let t9 = s5 * t7;
-    let t10 = -t9;
-    let t11 = s4 * t9;
-    let t12 = k.izz6 * s5;
-    let t13 = c4 * t12;
-    let t14 = s4 * t12;
-    let t15 = k.izz6 * c5;
-    let t16 = -(s2 * (c3 * t13 + s3 * t15) + c2 * (s3 * t13 - c3 * t15));
-    let t17 = s5 * s5 * t6;
-    let t18 = k.d4 + (t4 - t17);
-    let t19 = k.d3 + (k.izz6 + t17);
-    let t20 = t18 - t5;
-    let t21 = c5 * s5 * t6;
-    let t22 = c4 * t21;
-    let t23 = s4 * t21 + c4 * t9;
-    let t24 = k.hz6 * s5;
-    let t25 = c4 * t24;
-    let t26 = s4 * t24;
-    let t27 = -0.4331 * t26;
-    let t28 = t27 - t23;
-    let t29 = k.iyz3 + (t23 - t27);
-    let t30 = c3 * t26;
-    let t31 = s3 * t26;
-    let t32 = t28 - 0.4318 * t31;
-    let t33 = t26 * -0.1868;
-    let t34 = -0.4331 * t25;
-    let t35 = t11 - t22 + t34;
-    let t36 = t19 + -0.0203 * t25;
-    let t37 = -(s2 * (c3 * t35 + s3 * t36 + -0.0934 * t31)
-        + c2 * (s3 * t35 - c3 * t36 - (-0.0934 * t30 + 0.4318 * t25))
-        + 0.2435 * (s2 * t31 - c2 * t30));
-    let t38 = t25 * -0.0406;
-    let t39 = t19 + t38;
-    let t40 = k.d5 + t25;
-    let t41 = k.hz6 * c5;
-    let t42 = c4 * t41;
-    let t43 = s4 * t8 + c4 * t5 + (-0.0203 * t24 - -0.4331 * t42);
-    let t44 = c3 * t42 - s3 * t24;
-    let t45 = s3 * t42 + c3 * t24;
-    let t46 = t43 + 0.4318 * t45;
-    let t47 = s4 * t41;
-    let t48 = c4 * t8 - s4 * t5 + -0.4331 * t47;
-    let t49 = t9 - -0.0203 * t47;
-    let t50 = -(s2 * (c3 * t48 - s3 * t49 - -0.0934 * t45)
-        + c2 * (s3 * t48 + c3 * t49 + (-0.0934 * t44 - 0.4318 * t47))
-        + 0.2435 * (c2 * t44 - s2 * t45));
-    let t51 = t41 * -0.8662;
-    let t52 = t22 - t11 - (t34 - -0.0203 * t41) - k.d6;
-    let t53 = k.d8 - t41;
-    let t54 = c3 * t40 - s3 * t53;
-    let t55 = s3 * t40 + c3 * t53;
-    let t56 = k.hy2 + t55;
-    let t57 = -0.0934 * t54;
-    let t58 = t54 * 0.8636;
-    let t59 = k.d12 + t54;
-    let t60 = s4 * s4;
-    let t61 = c4 * s4;
-    let t62 = t61 * t20 + t8 * (1.0 - (t60 + t60)) - -0.0203 * t26;
-    let t63 = t60 * t20 + t8 * (t61 + t61);
-    let t64 = k.d7 + (t5 + t63 + (t38 - t51));
-    let t65 = t64 + 0.4318 * t54;
-    let t66 = k.d9 + (t18 - t63 - t51);
-    let t67 = t66 - t39;
-    let t68 = c3 * t62 - s3 * t29;
-    let t69 = s3 * t62 + c3 * t29 - -0.0934 * t55;
-    let t70 = 0.2435 * (c2 * t55 + s2 * t54) - (s2 * (t68 - t57) + c2 * t69);
-    let t71 = 0.2435 * (s2 * t59 + c2 * t56)
-        - (s2 * (k.d11 + (t68 - (t57 + 0.4318 * t26))) + c2 * (k.iyz2 + t69));
-    let t72 = s3 * s3;
-    let t73 = c3 * s3;
-    let t74 = t72 * t67 + t52 * (t73 + t73);
-    let t75 = t39 + t74 + (t58 + t33);
-    let t76 = c2 * s2;
+    let t4 = k.d0 * (c6 * s6);
+    let t5 = k.izz6 * s5;
+    let t6 = k.izz6 * c5;
+    let t7 = c4 * t5;
+    let t8 = s4 * t5;
+    let t9 = -(s2 * (c3 * t7 + s3 * t6) + c2 * (s3 * t7 - c3 * t6));
+    let t10 = k.d2 + (k.d0 - t3);
+    let t11 = k.d1 + t3;
+    let t12 = t10 - k.izz6;
+    let t13 = s5 * s5 * t12;
+    let t14 = c5 * s5 * t12;
+    let t15 = c5 * t4;
+    let t16 = s5 * t4;
+    let t17 = k.hz6 * s5;
+    let t18 = k.hz6 * c5;
+    let t19 = -t16;
+    let t20 = c4 * t18;
+    let t21 = s4 * t18;
+    let t22 = c4 * t15 - s4 * t11 + -0.4331 * t21;
+    let t23 = t16 - -0.0203 * t21;
+    let t24 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t20);
+    let t25 = c3 * t20 - s3 * t17;
+    let t26 = s3 * t20 + c3 * t17;
+    let t27 = t24 + 0.4318 * t26;
+    let t28 = -(s2 * (c3 * t22 - s3 * t23 - -0.0934 * t26)
+        + c2 * (s3 * t22 + c3 * t23 + (-0.0934 * t25 - 0.4318 * t21))
+        + 0.2435 * (c2 * t25 - s2 * t26));
+    let t29 = k.d4 + (t10 - t13);
+    let t30 = k.d3 + (k.izz6 + t13);
+    let t31 = s4 * s4;
+    let t32 = c4 * s4;
+    let t33 = t29 - t11;
+    let t34 = t31 * t33 + t15 * (t32 + t32);
+    let t35 = c4 * t14;
+    let t36 = s4 * t16;
+    let t37 = s4 * t14 + c4 * t16;
+    let t38 = c4 * t17;
+    let t39 = s4 * t17;
+    let t40 = -0.4331 * t38;
+    let t41 = -0.4331 * t39;
+    let t42 = t36 - t35 + t40;
+    let t43 = t30 + -0.0203 * t38;
+    let t44 = t41 - t37;
+    let t45 = c3 * t39;
+    let t46 = s3 * t39;
+    let t47 = t44 - 0.4318 * t46;
+    let t48 = -(s2 * (c3 * t42 + s3 * t43 + -0.0934 * t46)
+        + c2 * (s3 * t42 - c3 * t43 - (-0.0934 * t45 + 0.4318 * t38))
+        + 0.2435 * (s2 * t46 - c2 * t45));
+    let t49 = t38 * -0.0406;
+    let t50 = t18 * -0.8662;
+    let t51 = t30 + t49;
+    let t52 = t32 * t33 + t15 * (1.0 - (t31 + t31)) - -0.0203 * t39;
+    let t53 = k.d9 + (t29 - t34 - t50);
+    let t54 = k.d7 + (t11 + t34 + (t49 - t50));
+    let t55 = t35 - t36 - (t40 - -0.0203 * t18) - k.d6;
+    let t56 = k.iyz3 + (t37 - t41);
+    let t57 = k.d5 + t38;
+    let t58 = k.d8 - t18;
+    let t59 = s3 * s3;
+    let t60 = c3 * s3;
+    let t61 = t53 - t51;
+    let t62 = t59 * t61 + t55 * (t60 + t60);
+    let t63 = c3 * t52 - s3 * t56;
+    let t64 = c3 * t57 - s3 * t58;
+    let t65 = s3 * t57 + c3 * t58;
+    let t66 = -0.0934 * t64;
+    let t67 = s3 * t52 + c3 * t56 - -0.0934 * t65;
+    let t68 = t54 + 0.4318 * t64;
+    let t69 = 0.2435 * (c2 * t65 + s2 * t64) - (s2 * (t63 - t66) + c2 * t67);
+    let t70 = t64 * 0.8636;
+    let t71 = t39 * -0.1868;
+    let t72 = t51 + t62 + (t70 + t71);
+    let t73 = k.d12 + t64;
+    let t74 = k.hy2 + t65;
+    let t75 = c2 * s2;
+    let t76 = 0.2435 * (s2 * t73 + c2 * t74)
+        - (s2 * (k.d11 + (t63 - (t66 + 0.4318 * t39))) + c2 * (k.iyz2 + t67));
     let t77 = 0.2435 * (qd[0] * qd[0]);
     let t78 = qd[0] * s2;
-    let t79 = qd[1] * t78;
-    let t80 = t79 + t79;
-    let t81 = t78 * t78;
-    let t82 = s3 * t78;
-    let t83 = qd[0] * c2;
-    let t84 = t78 * t83;
-    let t85 = 0.4318 * t84;
-    let t86 = qd[1] * t83;
-    let t87 = t83 * t83;
-    let t88 = t77 + (0.4318 * t80 + -0.0934 * (t81 + t87));
-    let t89 = c3 * t78 + s3 * t83;
-    let t90 = c3 * t83;
-    let t91 = t82 - t90;
-    let t92 = qd[3] + (t90 - t82);
-    let t93 = s3 * t79 - c3 * t86 + qd[2] * t91;
-    let t94 = t91 * t91;
-    let t95 = t89 * t91;
-    let t96 = s3 * t86 + c3 * t79 + qd[2] * t89;
-    let t97 = t89 * t89;
-    let t98 = qd[1] * qd[1];
-    let t99 = t87 + t98;
-    let t100 = 0.4318 * t99;
-    let t101 = s3 * t85 - c3 * t100;
-    let t102 = s3 * t100 + c3 * t85;
-    let t103 = qd[1] + qd[2];
-    let t104 = t89 * t103;
-    let t105 = t91 * t103;
-    let t106 = t93 + t105;
-    let t107 = t96 + t104;
-    let t108 = -0.4331 * t106 - -0.0203 * t107 - t88;
-    let t109 = t103 * t103;
-    let t110 = t97 + t109;
-    let t111 = t94 + t109;
-    let t112 = t101 - (-0.0203 * t111 + -0.4331 * t95);
-    let t113 = s4 * t103 - c4 * t89;
-    let t114 = s4 * t89 + c4 * t103;
-    let t115 = c4 * t93 + qd[3] * t114;
-    let t116 = qd[4] + t114;
-    let t117 = t113 * t92;
-    let t118 = s4 * t93 + qd[3] * t113;
-    let t119 = c5 * t113 - s5 * t92;
-    let t120 = s5 * t113 + c5 * t92;
-    let t121 = c5 * t115 + s5 * t96 - qd[4] * t120;
-    let t122 = t119 * t120;
-    let t123 = k.hz6 * (t118 - t122);
-    let t124 = t120 * t116;
-    let t125 = k.hz6 * (t121 - t124);
-    let t126 = qd[5] + t120;
-    let t127 = t119 * t116;
-    let t128 = k.izz6 * (qd[4] * t119 - (c5 * t96 - s5 * t115));
-    let t129 = k.hz6 * (t119 * t119 + t116 * t116);
-    let t130 = c5 * t123 + s5 * t129;
-    let t131 = c5 * t129 - s5 * t123;
-    let t132 = t131 - (k.d5 * t95 + k.d8 * t110);
-    let t133 = s4 * t125 - c4 * t130;
-    let t134 = t133 - (k.d5 * t111 + k.d8 * t95);
-    let t135 = s4 * t130 + c4 * t125;
-    let t136 = c3 * t134 - s3 * t132;
-    let t137 = s3 * t134 + c3 * t132;
-    let t138 = c6 * t119 + s6 * t116;
-    let t139 = c6 * t116 - s6 * t119;
-    let t140 = k.d0 * (t138 * t139);
-    let t141 = t138 * t126;
-    let t142 = k.d0 * (c6 * t121 - s6 * t118 + qd[5] * t139) + k.izz6 * (t139 * t126);
-    let t143 = k.d0 * t141 - k.izz6 * t141;
-    let t144 = c6 * t142 - s6 * t143
-        + (k.d2 * t121 - k.hz6 * (c4 * t108 - s4 * t112) - k.d1 * t124);
-    let t145 = s6 * t142 + c6 * t143
+    let t79 = qd[0] * c2;
+    let t80 = qd[1] * t79;
+    let t81 = qd[1] * t78;
+    let t82 = t78 * t78;
+    let t83 = t79 * t79;
+    let t84 = qd[1] * qd[1];
+    let t85 = t78 * t79;
+    let t86 = t83 + t84;
+    let t87 = t81 + t81;
+    let t88 = 0.4318 * t86;
+    let t89 = 0.4318 * t85;
+    let t90 = t77 + (0.4318 * t87 + -0.0934 * (t82 + t83));
+    let t91 = s3 * t78;
+    let t92 = c3 * t79;
+    let t93 = c3 * t78 + s3 * t79;
+    let t94 = t91 - t92;
+    let t95 = s3 * t81 - c3 * t80 + qd[2] * t94;
+    let t96 = s3 * t80 + c3 * t81 + qd[2] * t93;
+    let t97 = qd[1] + qd[2];
+    let t98 = s3 * t89 - c3 * t88;
+    let t99 = s3 * t88 + c3 * t89;
+    let t100 = t93 * t93;
+    let t101 = t94 * t94;
+    let t102 = t97 * t97;
+    let t103 = t93 * t94;
+    let t104 = t93 * t97;
+    let t105 = t94 * t97;
+    let t106 = t101 + t102;
+    let t107 = t100 + t102;
+    let t108 = t96 + t104;
+    let t109 = t95 + t105;
+    let t110 = t98 - (-0.0203 * t106 + -0.4331 * t103);
+    let t111 = -0.4331 * t109 - -0.0203 * t108 - t90;
+    let t112 = s4 * t97 - c4 * t93;
+    let t113 = s4 * t93 + c4 * t97;
+    let t114 = c4 * t95 + qd[3] * t113;
+    let t115 = s4 * t95 + qd[3] * t112;
+    let t116 = qd[3] + (t92 - t91);
+    let t117 = t112 * t116;
+    let t118 = c5 * t112 - s5 * t116;
+    let t119 = s5 * t112 + c5 * t116;
+    let t120 = c5 * t114 + s5 * t96 - qd[4] * t119;
+    let t121 = qd[4] + t113;
+    let t122 = t118 * t119;
+    let t123 = t118 * t121;
+    let t124 = t119 * t121;
+    let t125 = c6 * t118 + s6 * t121;
+    let t126 = c6 * t121 - s6 * t118;
+    let t127 = qd[5] + t119;
+    let t128 = t125 * t127;
+    let t129 = k.d0 * (c6 * t120 - s6 * t115 + qd[5] * t126) + k.izz6 * (t126 * t127);
+    let t130 = k.d0 * t128 - k.izz6 * t128;
+    let t131 = k.d0 * (t125 * t126);
+    let t132 = k.izz6 * (qd[4] * t118 - (c5 * t96 - s5 * t114));
+    let t133 = k.hz6 * (t115 - t122);
+    let t134 = k.hz6 * (t118 * t118 + t121 * t121);
+    let t135 = k.hz6 * (t120 - t124);
+    let t136 = c6 * t129 - s6 * t130
+        + (k.d2 * t120 - k.hz6 * (c4 * t111 - s4 * t110) - k.d1 * t124);
+    let t137 = t131 - t132 + (k.d2 * t123 - k.d1 * t123);
+    let t138 = s6 * t129 + c6 * t130
         + (k.hz6
-            * (c5 * (c4 * t112 + s4 * t108)
-                + s5 * (t102 - (-0.0203 * t95 + -0.4331 * t110))) + k.d2 * t122
-            - k.d1 * t118);
-    let t146 = t145 + (k.d4 * t117 - k.d3 * t117);
-    let t147 = t140 - t128 + (k.d2 * t127 - k.d1 * t127);
-    let t148 = c5 * t144 - s5 * t147 + (k.d4 * t115 + k.d3 * (t114 * t92));
-    let t149 = s5 * t144 + c5 * t147 + (k.d4 * (t113 * t114) + k.d3 * t96);
-    let t150 = t149 + -0.0203 * t135
-        + (k.d5 * t88 - k.d9 * t104 + k.d7 * t104 - k.d6 * t106 + k.iyz3 * t95);
-    let t151 = c4 * t148 - s4 * t146 - -0.4331 * t135
-        + (k.d9 * t93 - k.d8 * t88 + k.d7 * t105 - k.d6 * t107 + k.iyz3 * (t94 - t109));
-    let t152 = s4 * t148 + c4 * t146 + (-0.0203 * t131 - -0.4331 * t133)
-        + (k.d5 * t102 - k.d8 * t101 + k.d9 * t95 - k.d6 * (t97 - t94)
+            * (c5 * (c4 * t110 + s4 * t111)
+                + s5 * (t99 - (-0.0203 * t103 + -0.4331 * t107))) + k.d2 * t122
+            - k.d1 * t115);
+    let t139 = c5 * t133 + s5 * t134;
+    let t140 = c5 * t134 - s5 * t133;
+    let t141 = c5 * t136 - s5 * t137 + (k.d4 * t114 + k.d3 * (t113 * t116));
+    let t142 = t138 + (k.d4 * t117 - k.d3 * t117);
+    let t143 = s5 * t136 + c5 * t137 + (k.d4 * (t112 * t113) + k.d3 * t96);
+    let t144 = s4 * t135 - c4 * t139;
+    let t145 = s4 * t139 + c4 * t135;
+    let t146 = t144 - (k.d5 * t106 + k.d8 * t103);
+    let t147 = t140 - (k.d5 * t103 + k.d8 * t107);
+    let t148 = c4 * t141 - s4 * t142 - -0.4331 * t145
+        + (k.d9 * t95 - k.d8 * t90 + k.d7 * t105 - k.d6 * t108 + k.iyz3 * (t101 - t102));
+    let t149 = t143 + -0.0203 * t145
+        + (k.d5 * t90 - k.d9 * t104 + k.d7 * t104 - k.d6 * t109 + k.iyz3 * t103);
+    let t150 = s4 * t141 + c4 * t142 + (-0.0203 * t140 - -0.4331 * t144)
+        + (k.d5 * t99 - k.d8 * t98 + k.d9 * t103 - k.d6 * (t100 - t101)
             + k.iyz3 * (t96 - t104));
+    let t151 = c3 * t146 - s3 * t147;
+    let t152 = s3 * t146 + c3 * t147;
     Dynamics {
         mass_matrix: [
             [
                 k.ia1
                     + (k.d14
-                        + (t75
-                            + (s2 * s2 * (k.d13 + (t66 - t74 + t33) - t75)
+                        + (t72
+                            + (s2 * s2 * (k.d13 + (t53 - t62 + t71) - t72)
                                 + (k.ixy2
-                                    + (t73 * t67 + t52 * (1.0 - (t72 + t72)) - 0.4318 * t55))
-                                    * (t76 + t76)) + t26 * 0.487)),
-                t71,
-                t70,
-                t37,
-                t50,
-                t16,
+                                    + (t60 * t61 + t55 * (1.0 - (t59 + t59)) - 0.4318 * t65))
+                                    * (t75 + t75)) + t39 * 0.487)),
+                t76,
+                t69,
+                t48,
+                t28,
+                t9,
             ],
-            [t71, k.ia2 + (k.d10 + (t64 + t58)), t65, t32, t46, t14],
-            [t70, t65, k.ia3 + t64, t28, t43, t14],
-            [t37, t32, t28, k.ia4 + t19, t10, t15],
-            [t50, t46, t43, t10, k.ia5 + t5, 0.0],
-            [t16, t14, t14, t15, 0.0, k.d15],
+            [t76, k.ia2 + (k.d10 + (t54 + t70)), t68, t47, t27, t8],
+            [t69, t68, k.ia3 + t54, t44, t24, t8],
+            [t48, t47, t44, k.ia4 + t30, t19, t6],
+            [t28, t27, t24, t19, k.ia5 + t11, 0.0],
+            [t9, t8, t8, t6, 0.0, k.d15],
         ],
         bias: [
             -(s2
-                * (c3 * t151 - s3 * t150 - -0.0934 * t137
-                    + (k.ixy2 * t80 - (k.hy2 * t77 + k.d13 * t86 + k.d10 * t86)
-                        + k.d11 * t84 + k.iyz2 * (t87 - t98)))
+                * (c3 * t148 - s3 * t149 - -0.0934 * t152
+                    + (k.ixy2 * t87 - (k.hy2 * t77 + k.d13 * t80 + k.d10 * t80)
+                        + k.d11 * t85 + k.iyz2 * (t83 - t84)))
                 + c2
-                    * (s3 * t151 + c3 * t150
-                        + (-0.0934 * t136 - 0.4318 * (k.d8 * t106 - k.d5 * t107 - t135))
-                        + (k.d12 * t77 - k.d13 * t79 + k.d10 * t79 - k.ixy2 * (t86 + t86)
-                            + k.d11 * (t98 - t81) - k.iyz2 * t84))
+                    * (s3 * t148 + c3 * t149
+                        + (-0.0934 * t151 - 0.4318 * (k.d8 * t109 - k.d5 * t108 - t145))
+                        + (k.d12 * t77 - k.d13 * t81 + k.d10 * t81 - k.ixy2 * (t80 + t80)
+                            + k.d11 * (t84 - t82) - k.iyz2 * t85))
                 + 0.2435
-                    * (c2 * (t136 + (k.hy2 * t84 - k.d12 * t99))
-                        - s2 * (t137 + (k.d12 * t84 - k.hy2 * (t81 + t98))))),
-            t152 + 0.4318 * t137 + (k.ixy2 * (t81 - t87) - k.d13 * t84),
-            t152,
-            -t149,
-            t145,
-            t128 - t140,
+                    * (c2 * (t151 + (k.hy2 * t85 - k.d12 * t86))
+                        - s2 * (t152 + (k.d12 * t85 - k.hy2 * (t82 + t84))))),
+            t150 + 0.4318 * t152 + (k.ixy2 * (t82 - t83) - k.d13 * t85),
+            t150,
+            -t143,
+            t138,
+            t132 - t131,
         ],
         gravity: [
             0.0,
-            -(9.81 * (c2 * t59 - s2 * t56)),
-            t0 * t55 - t1 * t54,
-            t2 * t26,
-            -(c4 * t2 * t41 + (c3 * t1 - s3 * t0) * t24),
+            -(9.81 * (c2 * t73 - s2 * t74)),
+            t0 * t65 - t1 * t64,
+            t2 * t39,
+            -(c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17),
             0.0,
         ],
     }
@@ -2032,236 +2032,236 @@ pub fn forward_dynamics(
         q[5],
     ]);
     let t0 = k.d0 * (s6 * s6);
-    let t1 = k.d2 + (k.d0 - t0);
-    let t2 = k.d1 + t0;
-    let t3 = 1.0 / (k.ia5 + t2);
-    let t4 = t1 - k.izz6;
-    let t5 = k.d0 * (c6 * s6);
-    let t6 = c5 * t5;
-    let t7 = s5 * t5;
-    let t8 = s4 * t7;
-    let t9 = t7 * t3;
-    let t10 = k.izz6 * s5;
-    let t11 = c4 * t10;
-    let t12 = s4 * t10;
-    let t13 = t12 * k.d16;
-    let t14 = t12 * t13;
-    let t15 = k.izz6 * c5;
-    let t16 = s2 * (c3 * t11 + s3 * t15) + c2 * (s3 * t11 - c3 * t15);
-    let t17 = t16 * k.d16;
-    let t18 = t16 * t13;
-    let t19 = t15 * k.d16;
-    let t20 = t12 * t19;
-    let t21 = s5 * s5 * t4;
-    let t22 = k.d4 + (t1 - t21);
-    let t23 = k.d3 + (k.izz6 + t21);
-    let t24 = 1.0 / (k.ia4 + t23 - t15 * t19 - t7 * t9);
-    let t25 = t22 - t2;
-    let t26 = c5 * s5 * t4;
-    let t27 = c4 * t26;
-    let t28 = s4 * t26 + c4 * t7;
-    let t29 = k.hz6 * s5;
-    let t30 = c4 * t29;
-    let t31 = s4 * t29;
-    let t32 = -0.4331 * t31;
-    let t33 = t32 - t28;
-    let t34 = k.iyz3 + (t28 - t32);
-    let t35 = c3 * t31;
-    let t36 = s3 * t31;
-    let t37 = t31 * -0.1868;
-    let t38 = -0.4331 * t30;
-    let t39 = t8 - t27 + t38;
-    let t40 = t23 + -0.0203 * t30;
-    let t41 = t30 * -0.0406;
-    let t42 = t23 + t41;
-    let t43 = k.d5 + t30;
-    let t44 = k.hz6 * c5;
-    let t45 = c4 * t44;
-    let t46 = s4 * t6 + c4 * t2 + (-0.0203 * t29 - -0.4331 * t45);
-    let t47 = t46 * t3;
-    let t48 = t33 - t20 + t46 * t9;
-    let t49 = t24 * t48;
-    let t50 = c3 * t45 - s3 * t29;
-    let t51 = s3 * t45 + c3 * t29;
-    let t52 = t46 + 0.4318 * t51;
-    let t53 = t52 * t3;
-    let t54 = t33 - 0.4318 * t36 - t20 + t52 * t9;
-    let t55 = t24 * t54;
-    let t56 = s4 * t44;
-    let t57 = c4 * t6 - s4 * t2 + -0.4331 * t56;
-    let t58 = t7 - -0.0203 * t56;
-    let t59 = s2 * (c3 * t57 - s3 * t58 - -0.0934 * t51)
-        + c2 * (s3 * t57 + c3 * t58 + (-0.0934 * t50 - 0.4318 * t56))
-        + 0.2435 * (c2 * t50 - s2 * t51);
-    let t60 = t59 * t3;
-    let t61 = t16 * t19
-        - (s2 * (c3 * t39 + s3 * t40 + -0.0934 * t36)
-            + c2 * (s3 * t39 - c3 * t40 - (-0.0934 * t35 + 0.4318 * t30))
-            + 0.2435 * (s2 * t36 - c2 * t35)) - t59 * t9;
-    let t62 = t24 * t61;
-    let t63 = t44 * -0.8662;
-    let t64 = t27 - t8 - (t38 - -0.0203 * t44) - k.d6;
-    let t65 = k.d8 - t44;
-    let t66 = c3 * t43 - s3 * t65;
-    let t67 = s3 * t43 + c3 * t65;
-    let t68 = -0.0934 * t66;
-    let t69 = t66 * 0.8636;
-    let t70 = s4 * s4;
-    let t71 = c4 * s4;
-    let t72 = t71 * t25 + t6 * (1.0 - (t70 + t70)) - -0.0203 * t31;
-    let t73 = t70 * t25 + t6 * (t71 + t71);
-    let t74 = k.d7 + (t2 + t73 + (t41 - t63));
-    let t75 = t74 + 0.4318 * t66 - t14 - t52 * t47 - t49 * t54;
-    let t76 = 1.0 / (k.ia3 + t74 - t14 - t46 * t47 - t48 * t49);
-    let t77 = k.d9 + (t22 - t73 - t63);
-    let t78 = t77 - t42;
-    let t79 = t76 * t75;
-    let t80 = 1.0
-        / (k.ia2 + (k.d10 + (t74 + t69)) - t14 - t52 * t53 - t54 * t55 - t75 * t79);
-    let t81 = c3 * t72 - s3 * t34;
-    let t82 = s3 * t72 + c3 * t34 - -0.0934 * t67;
-    let t83 = 0.2435 * (c2 * t67 + s2 * t66) - (s2 * (t81 - t68) + c2 * t82) + t18
-        + t59 * t47 - t49 * t61;
-    let t84 = t76 * t83;
-    let t85 = 0.2435 * (s2 * (k.d12 + t66) + c2 * (k.hy2 + t67))
-        - (s2 * (k.d11 + (t81 - (t68 + 0.4318 * t31))) + c2 * (k.iyz2 + t82)) + t18
-        + t59 * t53 - t55 * t61 - t79 * t83;
-    let t86 = t80 * t85;
-    let t87 = s3 * s3;
-    let t88 = c3 * s3;
-    let t89 = t87 * t78 + t64 * (t88 + t88);
-    let t90 = t42 + t89 + (t69 + t37);
-    let t91 = c2 * s2;
-    let t92 = 0.2435 * (qd[0] * qd[0]);
-    let t93 = qd[0] * s2;
-    let t94 = qd[1] * t93;
-    let t95 = t94 + t94;
-    let t96 = t93 * t93;
-    let t97 = s3 * t93;
-    let t98 = qd[0] * c2;
-    let t99 = t93 * t98;
-    let t100 = qd[1] * t98;
-    let t101 = t98 * t98;
-    let t102 = t92 + (0.4318 * t95 + -0.0934 * (t96 + t101));
-    let t103 = c3 * t93 + s3 * t98;
-    let t104 = c3 * t98;
-    let t105 = t97 - t104;
-    let t106 = qd[3] + (t104 - t97);
-    let t107 = s3 * t94 - c3 * t100 + qd[2] * t105;
-    let t108 = t105 * t105;
-    let t109 = t103 * t105;
-    let t110 = s3 * t100 + c3 * t94 + qd[2] * t103;
-    let t111 = t103 * t103;
-    let t112 = qd[1] * qd[1];
-    let t113 = t101 + t112;
-    let t114 = qd[1] + qd[2];
-    let t115 = t103 * t114;
-    let t116 = t105 * t114;
-    let t117 = t107 + t116;
-    let t118 = t110 + t115;
-    let t119 = -0.4331 * t117 - -0.0203 * t118 - t102;
-    let t120 = t114 * t114;
-    let t121 = t111 + t120;
-    let t122 = t108 + t120;
-    let t123 = s4 * t114 - c4 * t103;
-    let t124 = s4 * t103 + c4 * t114;
-    let t125 = c4 * t107 + qd[3] * t124;
-    let t126 = qd[4] + t124;
-    let t127 = t123 * t106;
-    let t128 = s4 * t107 + qd[3] * t123;
-    let t129 = c5 * t123 - s5 * t106;
-    let t130 = s5 * t123 + c5 * t106;
-    let t131 = c5 * t125 + s5 * t110 - qd[4] * t130;
-    let t132 = t129 * t130;
-    let t133 = k.hz6 * (t132 - t128);
-    let t134 = t130 * t126;
-    let t135 = k.hz6 * (t131 - t134);
-    let t136 = qd[5] + t130;
-    let t137 = t129 * t126;
-    let t138 = k.izz6 * (qd[4] * t129 - (c5 * t110 - s5 * t125));
-    let t139 = k.hz6 * (t129 * t129 + t126 * t126);
-    let t140 = c5 * t133 - s5 * t139;
-    let t141 = c5 * t139 + s5 * t133;
-    let t142 = t141 - (k.d5 * t109 + k.d8 * t121);
-    let t143 = s4 * t135 + c4 * t140;
-    let t144 = t143 - (k.d5 * t122 + k.d8 * t109);
-    let t145 = s4 * t140 - c4 * t135;
-    let t146 = c3 * t144 - s3 * t142;
-    let t147 = s3 * t144 + c3 * t142;
-    let t148 = c6 * t129 + s6 * t126;
-    let t149 = c6 * t126 - s6 * t129;
-    let t150 = k.d0 * (t148 * t149);
-    let t151 = t148 * t136;
-    let t152 = k.d0 * (c6 * t131 - s6 * t128 + qd[5] * t149) + k.izz6 * (t149 * t136);
-    let t153 = k.d0 * t151 - k.izz6 * t151;
-    let t154 = t150 - t138 + (k.d2 * t137 - k.d1 * t137);
-    let t155 = tau[5] - (t138 - t150);
-    let t156 = t155 * t13;
-    let t157 = s2 * -9.81;
-    let t158 = t157 - 0.4318 * t113;
-    let t159 = c2 * -9.81;
-    let t160 = 0.4318 * t99 + t159;
-    let t161 = c3 * t158 + s3 * t160;
-    let t162 = t161 - (-0.0203 * t122 + -0.4331 * t109);
-    let t163 = c3 * t160 - s3 * t158;
-    let t164 = s6 * t152 + c6 * t153
-        + (k.d2 * t132
+    let t1 = k.d0 * (c6 * s6);
+    let t2 = k.izz6 * s5;
+    let t3 = k.izz6 * c5;
+    let t4 = c4 * t2;
+    let t5 = s4 * t2;
+    let t6 = s2 * (c3 * t4 + s3 * t3) + c2 * (s3 * t4 - c3 * t3);
+    let t7 = k.d2 + (k.d0 - t0);
+    let t8 = k.d1 + t0;
+    let t9 = t7 - k.izz6;
+    let t10 = s5 * s5 * t9;
+    let t11 = c5 * s5 * t9;
+    let t12 = c5 * t1;
+    let t13 = s5 * t1;
+    let t14 = k.hz6 * s5;
+    let t15 = k.hz6 * c5;
+    let t16 = c4 * t15;
+    let t17 = s4 * t15;
+    let t18 = c4 * t12 - s4 * t8 + -0.4331 * t17;
+    let t19 = t13 - -0.0203 * t17;
+    let t20 = s4 * t12 + c4 * t8 + (-0.0203 * t14 - -0.4331 * t16);
+    let t21 = c3 * t16 - s3 * t14;
+    let t22 = s3 * t16 + c3 * t14;
+    let t23 = t20 + 0.4318 * t22;
+    let t24 = s2 * (c3 * t18 - s3 * t19 - -0.0934 * t22)
+        + c2 * (s3 * t18 + c3 * t19 + (-0.0934 * t21 - 0.4318 * t17))
+        + 0.2435 * (c2 * t21 - s2 * t22);
+    let t25 = k.d4 + (t7 - t10);
+    let t26 = k.d3 + (k.izz6 + t10);
+    let t27 = s4 * s4;
+    let t28 = c4 * s4;
+    let t29 = t25 - t8;
+    let t30 = t27 * t29 + t12 * (t28 + t28);
+    let t31 = c4 * t11;
+    let t32 = s4 * t13;
+    let t33 = s4 * t11 + c4 * t13;
+    let t34 = c4 * t14;
+    let t35 = s4 * t14;
+    let t36 = -0.4331 * t34;
+    let t37 = -0.4331 * t35;
+    let t38 = t32 - t31 + t36;
+    let t39 = t26 + -0.0203 * t34;
+    let t40 = t37 - t33;
+    let t41 = c3 * t35;
+    let t42 = s3 * t35;
+    let t43 = t34 * -0.0406;
+    let t44 = t15 * -0.8662;
+    let t45 = t26 + t43;
+    let t46 = t28 * t29 + t12 * (1.0 - (t27 + t27)) - -0.0203 * t35;
+    let t47 = k.d9 + (t25 - t30 - t44);
+    let t48 = k.d7 + (t8 + t30 + (t43 - t44));
+    let t49 = t31 - t32 - (t36 - -0.0203 * t15) - k.d6;
+    let t50 = k.iyz3 + (t33 - t37);
+    let t51 = k.d5 + t34;
+    let t52 = k.d8 - t15;
+    let t53 = s3 * s3;
+    let t54 = c3 * s3;
+    let t55 = t47 - t45;
+    let t56 = t53 * t55 + t49 * (t54 + t54);
+    let t57 = c3 * t46 - s3 * t50;
+    let t58 = c3 * t51 - s3 * t52;
+    let t59 = s3 * t51 + c3 * t52;
+    let t60 = -0.0934 * t58;
+    let t61 = s3 * t46 + c3 * t50 - -0.0934 * t59;
+    let t62 = t58 * 0.8636;
+    let t63 = t35 * -0.1868;
+    let t64 = t45 + t56 + (t62 + t63);
+    let t65 = c2 * s2;
+    let t66 = 0.2435 * (qd[0] * qd[0]);
+    let t67 = qd[0] * s2;
+    let t68 = qd[0] * c2;
+    let t69 = qd[1] * t68;
+    let t70 = qd[1] * t67;
+    let t71 = t67 * t67;
+    let t72 = t68 * t68;
+    let t73 = qd[1] * qd[1];
+    let t74 = t67 * t68;
+    let t75 = t72 + t73;
+    let t76 = t70 + t70;
+    let t77 = t66 + (0.4318 * t76 + -0.0934 * (t71 + t72));
+    let t78 = s3 * t67;
+    let t79 = c3 * t68;
+    let t80 = c3 * t67 + s3 * t68;
+    let t81 = t78 - t79;
+    let t82 = s3 * t70 - c3 * t69 + qd[2] * t81;
+    let t83 = s3 * t69 + c3 * t70 + qd[2] * t80;
+    let t84 = qd[1] + qd[2];
+    let t85 = t80 * t80;
+    let t86 = t81 * t81;
+    let t87 = t84 * t84;
+    let t88 = t80 * t81;
+    let t89 = t80 * t84;
+    let t90 = t81 * t84;
+    let t91 = t86 + t87;
+    let t92 = t85 + t87;
+    let t93 = t83 + t89;
+    let t94 = t82 + t90;
+    let t95 = -0.4331 * t94 - -0.0203 * t93 - t77;
+    let t96 = s4 * t84 - c4 * t80;
+    let t97 = s4 * t80 + c4 * t84;
+    let t98 = c4 * t82 + qd[3] * t97;
+    let t99 = s4 * t82 + qd[3] * t96;
+    let t100 = qd[3] + (t79 - t78);
+    let t101 = t96 * t100;
+    let t102 = c5 * t96 - s5 * t100;
+    let t103 = s5 * t96 + c5 * t100;
+    let t104 = c5 * t98 + s5 * t83 - qd[4] * t103;
+    let t105 = qd[4] + t97;
+    let t106 = t102 * t103;
+    let t107 = t102 * t105;
+    let t108 = t103 * t105;
+    let t109 = c6 * t102 + s6 * t105;
+    let t110 = c6 * t105 - s6 * t102;
+    let t111 = qd[5] + t103;
+    let t112 = t109 * t111;
+    let t113 = k.d0 * (c6 * t104 - s6 * t99 + qd[5] * t110) + k.izz6 * (t110 * t111);
+    let t114 = k.d0 * t112 - k.izz6 * t112;
+    let t115 = k.d0 * (t109 * t110);
+    let t116 = k.izz6 * (qd[4] * t102 - (c5 * t83 - s5 * t98));
+    let t117 = k.hz6 * (t102 * t102 + t105 * t105);
+    let t118 = k.hz6 * (t104 - t108);
+    let t119 = t115 - t116 + (k.d2 * t107 - k.d1 * t107);
+    let t120 = s2 * -9.81;
+    let t121 = c2 * -9.81;
+    let t122 = t120 - 0.4318 * t75;
+    let t123 = 0.4318 * t74 + t121;
+    let t124 = c3 * t122 + s3 * t123;
+    let t125 = c3 * t123 - s3 * t122;
+    let t126 = t124 - (-0.0203 * t91 + -0.4331 * t88);
+    let t127 = k.hz6 * (t106 - t99);
+    let t128 = c6 * t113 - s6 * t114
+        + (k.d2 * t104 - k.hz6 * (c4 * t95 - s4 * t126) - k.d1 * t108);
+    let t129 = s6 * t113 + c6 * t114
+        + (k.d2 * t106
             + k.hz6
-                * (c5 * (s4 * t119 + c4 * t162)
-                    + s5 * (t163 - (-0.0203 * t109 + -0.4331 * t121))) - k.d1 * t128);
-    let t165 = k.d4 * t127 - k.d3 * t127 + t164;
-    let t166 = tau[4] - t164;
-    let t167 = c6 * t152 - s6 * t153
-        + (k.d2 * t131 - k.hz6 * (c4 * t119 - s4 * t162) - k.d1 * t134);
-    let t168 = k.d4 * t125 + k.d3 * (t124 * t106) + (c5 * t167 - s5 * t154);
-    let t169 = k.d4 * (t123 * t124) + k.d3 * t110 + (c5 * t154 + s5 * t167);
-    let t170 = k.d5 * t102 - k.d9 * t115 + k.d7 * t115 - k.d6 * t117 + k.iyz3 * t109
-        + (t169 - -0.0203 * t145);
-    let t171 = t169 + tau[3] - t155 * t19 + t9 * t166;
-    let t172 = k.d9 * t107 - k.d8 * t102 + k.d7 * t116 - k.d6 * t118
-        + k.iyz3 * (t108 - t120) + (c4 * t168 - s4 * t165 + -0.4331 * t145);
-    let t173 = s4 * t168 + c4 * t165 + (-0.0203 * t141 - -0.4331 * t143)
-        + (k.iyz3 * (t110 - t115)
-            + (k.d9 * t109 + (k.d5 * t163 - k.d8 * t161) - k.d6 * (t111 - t108)));
-    let t174 = tau[2] - t173 - t156 - t47 * t166 - t49 * t171;
+                * (c5 * (s4 * t95 + c4 * t126)
+                    + s5 * (t125 - (-0.0203 * t88 + -0.4331 * t92))) - k.d1 * t99);
+    let t130 = c5 * t127 - s5 * t117;
+    let t131 = c5 * t117 + s5 * t127;
+    let t132 = k.d4 * t98 + k.d3 * (t97 * t100) + (c5 * t128 - s5 * t119);
+    let t133 = k.d4 * t101 - k.d3 * t101 + t129;
+    let t134 = k.d4 * (t96 * t97) + k.d3 * t83 + (c5 * t119 + s5 * t128);
+    let t135 = s4 * t118 + c4 * t130;
+    let t136 = s4 * t130 - c4 * t118;
+    let t137 = t135 - (k.d5 * t91 + k.d8 * t88);
+    let t138 = t131 - (k.d5 * t88 + k.d8 * t92);
+    let t139 = k.d9 * t82 - k.d8 * t77 + k.d7 * t90 - k.d6 * t93 + k.iyz3 * (t86 - t87)
+        + (c4 * t132 - s4 * t133 + -0.4331 * t136);
+    let t140 = k.d5 * t77 - k.d9 * t89 + k.d7 * t89 - k.d6 * t94 + k.iyz3 * t88
+        + (t134 - -0.0203 * t136);
+    let t141 = s4 * t132 + c4 * t133 + (-0.0203 * t131 - -0.4331 * t135)
+        + (k.iyz3 * (t83 - t89)
+            + (k.d9 * t88 + (k.d5 * t125 - k.d8 * t124) - k.d6 * (t85 - t86)));
+    let t142 = c3 * t137 - s3 * t138;
+    let t143 = s3 * t137 + c3 * t138;
+    let t144 = tau[5] - (t116 - t115);
+    let t145 = t3 * k.d16;
+    let t146 = t5 * k.d16;
+    let t147 = t6 * k.d16;
+    let t148 = 1.0 / (k.ia5 + t8);
+    let t149 = t13 * t148;
+    let t150 = t20 * t148;
+    let t151 = t23 * t148;
+    let t152 = t24 * t148;
+    let t153 = 1.0 / (k.ia4 + t26 - t3 * t145 - t13 * t149);
+    let t154 = t5 * t145;
+    let t155 = t40 - t154 + t20 * t149;
+    let t156 = t153 * t155;
+    let t157 = t40 - 0.4318 * t42 - t154 + t23 * t149;
+    let t158 = t153 * t157;
+    let t159 = t6 * t145
+        - (s2 * (c3 * t38 + s3 * t39 + -0.0934 * t42)
+            + c2 * (s3 * t38 - c3 * t39 - (-0.0934 * t41 + 0.4318 * t34))
+            + 0.2435 * (s2 * t42 - c2 * t41)) - t24 * t149;
+    let t160 = t153 * t159;
+    let t161 = t5 * t146;
+    let t162 = 1.0 / (k.ia3 + t48 - t161 - t20 * t150 - t155 * t156);
+    let t163 = t48 + 0.4318 * t58 - t161 - t23 * t150 - t156 * t157;
+    let t164 = t162 * t163;
+    let t165 = t6 * t146;
+    let t166 = 0.2435 * (c2 * t59 + s2 * t58) - (s2 * (t57 - t60) + c2 * t61) + t165
+        + t24 * t150 - t156 * t159;
+    let t167 = t162 * t166;
+    let t168 = 1.0
+        / (k.ia2 + (k.d10 + (t48 + t62)) - t161 - t23 * t151 - t157 * t158
+            - t163 * t164);
+    let t169 = 0.2435 * (s2 * (k.d12 + t58) + c2 * (k.hy2 + t59))
+        - (s2 * (k.d11 + (t57 - (t60 + 0.4318 * t35))) + c2 * (k.iyz2 + t61)) + t165
+        + t24 * t151 - t158 * t159 - t164 * t166;
+    let t170 = t168 * t169;
+    let t171 = t144 * t146;
+    let t172 = tau[4] - t129;
+    let t173 = t134 + tau[3] - t144 * t145 + t149 * t172;
+    let t174 = tau[2] - t141 - t171 - t150 * t172 - t156 * t173;
     let t175 = tau[1]
-        - (t173 + 0.4318 * t147
-            + (k.ixy2 * (t96 - t101) + (k.d12 * t159 - k.hy2 * t157 - k.d13 * t99)))
-        - t156 - t53 * t166 - t55 * t171 - t79 * t174;
+        - (t141 + 0.4318 * t143
+            + (k.ixy2 * (t71 - t72) + (k.d12 * t121 - k.hy2 * t120 - k.d13 * t74)))
+        - t171 - t151 * t172 - t158 * t173 - t164 * t174;
     let t176 = 1.0
         / (k.ia1
             + (k.d14
-                + (t90
-                    + (s2 * s2 * (k.d13 + (t77 - t89 + t37) - t90)
+                + (t64
+                    + (s2 * s2 * (k.d13 + (t47 - t56 + t63) - t64)
                         + (k.ixy2
-                            + (t88 * t78 + t64 * (1.0 - (t87 + t87)) - 0.4318 * t67))
-                            * (t91 + t91)) + t31 * 0.487)) - t16 * t17 - t59 * t60
-            - t61 * t62 - t83 * t84 - t85 * t86)
-        * (t155 * t17
+                            + (t54 * t55 + t49 * (1.0 - (t53 + t53)) - 0.4318 * t59))
+                            * (t65 + t65)) + t35 * 0.487)) - t6 * t147 - t24 * t152
+            - t159 * t160 - t166 * t167 - t169 * t170)
+        * (t144 * t147
             + (s2
-                * (k.ixy2 * t95 - (k.hy2 * t92 + k.d13 * t100 + k.d10 * t100)
-                    + k.d11 * t99 + k.iyz2 * (t101 - t112)
-                    + (c3 * t172 - s3 * t170 - -0.0934 * t147))
+                * (k.ixy2 * t76 - (k.hy2 * t66 + k.d13 * t69 + k.d10 * t69) + k.d11 * t74
+                    + k.iyz2 * (t72 - t73) + (c3 * t139 - s3 * t140 - -0.0934 * t143))
                 + c2
-                    * (k.d12 * t92 - k.d13 * t94 + k.d10 * t94 - k.ixy2 * (t100 + t100)
-                        + k.d11 * (t112 - t96) - k.iyz2 * t99
-                        + (s3 * t172 + c3 * t170
-                            + (-0.0934 * t146
-                                - 0.4318 * (k.d8 * t117 - k.d5 * t118 + t145))))
+                    * (k.d12 * t66 - k.d13 * t70 + k.d10 * t70 - k.ixy2 * (t69 + t69)
+                        + k.d11 * (t73 - t71) - k.iyz2 * t74
+                        + (s3 * t139 + c3 * t140
+                            + (-0.0934 * t142
+                                - 0.4318 * (k.d8 * t94 - k.d5 * t93 + t136))))
                 + 0.2435
-                    * (c2 * (k.hy2 * t99 - k.d12 * t113 + t146)
-                        - s2 * (k.d12 * t99 - k.hy2 * (t96 + t112) + t147)) + tau[0])
-            + t60 * t166 - t62 * t171 - t84 * t174 - t86 * t175);
-    let t177 = t80 * t175 - t86 * t176;
-    let t178 = t76 * t174 - t79 * t177 - t84 * t176;
-    let t179 = t24 * t171 - t49 * t178 - t55 * t177 - t62 * t176;
+                    * (c2 * (k.hy2 * t74 - k.d12 * t75 + t142)
+                        - s2 * (k.d12 * t74 - k.hy2 * (t71 + t73) + t143)) + tau[0])
+            + t152 * t172 - t160 * t173 - t167 * t174 - t170 * t175);
+    let t177 = t168 * t175 - t170 * t176;
+    let t178 = t162 * t174 - t164 * t177 - t167 * t176;
+    let t179 = t153 * t173 - t156 * t178 - t158 * t177 - t160 * t176;
     [
         t176,
         t177,
         t178,
         t179,
-        t3 * t166 + t9 * t179 - t47 * t178 - t53 * t177 + t60 * t176,
-        t155 * k.d16 - t19 * t179 - t13 * t178 - t13 * t177 + t17 * t176,
+        t148 * t172 + t149 * t179 - t150 * t178 - t151 * t177 + t152 * t176,
+        t144 * k.d16 - t145 * t179 - t146 * t178 - t146 * t177 + t147 * t176,
     ]
 }
 /// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
@@ -2278,157 +2278,157 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
         q[5],
     ]);
     let t0 = k.d0 * (s6 * s6);
-    let t1 = k.d2 + (k.d0 - t0);
-    let t2 = k.d1 + t0;
-    let t3 = 1.0 / (k.ia5 + t2);
-    let t4 = t1 - k.izz6;
-    let t5 = k.d0 * (c6 * s6);
-    let t6 = c5 * t5;
-    let t7 = s5 * t5;
-    let t8 = s4 * t7;
-    let t9 = t7 * t3;
-    let t10 = k.izz6 * s5;
-    let t11 = c4 * t10;
-    let t12 = s4 * t10;
-    let t13 = t12 * k.d16;
-    let t14 = t12 * t13;
-    let t15 = k.izz6 * c5;
-    let t16 = s2 * (c3 * t11 + s3 * t15) + c2 * (s3 * t11 - c3 * t15);
-    let t17 = t16 * k.d16;
-    let t18 = t16 * t13;
-    let t19 = t15 * k.d16;
-    let t20 = t12 * t19;
-    let t21 = s5 * s5 * t4;
-    let t22 = k.d4 + (t1 - t21);
-    let t23 = k.d3 + (k.izz6 + t21);
-    let t24 = 1.0 / (k.ia4 + t23 - t15 * t19 - t7 * t9);
-    let t25 = t22 - t2;
-    let t26 = c5 * s5 * t4;
-    let t27 = c4 * t26;
-    let t28 = s4 * t26 + c4 * t7;
-    let t29 = k.hz6 * s5;
-    let t30 = c4 * t29;
-    let t31 = s4 * t29;
-    let t32 = -0.4331 * t31;
-    let t33 = t32 - t28;
-    let t34 = k.iyz3 + (t28 - t32);
-    let t35 = c3 * t31;
-    let t36 = s3 * t31;
-    let t37 = t31 * -0.1868;
-    let t38 = -0.4331 * t30;
-    let t39 = t8 - t27 + t38;
-    let t40 = t23 + -0.0203 * t30;
-    let t41 = t30 * -0.0406;
-    let t42 = t23 + t41;
-    let t43 = k.d5 + t30;
-    let t44 = k.hz6 * c5;
-    let t45 = c4 * t44;
-    let t46 = s4 * t6 + c4 * t2 + (-0.0203 * t29 - -0.4331 * t45);
-    let t47 = t46 * t3;
-    let t48 = t33 - t20 + t46 * t9;
-    let t49 = t24 * t48;
-    let t50 = c3 * t45 - s3 * t29;
-    let t51 = s3 * t45 + c3 * t29;
-    let t52 = t46 + 0.4318 * t51;
-    let t53 = t52 * t3;
-    let t54 = t33 - 0.4318 * t36 - t20 + t52 * t9;
-    let t55 = t24 * t54;
-    let t56 = s4 * t44;
-    let t57 = c4 * t6 - s4 * t2 + -0.4331 * t56;
-    let t58 = t7 - -0.0203 * t56;
-    let t59 = s2 * (c3 * t57 - s3 * t58 - -0.0934 * t51)
-        + c2 * (s3 * t57 + c3 * t58 + (-0.0934 * t50 - 0.4318 * t56))
-        + 0.2435 * (c2 * t50 - s2 * t51);
-    let t60 = t59 * t3;
-    let t61 = t16 * t19
-        - (s2 * (c3 * t39 + s3 * t40 + -0.0934 * t36)
-            + c2 * (s3 * t39 - c3 * t40 - (-0.0934 * t35 + 0.4318 * t30))
-            + 0.2435 * (s2 * t36 - c2 * t35)) - t59 * t9;
-    let t62 = t24 * t61;
-    let t63 = t44 * -0.8662;
-    let t64 = t27 - t8 - (t38 - -0.0203 * t44) - k.d6;
-    let t65 = k.d8 - t44;
-    let t66 = c3 * t43 - s3 * t65;
-    let t67 = s3 * t43 + c3 * t65;
-    let t68 = -0.0934 * t66;
-    let t69 = t66 * 0.8636;
-    let t70 = s4 * s4;
-    let t71 = c4 * s4;
-    let t72 = t71 * t25 + t6 * (1.0 - (t70 + t70)) - -0.0203 * t31;
-    let t73 = t70 * t25 + t6 * (t71 + t71);
-    let t74 = k.d7 + (t2 + t73 + (t41 - t63));
-    let t75 = t74 + 0.4318 * t66 - t14 - t52 * t47 - t49 * t54;
-    let t76 = 1.0 / (k.ia3 + t74 - t14 - t46 * t47 - t48 * t49);
-    let t77 = k.d9 + (t22 - t73 - t63);
-    let t78 = t77 - t42;
-    let t79 = t76 * t75;
-    let t80 = 1.0
-        / (k.ia2 + (k.d10 + (t74 + t69)) - t14 - t52 * t53 - t54 * t55 - t75 * t79);
-    let t81 = c3 * t72 - s3 * t34;
-    let t82 = s3 * t72 + c3 * t34 - -0.0934 * t67;
-    let t83 = 0.2435 * (c2 * t67 + s2 * t66) - (s2 * (t81 - t68) + c2 * t82) + t18
-        + t59 * t47 - t49 * t61;
-    let t84 = t76 * t83;
-    let t85 = 0.2435 * (s2 * (k.d12 + t66) + c2 * (k.hy2 + t67))
-        - (s2 * (k.d11 + (t81 - (t68 + 0.4318 * t31))) + c2 * (k.iyz2 + t82)) + t18
-        + t59 * t53 - t55 * t61 - t79 * t83;
-    let t86 = t80 * t85;
-    let t87 = s3 * s3;
-    let t88 = c3 * s3;
-    let t89 = t87 * t78 + t64 * (t88 + t88);
-    let t90 = t42 + t89 + (t69 + t37);
-    let t91 = c2 * s2;
+    let t1 = k.d0 * (c6 * s6);
+    let t2 = k.izz6 * s5;
+    let t3 = k.izz6 * c5;
+    let t4 = c4 * t2;
+    let t5 = s4 * t2;
+    let t6 = s2 * (c3 * t4 + s3 * t3) + c2 * (s3 * t4 - c3 * t3);
+    let t7 = k.d2 + (k.d0 - t0);
+    let t8 = k.d1 + t0;
+    let t9 = t7 - k.izz6;
+    let t10 = s5 * s5 * t9;
+    let t11 = c5 * s5 * t9;
+    let t12 = c5 * t1;
+    let t13 = s5 * t1;
+    let t14 = k.hz6 * s5;
+    let t15 = k.hz6 * c5;
+    let t16 = c4 * t15;
+    let t17 = s4 * t15;
+    let t18 = c4 * t12 - s4 * t8 + -0.4331 * t17;
+    let t19 = t13 - -0.0203 * t17;
+    let t20 = s4 * t12 + c4 * t8 + (-0.0203 * t14 - -0.4331 * t16);
+    let t21 = c3 * t16 - s3 * t14;
+    let t22 = s3 * t16 + c3 * t14;
+    let t23 = t20 + 0.4318 * t22;
+    let t24 = s2 * (c3 * t18 - s3 * t19 - -0.0934 * t22)
+        + c2 * (s3 * t18 + c3 * t19 + (-0.0934 * t21 - 0.4318 * t17))
+        + 0.2435 * (c2 * t21 - s2 * t22);
+    let t25 = k.d4 + (t7 - t10);
+    let t26 = k.d3 + (k.izz6 + t10);
+    let t27 = s4 * s4;
+    let t28 = c4 * s4;
+    let t29 = t25 - t8;
+    let t30 = t27 * t29 + t12 * (t28 + t28);
+    let t31 = c4 * t11;
+    let t32 = s4 * t13;
+    let t33 = s4 * t11 + c4 * t13;
+    let t34 = c4 * t14;
+    let t35 = s4 * t14;
+    let t36 = -0.4331 * t34;
+    let t37 = -0.4331 * t35;
+    let t38 = t32 - t31 + t36;
+    let t39 = t26 + -0.0203 * t34;
+    let t40 = t37 - t33;
+    let t41 = c3 * t35;
+    let t42 = s3 * t35;
+    let t43 = t34 * -0.0406;
+    let t44 = t15 * -0.8662;
+    let t45 = t26 + t43;
+    let t46 = t28 * t29 + t12 * (1.0 - (t27 + t27)) - -0.0203 * t35;
+    let t47 = k.d9 + (t25 - t30 - t44);
+    let t48 = k.d7 + (t8 + t30 + (t43 - t44));
+    let t49 = t31 - t32 - (t36 - -0.0203 * t15) - k.d6;
+    let t50 = k.iyz3 + (t33 - t37);
+    let t51 = k.d5 + t34;
+    let t52 = k.d8 - t15;
+    let t53 = s3 * s3;
+    let t54 = c3 * s3;
+    let t55 = t47 - t45;
+    let t56 = t53 * t55 + t49 * (t54 + t54);
+    let t57 = c3 * t46 - s3 * t50;
+    let t58 = c3 * t51 - s3 * t52;
+    let t59 = s3 * t51 + c3 * t52;
+    let t60 = -0.0934 * t58;
+    let t61 = s3 * t46 + c3 * t50 - -0.0934 * t59;
+    let t62 = t58 * 0.8636;
+    let t63 = t35 * -0.1868;
+    let t64 = t45 + t56 + (t62 + t63);
+    let t65 = c2 * s2;
+    let t66 = t3 * k.d16;
+    let t67 = t5 * k.d16;
+    let t68 = t6 * k.d16;
+    let t69 = 1.0 / (k.ia5 + t8);
+    let t70 = t13 * t69;
+    let t71 = t20 * t69;
+    let t72 = t23 * t69;
+    let t73 = t24 * t69;
+    let t74 = 1.0 / (k.ia4 + t26 - t3 * t66 - t13 * t70);
+    let t75 = t5 * t66;
+    let t76 = t40 - t75 + t20 * t70;
+    let t77 = t74 * t76;
+    let t78 = t40 - 0.4318 * t42 - t75 + t23 * t70;
+    let t79 = t74 * t78;
+    let t80 = t6 * t66
+        - (s2 * (c3 * t38 + s3 * t39 + -0.0934 * t42)
+            + c2 * (s3 * t38 - c3 * t39 - (-0.0934 * t41 + 0.4318 * t34))
+            + 0.2435 * (s2 * t42 - c2 * t41)) - t24 * t70;
+    let t81 = t74 * t80;
+    let t82 = t5 * t67;
+    let t83 = 1.0 / (k.ia3 + t48 - t82 - t20 * t71 - t76 * t77);
+    let t84 = t48 + 0.4318 * t58 - t82 - t23 * t71 - t77 * t78;
+    let t85 = t83 * t84;
+    let t86 = t6 * t67;
+    let t87 = 0.2435 * (c2 * t59 + s2 * t58) - (s2 * (t57 - t60) + c2 * t61) + t86
+        + t24 * t71 - t77 * t80;
+    let t88 = t83 * t87;
+    let t89 = 1.0
+        / (k.ia2 + (k.d10 + (t48 + t62)) - t82 - t23 * t72 - t78 * t79 - t84 * t85);
+    let t90 = 0.2435 * (s2 * (k.d12 + t58) + c2 * (k.hy2 + t59))
+        - (s2 * (k.d11 + (t57 - (t60 + 0.4318 * t35))) + c2 * (k.iyz2 + t61)) + t86
+        + t24 * t72 - t79 * t80 - t85 * t87;
+    let t91 = t89 * t90;
     let t92 = 1.0
         / (k.ia1
             + (k.d14
-                + (t90
-                    + (s2 * s2 * (k.d13 + (t77 - t89 + t37) - t90)
+                + (t64
+                    + (s2 * s2 * (k.d13 + (t47 - t56 + t63) - t64)
                         + (k.ixy2
-                            + (t88 * t78 + t64 * (1.0 - (t87 + t87)) - 0.4318 * t67))
-                            * (t91 + t91)) + t31 * 0.487)) - t16 * t17 - t59 * t60
-            - t61 * t62 - t83 * t84 - t85 * t86);
-    let t93 = t86 * t92;
-    let t94 = t80 + t86 * t93;
-    let t95 = -t93;
-    let t96 = t84 * t93 - t79 * t94;
-    let t97 = t13 * t96;
-    let t98 = t62 * t93 - (t49 * t96 + t55 * t94);
-    let t99 = t9 * t98 - t47 * t96 - t53 * t94 - t60 * t93;
-    let t100 = t19 * t98 + t97 + t13 * t94 + t17 * t93;
-    let t101 = -t100;
-    let t102 = t79 * t93 - t84 * t92;
-    let t103 = t76 - t79 * t96 - t84 * t102;
-    let t104 = t49 * t103 + t55 * t96 + t62 * t102;
-    let t105 = -t104;
-    let t106 = t60 * t102 - (t9 * t104 + t47 * t103 + t53 * t96);
-    let t107 = t19 * t104 - t13 * t103 - t97 + t17 * t102;
-    let t108 = t55 * t93 - t49 * t102 - t62 * t92;
-    let t109 = t24 + t49 * t104 - t55 * t98 - t62 * t108;
-    let t110 = t9 * t109 + t47 * t104 - t53 * t98 + t60 * t108;
-    let t111 = t13 * t104 - t19 * t109 - t13 * t98 + t17 * t108;
-    let t112 = t9 * t108 - t47 * t102 + t53 * t93 + t60 * t92;
-    let t113 = t17 * t112 - (t19 * t110 + t13 * t106 + t13 * t99);
-    let t114 = t13 * t93 - (t19 * t108 + t13 * t102) + t17 * t92;
+                            + (t54 * t55 + t49 * (1.0 - (t53 + t53)) - 0.4318 * t59))
+                            * (t65 + t65)) + t35 * 0.487)) - t6 * t68 - t24 * t73
+            - t80 * t81 - t87 * t88 - t90 * t91);
+    let t93 = t91 * t92;
+    let t94 = -t93;
+    let t95 = t89 + t91 * t93;
+    let t96 = t85 * t93 - t88 * t92;
+    let t97 = t88 * t93 - t85 * t95;
+    let t98 = t83 - t85 * t97 - t88 * t96;
+    let t99 = t79 * t93 - t77 * t96 - t81 * t92;
+    let t100 = t81 * t93 - (t77 * t97 + t79 * t95);
+    let t101 = t77 * t98 + t79 * t97 + t81 * t96;
+    let t102 = -t101;
+    let t103 = t74 + t77 * t101 - t79 * t100 - t81 * t99;
+    let t104 = t70 * t99 - t71 * t96 + t72 * t93 + t73 * t92;
+    let t105 = t70 * t100 - t71 * t97 - t72 * t95 - t73 * t93;
+    let t106 = t73 * t96 - (t70 * t101 + t71 * t98 + t72 * t97);
+    let t107 = t70 * t103 + t71 * t101 - t72 * t100 + t73 * t99;
+    let t108 = t67 * t93 - (t66 * t99 + t67 * t96) + t68 * t92;
+    let t109 = t67 * t97;
+    let t110 = t66 * t100 + t109 + t67 * t95 + t68 * t93;
+    let t111 = -t110;
+    let t112 = t66 * t101 - t67 * t98 - t109 + t68 * t96;
+    let t113 = t67 * t101 - t66 * t103 - t67 * t100 + t68 * t99;
+    let t114 = t68 * t104 - (t66 * t107 + t67 * t106 + t67 * t105);
     [
-        [t92, t95, t102, t108, t112, t114],
-        [t95, t94, t96, t98, t99, t101],
-        [t102, t96, t103, t105, t106, t107],
-        [t108, t98, t105, t109, t110, t111],
+        [t92, t94, t96, t99, t104, t108],
+        [t94, t95, t97, t100, t105, t111],
+        [t96, t97, t98, t102, t106, t112],
+        [t99, t100, t102, t103, t107, t113],
         [
-            t112,
-            t99,
+            t104,
+            t105,
             t106,
-            t110,
-            t3 + t9 * t110 - t47 * t106 - t53 * t99 + t60 * t112,
-            t113,
+            t107,
+            t69 + t70 * t107 - t71 * t106 - t72 * t105 + t73 * t104,
+            t114,
         ],
         [
-            t114,
-            t101,
-            t107,
+            t108,
             t111,
+            t112,
             t113,
-            k.d16 - t19 * t111 - t13 * t107 + t13 * t100 + t17 * t114,
+            t114,
+            k.d16 - t66 * t113 - t67 * t112 + t67 * t110 + t68 * t108,
         ],
     ]
 }
@@ -2452,680 +2452,681 @@ pub fn rnea_derivatives(
     ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
-    let t2 = qd[1] * t1;
-    let t3 = k.d10 * t2;
-    let t4 = t1 * t1;
-    let t5 = s3 * t1;
-    let t6 = s2 * t1;
-    let t7 = t6 + t6;
-    let t8 = t1 + t1;
-    let t9 = 0.4318 * t8;
-    let t10 = qd[0] * c2;
-    let t11 = t1 * t10;
-    let t12 = t11 + qdd[1];
-    let t13 = t11 + t11;
-    let t14 = qd[1] * t10;
-    let t15 = k.d10 * t14;
-    let t16 = t10 * t10;
-    let t17 = t16 - t4;
-    let t18 = c3 * t1 + s3 * t10;
-    let t19 = qd[2] * t18;
-    let t20 = t18 * t18;
-    let t21 = c4 * t18;
-    let t22 = k.d9 * t18;
-    let t23 = s5 * t18;
-    let t24 = c5 * t18;
-    let t25 = t18 + t18;
-    let t26 = k.d6 * t25;
-    let t27 = k.d7 * t18;
-    let t28 = c3 * t10;
-    let t29 = t5 - t28;
-    let t30 = t28 - t5;
-    let t31 = qd[3] + t30;
-    let t32 = s4 * t31;
-    let t33 = k.d4 * t32 - k.d3 * t32;
-    let t34 = qd[2] * t30;
-    let t35 = t18 * t30;
-    let t36 = t35 + t35;
-    let t37 = t20 + t29 * t30;
-    let t38 = -0.0203 * t37 + -0.4331 * t36;
-    let t39 = k.d5 * t37 + k.d8 * t36;
-    let t40 = k.iyz3 * t37;
-    let t41 = k.d9 * t37;
-    let t42 = c4 * t30;
-    let t43 = qd[3] * t42;
-    let t44 = t23 - c5 * t42;
-    let t45 = qd[4] * t44;
-    let t46 = s5 * t42 + t24;
-    let t47 = qd[4] * t46;
-    let t48 = s4 * t30;
-    let t49 = qd[3] * t48;
-    let t50 = c6 * t44 + s6 * t48;
-    let t51 = c6 * t48 - s6 * t44;
-    let t52 = qd[5] * t51;
-    let t53 = t29 * t29;
-    let t54 = t18 * t29;
-    let t55 = t54 + t54;
-    let t56 = k.d6 * (t36 - t55);
-    let t57 = -0.0203 * t55 + -0.4331 * t37;
-    let t58 = k.d5 * t55 + k.d8 * t37;
-    let t59 = k.iyz3 * t55;
-    let t60 = t29 + t29;
-    let t61 = -0.4331 * t60 - -0.0203 * t25;
-    let t62 = t61 - t9;
-    let t63 = k.d6 * t60;
-    let t64 = k.d9 * t29;
-    let t65 = k.d7 * t29;
-    let t66 = c2 * t10;
-    let t67 = t66 + t66;
-    let t68 = 0.4318 * t67;
-    let t69 = s2 * t10 + c2 * t1;
-    let t70 = 0.4318 * t69;
-    let t71 = s3 * t70 - c3 * t68;
-    let t72 = s3 * t68 + c3 * t70;
-    let t73 = qd[1] * qd[1];
-    let t74 = t16 + t73;
-    let t75 = qd[1] + qd[2];
-    let t76 = t75 * t30;
-    let t77 = k.d9 * t76;
-    let t78 = k.d7 * t76;
-    let t79 = t75 * t75;
-    let t80 = t20 + t79;
-    let t81 = t53 + t79;
-    let t82 = t18 * t75;
-    let t83 = k.d7 * t82;
-    let t84 = t29 * t75;
-    let t85 = s4 * t75;
-    let t86 = t85 - t21;
-    let t87 = t21 - t85;
-    let t88 = s6 * t87;
-    let t89 = t86 * t31;
-    let t90 = c5 * t86 - s5 * t31;
-    let t91 = qd[4] * t90;
-    let t92 = t90 * t90;
-    let t93 = t90 * t44;
-    let t94 = s5 * t90;
-    let t95 = k.hz6 * (t94 + t94);
-    let t96 = k.izz6 * t90;
-    let t97 = s5 * t86 + c5 * t31;
-    let t98 = t92 - t97 * t97;
-    let t99 = k.hz6 * t98;
-    let t100 = t90 * t97;
-    let t101 = k.hz6 * (t100 + t100);
-    let t102 = qd[5] + t97;
-    let t103 = s6 * t102;
-    let t104 = k.d0 * t103 - k.izz6 * t103;
-    let t105 = t97 * t44 - t90 * t46;
-    let t106 = k.d2 * t105;
-    let t107 = c6 * t97;
-    let t108 = s6 * t97;
-    let t109 = c5 * t90 - s5 * t97;
-    let t110 = k.hz6 * (t87 + t109);
-    let t111 = s5 * t95 + c5 * t110;
-    let t112 = s5 * t110 - c5 * t95;
-    let t113 = k.hz6 * (t97 + t97);
-    let t114 = t31 * t42 + t18 * t86;
-    let t115 = k.d3 * t114 - k.d4 * t114;
-    let t116 = s4 * t18 + c4 * t75;
-    let t117 = k.d4 * (t86 * t48 - t116 * t42);
-    let t118 = t116 * t31;
-    let t119 = k.d3 * t118;
-    let t120 = qd[4] + t116;
-    let t121 = t120 * t48;
-    let t122 = k.hz6 * (t93 + t93 + (t121 + t121));
-    let t123 = t120 * t44 + t90 * t48;
-    let t124 = t120 * t87;
-    let t125 = k.d2 * t123 - k.d1 * t123;
-    let t126 = s5 * t122;
-    let t127 = c5 * t122;
-    let t128 = k.hz6 * (t92 + t120 * t120);
-    let t129 = s5 * t128;
-    let t130 = c5 * t128;
-    let t131 = t90 * t120;
-    let t132 = k.d1 * t131;
-    let t133 = t97 * t120;
-    let t134 = k.d1 * t133;
-    let t135 = c6 * t90 + s6 * t120;
-    let t136 = t135 * t102;
-    let t137 = k.izz6 * t136;
-    let t138 = k.d0 * t136 - t137;
-    let t139 = s6 * t138;
-    let t140 = c6 * t138;
-    let t141 = t102 * t50 - t135 * t46;
-    let t142 = k.d0 * t141 - k.izz6 * t141;
-    let t143 = s6 * t142;
-    let t144 = c6 * t142;
-    let t145 = t90 * t135 - t102 * t107;
-    let t146 = k.d0 * t145 - k.izz6 * t145;
-    let t147 = k.d0 * t135 - k.izz6 * t135;
-    let t148 = c6 * t120 - s6 * t90;
-    let t149 = k.d0 * (t148 * t50 + t135 * t51);
-    let t150 = k.d0 * (t148 * t148 - t135 * t135);
-    let t151 = t148 * t102;
-    let t152 = k.izz6 * t151;
-    let t153 = k.d0 * t151 - t152;
-    let t154 = k.izz6 * (t102 * t51 - t148 * t46);
-    let t155 = t97 * t48 - t120 * t46;
-    let t156 = k.d1 * t155;
-    let t157 = k.d0 * (t135 * t108 - t148 * t107);
-    let t158 = k.d0 * (s6 * t148 + c6 * t135);
-    let t159 = t158 - t96 + (k.d2 * t90 - k.d1 * t90);
-    let t160 = k.d0 * t148 + k.izz6 * t148;
-    let t161 = c6 * t160 - s6 * t147;
-    let t162 = s6 * t160 + c6 * t147;
-    let t163 = c5 * t161;
-    let t164 = s5 * t161;
-    let t165 = c4 * t163 - s4 * t162;
-    let t166 = s4 * t163 + c4 * t162;
-    let t167 = c4 * t120;
-    let t168 = s5 * t120;
-    let t169 = c5 * t120;
-    let t170 = k.hz6 * (t120 + t120);
-    let t171 = s5 * t170;
-    let t172 = c5 * t170;
-    let t173 = c4 * t171 + s4 * t113;
-    let t174 = c4 * t113 - s4 * t171;
-    let t175 = c3 * t173 + s3 * t172;
-    let t176 = c3 * t172 - s3 * t173;
-    let t177 = k.d3 * (t31 * t48 - t18 * t116);
-    let t178 = c5 * t116;
-    let t179 = t90 * t178;
-    let t180 = k.hz6 * (t179 + t179 + (t124 + t124));
-    let t181 = t120 * t178 + t90 * t87;
-    let t182 = c6 * t178 + t88;
-    let t183 = c6 * t87 - s6 * t178;
-    let t184 = k.d0 * (t148 * t182 + t135 * t183);
-    let t185 = s5 * t116;
-    let t186 = t97 * t178 + t90 * t185;
-    let t187 = t120 * t185 + t97 * t87;
-    let t188 = t102 * t182 + t135 * t185;
-    let t189 = k.d0 * t188 - k.izz6 * t188;
-    let t190 = k.d4 * (s4 * t116 + c4 * t86) + k.d3 * t18;
-    let t191 = t75 + t75;
-    let t192 = -0.0203 * t191;
-    let t193 = -0.4331 * t191;
-    let t194 = k.iyz3 * t191;
-    let t195 = s2 * c3 + c2 * s3;
-    let t196 = c4 * t195;
-    let t197 = s4 * t195;
-    let t198 = t120 * t197;
-    let t199 = t18 * t195;
-    let t200 = t199 + t199;
-    let t201 = t75 * t195;
-    let t202 = s2 * s3;
-    let t203 = c2 * c3;
-    let t204 = t202 - t203;
-    let t205 = t203 - t202;
-    let t206 = t86 * t205 - t31 * t196;
-    let t207 = t29 * t204;
-    let t208 = t207 + t207;
-    let t209 = t29 * t195 + t18 * t204;
-    let t210 = t75 * t204;
-    let t211 = t71 - (-0.0203 * t208 + -0.4331 * t209);
-    let t212 = c5 * t196 + s5 * t205;
-    let t213 = c5 * t205 - s5 * t196;
-    let t214 = t120 * t213 + t97 * t197;
-    let t215 = t90 * t212;
-    let t216 = k.hz6 * (t198 + t198 - (t215 + t215));
-    let t217 = t90 * t213 - t97 * t212;
-    let t218 = t90 * t197 - t120 * t212;
-    let t219 = s6 * t197 - c6 * t212;
-    let t220 = c6 * t197 + s6 * t212;
-    let t221 = t102 * t219 + t135 * t213;
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = s3 * t1;
+    let t11 = c3 * t2;
+    let t12 = c3 * t1 + s3 * t2;
+    let t13 = t10 - t11;
+    let t14 = qd[2] * t12;
+    let t15 = qd[1] + qd[2];
+    let t16 = t12 * t12;
+    let t17 = t13 * t13;
+    let t18 = t15 * t15;
+    let t19 = t12 * t13;
+    let t20 = t12 * t15;
+    let t21 = t13 * t15;
+    let t22 = t17 + t18;
+    let t23 = t16 + t18;
+    let t24 = t11 - t10;
+    let t25 = c4 * t12;
+    let t26 = s4 * t15;
+    let t27 = t26 - t25;
+    let t28 = s4 * t12 + c4 * t15;
+    let t29 = qd[3] + t24;
+    let t30 = t27 * t29;
+    let t31 = t28 * t29;
+    let t32 = c5 * t27 - s5 * t29;
+    let t33 = s5 * t27 + c5 * t29;
+    let t34 = qd[4] * t32;
+    let t35 = qd[4] + t28;
+    let t36 = t32 * t32;
+    let t37 = t32 * t33;
+    let t38 = t32 * t35;
+    let t39 = t33 * t35;
+    let t40 = c6 * t32 + s6 * t35;
+    let t41 = c6 * t35 - s6 * t32;
+    let t42 = qd[5] + t33;
+    let t43 = t40 * t42;
+    let t44 = t41 * t42;
+    let t45 = k.izz6 * t44;
+    let t46 = k.izz6 * t43;
+    let t47 = k.d0 * t43 - t46;
+    let t48 = s6 * t47;
+    let t49 = c6 * t47;
+    let t50 = k.hz6 * (t36 + t35 * t35);
+    let t51 = t36 - t33 * t33;
+    let t52 = k.d1 * t39;
+    let t53 = k.d1 * t38;
+    let t54 = s5 * t50;
+    let t55 = c5 * t50;
+    let t56 = k.d3 * t31;
+    let t57 = k.d7 * t20;
+    let t58 = k.d10 * t3;
+    let t59 = k.d10 * t4;
+    let t60 = s2 * s3;
+    let t61 = c2 * c3;
+    let t62 = s2 * c3 + c2 * s3;
+    let t63 = t60 - t61;
+    let t64 = t61 - t60;
+    let t65 = c4 * t62;
+    let t66 = s4 * t62;
+    let t67 = s4 * c5;
+    let t68 = s4 * s5;
+    let t69 = c6 * t67 + c4 * s6;
+    let t70 = c4 * c6 - s6 * t67;
+    let t71 = s5 * c6;
+    let t72 = s5 * s6;
+    let t73 = 0.2435 * qdd[0];
+    let t74 = c2 * qdd[0];
+    let t75 = t3 + s2 * qdd[0];
+    let t76 = t4 - t74;
+    let t77 = c2 * t73;
+    let t78 = s2 * -9.81;
+    let t79 = s2 * t73 + c2 * -9.81;
+    let t80 = t8 + qdd[1];
+    let t81 = t75 - t3;
+    let t82 = t4 + t76;
+    let t83 = t3 + t75;
+    let t84 = -0.0934 * t81;
+    let t85 = t78 - t77 + (-0.0934 * (t76 - t4) - 0.4318 * t9);
+    let t86 = t79 + (0.4318 * t80 + t84);
+    let t87 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t82);
+    let t88 = c3 * t75;
+    let t89 = s3 * t76;
+    let t90 = s3 * t75;
+    let t91 = qd[2] * t13 + (t89 - t88);
+    let t92 = t14 + (t90 + c3 * t76);
+    let t93 = qdd[1] + qdd[2];
+    let t94 = c3 * t85 + s3 * t86;
+    let t95 = c3 * t86 - s3 * t85;
+    let t96 = t19 + t93;
+    let t97 = t93 - t19;
+    let t98 = t20 + t92;
+    let t99 = t21 + t91;
+    let t100 = t94 - (-0.0203 * t22 + -0.4331 * t96);
+    let t101 = t95 + (-0.0203 * t97 - -0.4331 * t23);
+    let t102 = -0.4331 * t99 - -0.0203 * t98 - t87;
+    let t103 = c4 * t93 - s4 * t91;
+    let t104 = qd[3] * t28 + (c4 * t91 + s4 * t93);
+    let t105 = c4 * t100 + s4 * t102;
+    let t106 = c4 * t102 - s4 * t100;
+    let t107 = t92 - qdd[3];
+    let t108 = c5 * t107 - s5 * t104;
+    let t109 = c5 * t104 + s5 * t107 - qd[4] * t33;
+    let t110 = t108 - t34;
+    let t111 = qdd[4] + (t103 - qd[3] * t27);
+    let t112 = t45 + k.d0 * (qd[5] * t41 + (c6 * t109 + s6 * t111));
+    let t113 = c6 * t112;
+    let t114 = s6 * t112;
+    let t115 = k.hz6 * (t37 + t111);
+    let t116 = k.hz6 * (t109 - t39);
+    let t117 = t113 - t48 + (k.d2 * t109 - k.hz6 * t106 - t52);
+    let t118 = k.d2 * t38 - t53
+        + (k.d0 * (t40 * t41) - k.izz6 * (qdd[5] + (t34 - t108)));
+    let t119 = c5 * t115;
+    let t120 = s5 * t115;
+    let t121 = t119 - t54;
+    let t122 = c5 * t117;
+    let t123 = s5 * t118;
+    let t124 = s5 * t117;
+    let t125 = c5 * t118;
+    let t126 = t122 - t123 + (t56 + k.d4 * t104);
+    let t127 = k.d4 * t30 - k.d3 * t30
+        + (t49 + t114 + (k.d2 * t37 + k.hz6 * (c5 * t105 + s5 * t101) + k.d1 * t111));
+    let t128 = c4 * t121;
+    let t129 = s4 * t116;
+    let t130 = s4 * t121;
+    let t131 = c4 * t116;
+    let t132 = t130 - t131;
+    let t133 = c4 * t126;
+    let t134 = s4 * t127;
+    let t135 = k.d6 * t98;
+    let t136 = t128 + t129 - (k.d5 * t22 + k.d8 * t96);
+    let t137 = t55 + t120 + (k.d5 * t97 - k.d8 * t23);
+    let t138 = t133 - t134 + -0.4331 * t132
+        + (k.iyz3 * (t17 - t18) + (k.d7 * t21 + (k.d9 * t91 - k.d8 * t87) - t135));
+    let t139 = t124 + t125 - (k.d3 * (qdd[3] - t92) - k.d4 * (t27 * t28))
+        - -0.0203 * t132 + (t57 + (k.d5 * t87 - k.d9 * t20) - k.d6 * t99 + k.iyz3 * t96);
+    let t140 = c3 * t136;
+    let t141 = s3 * t137;
+    let t142 = s3 * t136;
+    let t143 = c3 * t137;
+    let t144 = t140 - t141;
+    let t145 = t142 + t143;
+    let t146 = c3 * t138;
+    let t147 = s3 * t139;
+    let t148 = s3 * t138;
+    let t149 = c3 * t139;
+    let t150 = k.ixy2 * t83;
+    let t151 = k.d9 * t12;
+    let t152 = t8 + t8;
+    let t153 = t6 - t5;
+    let t154 = qd[2] * t24;
+    let t155 = t12 * t24;
+    let t156 = t155 + t155;
+    let t157 = t19 + t19;
+    let t158 = t16 + t13 * t24;
+    let t159 = t15 * t24;
+    let t160 = -0.0203 * t157 + -0.4331 * t158;
+    let t161 = -0.0203 * t158 + -0.4331 * t156;
+    let t162 = c4 * t24;
+    let t163 = s4 * t24;
+    let t164 = qd[3] * t163;
+    let t165 = qd[3] * t162;
+    let t166 = t29 * t162 + t12 * t27;
+    let t167 = s5 * t12;
+    let t168 = c5 * t12;
+    let t169 = t167 - c5 * t162;
+    let t170 = s5 * t162 + t168;
+    let t171 = qd[4] * t170;
+    let t172 = qd[4] * t169;
+    let t173 = t32 * t169;
+    let t174 = t35 * t163;
+    let t175 = t33 * t169 - t32 * t170;
+    let t176 = t35 * t169 + t32 * t163;
+    let t177 = t33 * t163 - t35 * t170;
+    let t178 = c6 * t169 + s6 * t163;
+    let t179 = c6 * t163 - s6 * t169;
+    let t180 = qd[5] * t179;
+    let t181 = t42 * t178 - t40 * t170;
+    let t182 = k.izz6 * (t42 * t179 - t41 * t170);
+    let t183 = k.d0 * t181 - k.izz6 * t181;
+    let t184 = k.d0 * (t41 * t178 + t40 * t179);
+    let t185 = s6 * t183;
+    let t186 = c6 * t183;
+    let t187 = k.hz6 * (t173 + t173 + (t174 + t174));
+    let t188 = k.d1 * t177;
+    let t189 = k.d2 * t176 - k.d1 * t176;
+    let t190 = k.d2 * t175;
+    let t191 = s5 * t187;
+    let t192 = c5 * t187;
+    let t193 = k.d3 * (t29 * t163 - t12 * t28);
+    let t194 = k.d3 * t166 - k.d4 * t166;
+    let t195 = k.d4 * (t27 * t163 - t28 * t162);
+    let t196 = k.d5 * t157 + k.d8 * t158;
+    let t197 = k.d5 * t158 + k.d8 * t156;
+    let t198 = k.iyz3 * t157;
+    let t199 = k.d9 * t159;
+    let t200 = k.d7 * t159;
+    let t201 = k.iyz3 * t158;
+    let t202 = k.d9 * t158;
+    let t203 = k.d6 * (t156 - t157);
+    let t204 = t25 - t26;
+    let t205 = c5 * t28;
+    let t206 = s5 * t28;
+    let t207 = t32 * t205;
+    let t208 = t35 * t204;
+    let t209 = t33 * t205 + t32 * t206;
+    let t210 = t35 * t205 + t32 * t204;
+    let t211 = t35 * t206 + t33 * t204;
+    let t212 = s6 * t204;
+    let t213 = c6 * t205 + t212;
+    let t214 = c6 * t204 - s6 * t205;
+    let t215 = t42 * t213 + t40 * t206;
+    let t216 = k.d0 * t215 - k.izz6 * t215;
+    let t217 = k.d0 * (t41 * t213 + t40 * t214);
+    let t218 = k.hz6 * (t207 + t207 + (t208 + t208));
+    let t219 = c6 * t33;
+    let t220 = s6 * t33;
+    let t221 = t32 * t40 - t42 * t219;
     let t222 = k.d0 * t221 - k.izz6 * t221;
-    let t223 = s4 * c5;
-    let t224 = t90 * t223;
-    let t225 = k.hz6 * (t224 + t224 + (t167 + t167));
-    let t226 = t120 * t223 + c4 * t90;
-    let t227 = s4 * s5;
-    let t228 = t97 * t223 + t90 * t227;
-    let t229 = t120 * t227 + c4 * t97;
-    let t230 = k.d1 * t229;
-    let t231 = k.d2 * t228;
-    let t232 = c6 * t223 + c4 * s6;
-    let t233 = t102 * t232 + t135 * t227;
-    let t234 = k.d0 * t233 - k.izz6 * t233;
-    let t235 = c4 * c6 - s6 * t223;
-    let t236 = k.d0 * (t148 * t232 + t135 * t235);
-    let t237 = s5 * c6;
-    let t238 = c5 * t135 - t102 * t237;
-    let t239 = k.d0 * t238 - k.izz6 * t238;
-    let t240 = s5 * s6;
-    let t241 = k.d0 * (t135 * t240 - t148 * t237);
-    let t242 = 0.2435 * qdd[0];
-    let t243 = c2 * t242;
-    let t244 = t14 + s2 * qdd[0];
-    let t245 = t244 - t14;
-    let t246 = t14 + t244;
-    let t247 = k.ixy2 * t246;
-    let t248 = 0.4318 * t246;
-    let t249 = -0.0934 * t245;
-    let t250 = c3 * t244;
-    let t251 = s3 * t244;
-    let t252 = c2 * qdd[0];
-    let t253 = t2 - t252;
-    let t254 = t252 - t2;
-    let t255 = t2 + t254;
-    let t256 = t19 + (t251 - c3 * t254);
-    let t257 = t82 + t256;
-    let t258 = t49 + c4 * t256;
-    let t259 = t43 - s4 * t256;
-    let t260 = k.hz6 * (t105 + t259);
-    let t261 = c5 * t260 - t126;
-    let t262 = t127 + s5 * t260;
-    let t263 = t262 - t39;
-    let t264 = t34 + (t250 + s3 * t254);
-    let t265 = t76 + t264;
-    let t266 = -0.4331 * t257 - -0.0203 * t265 - t248;
-    let t267 = t47 + (c5 * t258 + s5 * t264);
-    let t268 = k.hz6 * (t267 - t155);
-    let t269 = c4 * t261 + s4 * t268;
-    let t270 = s4 * t261 - c4 * t268;
-    let t271 = t269 - t58;
-    let t272 = c3 * t271 - s3 * t263;
-    let t273 = s3 * t271 + c3 * t263;
-    let t274 = t154 + k.d0 * (t52 + (c6 * t267 + s6 * t259));
-    let t275 = k.izz6 * (t45 - (c5 * t264 - s5 * t258));
-    let t276 = t125 + (t149 - t275);
-    let t277 = t2 + t253;
-    let t278 = t0 + (-0.0934 * (t4 + t16) + 0.4318 * t277);
-    let t279 = s3 * t253;
-    let t280 = t19 + (t251 + c3 * t253);
-    let t281 = t82 + t280;
-    let t282 = k.d6 * t281;
-    let t283 = t280 - qdd[3];
-    let t284 = t49 + c4 * t280;
-    let t285 = t43 - s4 * t280;
-    let t286 = k.hz6 * (t105 + t285);
-    let t287 = c5 * t286 - t126;
-    let t288 = t127 + s5 * t286;
-    let t289 = t288 - t39;
-    let t290 = qd[2] * t29 + (t279 - t250);
-    let t291 = t34 + (t250 - t279);
-    let t292 = t84 + t290;
-    let t293 = -0.4331 * t292 - -0.0203 * t281 - t278;
-    let t294 = t76 + t291;
-    let t295 = -0.4331 * t281 - -0.0203 * t294;
-    let t296 = t47 + (c5 * t284 + s5 * t291);
-    let t297 = k.hz6 * (t296 - t155);
-    let t298 = c4 * t287 + s4 * t297;
-    let t299 = t298 - t58;
-    let t300 = s4 * t287 - c4 * t297;
-    let t301 = t154 + k.d0 * (t52 + (c6 * t296 + s6 * t285));
-    let t302 = k.izz6 * (t45 - (c5 * t291 - s5 * t284));
-    let t303 = t125 + (t149 - t302);
-    let t304 = s2 * -9.81;
-    let t305 = t304 - t243 + (-0.0934 * (t253 - t2) - 0.4318 * t74);
-    let t306 = t243 - t304;
-    let t307 = t306 + (0.4318 * t17 + -0.0934 * t255);
-    let t308 = s2 * t242 + c2 * -9.81;
-    let t309 = t308 + (0.4318 * t12 + t249);
-    let t310 = t308 + (t249 + 0.4318 * t13);
-    let t311 = c3 * t310 + s3 * t307;
-    let t312 = c3 * t307 - s3 * t310;
-    let t313 = t311 - t57;
-    let t314 = t144 + s6 * t274
-        + (t106 + k.hz6 * (c5 * (c4 * t313 + s4 * t266) + s5 * (t312 - t38))
-            + k.d1 * t259);
-    let t315 = c6 * t274 - t143 + (k.d2 * t267 - k.hz6 * (c4 * t266 - s4 * t313) - t156);
-    let t316 = c5 * t315 - s5 * t276 + (t177 + k.d4 * t258);
-    let t317 = s5 * t315 + c5 * t276 + (t117 + k.d3 * t264);
-    let t318 = t317 - -0.0203 * t270 + (t40 + (t78 + (k.d5 * t248 - t77) - k.d6 * t257));
-    let t319 = t115 + t314;
-    let t320 = c4 * t316 - s4 * t319 + -0.4331 * t270
-        + (t59 + (t83 + (k.d9 * t256 - k.d8 * t248) - k.d6 * t265));
-    let t321 = s4 * t316 + c4 * t319 + (-0.0203 * t262 - -0.4331 * t269)
-        + (t41 + (k.d5 * t312 - k.d8 * t311) - t56 + k.iyz3 * (t264 - t76));
-    let t322 = c3 * t305 + s3 * t309;
-    let t323 = c3 * t309 - s3 * t305;
-    let t324 = t323 - t57;
-    let t325 = t144 + s6 * t301
-        + (t106 + k.hz6 * (c5 * (c4 * t324 + s4 * t295) - s5 * (t322 + t38))
-            + k.d1 * t285);
-    let t326 = t115 + t325;
-    let t327 = c6 * t301 - t143 + (k.d2 * t296 - k.hz6 * (c4 * t295 - s4 * t324) - t156);
-    let t328 = c5 * t327 - s5 * t303 + (t177 + k.d4 * t284);
-    let t329 = s5 * t327 + c5 * t303 + (t117 + k.d3 * t291);
-    let t330 = t329 - -0.0203 * t300 + (t40 + (t78 - t77 - t282));
-    let t331 = c4 * t328 - s4 * t326 + -0.4331 * t300
-        + (t59 + (t83 + k.d9 * t280 - k.d6 * t294));
-    let t332 = s4 * t328 + c4 * t326 + (-0.0203 * t288 - -0.4331 * t298)
-        + (t41 - (k.d5 * t322 + k.d8 * t323) - t56 + k.iyz3 * (t291 - t76));
-    let t333 = qdd[1] + qdd[2];
-    let t334 = t54 + t333;
-    let t335 = t333 - t54;
-    let t336 = t323 + (-0.0203 * t335 - -0.4331 * t80);
-    let t337 = t322 - (-0.0203 * t81 + -0.4331 * t334);
-    let t338 = c4 * t337 + s4 * t293;
-    let t339 = c4 * t293 - s4 * t337;
-    let t340 = qd[3] * t116 + (c4 * t290 + s4 * t333);
-    let t341 = k.hz6 * (t186 - t340);
-    let t342 = c4 * t333 - s4 * t290;
-    let t343 = t342 + qd[3] * t87;
-    let t344 = qdd[4] + (t342 - qd[3] * t86);
-    let t345 = k.hz6 * (t100 + t344);
-    let t346 = c5 * t345;
-    let t347 = t346 - t129;
-    let t348 = t346 + s5 * t99 - (t129 + c5 * t101);
-    let t349 = s5 * t345;
-    let t350 = t130 + t349 + (k.d5 * t335 - k.d8 * t80);
-    let t351 = c5 * t99 - t349 - (t130 - s5 * t101);
-    let t352 = s3 * t350;
-    let t353 = c3 * t350;
-    let t354 = c4 * t347;
-    let t355 = s4 * t347;
-    let t356 = c5 * t343 - qd[4] * t185;
-    let t357 = k.hz6 * (t356 - t187);
-    let t358 = k.izz6 * (qd[4] * t178 + s5 * t343);
-    let t359 = k.d2 * t181 - k.d1 * t181 + (t184 - t358);
-    let t360 = c5 * t341 - s5 * t180;
-    let t361 = c5 * t180 + s5 * t341;
-    let t362 = c5 * t340 + s5 * t283 - qd[4] * t97;
-    let t363 = k.hz6 * (t362 - t133);
-    let t364 = s4 * t363;
-    let t365 = t354 + t364 - (k.d5 * t81 + k.d8 * t334);
-    let t366 = t354 + s4 * t360 - (c4 * t357 - t364);
-    let t367 = c4 * t363;
-    let t368 = t355 - t367;
-    let t369 = c4 * t360 - t355 + (t367 + s4 * t357);
-    let t370 = c3 * t369 - s3 * t361;
-    let t371 = s3 * t369 + c3 * t361;
-    let t372 = c3 * t365;
-    let t373 = t372 - t352;
-    let t374 = t372 + s3 * t299 + (c3 * t289 - t352);
-    let t375 = s3 * t365;
-    let t376 = t375 + t353;
-    let t377 = c3 * t299 - t375 - (t353 + s3 * t289);
-    let t378 = t152 + k.d0 * (qd[5] * t148 + (c6 * t362 + s6 * t344));
-    let t379 = c6 * t378;
-    let t380 = s6 * t378;
-    let t381 = k.d4 * t89 - k.d3 * t89
-        + (t140 + t380 + (k.d2 * t100 + k.hz6 * (c5 * t338 + s5 * t336) + k.d1 * t344));
-    let t382 = s4 * t381;
-    let t383 = k.d0 * (c6 * t344 - s6 * t362 - qd[5] * t135) - t137;
-    let t384 = c6 * t383 - t380 - (t140 + s6 * t153);
-    let t385 = c6 * t153 - t139 + (t379 + s6 * t383);
-    let t386 = c5 * t384 - s5 * t150;
-    let t387 = c5 * t150 + s5 * t384;
-    let t388 = c4 * t386 - s4 * t385;
-    let t389 = s4 * t386 + c4 * t385;
-    let t390 = t379 - t139 + (k.d2 * t362 - k.hz6 * t339 - t134);
-    let t391 = k.izz6 * t362;
-    let t392 = t134 - k.d2 * t133 + (t157 - t391);
-    let t393 = c5 * t390;
-    let t394 = s5 * t390;
-    let t395 = c5 * t283 - s5 * t340;
-    let t396 = t395 - t91;
-    let t397 = k.d2 * t131 - t132
-        + (k.d0 * (t135 * t148) - k.izz6 * (qdd[5] + (t91 - t395)));
-    let t398 = k.hz6 * (t396 - t131);
-    let t399 = c4 * t351 + s4 * t398;
-    let t400 = s4 * t351 - c4 * t398;
-    let t401 = c3 * t399 - s3 * t348;
-    let t402 = s3 * t399 + c3 * t348;
-    let t403 = s5 * t397;
-    let t404 = c5 * t397;
-    let t405 = t394 + t404 - (k.d3 * (qdd[3] - t280) - k.d4 * (t86 * t116))
-        - -0.0203 * t368
-        + (t83 + (k.d5 * t278 - k.d9 * t82) - k.d6 * t292 + k.iyz3 * t334);
-    let t406 = s3 * t405;
-    let t407 = c3 * t405;
-    let t408 = k.izz6 * (t102 * t108 + t90 * t148) + k.d0 * (qd[5] * t108 + c6 * t396);
-    let t409 = c6 * t408 - s6 * t146 + (k.d2 * t396 - t132);
-    let t410 = c6 * t146 + s6 * t408 + (k.d2 * t98 + k.hz6 * (c5 * t336 - s5 * t338));
-    let t411 = c5 * t409 - t394 - (t404 + s5 * t392);
-    let t412 = t393 + s5 * t409 + (c5 * t392 - t403);
-    let t413 = t412 - -0.0203 * t400;
-    let t414 = c4 * t411 - s4 * t410 + -0.4331 * t400;
-    let t415 = s4 * t411 + c4 * t410 + (-0.0203 * t348 - -0.4331 * t399);
-    let t416 = t393 - t403 + (t119 + k.d4 * t340);
-    let t417 = c4 * t416;
-    let t418 = t417 - t382 + -0.4331 * t368
-        + (k.iyz3 * (t53 - t79) + (k.d7 * t84 + (k.d9 * t290 - k.d8 * t278) - t282));
-    let t419 = c3 * t418;
-    let t420 = s3 * t418;
-    let t421 = k.izz6 * (t102 * t183 + t148 * t185)
-        + k.d0 * (qd[5] * t183 + (c6 * t356 - s6 * t340));
-    let t422 = c6 * t421 - s6 * t189 + (k.hz6 * t338 + k.d2 * t356 - k.d1 * t187);
-    let t423 = c6 * t189 + s6 * t421 + (k.d2 * t186 + k.hz6 * (c5 * t339) - k.d1 * t340);
-    let t424 = k.d4 * t118 - t119 + t423;
-    let t425 = c5 * t422 - s5 * t359 + (k.d3 * (t31 * t87) + k.d4 * t343);
-    let t426 = k.d4 * (t116 * t116 + t86 * t87) + (s5 * t422 + c5 * t359);
-    let t427 = t426 - -0.0203 * t366;
-    let t428 = c4 * t425 - s4 * t416 - (c4 * t381 + s4 * t424) + -0.4331 * t366;
-    let t429 = t417 + s4 * t425 + (c4 * t424 - t382) + (-0.0203 * t361 - -0.4331 * t369);
-    let t430 = 0.2435 * (qd[0] + qd[0]);
-    let t431 = qd[1] * c2;
-    let t432 = qd[1] * s2;
-    let t433 = t432 + t432;
-    let t434 = t430 + (0.4318 * t433 + -0.0934 * (t7 + t67));
-    let t435 = s3 * t432 - c3 * t431 + qd[2] * t204;
-    let t436 = t435 + t210;
-    let t437 = c4 * t435 + qd[3] * t197;
-    let t438 = qd[3] * t196 - s4 * t435;
-    let t439 = k.hz6 * (t217 + t438);
-    let t440 = c5 * t439 - s5 * t216;
-    let t441 = c5 * t216 + s5 * t439;
-    let t442 = t441 - (k.d5 * t209 + k.d8 * t200);
-    let t443 = s3 * t431 + c3 * t432 + qd[2] * t195;
-    let t444 = t443 + t201;
-    let t445 = -0.4331 * t436 - -0.0203 * t444 - t434;
-    let t446 = c5 * t437 + s5 * t443 - qd[4] * t213;
-    let t447 = k.hz6 * (t446 - t214);
-    let t448 = s4 * t447 + c4 * t440;
-    let t449 = t448 - (k.d5 * t208 + k.d8 * t209);
-    let t450 = s4 * t440 - c4 * t447;
-    let t451 = c3 * t449 - s3 * t442;
-    let t452 = s3 * t449 + c3 * t442;
-    let t453 = k.izz6 * (t102 * t220 + t148 * t213)
-        + k.d0 * (qd[5] * t220 + (c6 * t446 + s6 * t438));
-    let t454 = k.d2 * t446 - k.hz6 * (c4 * t445 - s4 * t211) - k.d1 * t214
-        + (c6 * t453 - s6 * t222);
-    let t455 = c6 * t222 + s6 * t453
+    let t223 = k.d0 * (t40 * t220 - t41 * t219);
+    let t224 = k.hz6 * (t37 + t37);
+    let t225 = k.d0 * t44 - t45;
+    let t226 = k.d0 * (t41 * t41 - t40 * t40);
+    let t227 = 0.2435 * (qd[0] + qd[0]);
+    let t228 = qd[1] * c2;
+    let t229 = qd[1] * s2;
+    let t230 = s2 * t1;
+    let t231 = t230 + t230;
+    let t232 = c2 * t2;
+    let t233 = t232 + t232;
+    let t234 = s2 * t2 + c2 * t1;
+    let t235 = t229 + t229;
+    let t236 = 0.4318 * t233;
+    let t237 = 0.4318 * t234;
+    let t238 = t227 + (0.4318 * t235 + -0.0934 * (t231 + t233));
+    let t239 = s3 * t229 - c3 * t228 + qd[2] * t63;
+    let t240 = s3 * t228 + c3 * t229 + qd[2] * t62;
+    let t241 = s3 * t237 - c3 * t236;
+    let t242 = s3 * t236 + c3 * t237;
+    let t243 = t12 * t62;
+    let t244 = t243 + t243;
+    let t245 = t13 * t63;
+    let t246 = t245 + t245;
+    let t247 = t13 * t62 + t12 * t63;
+    let t248 = t15 * t62;
+    let t249 = t15 * t63;
+    let t250 = t240 + t248;
+    let t251 = t239 + t249;
+    let t252 = t241 - (-0.0203 * t246 + -0.4331 * t247);
+    let t253 = -0.4331 * t251 - -0.0203 * t250 - t238;
+    let t254 = c4 * t239 + qd[3] * t66;
+    let t255 = t27 * t64 - t29 * t65;
+    let t256 = c5 * t65 + s5 * t64;
+    let t257 = c5 * t64 - s5 * t65;
+    let t258 = c5 * t254 + s5 * t240 - qd[4] * t257;
+    let t259 = t32 * t256;
+    let t260 = t35 * t66;
+    let t261 = t32 * t257 - t33 * t256;
+    let t262 = t32 * t66 - t35 * t256;
+    let t263 = t35 * t257 + t33 * t66;
+    let t264 = s6 * t66 - c6 * t256;
+    let t265 = c6 * t66 + s6 * t256;
+    let t266 = t42 * t264 + t40 * t257;
+    let t267 = k.d0 * t266 - k.izz6 * t266;
+    let t268 = k.d0 * (t41 * t264 + t40 * t265)
+        + k.izz6 * (c5 * t240 - s5 * t254 + qd[4] * t256);
+    let t269 = k.hz6 * (t260 + t260 - (t259 + t259));
+    let t270 = k.hz6 * (t258 - t263);
+    let t271 = t268 + (k.d2 * t262 - k.d1 * t262);
+    let t272 = qd[1] + qd[1];
+    let t273 = t1 + t1;
+    let t274 = 0.4318 * t272;
+    let t275 = 0.4318 * t273;
+    let t276 = c3 * t274;
+    let t277 = s3 * t274;
+    let t278 = t15 + t15;
+    let t279 = t12 + t12;
+    let t280 = t13 + t13;
+    let t281 = -0.0203 * t278;
+    let t282 = -0.4331 * t278;
+    let t283 = -0.4331 * t280 - -0.0203 * t279;
+    let t284 = t276 + t281;
+    let t285 = t283 - t275;
+    let t286 = c4 * t13 + qd[3] * c4;
+    let t287 = s4 * t13 + qd[3] * s4;
+    let t288 = s4 * t29;
+    let t289 = t167 + c5 * t286 - qd[4] * t68;
+    let t290 = t32 * t67;
+    let t291 = c4 * t35;
+    let t292 = t33 * t67 + t32 * t68;
+    let t293 = t35 * t67 + c4 * t32;
+    let t294 = t35 * t68 + c4 * t33;
+    let t295 = t42 * t69 + t40 * t68;
+    let t296 = k.d0 * (c6 * t289 - s6 * t287 + qd[5] * t70)
+        + k.izz6 * (t42 * t70 + t41 * t68);
+    let t297 = k.d0 * t295 - k.izz6 * t295;
+    let t298 = k.d0 * (t41 * t69 + t40 * t70);
+    let t299 = k.izz6 * (qd[4] * t67 - (t168 - s5 * t286));
+    let t300 = t299 - t298;
+    let t301 = c6 * t296 - s6 * t297;
+    let t302 = s6 * t296 + c6 * t297;
+    let t303 = k.hz6 * (t290 + t290 + (t291 + t291));
+    let t304 = k.hz6 * (t289 - t294);
+    let t305 = k.d2 * t289;
+    let t306 = k.d1 * t294;
+    let t307 = k.d2 * t292;
+    let t308 = k.d1 * t287;
+    let t309 = t301 + (t305 - k.hz6 * (s4 * t284 + c4 * t285) - t306);
+    let t310 = t298 - t299 + (k.d2 * t293 - k.d1 * t293);
+    let t311 = t302
+        + (k.hz6 * (c5 * (s4 * t285 - c4 * t284) + s5 * (t277 - t282)) + t307 - t308);
+    let t312 = s5 * t310;
+    let t313 = c5 * t310;
+    let t314 = k.d4 * t286 + k.d3 * (c4 * t29);
+    let t315 = k.d4 * t288 - k.d3 * t288;
+    let t316 = k.d4 * (s4 * t28 + c4 * t27) + k.d3 * t12;
+    let t317 = c5 * t309 - t312 + t314;
+    let t318 = t311 + t315;
+    let t319 = s5 * t309 + t313 + t316;
+    let t320 = k.d9 * t13;
+    let t321 = k.d7 * t13;
+    let t322 = k.d6 * t279;
+    let t323 = k.iyz3 * t278;
+    let t324 = k.d7 * t12;
+    let t325 = k.d6 * t280;
+    let t326 = t301 + (t305 - k.hz6 * (s4 * t281 + c4 * t283) - t306);
+    let t327 = t302 + (t307 + k.hz6 * (c5 * (s4 * t283 - c4 * t281) - s5 * t282) - t308);
+    let t328 = t314 + (c5 * t326 - t312);
+    let t329 = t315 + t327;
+    let t330 = t316 + (t313 + s5 * t326);
+    let t331 = t205 - qd[4] * c5;
+    let t332 = s5 * t32;
+    let t333 = c5 * t32 - s5 * t33;
+    let t334 = s5 * t35;
+    let t335 = c5 * t35;
+    let t336 = c5 * t40 - t42 * t71;
+    let t337 = k.d0 * t336 - k.izz6 * t336;
+    let t338 = k.d0 * (t40 * t72 - t41 * t71);
+    let t339 = k.izz6 * (t206 - qd[4] * s5);
+    let t340 = k.hz6 * (t332 + t332);
+    let t341 = k.hz6 * (t331 - t335);
+    let t342 = t338 - t339 + (k.d1 * t334 - k.d2 * t334);
+    let t343 = s6 * t42;
+    let t344 = k.d0 * (qd[5] * c6 - t219) + k.izz6 * (c6 * t42);
+    let t345 = k.d0 * t343 - k.izz6 * t343;
+    let t346 = k.d0 * (s6 * t41 + c6 * t40);
+    let t347 = k.izz6 * t32;
+    let t348 = s6 * t344 + c6 * t345;
+    let t349 = k.hz6 * (t35 + t35);
+    let t350 = k.hz6 * (t33 + t33);
+    let t351 = c6 * t344 - s6 * t345 - (k.d2 * t33 + k.d1 * t33);
+    let t352 = t346 - t347 + (k.d2 * t32 - k.d1 * t32);
+    let t353 = s5 * t349;
+    let t354 = c5 * t349;
+    let t355 = c5 * t351 - s5 * t352;
+    let t356 = s5 * t351 + c5 * t352;
+    let t357 = c4 * t353 + s4 * t350;
+    let t358 = s4 * t355 + c4 * t348 + (-0.0203 * t354 + -0.4331 * t357);
+    let t359 = c4 * t350 - s4 * t353;
+    let t360 = c3 * t357 + s3 * t354;
+    let t361 = c3 * t354 - s3 * t357;
+    let t362 = k.d0 * t41 + k.izz6 * t41;
+    let t363 = k.d0 * t40 - k.izz6 * t40;
+    let t364 = c6 * t362 - s6 * t363;
+    let t365 = s6 * t362 + c6 * t363;
+    let t366 = c5 * t364;
+    let t367 = s5 * t364;
+    let t368 = c4 * t366 - s4 * t365;
+    let t369 = s4 * t366 + c4 * t365;
+    let t370 = t74 - t4;
+    let t371 = t77 - t78;
+    let t372 = t4 + t370;
+    let t373 = 0.4318 * t83;
+    let t374 = t79 + (t84 + 0.4318 * t152);
+    let t375 = t371 + (0.4318 * t153 + -0.0934 * t372);
+    let t376 = t14 + (t90 - c3 * t370);
+    let t377 = t154 + (t88 + s3 * t370);
+    let t378 = c3 * t374 + s3 * t375;
+    let t379 = c3 * t375 - s3 * t374;
+    let t380 = t159 + t377;
+    let t381 = t20 + t376;
+    let t382 = t378 - t160;
+    let t383 = -0.4331 * t381 - -0.0203 * t380 - t373;
+    let t384 = t164 + c4 * t376;
+    let t385 = t165 - s4 * t376;
+    let t386 = t171 + (c5 * t384 + s5 * t377);
+    let t387 = t182 + k.d0 * (t180 + (c6 * t386 + s6 * t385));
+    let t388 = k.izz6 * (t172 - (c5 * t377 - s5 * t384));
+    let t389 = k.hz6 * (t175 + t385);
+    let t390 = k.hz6 * (t386 - t177);
+    let t391 = c6 * t387 - t185 + (k.d2 * t386 - k.hz6 * (c4 * t383 - s4 * t382) - t188);
+    let t392 = t189 + (t184 - t388);
+    let t393 = t186 + s6 * t387
+        + (t190 + k.hz6 * (c5 * (c4 * t382 + s4 * t383) + s5 * (t379 - t161))
+            + k.d1 * t385);
+    let t394 = c5 * t389 - t191;
+    let t395 = t192 + s5 * t389;
+    let t396 = c5 * t391 - s5 * t392 + (t193 + k.d4 * t384);
+    let t397 = t194 + t393;
+    let t398 = s5 * t391 + c5 * t392 + (t195 + k.d3 * t377);
+    let t399 = c4 * t394 + s4 * t390;
+    let t400 = s4 * t394 - c4 * t390;
+    let t401 = t399 - t196;
+    let t402 = t395 - t197;
+    let t403 = c4 * t396 - s4 * t397 + -0.4331 * t400
+        + (t198 + (t57 + (k.d9 * t376 - k.d8 * t373) - k.d6 * t380));
+    let t404 = t398 - -0.0203 * t400
+        + (t201 + (t200 + (k.d5 * t373 - t199) - k.d6 * t381));
+    let t405 = s4 * t396 + c4 * t397 + (-0.0203 * t395 - -0.4331 * t399)
+        + (t202 + (k.d5 * t379 - k.d8 * t378) - t203 + k.iyz3 * (t377 - t159));
+    let t406 = c3 * t401 - s3 * t402;
+    let t407 = s3 * t401 + c3 * t402;
+    let t408 = t154 + (t88 - t89);
+    let t409 = t159 + t408;
+    let t410 = -0.4331 * t98 - -0.0203 * t409;
+    let t411 = t95 - t160;
+    let t412 = t164 + c4 * t92;
+    let t413 = t165 - s4 * t92;
+    let t414 = t171 + (c5 * t412 + s5 * t408);
+    let t415 = t182 + k.d0 * (t180 + (c6 * t414 + s6 * t413));
+    let t416 = k.izz6 * (t172 - (c5 * t408 - s5 * t412));
+    let t417 = k.hz6 * (t175 + t413);
+    let t418 = k.hz6 * (t414 - t177);
+    let t419 = c6 * t415 - t185 + (k.d2 * t414 - k.hz6 * (c4 * t410 - s4 * t411) - t188);
+    let t420 = t189 + (t184 - t416);
+    let t421 = t186 + s6 * t415
+        + (t190 + k.hz6 * (c5 * (c4 * t411 + s4 * t410) - s5 * (t94 + t161))
+            + k.d1 * t413);
+    let t422 = c5 * t417 - t191;
+    let t423 = t192 + s5 * t417;
+    let t424 = c5 * t419 - s5 * t420 + (t193 + k.d4 * t412);
+    let t425 = t194 + t421;
+    let t426 = s5 * t419 + c5 * t420 + (t195 + k.d3 * t408);
+    let t427 = c4 * t422 + s4 * t418;
+    let t428 = s4 * t422 - c4 * t418;
+    let t429 = t427 - t196;
+    let t430 = t423 - t197;
+    let t431 = c4 * t424 - s4 * t425 + -0.4331 * t428
+        + (t198 + (t57 + k.d9 * t92 - k.d6 * t409));
+    let t432 = t426 - -0.0203 * t428 + (t201 + (t200 - t199 - t135));
+    let t433 = s4 * t424 + c4 * t425 + (-0.0203 * t423 - -0.4331 * t427)
+        + (t202 - (k.d5 * t94 + k.d8 * t95) - t203 + k.iyz3 * (t408 - t159));
+    let t434 = c3 * t429 - t142 - (t143 + s3 * t430);
+    let t435 = t140 + s3 * t429 + (c3 * t430 - t141);
+    let t436 = t103 + qd[3] * t204;
+    let t437 = c5 * t436 - qd[4] * t206;
+    let t438 = k.izz6 * (t42 * t214 + t41 * t206)
+        + k.d0 * (qd[5] * t214 + (c6 * t437 - s6 * t104));
+    let t439 = k.izz6 * (qd[4] * t205 + s5 * t436);
+    let t440 = k.hz6 * (t209 - t104);
+    let t441 = k.hz6 * (t437 - t211);
+    let t442 = c6 * t438 - s6 * t216 + (k.hz6 * t105 + k.d2 * t437 - k.d1 * t211);
+    let t443 = k.d2 * t210 - k.d1 * t210 + (t217 - t439);
+    let t444 = c6 * t216 + s6 * t438 + (k.d2 * t209 + k.hz6 * (c5 * t106) - k.d1 * t104);
+    let t445 = c5 * t440 - s5 * t218;
+    let t446 = c5 * t218 + s5 * t440;
+    let t447 = c5 * t442 - s5 * t443 + (k.d3 * (t29 * t204) + k.d4 * t436);
+    let t448 = k.d4 * t31 - t56 + t444;
+    let t449 = k.d4 * (t28 * t28 + t27 * t204) + (s5 * t442 + c5 * t443);
+    let t450 = c4 * t445 - t130 + (t131 + s4 * t441);
+    let t451 = t128 + s4 * t445 - (c4 * t441 - t129);
+    let t452 = c4 * t447 - s4 * t126 - (c4 * t127 + s4 * t448) + -0.4331 * t451;
+    let t453 = t449 - -0.0203 * t451;
+    let t454 = t133 + s4 * t447 + (c4 * t448 - t134) + (-0.0203 * t446 - -0.4331 * t450);
+    let t455 = c3 * t450 - s3 * t446;
+    let t456 = s3 * t450 + c3 * t446;
+    let t457 = k.izz6 * (t42 * t220 + t32 * t41) + k.d0 * (qd[5] * t220 + c6 * t110);
+    let t458 = k.izz6 * t109;
+    let t459 = k.hz6 * t51;
+    let t460 = k.hz6 * (t110 - t38);
+    let t461 = c6 * t457 - s6 * t222 + (k.d2 * t110 - t53);
+    let t462 = t52 - k.d2 * t39 + (t223 - t458);
+    let t463 = c6 * t222 + s6 * t457 + (k.d2 * t51 + k.hz6 * (c5 * t101 - s5 * t105));
+    let t464 = c5 * t459 - t120 - (t55 - s5 * t224);
+    let t465 = t119 + s5 * t459 - (t54 + c5 * t224);
+    let t466 = c5 * t461 - t124 - (t125 + s5 * t462);
+    let t467 = t122 + s5 * t461 + (c5 * t462 - t123);
+    let t468 = c4 * t464 + s4 * t460;
+    let t469 = s4 * t464 - c4 * t460;
+    let t470 = c4 * t466 - s4 * t463 + -0.4331 * t469;
+    let t471 = t467 - -0.0203 * t469;
+    let t472 = s4 * t466 + c4 * t463 + (-0.0203 * t465 - -0.4331 * t468);
+    let t473 = c3 * t468 - s3 * t465;
+    let t474 = s3 * t468 + c3 * t465;
+    let t475 = k.d0 * (c6 * t111 - s6 * t109 - qd[5] * t40) - t46;
+    let t476 = c6 * t475 - t114 - (t49 + s6 * t225);
+    let t477 = c6 * t225 - t48 + (t113 + s6 * t475);
+    let t478 = c5 * t476 - s5 * t226;
+    let t479 = c5 * t226 + s5 * t476;
+    let t480 = c4 * t478 - s4 * t477;
+    let t481 = s4 * t478 + c4 * t477;
+    let t482 = qd[3] * t65 - s4 * t239;
+    let t483 = k.izz6 * (t42 * t265 + t41 * t257)
+        + k.d0 * (qd[5] * t265 + (c6 * t258 + s6 * t482));
+    let t484 = k.hz6 * (t261 + t482);
+    let t485 = k.d2 * t258 - k.hz6 * (c4 * t253 - s4 * t252) - k.d1 * t263
+        + (c6 * t483 - s6 * t267);
+    let t486 = c6 * t267 + s6 * t483
         + (k.hz6
-            * (c5 * (c4 * t211 + s4 * t445)
-                + s5 * (t72 - (-0.0203 * t209 + -0.4331 * t200))) + k.d2 * t217
-            + k.d1 * t438);
-    let t456 = k.d4 * t206 - k.d3 * t206 + t455;
-    let t457 = k.d0 * (t148 * t219 + t135 * t220)
-        + k.izz6 * (c5 * t443 - s5 * t437 + qd[4] * t212);
-    let t458 = t457 + (k.d2 * t218 - k.d1 * t218);
-    let t459 = k.d4 * t437 + k.d3 * (t31 * t197 + t116 * t205) + (c5 * t454 - s5 * t458);
-    let t460 = k.d4 * (t86 * t197 - t116 * t196) + k.d3 * t443 + (c5 * t458 + s5 * t454);
-    let t461 = k.d5 * t434 - k.d9 * t201 + k.d7 * t201 - k.d6 * t436 + k.iyz3 * t209
-        + (t460 - -0.0203 * t450);
-    let t462 = k.d9 * t435 - k.d8 * t434 + k.d7 * t210 - k.d6 * t444 + k.iyz3 * t208
-        + (c4 * t459 - s4 * t456 + -0.4331 * t450);
-    let t463 = k.d5 * t72 - k.d8 * t71 + k.d9 * t209 - k.d6 * (t200 - t208)
-        + k.iyz3 * (t443 - t201)
-        + (s4 * t459 + c4 * t456 + (-0.0203 * t441 - -0.4331 * t448));
-    let t464 = qd[1] + qd[1];
-    let t465 = 0.4318 * t464;
-    let t466 = c3 * t465;
-    let t467 = t466 + t192;
-    let t468 = s3 * t465;
-    let t469 = c4 * t29 + qd[3] * c4;
-    let t470 = t23 + c5 * t469 - qd[4] * t227;
-    let t471 = k.hz6 * (t470 - t229);
-    let t472 = k.d2 * t470;
-    let t473 = k.izz6 * (qd[4] * t223 - (t24 - s5 * t469));
-    let t474 = k.d4 * t469 + k.d3 * (c4 * t31);
-    let t475 = t473 - t236;
-    let t476 = t236 - t473 + (k.d2 * t226 - k.d1 * t226);
-    let t477 = s5 * t476;
-    let t478 = c5 * t476;
-    let t479 = s4 * t29 + qd[3] * s4;
-    let t480 = k.hz6 * (t228 - t479);
-    let t481 = c5 * t480 - s5 * t225;
-    let t482 = c5 * t225 + s5 * t480;
-    let t483 = t482 - k.d8 * t191;
-    let t484 = s4 * t471 + c4 * t481;
-    let t485 = t484 - k.d5 * t191;
-    let t486 = -0.0203 * t482 - -0.4331 * t484;
-    let t487 = s4 * t481 - c4 * t471;
-    let t488 = -0.4331 * t487;
-    let t489 = -0.0203 * t487;
-    let t490 = c3 * t485 - s3 * t483;
-    let t491 = s3 * t485 + c3 * t483;
-    let t492 = -0.0934 * t491;
-    let t493 = 0.4318 * t491;
-    let t494 = -0.0934 * t490 - 0.4318 * (k.d8 * t60 - k.d5 * t25 + t487);
-    let t495 = k.d0 * (c6 * t470 - s6 * t479 + qd[5] * t235)
-        + k.izz6 * (t102 * t235 + t148 * t227);
-    let t496 = k.d1 * t479;
-    let t497 = c6 * t495 - s6 * t234;
-    let t498 = t497 + (t472 - k.hz6 * (s4 * t467 + c4 * t62) - t230);
-    let t499 = t497 + (t472 - k.hz6 * (s4 * t192 + c4 * t61) - t230);
-    let t500 = s6 * t495 + c6 * t234;
-    let t501 = t500
-        + (k.hz6 * (c5 * (s4 * t62 - c4 * t467) + s5 * (t468 - t193)) + t231 - t496);
-    let t502 = t500 + (t231 + k.hz6 * (c5 * (s4 * t61 - c4 * t192) - s5 * t193) - t496);
-    let t503 = t33 + t502;
-    let t504 = t501 + t33;
-    let t505 = t474 + (c5 * t499 - t477);
-    let t506 = t190 + (t478 + s5 * t499);
-    let t507 = t27 - t22 - t63 + (t506 - t489);
-    let t508 = t64 + t65 - t26 - t194 + (c4 * t505 - s4 * t503 + t488);
-    let t509 = s4 * t505 + c4 * t503 + t486;
-    let t510 = c5 * t498 - t477 + t474;
-    let t511 = s5 * t498 + t478 + t190;
-    let t512 = k.d5 * t9 - t22 + t27 - t63 + (t511 - t489);
-    let t513 = t64 - k.d8 * t9 + t65 - t26 - t194 + (c4 * t510 - s4 * t504 + t488);
-    let t514 = k.d5 * t468 + k.d8 * t466 + (s4 * t510 + c4 * t504 + t486);
-    let t515 = t178 - qd[4] * c5;
-    let t516 = k.hz6 * (t515 - t169);
-    let t517 = s4 * t516 + c4 * t111;
-    let t518 = s4 * t111 - c4 * t516;
-    let t519 = c3 * t517 - s3 * t112;
-    let t520 = s3 * t517 + c3 * t112;
-    let t521 = k.izz6 * (t102 * t240 + c5 * t148)
-        + k.d0 * (qd[5] * t240 + (t88 + c6 * t515));
-    let t522 = k.d2 * t515 - k.d1 * t169 + (c6 * t521 - s6 * t239);
-    let t523 = c6 * t239 + s6 * t521 + (k.d2 * t109 + k.d1 * t87);
-    let t524 = k.d4 * t86 - k.d3 * t86 + t523;
-    let t525 = k.izz6 * (t185 - qd[4] * s5);
-    let t526 = t241 - t525 + (k.d1 * t168 - k.d2 * t168);
-    let t527 = k.d4 * t116 + k.d3 * t116 + (c5 * t522 - s5 * t526);
-    let t528 = c5 * t526 + s5 * t522;
-    let t529 = t528 - -0.0203 * t518;
-    let t530 = c4 * t527 - s4 * t524 + -0.4331 * t518;
-    let t531 = s4 * t527 + c4 * t524 + (-0.0203 * t112 - -0.4331 * t517);
-    let t532 = k.d0 * (qd[5] * c6 - t107) + k.izz6 * (c6 * t102);
-    let t533 = c6 * t532 - s6 * t104 - (k.d2 * t97 + k.d1 * t97);
-    let t534 = s6 * t532 + c6 * t104;
-    let t535 = c5 * t533 - s5 * t159;
-    let t536 = s5 * t533 + c5 * t159;
-    let t537 = t536 - -0.0203 * t174;
-    let t538 = c4 * t535 - s4 * t534 + -0.4331 * t174;
-    let t539 = s4 * t535 + c4 * t534 + (-0.0203 * t172 + -0.4331 * t173);
+            * (c5 * (c4 * t252 + s4 * t253)
+                + s5 * (t242 - (-0.0203 * t247 + -0.4331 * t244))) + k.d2 * t261
+            + k.d1 * t482);
+    let t487 = c5 * t484 - s5 * t269;
+    let t488 = c5 * t269 + s5 * t484;
+    let t489 = k.d4 * t254 + k.d3 * (t29 * t66 + t28 * t64) + (c5 * t485 - s5 * t271);
+    let t490 = k.d4 * t255 - k.d3 * t255 + t486;
+    let t491 = k.d4 * (t27 * t66 - t28 * t65) + k.d3 * t240 + (c5 * t271 + s5 * t485);
+    let t492 = s4 * t270 + c4 * t487;
+    let t493 = s4 * t487 - c4 * t270;
+    let t494 = t492 - (k.d5 * t246 + k.d8 * t247);
+    let t495 = t488 - (k.d5 * t247 + k.d8 * t244);
+    let t496 = k.d9 * t239 - k.d8 * t238 + k.d7 * t249 - k.d6 * t250 + k.iyz3 * t246
+        + (c4 * t489 - s4 * t490 + -0.4331 * t493);
+    let t497 = k.d5 * t238 - k.d9 * t248 + k.d7 * t248 - k.d6 * t251 + k.iyz3 * t247
+        + (t491 - -0.0203 * t493);
+    let t498 = k.d5 * t242 - k.d8 * t241 + k.d9 * t247 - k.d6 * (t244 - t246)
+        + k.iyz3 * (t240 - t248)
+        + (s4 * t489 + c4 * t490 + (-0.0203 * t488 - -0.4331 * t492));
+    let t499 = c3 * t494 - s3 * t495;
+    let t500 = s3 * t494 + c3 * t495;
+    let t501 = k.hz6 * (t292 - t287);
+    let t502 = c5 * t501 - s5 * t303;
+    let t503 = c5 * t303 + s5 * t501;
+    let t504 = s4 * t304 + c4 * t502;
+    let t505 = s4 * t502 - c4 * t304;
+    let t506 = -0.4331 * t505;
+    let t507 = -0.0203 * t505;
+    let t508 = -0.0203 * t503 - -0.4331 * t504;
+    let t509 = t504 - k.d5 * t278;
+    let t510 = t503 - k.d8 * t278;
+    let t511 = t320 - k.d8 * t275 + t321 - t322 - t323 + (c4 * t317 - s4 * t318 + t506);
+    let t512 = k.d5 * t275 - t151 + t324 - t325 + (t319 - t507);
+    let t513 = k.d5 * t277 + k.d8 * t276 + (s4 * t317 + c4 * t318 + t508);
+    let t514 = c3 * t509 - s3 * t510;
+    let t515 = s3 * t509 + c3 * t510;
+    let t516 = -0.0934 * t515;
+    let t517 = -0.0934 * t514 - 0.4318 * (k.d8 * t280 - k.d5 * t279 + t505);
+    let t518 = 0.4318 * t515;
+    let t519 = s4 * t328 + c4 * t329 + t508;
+    let t520 = t320 + t321 - t322 - t323 + (c4 * t328 - s4 * t329 + t506);
+    let t521 = t324 - t151 - t325 + (t330 - t507);
+    let t522 = k.izz6 * (t42 * t72 + c5 * t41)
+        + k.d0 * (qd[5] * t72 + (t212 + c6 * t331));
+    let t523 = k.hz6 * (t204 + t333);
+    let t524 = k.d2 * t331 - k.d1 * t335 + (c6 * t522 - s6 * t337);
+    let t525 = c6 * t337 + s6 * t522 + (k.d2 * t333 + k.d1 * t204);
+    let t526 = s5 * t340 + c5 * t523;
+    let t527 = s5 * t523 - c5 * t340;
+    let t528 = c5 * t342 + s5 * t524;
+    let t529 = k.d4 * t28 + k.d3 * t28 + (c5 * t524 - s5 * t342);
+    let t530 = k.d4 * t27 - k.d3 * t27 + t525;
+    let t531 = s4 * t341 + c4 * t526;
+    let t532 = s4 * t526 - c4 * t341;
+    let t533 = c4 * t529 - s4 * t530 + -0.4331 * t532;
+    let t534 = t528 - -0.0203 * t532;
+    let t535 = s4 * t529 + c4 * t530 + (-0.0203 * t527 - -0.4331 * t531);
+    let t536 = c3 * t531 - s3 * t527;
+    let t537 = s3 * t531 + c3 * t527;
+    let t538 = c4 * t355 - s4 * t348 + -0.4331 * t359;
+    let t539 = t356 - -0.0203 * t359;
     RneaDerivatives {
         dtau_dq: [
             [
                 0.0,
                 -(c2
-                    * (t419 - t406 - -0.0934 * t376
-                        + (k.iyz2 * (t16 - t73)
-                            + (k.ixy2 * t277 - (t15 + (k.hy2 * t0 + k.d13 * t244))
-                                + k.d11 * t12)))
+                    * (t146 - t147 - -0.0934 * t145
+                        + (k.iyz2 * (t6 - t7)
+                            + (k.ixy2 * t82 - (t58 + (k.hy2 * t0 + k.d13 * t75))
+                                + k.d11 * t80)))
                     + s2
-                        * (c3 * t320 - s3 * t318 - -0.0934 * t273
-                            + (k.d11 * t17 + (t247 - (k.d13 * t254 - t3))
-                                - k.iyz2 * t13))
+                        * (c3 * t403 - s3 * t404 - -0.0934 * t407
+                            + (k.d11 * t153 + (t150 - (k.d13 * t370 - t59))
+                                - k.iyz2 * t152))
                     + (c2
-                        * (s3 * t320 + c3 * t318
-                            + (-0.0934 * t272
-                                - 0.4318 * (t270 + (k.d8 * t257 - k.d5 * t265)))
-                            + (t15 - k.d13 * t14 - k.ixy2 * (t254 - t2) - k.d11 * t13
-                                + k.iyz2 * (t4 - t16)))
+                        * (s3 * t403 + c3 * t404
+                            + (-0.0934 * t406
+                                - 0.4318 * (t400 + (k.d8 * t381 - k.d5 * t380)))
+                            + (t58 - k.d13 * t3 - k.ixy2 * (t370 - t4) - k.d11 * t152
+                                + k.iyz2 * (t5 - t6)))
                         - s2
-                            * (t420 + t407
-                                + (-0.0934 * t373
-                                    - 0.4318 * (t368 + (k.d8 * t292 - k.d5 * t281)))
-                                + (k.d11 * (t73 - t4)
-                                    + (k.d12 * t0 - k.d13 * t2 + t3 - t247)
-                                    + k.iyz2 * (qdd[1] - t11))))
+                            * (t148 + t149
+                                + (-0.0934 * t144
+                                    - 0.4318 * (t132 + (k.d8 * t99 - k.d5 * t98)))
+                                + (k.d11 * (t7 - t5)
+                                    + (k.d12 * t0 - k.d13 * t4 + t59 - t150)
+                                    + k.iyz2 * (qdd[1] - t8))))
                     + 0.2435
-                        * (c2 * (k.d12 * t13 + k.hy2 * t17 + t272)
-                            - s2 * (t373 + (k.hy2 * (t11 - qdd[1]) - k.d12 * t74))
-                            - (c2 * (t376 + (k.d12 * t12 - k.hy2 * (t4 + t73)))
-                                + s2 * (k.d12 * t17 - k.hy2 * t13 + t273)))),
-                -(s2 * (c3 * t331 - t420 - (t407 + s3 * t330) - -0.0934 * t374)
+                        * (c2 * (k.d12 * t152 + k.hy2 * t153 + t406)
+                            - s2 * (t144 + (k.hy2 * (t8 - qdd[1]) - k.d12 * t9))
+                            - (c2 * (t145 + (k.d12 * t80 - k.hy2 * (t5 + t7)))
+                                + s2 * (k.d12 * t153 - k.hy2 * t152 + t407)))),
+                -(s2 * (c3 * t431 - t148 - (t149 + s3 * t432) - -0.0934 * t435)
                     + c2
-                        * (t419 + s3 * t331 + (c3 * t330 - t406)
-                            + (-0.0934 * t377
-                                - 0.4318 * (t300 + (k.d8 * t281 - k.d5 * t294))))
-                    + 0.2435 * (c2 * t377 - s2 * t374)),
-                -(s2 * (c3 * t428 - s3 * t427 - -0.0934 * t371)
-                    + c2 * (s3 * t428 + c3 * t427 + (-0.0934 * t370 - 0.4318 * t366))
-                    + 0.2435 * (c2 * t370 - s2 * t371)),
-                -(s2 * (c3 * t414 - s3 * t413 - -0.0934 * t402)
-                    + c2 * (s3 * t414 + c3 * t413 + (-0.0934 * t401 - 0.4318 * t400))
-                    + 0.2435 * (c2 * t401 - s2 * t402)),
-                -(s2 * (c3 * t388 - s3 * t387) + c2 * (s3 * t388 + c3 * t387)),
+                        * (t146 + s3 * t431 + (c3 * t432 - t147)
+                            + (-0.0934 * t434
+                                - 0.4318 * (t428 + (k.d8 * t98 - k.d5 * t409))))
+                    + 0.2435 * (c2 * t434 - s2 * t435)),
+                -(s2 * (c3 * t452 - s3 * t453 - -0.0934 * t456)
+                    + c2 * (s3 * t452 + c3 * t453 + (-0.0934 * t455 - 0.4318 * t451))
+                    + 0.2435 * (c2 * t455 - s2 * t456)),
+                -(s2 * (c3 * t470 - s3 * t471 - -0.0934 * t474)
+                    + c2 * (s3 * t470 + c3 * t471 + (-0.0934 * t473 - 0.4318 * t469))
+                    + 0.2435 * (c2 * t473 - s2 * t474)),
+                -(s2 * (c3 * t480 - s3 * t479) + c2 * (s3 * t480 + c3 * t479)),
             ],
             [
                 0.0,
-                t321 + 0.4318 * t273
-                    + (k.ixy2 * (t13 + t13) + (k.d12 * t306 - k.hy2 * t308 - k.d13 * t17)
-                        - k.d11 * t255 + k.iyz2 * t245),
-                t332 + 0.4318 * t374,
-                t429 + 0.4318 * t371,
-                t415 + 0.4318 * t402,
-                t389,
+                t405 + 0.4318 * t407
+                    + (k.ixy2 * (t152 + t152)
+                        + (k.d12 * t371 - k.hy2 * t79 - k.d13 * t153) - k.d11 * t372
+                        + k.iyz2 * t81),
+                t433 + 0.4318 * t435,
+                t454 + 0.4318 * t456,
+                t472 + 0.4318 * t474,
+                t481,
             ],
-            [0.0, t321, t332, t429, t415, t389],
-            [0.0, -t317, -t329, -t426, -t412, -t387],
-            [0.0, t314, t325, t423, t410, t385],
-            [0.0, t275 - t149, t302 - t149, t358 - t184, t391 - t157, -t150],
+            [0.0, t405, t433, t454, t472, t481],
+            [0.0, -t398, -t426, -t449, -t467, -t479],
+            [0.0, t393, t421, t444, t463, t477],
+            [0.0, t388 - t184, t416 - t184, t439 - t217, t458 - t223, -t226],
         ],
         dtau_dqd: [
             [
                 -(s2
-                    * (k.ixy2 * t433 - (k.hy2 * t430 + k.d13 * t431 + k.d10 * t431)
-                        + k.d11 * t69 + k.iyz2 * t67
-                        + (c3 * t462 - s3 * t461 - -0.0934 * t452))
+                    * (k.ixy2 * t235 - (k.hy2 * t227 + k.d13 * t228 + k.d10 * t228)
+                        + k.d11 * t234 + k.iyz2 * t233
+                        + (c3 * t496 - s3 * t497 - -0.0934 * t500))
                     + c2
-                        * (k.d12 * t430 - k.d13 * t432 + k.d10 * t432
-                            - k.ixy2 * (t431 + t431) - k.d11 * t7 - k.iyz2 * t69
-                            + (s3 * t462 + c3 * t461
-                                + (-0.0934 * t451
-                                    - 0.4318 * (k.d8 * t436 - k.d5 * t444 + t450))))
+                        * (k.d12 * t227 - k.d13 * t229 + k.d10 * t229
+                            - k.ixy2 * (t228 + t228) - k.d11 * t231 - k.iyz2 * t234
+                            + (s3 * t496 + c3 * t497
+                                + (-0.0934 * t499
+                                    - 0.4318 * (k.d8 * t251 - k.d5 * t250 + t493))))
                     + 0.2435
-                        * (c2 * (k.hy2 * t69 - k.d12 * t67 + t451)
-                            - s2 * (k.d12 * t69 - k.hy2 * t7 + t452))),
+                        * (c2 * (k.hy2 * t234 - k.d12 * t233 + t499)
+                            - s2 * (k.d12 * t234 - k.hy2 * t231 + t500))),
                 -(s2
-                    * (k.ixy2 * t8 - (k.d13 * t10 + k.d10 * t10) - k.iyz2 * t464
-                        + (c3 * t513 - s3 * t512 - t492))
+                    * (k.ixy2 * t273 - (k.d13 * t2 + k.d10 * t2) - k.iyz2 * t272
+                        + (c3 * t511 - s3 * t512 - t516))
                     + c2
-                        * (k.d10 * t1 - k.d13 * t1 - k.ixy2 * (t10 + t10) + k.d11 * t464
-                            + (s3 * t513 + c3 * t512 + t494))
+                        * (k.d10 * t1 - k.d13 * t1 - k.ixy2 * (t2 + t2) + k.d11 * t272
+                            + (s3 * t511 + c3 * t512 + t517))
                     + 0.2435
-                        * (c2 * (t490 - k.d12 * t464) - s2 * (t491 - k.hy2 * t464))),
-                -(s2 * (c3 * t508 - s3 * t507 - t492)
-                    + c2 * (t494 + (s3 * t508 + c3 * t507))
-                    + 0.2435 * (c2 * t490 - s2 * t491)),
-                -(s2 * (c3 * t530 - s3 * t529 - -0.0934 * t520)
-                    + c2 * (s3 * t530 + c3 * t529 + (-0.0934 * t519 - 0.4318 * t518))
-                    + 0.2435 * (c2 * t519 - s2 * t520)),
-                0.2435 * (c2 * t175 + s2 * t176)
-                    - (s2 * (c3 * t538 - s3 * t537 - -0.0934 * t176)
+                        * (c2 * (t514 - k.d12 * t272) - s2 * (t515 - k.hy2 * t272))),
+                -(s2 * (c3 * t520 - s3 * t521 - t516)
+                    + c2 * (t517 + (s3 * t520 + c3 * t521))
+                    + 0.2435 * (c2 * t514 - s2 * t515)),
+                -(s2 * (c3 * t533 - s3 * t534 - -0.0934 * t537)
+                    + c2 * (s3 * t533 + c3 * t534 + (-0.0934 * t536 - 0.4318 * t532))
+                    + 0.2435 * (c2 * t536 - s2 * t537)),
+                0.2435 * (c2 * t360 + s2 * t361)
+                    - (s2 * (c3 * t538 - s3 * t539 - -0.0934 * t361)
                         + c2
-                            * (s3 * t538 + c3 * t537
-                                - (-0.0934 * t175 + 0.4318 * t174))),
-                -(s2 * (c3 * t165 - s3 * t164) + c2 * (s3 * t165 + c3 * t164)),
+                            * (s3 * t538 + c3 * t539
+                                - (-0.0934 * t360 + 0.4318 * t359))),
+                -(s2 * (c3 * t368 - s3 * t367) + c2 * (s3 * t368 + c3 * t367)),
             ],
             [
-                k.ixy2 * (t7 - t67) - k.d13 * t69 + (t463 + 0.4318 * t452),
-                t514 + t493,
-                t493 + t509,
-                t531 + 0.4318 * t520,
-                t539 + 0.4318 * t176,
-                t166,
+                k.ixy2 * (t231 - t233) - k.d13 * t234 + (t498 + 0.4318 * t500),
+                t513 + t518,
+                t518 + t519,
+                t535 + 0.4318 * t537,
+                t358 + 0.4318 * t361,
+                t369,
             ],
-            [t463, t514, t509, t531, t539, t166],
-            [-t460, -t511, -t506, -t528, -t536, -t164],
-            [t455, t501, t502, t523, t534, t162],
-            [-t457, t475, t475, t525 - t241, t96 - t158, 0.0],
+            [t498, t513, t519, t535, t358, t369],
+            [-t491, -t319, -t330, -t528, -t356, -t367],
+            [t486, t311, t327, t525, t348, t365],
+            [-t268, t300, t300, t339 - t338, t347 - t346, 0.0],
         ],
     }
 }
@@ -3148,1074 +3149,1085 @@ pub fn forward_dynamics_derivatives(
         q[5],
     ]);
     let t0 = k.d0 * (s6 * s6);
-    let t1 = k.d2 + (k.d0 - t0);
-    let t2 = k.d1 + t0;
-    let t3 = 1.0 / (k.ia5 + t2);
-    let t4 = t1 - k.izz6;
-    let t5 = k.d0 * (c6 * s6);
-    let t6 = c5 * t5;
-    let t7 = s5 * t5;
-    let t8 = s4 * t7;
-    let t9 = t7 * t3;
-    let t10 = k.izz6 * s5;
-    let t11 = c4 * t10;
-    let t12 = s4 * t10;
-    let t13 = t12 * k.d16;
-    let t14 = t12 * t13;
-    let t15 = k.izz6 * c5;
-    let t16 = s2 * (c3 * t11 + s3 * t15) + c2 * (s3 * t11 - c3 * t15);
-    let t17 = t16 * k.d16;
-    let t18 = t16 * t13;
-    let t19 = t15 * k.d16;
-    let t20 = t12 * t19;
-    let t21 = s5 * s5 * t4;
-    let t22 = k.d4 + (t1 - t21);
-    let t23 = k.d3 + (k.izz6 + t21);
-    let t24 = 1.0 / (k.ia4 + t23 - t15 * t19 - t7 * t9);
-    let t25 = t22 - t2;
-    let t26 = c5 * s5 * t4;
-    let t27 = c4 * t26;
-    let t28 = s4 * t26 + c4 * t7;
-    let t29 = k.hz6 * s5;
-    let t30 = c4 * t29;
-    let t31 = s4 * t29;
-    let t32 = -0.4331 * t31;
-    let t33 = t32 - t28;
-    let t34 = k.iyz3 + (t28 - t32);
-    let t35 = c3 * t31;
-    let t36 = s3 * t31;
-    let t37 = t31 * -0.1868;
-    let t38 = -0.4331 * t30;
-    let t39 = t8 - t27 + t38;
-    let t40 = t23 + -0.0203 * t30;
-    let t41 = t30 * -0.0406;
-    let t42 = t23 + t41;
-    let t43 = k.d5 + t30;
-    let t44 = k.hz6 * c5;
-    let t45 = c4 * t44;
-    let t46 = s4 * t6 + c4 * t2 + (-0.0203 * t29 - -0.4331 * t45);
-    let t47 = t46 * t3;
-    let t48 = t33 - t20 + t46 * t9;
-    let t49 = t24 * t48;
-    let t50 = c3 * t45 - s3 * t29;
-    let t51 = s3 * t45 + c3 * t29;
-    let t52 = t46 + 0.4318 * t51;
-    let t53 = t52 * t3;
-    let t54 = t33 - 0.4318 * t36 - t20 + t52 * t9;
-    let t55 = t24 * t54;
-    let t56 = s4 * t44;
-    let t57 = c4 * t6 - s4 * t2 + -0.4331 * t56;
-    let t58 = t7 - -0.0203 * t56;
-    let t59 = s2 * (c3 * t57 - s3 * t58 - -0.0934 * t51)
-        + c2 * (s3 * t57 + c3 * t58 + (-0.0934 * t50 - 0.4318 * t56))
-        + 0.2435 * (c2 * t50 - s2 * t51);
-    let t60 = t59 * t3;
-    let t61 = t16 * t19
-        - (s2 * (c3 * t39 + s3 * t40 + -0.0934 * t36)
-            + c2 * (s3 * t39 - c3 * t40 - (-0.0934 * t35 + 0.4318 * t30))
-            + 0.2435 * (s2 * t36 - c2 * t35)) - t59 * t9;
-    let t62 = t24 * t61;
-    let t63 = t44 * -0.8662;
-    let t64 = t27 - t8 - (t38 - -0.0203 * t44) - k.d6;
-    let t65 = k.d8 - t44;
-    let t66 = c3 * t43 - s3 * t65;
-    let t67 = s3 * t43 + c3 * t65;
-    let t68 = -0.0934 * t66;
-    let t69 = t66 * 0.8636;
-    let t70 = s4 * s4;
-    let t71 = c4 * s4;
-    let t72 = t71 * t25 + t6 * (1.0 - (t70 + t70)) - -0.0203 * t31;
-    let t73 = t70 * t25 + t6 * (t71 + t71);
-    let t74 = k.d7 + (t2 + t73 + (t41 - t63));
-    let t75 = t74 + 0.4318 * t66 - t14 - t52 * t47 - t49 * t54;
-    let t76 = 1.0 / (k.ia3 + t74 - t14 - t46 * t47 - t48 * t49);
-    let t77 = k.d9 + (t22 - t73 - t63);
-    let t78 = t77 - t42;
-    let t79 = t76 * t75;
-    let t80 = 1.0
-        / (k.ia2 + (k.d10 + (t74 + t69)) - t14 - t52 * t53 - t54 * t55 - t75 * t79);
-    let t81 = c3 * t72 - s3 * t34;
-    let t82 = s3 * t72 + c3 * t34 - -0.0934 * t67;
-    let t83 = 0.2435 * (c2 * t67 + s2 * t66) - (s2 * (t81 - t68) + c2 * t82) + t18
-        + t59 * t47 - t49 * t61;
-    let t84 = t76 * t83;
-    let t85 = 0.2435 * (s2 * (k.d12 + t66) + c2 * (k.hy2 + t67))
-        - (s2 * (k.d11 + (t81 - (t68 + 0.4318 * t31))) + c2 * (k.iyz2 + t82)) + t18
-        + t59 * t53 - t55 * t61 - t79 * t83;
-    let t86 = t80 * t85;
-    let t87 = s3 * s3;
-    let t88 = c3 * s3;
-    let t89 = t87 * t78 + t64 * (t88 + t88);
-    let t90 = t42 + t89 + (t69 + t37);
-    let t91 = c2 * s2;
-    let t92 = 1.0
+    let t1 = k.d0 * (c6 * s6);
+    let t2 = k.izz6 * s5;
+    let t3 = k.izz6 * c5;
+    let t4 = c4 * t2;
+    let t5 = s4 * t2;
+    let t6 = s2 * (c3 * t4 + s3 * t3) + c2 * (s3 * t4 - c3 * t3);
+    let t7 = k.d2 + (k.d0 - t0);
+    let t8 = k.d1 + t0;
+    let t9 = t7 - k.izz6;
+    let t10 = s5 * s5 * t9;
+    let t11 = c5 * s5 * t9;
+    let t12 = c5 * t1;
+    let t13 = s5 * t1;
+    let t14 = k.hz6 * s5;
+    let t15 = k.hz6 * c5;
+    let t16 = c4 * t15;
+    let t17 = s4 * t15;
+    let t18 = c4 * t12 - s4 * t8 + -0.4331 * t17;
+    let t19 = t13 - -0.0203 * t17;
+    let t20 = s4 * t12 + c4 * t8 + (-0.0203 * t14 - -0.4331 * t16);
+    let t21 = c3 * t16 - s3 * t14;
+    let t22 = s3 * t16 + c3 * t14;
+    let t23 = t20 + 0.4318 * t22;
+    let t24 = s2 * (c3 * t18 - s3 * t19 - -0.0934 * t22)
+        + c2 * (s3 * t18 + c3 * t19 + (-0.0934 * t21 - 0.4318 * t17))
+        + 0.2435 * (c2 * t21 - s2 * t22);
+    let t25 = k.d4 + (t7 - t10);
+    let t26 = k.d3 + (k.izz6 + t10);
+    let t27 = s4 * s4;
+    let t28 = c4 * s4;
+    let t29 = t25 - t8;
+    let t30 = t27 * t29 + t12 * (t28 + t28);
+    let t31 = c4 * t11;
+    let t32 = s4 * t13;
+    let t33 = s4 * t11 + c4 * t13;
+    let t34 = c4 * t14;
+    let t35 = s4 * t14;
+    let t36 = -0.4331 * t34;
+    let t37 = -0.4331 * t35;
+    let t38 = t32 - t31 + t36;
+    let t39 = t26 + -0.0203 * t34;
+    let t40 = t37 - t33;
+    let t41 = c3 * t35;
+    let t42 = s3 * t35;
+    let t43 = t34 * -0.0406;
+    let t44 = t15 * -0.8662;
+    let t45 = t26 + t43;
+    let t46 = t28 * t29 + t12 * (1.0 - (t27 + t27)) - -0.0203 * t35;
+    let t47 = k.d9 + (t25 - t30 - t44);
+    let t48 = k.d7 + (t8 + t30 + (t43 - t44));
+    let t49 = t31 - t32 - (t36 - -0.0203 * t15) - k.d6;
+    let t50 = k.iyz3 + (t33 - t37);
+    let t51 = k.d5 + t34;
+    let t52 = k.d8 - t15;
+    let t53 = s3 * s3;
+    let t54 = c3 * s3;
+    let t55 = t47 - t45;
+    let t56 = t53 * t55 + t49 * (t54 + t54);
+    let t57 = c3 * t46 - s3 * t50;
+    let t58 = c3 * t51 - s3 * t52;
+    let t59 = s3 * t51 + c3 * t52;
+    let t60 = -0.0934 * t58;
+    let t61 = s3 * t46 + c3 * t50 - -0.0934 * t59;
+    let t62 = t58 * 0.8636;
+    let t63 = t35 * -0.1868;
+    let t64 = t45 + t56 + (t62 + t63);
+    let t65 = c2 * s2;
+    let t66 = 0.2435 * (qd[0] * qd[0]);
+    let t67 = qd[0] * s2;
+    let t68 = qd[0] * c2;
+    let t69 = qd[1] * t68;
+    let t70 = qd[1] * t67;
+    let t71 = t67 * t67;
+    let t72 = t68 * t68;
+    let t73 = qd[1] * qd[1];
+    let t74 = t67 * t68;
+    let t75 = t72 + t73;
+    let t76 = t70 + t70;
+    let t77 = 0.4318 * t75;
+    let t78 = -0.0934 * (t71 + t72);
+    let t79 = t66 + (0.4318 * t76 + t78);
+    let t80 = s3 * t67;
+    let t81 = c3 * t68;
+    let t82 = c3 * t67 + s3 * t68;
+    let t83 = t80 - t81;
+    let t84 = qd[2] * t83;
+    let t85 = qd[2] * t82;
+    let t86 = s3 * t70 - c3 * t69 + t84;
+    let t87 = s3 * t69 + c3 * t70 + t85;
+    let t88 = qd[1] + qd[2];
+    let t89 = t82 * t82;
+    let t90 = t83 * t83;
+    let t91 = t88 * t88;
+    let t92 = t82 * t83;
+    let t93 = t82 * t88;
+    let t94 = t83 * t88;
+    let t95 = t90 + t91;
+    let t96 = t89 + t91;
+    let t97 = t87 + t93;
+    let t98 = t86 + t94;
+    let t99 = -0.0203 * t95;
+    let t100 = -0.4331 * t96;
+    let t101 = -0.4331 * t98 - -0.0203 * t97 - t79;
+    let t102 = t81 - t80;
+    let t103 = c4 * t82;
+    let t104 = s4 * t88;
+    let t105 = t104 - t103;
+    let t106 = s4 * t82 + c4 * t88;
+    let t107 = qd[3] * t106;
+    let t108 = qd[3] * t105;
+    let t109 = c4 * t86 + t107;
+    let t110 = s4 * t86 + t108;
+    let t111 = qd[3] + t102;
+    let t112 = t105 * t111;
+    let t113 = t106 * t111;
+    let t114 = c5 * t105 - s5 * t111;
+    let t115 = s5 * t105 + c5 * t111;
+    let t116 = qd[4] * t115;
+    let t117 = qd[4] * t114;
+    let t118 = c5 * t109 + s5 * t87 - t116;
+    let t119 = qd[4] + t106;
+    let t120 = t114 * t114;
+    let t121 = t114 * t115;
+    let t122 = t114 * t119;
+    let t123 = t115 * t119;
+    let t124 = c6 * t114 + s6 * t119;
+    let t125 = c6 * t119 - s6 * t114;
+    let t126 = qd[5] * t125;
+    let t127 = qd[5] + t115;
+    let t128 = t124 * t127;
+    let t129 = t125 * t127;
+    let t130 = k.izz6 * t129;
+    let t131 = k.d0 * (c6 * t118 - s6 * t110 + t126) + t130;
+    let t132 = k.izz6 * t128;
+    let t133 = k.d0 * t128 - t132;
+    let t134 = k.d0 * (t124 * t125);
+    let t135 = k.izz6 * (t117 - (c5 * t87 - s5 * t109));
+    let t136 = s6 * t133;
+    let t137 = c6 * t133;
+    let t138 = k.hz6 * (t120 + t119 * t119);
+    let t139 = k.hz6 * (t118 - t123);
+    let t140 = t120 - t115 * t115;
+    let t141 = k.d1 * t123;
+    let t142 = k.d1 * t122;
+    let t143 = k.d2 * t122 - t142;
+    let t144 = k.d2 * t121;
+    let t145 = t134 - t135 + t143;
+    let t146 = s5 * t138;
+    let t147 = c5 * t138;
+    let t148 = k.d3 * t113;
+    let t149 = k.d4 * t112 - k.d3 * t112;
+    let t150 = k.d4 * (t105 * t106);
+    let t151 = k.d5 * t95;
+    let t152 = k.d8 * t96;
+    let t153 = k.d7 * t94;
+    let t154 = k.iyz3 * (t90 - t91);
+    let t155 = k.d9 * t93;
+    let t156 = k.d7 * t93;
+    let t157 = k.d12 * t75;
+    let t158 = k.hy2 * (t71 + t73);
+    let t159 = t71 - t72;
+    let t160 = k.hy2 * t66;
+    let t161 = k.d13 * t69;
+    let t162 = k.d10 * t69;
+    let t163 = k.iyz2 * (t72 - t73);
+    let t164 = k.d10 * t70;
+    let t165 = k.d12 * t66 - k.d13 * t70 + t164;
+    let t166 = k.d11 * (t73 - t71);
+    let t167 = s2 * s3;
+    let t168 = c2 * c3;
+    let t169 = s2 * c3 + c2 * s3;
+    let t170 = t167 - t168;
+    let t171 = t168 - t167;
+    let t172 = c4 * t169;
+    let t173 = s4 * t169;
+    let t174 = s4 * c5;
+    let t175 = s4 * s5;
+    let t176 = c6 * t174 + c4 * s6;
+    let t177 = c4 * c6 - s6 * t174;
+    let t178 = s5 * c6;
+    let t179 = s5 * s6;
+    let t180 = s2 * -9.81;
+    let t181 = c2 * -9.81;
+    let t182 = t180 - t77;
+    let t183 = 0.4318 * t74 + t181;
+    let t184 = c3 * t182 + s3 * t183;
+    let t185 = c3 * t183 - s3 * t182;
+    let t186 = t184 - (t99 + -0.4331 * t92);
+    let t187 = k.hz6 * (t121 - t110);
+    let t188 = c6 * t131 - t136 + (k.d2 * t118 - k.hz6 * (c4 * t101 - s4 * t186) - t141);
+    let t189 = s6 * t131 + t137
+        + (t144
+            + k.hz6
+                * (c5 * (s4 * t101 + c4 * t186) + s5 * (t185 - (-0.0203 * t92 + t100)))
+            - k.d1 * t110);
+    let t190 = c5 * t187 - t146;
+    let t191 = t147 + s5 * t187;
+    let t192 = k.d4 * t109 + t148 + (c5 * t188 - s5 * t145);
+    let t193 = t149 + t189;
+    let t194 = t150 + k.d3 * t87 + (c5 * t145 + s5 * t188);
+    let t195 = s4 * t139 + c4 * t190;
+    let t196 = s4 * t190 - c4 * t139;
+    let t197 = t195 - (t151 + k.d8 * t92);
+    let t198 = t191 - (k.d5 * t92 + t152);
+    let t199 = k.d9 * t86 - k.d8 * t79 + t153 - k.d6 * t97 + t154
+        + (c4 * t192 - s4 * t193 + -0.4331 * t196);
+    let t200 = k.d5 * t79 - t155 + t156 - k.d6 * t98 + k.iyz3 * t92
+        + (t194 - -0.0203 * t196);
+    let t201 = s4 * t192 + c4 * t193 + (-0.0203 * t191 - -0.4331 * t195)
+        + (k.iyz3 * (t87 - t93)
+            + (k.d9 * t92 + (k.d5 * t185 - k.d8 * t184) - k.d6 * (t89 - t90)));
+    let t202 = c3 * t197 - s3 * t198;
+    let t203 = s3 * t197 + c3 * t198;
+    let t204 = tau[5] - (t135 - t134);
+    let t205 = t3 * k.d16;
+    let t206 = t5 * k.d16;
+    let t207 = t6 * k.d16;
+    let t208 = 1.0 / (k.ia5 + t8);
+    let t209 = t13 * t208;
+    let t210 = t20 * t208;
+    let t211 = t23 * t208;
+    let t212 = t24 * t208;
+    let t213 = 1.0 / (k.ia4 + t26 - t3 * t205 - t13 * t209);
+    let t214 = t5 * t205;
+    let t215 = t40 - t214 + t20 * t209;
+    let t216 = t213 * t215;
+    let t217 = t40 - 0.4318 * t42 - t214 + t23 * t209;
+    let t218 = t213 * t217;
+    let t219 = t6 * t205
+        - (s2 * (c3 * t38 + s3 * t39 + -0.0934 * t42)
+            + c2 * (s3 * t38 - c3 * t39 - (-0.0934 * t41 + 0.4318 * t34))
+            + 0.2435 * (s2 * t42 - c2 * t41)) - t24 * t209;
+    let t220 = t213 * t219;
+    let t221 = t5 * t206;
+    let t222 = 1.0 / (k.ia3 + t48 - t221 - t20 * t210 - t215 * t216);
+    let t223 = t48 + 0.4318 * t58 - t221 - t23 * t210 - t216 * t217;
+    let t224 = t222 * t223;
+    let t225 = t6 * t206;
+    let t226 = 0.2435 * (c2 * t59 + s2 * t58) - (s2 * (t57 - t60) + c2 * t61) + t225
+        + t24 * t210 - t216 * t219;
+    let t227 = t222 * t226;
+    let t228 = 1.0
+        / (k.ia2 + (k.d10 + (t48 + t62)) - t221 - t23 * t211 - t217 * t218
+            - t223 * t224);
+    let t229 = 0.2435 * (s2 * (k.d12 + t58) + c2 * (k.hy2 + t59))
+        - (s2 * (k.d11 + (t57 - (t60 + 0.4318 * t35))) + c2 * (k.iyz2 + t61)) + t225
+        + t24 * t211 - t218 * t219 - t224 * t226;
+    let t230 = t228 * t229;
+    let t231 = 1.0
         / (k.ia1
             + (k.d14
-                + (t90
-                    + (s2 * s2 * (k.d13 + (t77 - t89 + t37) - t90)
+                + (t64
+                    + (s2 * s2 * (k.d13 + (t47 - t56 + t63) - t64)
                         + (k.ixy2
-                            + (t88 * t78 + t64 * (1.0 - (t87 + t87)) - 0.4318 * t67))
-                            * (t91 + t91)) + t31 * 0.487)) - t16 * t17 - t59 * t60
-            - t61 * t62 - t83 * t84 - t85 * t86);
-    let t93 = t86 * t92;
-    let t94 = -t93;
-    let t95 = t80 + t86 * t93;
-    let t96 = t84 * t93 - t79 * t95;
-    let t97 = t13 * t96;
-    let t98 = t62 * t93 - (t49 * t96 + t55 * t95);
-    let t99 = t9 * t98 - t47 * t96 - t53 * t95 - t60 * t93;
-    let t100 = t19 * t98 + t97 + t13 * t95 + t17 * t93;
-    let t101 = -t100;
-    let t102 = t79 * t93 - t84 * t92;
-    let t103 = t76 - t79 * t96 - t84 * t102;
-    let t104 = t49 * t103 + t55 * t96 + t62 * t102;
-    let t105 = -t104;
-    let t106 = t60 * t102 - (t9 * t104 + t47 * t103 + t53 * t96);
-    let t107 = t19 * t104 - t13 * t103 - t97 + t17 * t102;
-    let t108 = t55 * t93 - t49 * t102 - t62 * t92;
-    let t109 = t24 + t49 * t104 - t55 * t98 - t62 * t108;
-    let t110 = t9 * t109 + t47 * t104 - t53 * t98 + t60 * t108;
-    let t111 = t13 * t104 - t19 * t109 - t13 * t98 + t17 * t108;
-    let t112 = t9 * t108 - t47 * t102 + t53 * t93 + t60 * t92;
-    let t113 = t3 + t9 * t110 - t47 * t106 - t53 * t99 + t60 * t112;
-    let t114 = t17 * t112 - (t19 * t110 + t13 * t106 + t13 * t99);
-    let t115 = t13 * t93 - (t19 * t108 + t13 * t102) + t17 * t92;
-    let t116 = k.d16 - t19 * t111 - t13 * t107 + t13 * t100 + t17 * t115;
-    let t117 = 0.2435 * (qd[0] * qd[0]);
-    let t118 = k.hy2 * t117;
-    let t119 = qd[0] * s2;
-    let t120 = qd[1] * t119;
-    let t121 = t120 + t120;
-    let t122 = k.d10 * t120;
-    let t123 = k.d12 * t117 - k.d13 * t120 + t122;
-    let t124 = t119 * t119;
-    let t125 = s3 * t119;
-    let t126 = s2 * t119;
-    let t127 = t126 + t126;
-    let t128 = t119 + t119;
-    let t129 = 0.4318 * t128;
-    let t130 = qd[0] * c2;
-    let t131 = t119 * t130;
-    let t132 = t131 + t131;
-    let t133 = qd[1] * t130;
-    let t134 = k.d13 * t133;
-    let t135 = k.d10 * t133;
-    let t136 = t130 * t130;
-    let t137 = -0.0934 * (t124 + t136);
-    let t138 = t117 + (0.4318 * t121 + t137);
-    let t139 = t124 - t136;
-    let t140 = t136 - t124;
-    let t141 = c3 * t119 + s3 * t130;
-    let t142 = qd[2] * t141;
-    let t143 = s3 * t133 + c3 * t120 + t142;
-    let t144 = t141 * t141;
-    let t145 = c4 * t141;
-    let t146 = k.d9 * t141;
-    let t147 = s5 * t141;
-    let t148 = c5 * t141;
-    let t149 = t141 + t141;
-    let t150 = k.d6 * t149;
-    let t151 = k.d7 * t141;
-    let t152 = c3 * t130;
-    let t153 = t125 - t152;
-    let t154 = t152 - t125;
-    let t155 = qd[3] + t154;
-    let t156 = s4 * t155;
-    let t157 = k.d4 * t156 - k.d3 * t156;
-    let t158 = qd[2] * t154;
-    let t159 = t141 * t154;
-    let t160 = t159 + t159;
-    let t161 = t144 + t153 * t154;
-    let t162 = -0.0203 * t161 + -0.4331 * t160;
-    let t163 = k.d5 * t161 + k.d8 * t160;
-    let t164 = k.iyz3 * t161;
-    let t165 = k.d9 * t161;
-    let t166 = c4 * t154;
-    let t167 = qd[3] * t166;
-    let t168 = t147 - c5 * t166;
-    let t169 = qd[4] * t168;
-    let t170 = s5 * t166 + t148;
-    let t171 = qd[4] * t170;
-    let t172 = s4 * t154;
-    let t173 = qd[3] * t172;
-    let t174 = c6 * t168 + s6 * t172;
-    let t175 = c6 * t172 - s6 * t168;
-    let t176 = qd[5] * t175;
-    let t177 = qd[2] * t153;
-    let t178 = s3 * t120 - c3 * t133 + t177;
-    let t179 = t153 * t153;
-    let t180 = t141 * t153;
-    let t181 = t180 + t180;
-    let t182 = k.d6 * (t160 - t181);
-    let t183 = -0.0203 * t181 + -0.4331 * t161;
-    let t184 = k.d5 * t181 + k.d8 * t161;
-    let t185 = k.iyz3 * t181;
-    let t186 = t153 + t153;
-    let t187 = -0.4331 * t186 - -0.0203 * t149;
-    let t188 = t187 - t129;
-    let t189 = k.d6 * t186;
-    let t190 = k.d9 * t153;
-    let t191 = k.d7 * t153;
-    let t192 = c2 * t130;
-    let t193 = t192 + t192;
-    let t194 = 0.4318 * t193;
-    let t195 = s2 * t130 + c2 * t119;
-    let t196 = 0.4318 * t195;
-    let t197 = s3 * t196 - c3 * t194;
-    let t198 = s3 * t194 + c3 * t196;
-    let t199 = qd[1] * qd[1];
-    let t200 = t136 + t199;
-    let t201 = k.iyz2 * (t136 - t199);
-    let t202 = 0.4318 * t200;
-    let t203 = k.d12 * t200;
-    let t204 = k.d11 * (t199 - t124);
-    let t205 = k.hy2 * (t124 + t199);
-    let t206 = qd[1] + qd[2];
-    let t207 = t206 * t154;
-    let t208 = k.d9 * t207;
-    let t209 = k.d7 * t207;
-    let t210 = t206 * t206;
-    let t211 = t144 + t210;
-    let t212 = -0.4331 * t211;
-    let t213 = k.d8 * t211;
-    let t214 = t179 + t210;
-    let t215 = k.iyz3 * (t179 - t210);
-    let t216 = -0.0203 * t214;
-    let t217 = k.d5 * t214;
-    let t218 = t141 * t206;
-    let t219 = t143 + t218;
-    let t220 = k.d9 * t218;
-    let t221 = k.d7 * t218;
-    let t222 = t153 * t206;
-    let t223 = t178 + t222;
-    let t224 = -0.4331 * t223 - -0.0203 * t219 - t138;
-    let t225 = k.d7 * t222;
-    let t226 = s4 * t206;
-    let t227 = t226 - t145;
-    let t228 = t145 - t226;
-    let t229 = s6 * t228;
-    let t230 = qd[3] * t227;
-    let t231 = s4 * t178 + t230;
-    let t232 = t227 * t155;
-    let t233 = k.d4 * t232 - k.d3 * t232;
-    let t234 = c5 * t227 - s5 * t155;
-    let t235 = qd[4] * t234;
-    let t236 = t234 * t234;
-    let t237 = t234 * t168;
-    let t238 = s5 * t234;
-    let t239 = k.hz6 * (t238 + t238);
-    let t240 = k.izz6 * t234;
-    let t241 = s5 * t227 + c5 * t155;
-    let t242 = qd[4] * t241;
-    let t243 = t236 - t241 * t241;
-    let t244 = k.hz6 * t243;
-    let t245 = t234 * t241;
-    let t246 = k.hz6 * (t245 - t231);
-    let t247 = k.d2 * t245;
-    let t248 = k.hz6 * (t245 + t245);
-    let t249 = qd[5] + t241;
-    let t250 = s6 * t249;
-    let t251 = k.d0 * t250 - k.izz6 * t250;
-    let t252 = t241 * t168 - t234 * t170;
-    let t253 = k.d2 * t252;
-    let t254 = c6 * t241;
-    let t255 = s6 * t241;
-    let t256 = c5 * t234 - s5 * t241;
-    let t257 = k.hz6 * (t228 + t256);
-    let t258 = s5 * t239 + c5 * t257;
-    let t259 = s5 * t257 - c5 * t239;
-    let t260 = k.hz6 * (t241 + t241);
-    let t261 = t155 * t166 + t141 * t227;
-    let t262 = k.d3 * t261 - k.d4 * t261;
-    let t263 = s4 * t141 + c4 * t206;
-    let t264 = k.d4 * (t227 * t172 - t263 * t166);
-    let t265 = qd[3] * t263;
-    let t266 = c4 * t178 + t265;
-    let t267 = c5 * t266 + s5 * t143 - t242;
-    let t268 = k.izz6 * (t235 - (c5 * t143 - s5 * t266));
-    let t269 = k.d4 * (t227 * t263);
-    let t270 = t263 * t155;
-    let t271 = k.d3 * t270;
-    let t272 = qd[4] + t263;
-    let t273 = t272 * t172;
-    let t274 = k.hz6 * (t237 + t237 + (t273 + t273));
-    let t275 = t272 * t168 + t234 * t172;
-    let t276 = t272 * t228;
-    let t277 = k.d2 * t275 - k.d1 * t275;
-    let t278 = s5 * t274;
-    let t279 = c5 * t274;
-    let t280 = k.hz6 * (t236 + t272 * t272);
-    let t281 = s5 * t280;
-    let t282 = c5 * t246 - t281;
-    let t283 = c5 * t280;
-    let t284 = t283 + s5 * t246;
-    let t285 = t284 - (k.d5 * t180 + t213);
-    let t286 = t234 * t272;
-    let t287 = k.d1 * t286;
-    let t288 = k.d2 * t286 - t287;
-    let t289 = t241 * t272;
-    let t290 = k.hz6 * (t267 - t289);
-    let t291 = s4 * t290 + c4 * t282;
-    let t292 = t291 - (t217 + k.d8 * t180);
-    let t293 = s4 * t282 - c4 * t290;
-    let t294 = c3 * t292 - s3 * t285;
-    let t295 = s3 * t292 + c3 * t285;
-    let t296 = k.d1 * t289;
-    let t297 = c6 * t234 + s6 * t272;
-    let t298 = t297 * t249;
-    let t299 = k.izz6 * t298;
-    let t300 = k.d0 * t298 - t299;
-    let t301 = s6 * t300;
-    let t302 = c6 * t300;
-    let t303 = t249 * t174 - t297 * t170;
-    let t304 = k.d0 * t303 - k.izz6 * t303;
-    let t305 = s6 * t304;
-    let t306 = c6 * t304;
-    let t307 = t234 * t297 - t249 * t254;
-    let t308 = k.d0 * t307 - k.izz6 * t307;
-    let t309 = k.d0 * t297 - k.izz6 * t297;
-    let t310 = c6 * t272 - s6 * t234;
-    let t311 = k.d0 * (t310 * t174 + t297 * t175);
-    let t312 = qd[5] * t310;
-    let t313 = k.d0 * (t310 * t310 - t297 * t297);
-    let t314 = k.d0 * (t297 * t310);
-    let t315 = tau[5] - (t268 - t314);
-    let t316 = t314 - t268 + t288;
-    let t317 = t315 * t13;
-    let t318 = t310 * t249;
-    let t319 = k.izz6 * t318;
-    let t320 = k.d0 * (c6 * t267 - s6 * t231 + t312) + t319;
-    let t321 = k.d0 * t318 - t319;
-    let t322 = k.izz6 * (t249 * t175 - t310 * t170);
-    let t323 = t241 * t172 - t272 * t170;
-    let t324 = k.d1 * t323;
-    let t325 = k.d0 * (t297 * t255 - t310 * t254);
-    let t326 = k.d0 * (s6 * t310 + c6 * t297);
-    let t327 = t240 - t326;
-    let t328 = t326 - t240 + (k.d2 * t234 - k.d1 * t234);
-    let t329 = k.d0 * t310 + k.izz6 * t310;
-    let t330 = c6 * t329 - s6 * t309;
-    let t331 = s6 * t329 + c6 * t309;
-    let t332 = c5 * t330;
-    let t333 = s5 * t330;
-    let t334 = c4 * t332 - s4 * t331;
-    let t335 = s4 * t332 + c4 * t331;
-    let t336 = t96 * t335;
-    let t337 = s2 * (c3 * t334 - s3 * t333) + c2 * (s3 * t334 + c3 * t333);
-    let t338 = c4 * t272;
-    let t339 = s5 * t272;
-    let t340 = c5 * t272;
-    let t341 = k.hz6 * (t272 + t272);
-    let t342 = s5 * t341;
-    let t343 = c5 * t341;
-    let t344 = c4 * t342 + s4 * t260;
-    let t345 = c4 * t260 - s4 * t342;
-    let t346 = c3 * t344 + s3 * t343;
-    let t347 = c3 * t343 - s3 * t344;
-    let t348 = k.d3 * (t155 * t172 - t141 * t263);
-    let t349 = c5 * t263;
-    let t350 = t234 * t349;
-    let t351 = k.hz6 * (t350 + t350 + (t276 + t276));
-    let t352 = t272 * t349 + t234 * t228;
-    let t353 = c6 * t349 + t229;
-    let t354 = c6 * t228 - s6 * t349;
-    let t355 = k.d0 * (t310 * t353 + t297 * t354);
-    let t356 = s5 * t263;
-    let t357 = t241 * t349 + t234 * t356;
-    let t358 = t272 * t356 + t241 * t228;
-    let t359 = t249 * t353 + t297 * t356;
-    let t360 = k.d0 * t359 - k.izz6 * t359;
-    let t361 = k.d4 * (s4 * t263 + c4 * t227) + k.d3 * t141;
-    let t362 = t206 + t206;
-    let t363 = -0.0203 * t362;
-    let t364 = -0.4331 * t362;
-    let t365 = k.iyz3 * t362;
-    let t366 = s2 * c3 + c2 * s3;
-    let t367 = c4 * t366;
-    let t368 = s4 * t366;
-    let t369 = t272 * t368;
-    let t370 = t141 * t366;
-    let t371 = t370 + t370;
-    let t372 = t206 * t366;
-    let t373 = s2 * s3;
-    let t374 = c2 * c3;
-    let t375 = t373 - t374;
-    let t376 = t374 - t373;
-    let t377 = t227 * t376 - t155 * t367;
-    let t378 = t153 * t375;
-    let t379 = t378 + t378;
-    let t380 = t153 * t366 + t141 * t375;
-    let t381 = t206 * t375;
-    let t382 = t197 - (-0.0203 * t379 + -0.4331 * t380);
-    let t383 = c5 * t367 + s5 * t376;
-    let t384 = c5 * t376 - s5 * t367;
-    let t385 = t272 * t384 + t241 * t368;
-    let t386 = t234 * t383;
-    let t387 = k.hz6 * (t369 + t369 - (t386 + t386));
-    let t388 = t234 * t384 - t241 * t383;
-    let t389 = t234 * t368 - t272 * t383;
-    let t390 = s6 * t368 - c6 * t383;
-    let t391 = c6 * t368 + s6 * t383;
-    let t392 = t249 * t390 + t297 * t384;
-    let t393 = k.d0 * t392 - k.izz6 * t392;
-    let t394 = s4 * c5;
-    let t395 = t234 * t394;
-    let t396 = k.hz6 * (t395 + t395 + (t338 + t338));
-    let t397 = t272 * t394 + c4 * t234;
-    let t398 = s4 * s5;
-    let t399 = t241 * t394 + t234 * t398;
-    let t400 = t272 * t398 + c4 * t241;
-    let t401 = k.d1 * t400;
-    let t402 = k.d2 * t399;
-    let t403 = c6 * t394 + c4 * s6;
-    let t404 = t249 * t403 + t297 * t398;
-    let t405 = k.d0 * t404 - k.izz6 * t404;
-    let t406 = c4 * c6 - s6 * t394;
-    let t407 = k.d0 * (t310 * t403 + t297 * t406);
-    let t408 = s5 * c6;
-    let t409 = c5 * t297 - t249 * t408;
-    let t410 = k.d0 * t409 - k.izz6 * t409;
-    let t411 = s5 * s6;
-    let t412 = k.d0 * (t297 * t411 - t310 * t408);
-    let t413 = s2 * -9.81;
-    let t414 = t413 - t202;
-    let t415 = c2 * -9.81;
-    let t416 = 0.4318 * t131 + t415;
-    let t417 = c3 * t414 + s3 * t416;
-    let t418 = t417 - (t216 + -0.4331 * t180);
-    let t419 = c3 * t416 - s3 * t414;
-    let t420 = s6 * t320 + t302
-        + (t247
-            + k.hz6
-                * (c5 * (s4 * t224 + c4 * t418) + s5 * (t419 - (-0.0203 * t180 + t212)))
-            - k.d1 * t231);
-    let t421 = c6 * t320 - t301 + (k.d2 * t267 - k.hz6 * (c4 * t224 - s4 * t418) - t296);
-    let t422 = k.d4 * t266 + t271 + (c5 * t421 - s5 * t316);
-    let t423 = t269 + k.d3 * t143 + (c5 * t316 + s5 * t421);
-    let t424 = k.d5 * t138 - t220 + t221 - k.d6 * t223 + k.iyz3 * t180
-        + (t423 - -0.0203 * t293);
-    let t425 = t233 + t420;
-    let t426 = tau[4] - t420;
-    let t427 = t423 + tau[3] - t315 * t19 + t9 * t426;
-    let t428 = k.d9 * t178 - k.d8 * t138 + t225 - k.d6 * t219 + t215
-        + (c4 * t422 - s4 * t425 + -0.4331 * t293);
-    let t429 = s4 * t422 + c4 * t425 + (-0.0203 * t284 - -0.4331 * t291)
-        + (k.iyz3 * (t143 - t218)
-            + (k.d9 * t180 + (k.d5 * t419 - k.d8 * t417) - k.d6 * (t144 - t179)));
-    let t430 = tau[2] - t429 - t317 - t47 * t426 - t49 * t427;
-    let t431 = tau[1]
-        - (t429 + 0.4318 * t295
-            + (k.ixy2 * t139 + (k.d12 * t415 - k.hy2 * t413 - k.d13 * t131))) - t317
-        - t53 * t426 - t55 * t427 - t79 * t430;
-    let t432 = t92
-        * (t315 * t17
+                            + (t54 * t55 + t49 * (1.0 - (t53 + t53)) - 0.4318 * t59))
+                            * (t65 + t65)) + t35 * 0.487)) - t6 * t207 - t24 * t212
+            - t219 * t220 - t226 * t227 - t229 * t230);
+    let t232 = t204 * t206;
+    let t233 = t230 * t231;
+    let t234 = -t233;
+    let t235 = t228 + t230 * t233;
+    let t236 = t224 * t233 - t227 * t231;
+    let t237 = t227 * t233 - t224 * t235;
+    let t238 = t222 - t224 * t237 - t227 * t236;
+    let t239 = t218 * t233 - t216 * t236 - t220 * t231;
+    let t240 = t220 * t233 - (t216 * t237 + t218 * t235);
+    let t241 = t216 * t238 + t218 * t237 + t220 * t236;
+    let t242 = -t241;
+    let t243 = t213 + t216 * t241 - t218 * t240 - t220 * t239;
+    let t244 = t209 * t239 - t210 * t236 + t211 * t233 + t212 * t231;
+    let t245 = t209 * t240 - t210 * t237 - t211 * t235 - t212 * t233;
+    let t246 = t212 * t236 - (t209 * t241 + t210 * t238 + t211 * t237);
+    let t247 = t209 * t243 + t210 * t241 - t211 * t240 + t212 * t239;
+    let t248 = t208 + t209 * t247 - t210 * t246 - t211 * t245 + t212 * t244;
+    let t249 = t206 * t233 - (t205 * t239 + t206 * t236) + t207 * t231;
+    let t250 = t206 * t237;
+    let t251 = t205 * t240 + t250 + t206 * t235 + t207 * t233;
+    let t252 = -t251;
+    let t253 = t205 * t241 - t206 * t238 - t250 + t207 * t236;
+    let t254 = t206 * t241 - t205 * t243 - t206 * t240 + t207 * t239;
+    let t255 = t207 * t244 - (t205 * t247 + t206 * t246 + t206 * t245);
+    let t256 = k.d16 - t205 * t254 - t206 * t253 + t206 * t251 + t207 * t249;
+    let t257 = tau[4] - t189;
+    let t258 = t194 + tau[3] - t204 * t205 + t209 * t257;
+    let t259 = tau[2] - t201 - t232 - t210 * t257 - t216 * t258;
+    let t260 = tau[1]
+        - (t201 + 0.4318 * t203
+            + (k.ixy2 * t159 + (k.d12 * t181 - k.hy2 * t180 - k.d13 * t74))) - t232
+        - t211 * t257 - t218 * t258 - t224 * t259;
+    let t261 = t231
+        * (t204 * t207
             + (s2
-                * (k.ixy2 * t121 - (t118 + t134 + t135) + k.d11 * t131 + t201
-                    + (c3 * t428 - s3 * t424 - -0.0934 * t295))
+                * (k.ixy2 * t76 - (t160 + t161 + t162) + k.d11 * t74 + t163
+                    + (c3 * t199 - s3 * t200 - -0.0934 * t203))
                 + c2
-                    * (t123 - k.ixy2 * (t133 + t133) + t204 - k.iyz2 * t131
-                        + (s3 * t428 + c3 * t424
-                            + (-0.0934 * t294
-                                - 0.4318 * (k.d8 * t223 - k.d5 * t219 + t293))))
+                    * (t165 - k.ixy2 * (t69 + t69) + t166 - k.iyz2 * t74
+                        + (s3 * t199 + c3 * t200
+                            + (-0.0934 * t202
+                                - 0.4318 * (k.d8 * t98 - k.d5 * t97 + t196))))
                 + 0.2435
-                    * (c2 * (k.hy2 * t131 - t203 + t294)
-                        - s2 * (k.d12 * t131 - t205 + t295)) + tau[0]) + t60 * t426
-            - t62 * t427 - t84 * t430 - t86 * t431);
-    let t433 = t80 * t431 - t86 * t432;
-    let t434 = t76 * t430 - t79 * t433 - t84 * t432;
-    let t435 = t24 * t427 - t49 * t434 - t55 * t433 - t62 * t432;
-    let t436 = t433 + t434;
-    let t437 = t180 + t436;
-    let t438 = t436 - t180;
-    let t439 = t131 + t433;
-    let t440 = 0.2435 * t432;
-    let t441 = c2 * t440;
-    let t442 = t415 + s2 * t440;
-    let t443 = t441 - t413;
-    let t444 = t133 + s2 * t432;
-    let t445 = c2 * t432;
-    let t446 = t120 - t445;
-    let t447 = t445 - t120;
-    let t448 = t120 + t447;
-    let t449 = t443 + (0.4318 * t140 + -0.0934 * t448);
-    let t450 = t413 - t441 + (-0.0934 * (t446 - t120) - t202);
-    let t451 = t120 + t446;
-    let t452 = t117 + (t137 + 0.4318 * t451);
-    let t453 = s3 * t446;
-    let t454 = t444 - t133;
-    let t455 = t133 + t444;
-    let t456 = k.ixy2 * t455;
-    let t457 = 0.4318 * t455;
-    let t458 = -0.0934 * t454;
-    let t459 = t442 + (0.4318 * t132 + t458);
-    let t460 = t442 + (0.4318 * t439 + t458);
-    let t461 = c3 * t450 + s3 * t460;
-    let t462 = t461 - (t216 + -0.4331 * t437);
-    let t463 = c3 * t460 - s3 * t450;
-    let t464 = t463 + (-0.0203 * t438 - t212);
-    let t465 = t463 - t183;
-    let t466 = c3 * t459 + s3 * t449;
-    let t467 = t466 - t183;
-    let t468 = c3 * t449 - s3 * t459;
-    let t469 = c3 * t444;
-    let t470 = t158 + (t469 + s3 * t447);
-    let t471 = t207 + t470;
-    let t472 = t177 + (t453 - t469);
-    let t473 = t158 + (t469 - t453);
-    let t474 = t222 + t472;
-    let t475 = t207 + t473;
-    let t476 = t265 + (c4 * t472 + s4 * t436);
-    let t477 = k.hz6 * (t357 - t476);
-    let t478 = c5 * t477 - s5 * t351;
-    let t479 = c5 * t351 + s5 * t477;
-    let t480 = c4 * t436 - s4 * t472;
-    let t481 = t3 * t426 + t9 * t435 - t47 * t434 - t53 * t433 + t60 * t432
-        + (t480 - t230);
-    let t482 = qd[3] * t228 + t480;
-    let t483 = k.hz6 * (t245 + t481);
-    let t484 = c5 * t483;
-    let t485 = t484 - t281;
-    let t486 = s5 * t244 + t484 - (t281 + c5 * t248);
-    let t487 = s5 * t483;
-    let t488 = t283 + t487 + (k.d5 * t438 - t213);
-    let t489 = c5 * t244 - t487 - (t283 - s5 * t248);
-    let t490 = s3 * t488;
-    let t491 = c3 * t488;
-    let t492 = c4 * t485;
-    let t493 = s4 * t485;
-    let t494 = c5 * t482 - qd[4] * t356;
-    let t495 = k.hz6 * (t494 - t358);
-    let t496 = k.izz6 * (t249 * t354 + t310 * t356)
-        + k.d0 * (qd[5] * t354 + (c6 * t494 - s6 * t476));
-    let t497 = k.izz6 * (qd[4] * t349 + s5 * t482);
-    let t498 = t497 - t355;
-    let t499 = k.d2 * t352 - k.d1 * t352 + (t355 - t497);
-    let t500 = s3 * t444;
-    let t501 = t142 + (t500 - c3 * t447);
-    let t502 = t142 + (t500 + c3 * t446);
-    let t503 = t218 + t502;
-    let t504 = t218 + t501;
-    let t505 = -0.4331 * t504 - -0.0203 * t471 - t457;
-    let t506 = -0.4331 * t474 - -0.0203 * t503 - t452;
-    let t507 = c4 * t462 + s4 * t506;
-    let t508 = c4 * t506 - s4 * t462;
-    let t509 = c6 * t360 + s6 * t496 + (k.d2 * t357 + k.hz6 * (c5 * t508) - k.d1 * t476);
-    let t510 = k.d4 * t270 - t271 + t509;
-    let t511 = c6 * t496 - s6 * t360 + (k.hz6 * t507 + k.d2 * t494 - k.d1 * t358);
-    let t512 = c5 * t511 - s5 * t499 + (k.d3 * (t155 * t228) + k.d4 * t482);
-    let t513 = k.d4 * (t263 * t263 + t227 * t228) + (s5 * t511 + c5 * t499);
-    let t514 = k.d6 * t503;
-    let t515 = -0.4331 * t503 - -0.0203 * t475;
-    let t516 = t502 - t435;
-    let t517 = c5 * t476 + s5 * t516 - t242;
-    let t518 = k.hz6 * (t517 - t289);
-    let t519 = c5 * t516 - s5 * t476;
-    let t520 = t519 - t235;
-    let t521 = t288
-        + (t314
-            - k.izz6
-                * (t315 * k.d16 - t19 * t435 - t13 * t434 - t13 * t433 + t17 * t432
-                    + (t235 - t519)));
-    let t522 = k.hz6 * (t520 - t286);
-    let t523 = c4 * t489 + s4 * t522;
-    let t524 = s4 * t489 - c4 * t522;
-    let t525 = c3 * t523 - s3 * t486;
-    let t526 = s3 * t523 + c3 * t486;
-    let t527 = s5 * t521;
-    let t528 = c5 * t521;
-    let t529 = k.izz6 * (t249 * t255 + t234 * t310) + k.d0 * (qd[5] * t255 + c6 * t520);
-    let t530 = c6 * t529 - s6 * t308 + (k.d2 * t520 - t287);
-    let t531 = c6 * t308 + s6 * t529 + (k.d2 * t243 + k.hz6 * (c5 * t464 - s5 * t507));
-    let t532 = s4 * t518;
-    let t533 = t492 + t532 - (t217 + k.d8 * t437);
-    let t534 = t492 + s4 * t478 - (c4 * t495 - t532);
-    let t535 = c4 * t518;
-    let t536 = t493 - t535;
-    let t537 = c4 * t478 - t493 + (t535 + s4 * t495);
-    let t538 = c3 * t537 - s3 * t479;
-    let t539 = s3 * t537 + c3 * t479;
-    let t540 = t513 - -0.0203 * t534;
-    let t541 = c3 * t533;
-    let t542 = s3 * t533;
-    let t543 = t542 + t491;
-    let t544 = t541 - t490;
-    let t545 = t319 + k.d0 * (t312 + (c6 * t517 + s6 * t481));
-    let t546 = c6 * t545;
-    let t547 = s6 * t545;
-    let t548 = t233
-        + (t302 + t547 + (t247 + k.hz6 * (c5 * t507 + s5 * t464) + k.d1 * t481));
-    let t549 = s4 * t548;
-    let t550 = k.d0 * (c6 * t481 - s6 * t517 - qd[5] * t297) - t299;
-    let t551 = c6 * t550 - t547 - (t302 + s6 * t321);
-    let t552 = c6 * t321 - t301 + (t546 + s6 * t550);
-    let t553 = c5 * t551 - s5 * t313;
-    let t554 = c5 * t313 + s5 * t551;
-    let t555 = c4 * t553 - s4 * t552;
-    let t556 = s4 * t553 + c4 * t552;
-    let t557 = t96 * t556;
-    let t558 = s2 * (c3 * t555 - s3 * t554) + c2 * (s3 * t555 + c3 * t554);
-    let t559 = t546 - t301 + (k.d2 * t517 - k.hz6 * t508 - t296);
-    let t560 = k.izz6 * t517;
-    let t561 = t560 - t325;
-    let t562 = t296 - k.d2 * t289 + (t325 - t560);
-    let t563 = c5 * t559;
-    let t564 = t563 - t527 + (t271 + k.d4 * t476);
-    let t565 = t563 + s5 * t530 + (c5 * t562 - t527);
-    let t566 = t565 - -0.0203 * t524;
-    let t567 = s5 * t559;
-    let t568 = t567 + t528 - (k.d3 * (t435 - t502) - t269) - -0.0203 * t536
-        + (t221 + (k.d5 * t452 - t220) - k.d6 * t474 + k.iyz3 * t437);
-    let t569 = c5 * t530 - t567 - (t528 + s5 * t562);
-    let t570 = c4 * t569 - s4 * t531 + -0.4331 * t524;
-    let t571 = s4 * t569 + c4 * t531 + (-0.0203 * t486 - -0.4331 * t523);
-    let t572 = t571 + 0.4318 * t526;
-    let t573 = s3 * t568;
-    let t574 = c3 * t568;
-    let t575 = s2 * (c3 * t570 - s3 * t566 - -0.0934 * t526)
-        + c2 * (s3 * t570 + c3 * t566 + (-0.0934 * t525 - 0.4318 * t524))
-        + 0.2435 * (c2 * t525 - s2 * t526);
-    let t576 = c4 * t564;
-    let t577 = t576 - t549 + -0.4331 * t536
-        + (t215 + (t225 + (k.d9 * t472 - k.d8 * t452) - t514));
-    let t578 = t576 + s4 * t512 + (c4 * t510 - t549) + (-0.0203 * t479 - -0.4331 * t537);
-    let t579 = t578 + 0.4318 * t539;
-    let t580 = c4 * t512 - s4 * t564 - (c4 * t548 + s4 * t510) + -0.4331 * t534;
-    let t581 = s2 * (c3 * t580 - s3 * t540 - -0.0934 * t539)
-        + c2 * (s3 * t580 + c3 * t540 + (-0.0934 * t538 - 0.4318 * t534))
-        + 0.2435 * (c2 * t538 - s2 * t539);
-    let t582 = c3 * t577;
-    let t583 = s3 * t577;
-    let t584 = t173 + c4 * t502;
-    let t585 = t171 + (c5 * t584 + s5 * t473);
-    let t586 = k.hz6 * (t585 - t323);
-    let t587 = k.izz6 * (t169 - (c5 * t473 - s5 * t584));
-    let t588 = t587 - t311;
-    let t589 = t277 + (t311 - t587);
-    let t590 = t167 - s4 * t502;
-    let t591 = k.hz6 * (t252 + t590);
-    let t592 = c5 * t591 - t278;
-    let t593 = t279 + s5 * t591;
-    let t594 = t593 - t163;
-    let t595 = c4 * t592 + s4 * t586;
-    let t596 = s4 * t592 - c4 * t586;
-    let t597 = t595 - t184;
-    let t598 = c3 * t597 - t542 - (t491 + s3 * t594);
-    let t599 = t541 + s3 * t597 + (c3 * t594 - t490);
-    let t600 = t322 + k.d0 * (t176 + (c6 * t585 + s6 * t590));
-    let t601 = c6 * t600 - t305 + (k.d2 * t585 - k.hz6 * (c4 * t515 - s4 * t465) - t324);
-    let t602 = t306 + s6 * t600
-        + (t253 + k.hz6 * (c5 * (c4 * t465 + s4 * t515) - s5 * (t162 + t461))
-            + k.d1 * t590);
-    let t603 = t262 + t602;
-    let t604 = c5 * t601 - s5 * t589 + (t348 + k.d4 * t584);
-    let t605 = s5 * t601 + c5 * t589 + (t264 + k.d3 * t473);
-    let t606 = t605 - -0.0203 * t596 + (t164 + (t209 - t208 - t514));
-    let t607 = c4 * t604 - s4 * t603 + -0.4331 * t596
-        + (t185 + (t221 + k.d9 * t502 - k.d6 * t475));
-    let t608 = s4 * t604 + c4 * t603 + (-0.0203 * t593 - -0.4331 * t595)
-        + (t165 - (k.d5 * t461 + k.d8 * t463) - t182 + k.iyz3 * (t473 - t207));
-    let t609 = t608 + 0.4318 * t599;
-    let t610 = s2 * (c3 * t607 - t583 - (t574 + s3 * t606) - -0.0934 * t599)
-        + c2
-            * (t582 + s3 * t607 + (c3 * t606 - t573)
-                + (-0.0934 * t598 - 0.4318 * (t596 + (k.d8 * t503 - k.d5 * t475))))
-        + 0.2435 * (c2 * t598 - s2 * t599);
-    let t611 = t173 + c4 * t501;
-    let t612 = t171 + (c5 * t611 + s5 * t470);
-    let t613 = k.hz6 * (t612 - t323);
-    let t614 = k.izz6 * (t169 - (c5 * t470 - s5 * t611));
-    let t615 = t614 - t311;
-    let t616 = t277 + (t311 - t614);
-    let t617 = t167 - s4 * t501;
-    let t618 = k.hz6 * (t252 + t617);
-    let t619 = c5 * t618 - t278;
-    let t620 = t279 + s5 * t618;
-    let t621 = t620 - t163;
-    let t622 = c4 * t619 + s4 * t613;
-    let t623 = t622 - t184;
-    let t624 = s4 * t619 - c4 * t613;
-    let t625 = c3 * t623 - s3 * t621;
-    let t626 = s3 * t623 + c3 * t621;
-    let t627 = t322 + k.d0 * (t176 + (c6 * t612 + s6 * t617));
-    let t628 = c6 * t627 - t305 + (k.d2 * t612 - k.hz6 * (c4 * t505 - s4 * t467) - t324);
-    let t629 = t306 + s6 * t627
-        + (t253 + k.hz6 * (c5 * (c4 * t467 + s4 * t505) + s5 * (t468 - t162))
-            + k.d1 * t617);
-    let t630 = t262 + t629;
-    let t631 = c5 * t628 - s5 * t616 + (t348 + k.d4 * t611);
-    let t632 = s5 * t628 + c5 * t616 + (t264 + k.d3 * t470);
-    let t633 = t632 - -0.0203 * t624
-        + (t164 + (t209 + (k.d5 * t457 - t208) - k.d6 * t504));
-    let t634 = c4 * t631 - s4 * t630 + -0.4331 * t624
-        + (t185 + (t221 + (k.d9 * t501 - k.d8 * t457) - k.d6 * t471));
-    let t635 = s4 * t631 + c4 * t630 + (-0.0203 * t620 - -0.4331 * t622)
-        + (t165 + (k.d5 * t468 - k.d8 * t466) - t182 + k.iyz3 * (t470 - t207));
-    let t636 = t635 + 0.4318 * t626
-        + (k.ixy2 * (t132 + t132) + (k.d12 * t443 - k.hy2 * t442 - k.d13 * t140)
-            - k.d11 * t448 + k.iyz2 * t454);
-    let t637 = c2
-        * (t582 - t573 - -0.0934 * t543
-            + (t201 + (k.ixy2 * t451 - (t135 + (t118 + k.d13 * t444)) + k.d11 * t439)))
-        + s2
-            * (c3 * t634 - s3 * t633 - -0.0934 * t626
-                + (k.d11 * t140 + (t456 - (k.d13 * t447 - t122)) - k.iyz2 * t132))
-        + (c2
-            * (s3 * t634 + c3 * t633
-                + (-0.0934 * t625 - 0.4318 * (t624 + (k.d8 * t504 - k.d5 * t471)))
-                + (k.iyz2 * t139
-                    + (t135 - t134 - k.ixy2 * (t447 - t120) - k.d11 * t132)))
-            - s2
-                * (t583 + t574
-                    + (-0.0934 * t544 - 0.4318 * (t536 + (k.d8 * t474 - k.d5 * t503)))
-                    + (t204 + (t123 - t456) + k.iyz2 * (t433 - t131))))
-        + 0.2435
-            * (c2 * (k.d12 * t132 + k.hy2 * t140 + t625)
-                - s2 * (t544 + (k.hy2 * (t131 - t433) - t203))
-                - (c2 * (t543 + (k.d12 * t439 - t205))
-                    + s2 * (k.d12 * t140 - k.hy2 * t132 + t626)));
-    let t638 = 0.2435 * (qd[0] + qd[0]);
-    let t639 = qd[1] * c2;
-    let t640 = qd[1] * s2;
-    let t641 = t640 + t640;
-    let t642 = t638 + (0.4318 * t641 + -0.0934 * (t127 + t193));
-    let t643 = s3 * t640 - c3 * t639 + qd[2] * t375;
-    let t644 = t643 + t381;
-    let t645 = c4 * t643 + qd[3] * t368;
-    let t646 = qd[3] * t367 - s4 * t643;
-    let t647 = k.hz6 * (t388 + t646);
-    let t648 = c5 * t647 - s5 * t387;
-    let t649 = c5 * t387 + s5 * t647;
-    let t650 = t649 - (k.d5 * t380 + k.d8 * t371);
-    let t651 = s3 * t639 + c3 * t640 + qd[2] * t366;
-    let t652 = t651 + t372;
-    let t653 = -0.4331 * t644 - -0.0203 * t652 - t642;
-    let t654 = c5 * t645 + s5 * t651 - qd[4] * t384;
-    let t655 = k.hz6 * (t654 - t385);
-    let t656 = s4 * t655 + c4 * t648;
-    let t657 = t656 - (k.d5 * t379 + k.d8 * t380);
-    let t658 = s4 * t648 - c4 * t655;
-    let t659 = c3 * t657 - s3 * t650;
-    let t660 = s3 * t657 + c3 * t650;
-    let t661 = k.izz6 * (t249 * t391 + t310 * t384)
-        + k.d0 * (qd[5] * t391 + (c6 * t654 + s6 * t646));
-    let t662 = k.d2 * t654 - k.hz6 * (c4 * t653 - s4 * t382) - k.d1 * t385
-        + (c6 * t661 - s6 * t393);
-    let t663 = c6 * t393 + s6 * t661
+                    * (c2 * (k.hy2 * t74 - t157 + t202)
+                        - s2 * (k.d12 * t74 - t158 + t203)) + tau[0]) + t212 * t257
+            - t220 * t258 - t227 * t259 - t230 * t260);
+    let t262 = t228 * t260 - t230 * t261;
+    let t263 = t222 * t259 - t224 * t262 - t227 * t261;
+    let t264 = t213 * t258 - t216 * t263 - t218 * t262 - t220 * t261;
+    let t265 = k.d9 * t82;
+    let t266 = t74 + t74;
+    let t267 = t72 - t71;
+    let t268 = qd[2] * t102;
+    let t269 = t82 * t102;
+    let t270 = t269 + t269;
+    let t271 = t92 + t92;
+    let t272 = t89 + t83 * t102;
+    let t273 = t88 * t102;
+    let t274 = -0.0203 * t271 + -0.4331 * t272;
+    let t275 = -0.0203 * t272 + -0.4331 * t270;
+    let t276 = c4 * t102;
+    let t277 = s4 * t102;
+    let t278 = qd[3] * t277;
+    let t279 = qd[3] * t276;
+    let t280 = t111 * t276 + t82 * t105;
+    let t281 = s5 * t82;
+    let t282 = c5 * t82;
+    let t283 = t281 - c5 * t276;
+    let t284 = s5 * t276 + t282;
+    let t285 = qd[4] * t284;
+    let t286 = qd[4] * t283;
+    let t287 = t114 * t283;
+    let t288 = t119 * t277;
+    let t289 = t115 * t283 - t114 * t284;
+    let t290 = t119 * t283 + t114 * t277;
+    let t291 = t115 * t277 - t119 * t284;
+    let t292 = c6 * t283 + s6 * t277;
+    let t293 = c6 * t277 - s6 * t283;
+    let t294 = qd[5] * t293;
+    let t295 = t127 * t292 - t124 * t284;
+    let t296 = k.izz6 * (t127 * t293 - t125 * t284);
+    let t297 = k.d0 * t295 - k.izz6 * t295;
+    let t298 = k.d0 * (t125 * t292 + t124 * t293);
+    let t299 = s6 * t297;
+    let t300 = c6 * t297;
+    let t301 = k.hz6 * (t287 + t287 + (t288 + t288));
+    let t302 = k.d1 * t291;
+    let t303 = k.d2 * t290 - k.d1 * t290;
+    let t304 = k.d2 * t289;
+    let t305 = s5 * t301;
+    let t306 = c5 * t301;
+    let t307 = k.d3 * (t111 * t277 - t82 * t106);
+    let t308 = k.d3 * t280 - k.d4 * t280;
+    let t309 = k.d4 * (t105 * t277 - t106 * t276);
+    let t310 = k.d5 * t271 + k.d8 * t272;
+    let t311 = k.d5 * t272 + k.d8 * t270;
+    let t312 = k.iyz3 * t271;
+    let t313 = k.d9 * t273;
+    let t314 = k.d7 * t273;
+    let t315 = k.iyz3 * t272;
+    let t316 = k.d9 * t272;
+    let t317 = k.d6 * (t270 - t271);
+    let t318 = t103 - t104;
+    let t319 = c5 * t106;
+    let t320 = s5 * t106;
+    let t321 = t114 * t319;
+    let t322 = t119 * t318;
+    let t323 = t115 * t319 + t114 * t320;
+    let t324 = t119 * t319 + t114 * t318;
+    let t325 = t119 * t320 + t115 * t318;
+    let t326 = s6 * t318;
+    let t327 = c6 * t319 + t326;
+    let t328 = c6 * t318 - s6 * t319;
+    let t329 = t127 * t327 + t124 * t320;
+    let t330 = k.d0 * t329 - k.izz6 * t329;
+    let t331 = k.d0 * (t125 * t327 + t124 * t328);
+    let t332 = k.hz6 * (t321 + t321 + (t322 + t322));
+    let t333 = c6 * t115;
+    let t334 = s6 * t115;
+    let t335 = t114 * t124 - t127 * t333;
+    let t336 = k.d0 * t335 - k.izz6 * t335;
+    let t337 = k.d0 * (t124 * t334 - t125 * t333);
+    let t338 = k.hz6 * (t121 + t121);
+    let t339 = k.d0 * t129 - t130;
+    let t340 = k.d0 * (t125 * t125 - t124 * t124);
+    let t341 = 0.2435 * (qd[0] + qd[0]);
+    let t342 = qd[1] * c2;
+    let t343 = qd[1] * s2;
+    let t344 = s2 * t67;
+    let t345 = t344 + t344;
+    let t346 = c2 * t68;
+    let t347 = t346 + t346;
+    let t348 = s2 * t68 + c2 * t67;
+    let t349 = t343 + t343;
+    let t350 = 0.4318 * t347;
+    let t351 = 0.4318 * t348;
+    let t352 = t341 + (0.4318 * t349 + -0.0934 * (t345 + t347));
+    let t353 = s3 * t343 - c3 * t342 + qd[2] * t170;
+    let t354 = s3 * t342 + c3 * t343 + qd[2] * t169;
+    let t355 = s3 * t351 - c3 * t350;
+    let t356 = s3 * t350 + c3 * t351;
+    let t357 = t82 * t169;
+    let t358 = t357 + t357;
+    let t359 = t83 * t170;
+    let t360 = t359 + t359;
+    let t361 = t83 * t169 + t82 * t170;
+    let t362 = t88 * t169;
+    let t363 = t88 * t170;
+    let t364 = t354 + t362;
+    let t365 = t353 + t363;
+    let t366 = t355 - (-0.0203 * t360 + -0.4331 * t361);
+    let t367 = -0.4331 * t365 - -0.0203 * t364 - t352;
+    let t368 = c4 * t353 + qd[3] * t173;
+    let t369 = t105 * t171 - t111 * t172;
+    let t370 = c5 * t172 + s5 * t171;
+    let t371 = c5 * t171 - s5 * t172;
+    let t372 = c5 * t368 + s5 * t354 - qd[4] * t371;
+    let t373 = t114 * t370;
+    let t374 = t119 * t173;
+    let t375 = t114 * t371 - t115 * t370;
+    let t376 = t114 * t173 - t119 * t370;
+    let t377 = t119 * t371 + t115 * t173;
+    let t378 = s6 * t173 - c6 * t370;
+    let t379 = c6 * t173 + s6 * t370;
+    let t380 = t127 * t378 + t124 * t371;
+    let t381 = k.d0 * t380 - k.izz6 * t380;
+    let t382 = k.d0 * (t125 * t378 + t124 * t379)
+        + k.izz6 * (c5 * t354 - s5 * t368 + qd[4] * t370);
+    let t383 = k.hz6 * (t374 + t374 - (t373 + t373));
+    let t384 = k.hz6 * (t372 - t377);
+    let t385 = t382 + (k.d2 * t376 - k.d1 * t376);
+    let t386 = qd[1] + qd[1];
+    let t387 = t67 + t67;
+    let t388 = 0.4318 * t386;
+    let t389 = 0.4318 * t387;
+    let t390 = c3 * t388;
+    let t391 = s3 * t388;
+    let t392 = t88 + t88;
+    let t393 = t82 + t82;
+    let t394 = t83 + t83;
+    let t395 = -0.0203 * t392;
+    let t396 = -0.4331 * t392;
+    let t397 = -0.4331 * t394 - -0.0203 * t393;
+    let t398 = t390 + t395;
+    let t399 = t397 - t389;
+    let t400 = c4 * t83 + qd[3] * c4;
+    let t401 = s4 * t83 + qd[3] * s4;
+    let t402 = s4 * t111;
+    let t403 = t281 + c5 * t400 - qd[4] * t175;
+    let t404 = t114 * t174;
+    let t405 = c4 * t119;
+    let t406 = t115 * t174 + t114 * t175;
+    let t407 = t119 * t174 + c4 * t114;
+    let t408 = t119 * t175 + c4 * t115;
+    let t409 = t127 * t176 + t124 * t175;
+    let t410 = k.d0 * (c6 * t403 - s6 * t401 + qd[5] * t177)
+        + k.izz6 * (t127 * t177 + t125 * t175);
+    let t411 = k.d0 * t409 - k.izz6 * t409;
+    let t412 = k.d0 * (t125 * t176 + t124 * t177);
+    let t413 = k.izz6 * (qd[4] * t174 - (t282 - s5 * t400));
+    let t414 = t413 - t412;
+    let t415 = c6 * t410 - s6 * t411;
+    let t416 = s6 * t410 + c6 * t411;
+    let t417 = k.hz6 * (t404 + t404 + (t405 + t405));
+    let t418 = k.hz6 * (t403 - t408);
+    let t419 = k.d2 * t403;
+    let t420 = k.d1 * t408;
+    let t421 = k.d2 * t406;
+    let t422 = k.d1 * t401;
+    let t423 = t415 + (t419 - k.hz6 * (s4 * t398 + c4 * t399) - t420);
+    let t424 = t412 - t413 + (k.d2 * t407 - k.d1 * t407);
+    let t425 = t416
+        + (k.hz6 * (c5 * (s4 * t399 - c4 * t398) + s5 * (t391 - t396)) + t421 - t422);
+    let t426 = s5 * t424;
+    let t427 = c5 * t424;
+    let t428 = k.d4 * t400 + k.d3 * (c4 * t111);
+    let t429 = k.d4 * t402 - k.d3 * t402;
+    let t430 = k.d4 * (s4 * t106 + c4 * t105) + k.d3 * t82;
+    let t431 = c5 * t423 - t426 + t428;
+    let t432 = t425 + t429;
+    let t433 = s5 * t423 + t427 + t430;
+    let t434 = k.d9 * t83;
+    let t435 = k.d7 * t83;
+    let t436 = k.d6 * t393;
+    let t437 = k.iyz3 * t392;
+    let t438 = k.d7 * t82;
+    let t439 = k.d6 * t394;
+    let t440 = t415 + (t419 - k.hz6 * (s4 * t395 + c4 * t397) - t420);
+    let t441 = t416 + (t421 + k.hz6 * (c5 * (s4 * t397 - c4 * t395) - s5 * t396) - t422);
+    let t442 = t428 + (c5 * t440 - t426);
+    let t443 = t429 + t441;
+    let t444 = t430 + (t427 + s5 * t440);
+    let t445 = t319 - qd[4] * c5;
+    let t446 = s5 * t114;
+    let t447 = c5 * t114 - s5 * t115;
+    let t448 = s5 * t119;
+    let t449 = c5 * t119;
+    let t450 = c5 * t124 - t127 * t178;
+    let t451 = k.d0 * t450 - k.izz6 * t450;
+    let t452 = k.d0 * (t124 * t179 - t125 * t178);
+    let t453 = k.izz6 * (t320 - qd[4] * s5);
+    let t454 = t453 - t452;
+    let t455 = k.hz6 * (t446 + t446);
+    let t456 = k.hz6 * (t445 - t449);
+    let t457 = t452 - t453 + (k.d1 * t448 - k.d2 * t448);
+    let t458 = s6 * t127;
+    let t459 = k.d0 * (qd[5] * c6 - t333) + k.izz6 * (c6 * t127);
+    let t460 = k.d0 * t458 - k.izz6 * t458;
+    let t461 = k.d0 * (s6 * t125 + c6 * t124);
+    let t462 = k.izz6 * t114;
+    let t463 = t462 - t461;
+    let t464 = s6 * t459 + c6 * t460;
+    let t465 = k.hz6 * (t119 + t119);
+    let t466 = k.hz6 * (t115 + t115);
+    let t467 = c6 * t459 - s6 * t460 - (k.d2 * t115 + k.d1 * t115);
+    let t468 = t461 - t462 + (k.d2 * t114 - k.d1 * t114);
+    let t469 = s5 * t465;
+    let t470 = c5 * t465;
+    let t471 = c5 * t467 - s5 * t468;
+    let t472 = s5 * t467 + c5 * t468;
+    let t473 = c4 * t469 + s4 * t466;
+    let t474 = s4 * t471 + c4 * t464 + (-0.0203 * t470 + -0.4331 * t473);
+    let t475 = c4 * t466 - s4 * t469;
+    let t476 = c3 * t473 + s3 * t470;
+    let t477 = c3 * t470 - s3 * t473;
+    let t478 = t474 + 0.4318 * t477;
+    let t479 = k.d0 * t125 + k.izz6 * t125;
+    let t480 = k.d0 * t124 - k.izz6 * t124;
+    let t481 = c6 * t479 - s6 * t480;
+    let t482 = s6 * t479 + c6 * t480;
+    let t483 = c5 * t481;
+    let t484 = s5 * t481;
+    let t485 = c4 * t483 - s4 * t482;
+    let t486 = s4 * t483 + c4 * t482;
+    let t487 = s2 * (c3 * t485 - s3 * t484) + c2 * (s3 * t485 + c3 * t484);
+    let t488 = k.hz6 * t140;
+    let t489 = qd[3] * t172 - s4 * t353;
+    let t490 = k.izz6 * (t127 * t379 + t125 * t371)
+        + k.d0 * (qd[5] * t379 + (c6 * t372 + s6 * t489));
+    let t491 = k.hz6 * (t375 + t489);
+    let t492 = k.d2 * t372 - k.hz6 * (c4 * t367 - s4 * t366) - k.d1 * t377
+        + (c6 * t490 - s6 * t381);
+    let t493 = c6 * t381 + s6 * t490
         + (k.hz6
-            * (c5 * (c4 * t382 + s4 * t653)
-                + s5 * (t198 - (-0.0203 * t380 + -0.4331 * t371))) + k.d2 * t388
-            + k.d1 * t646);
-    let t664 = k.d4 * t377 - k.d3 * t377 + t663;
-    let t665 = k.d0 * (t310 * t390 + t297 * t391)
-        + k.izz6 * (c5 * t651 - s5 * t645 + qd[4] * t383);
-    let t666 = t665 + (k.d2 * t389 - k.d1 * t389);
-    let t667 = k.d4 * t645 + k.d3 * (t155 * t368 + t263 * t376)
-        + (c5 * t662 - s5 * t666);
-    let t668 = k.d4 * (t227 * t368 - t263 * t367) + k.d3 * t651
-        + (c5 * t666 + s5 * t662);
-    let t669 = k.d5 * t642 - k.d9 * t372 + k.d7 * t372 - k.d6 * t644 + k.iyz3 * t380
-        + (t668 - -0.0203 * t658);
-    let t670 = k.d9 * t643 - k.d8 * t642 + k.d7 * t381 - k.d6 * t652 + k.iyz3 * t379
-        + (c4 * t667 - s4 * t664 + -0.4331 * t658);
-    let t671 = k.d5 * t198 - k.d8 * t197 + k.d9 * t380 - k.d6 * (t371 - t379)
-        + k.iyz3 * (t651 - t372)
-        + (s4 * t667 + c4 * t664 + (-0.0203 * t649 - -0.4331 * t656));
-    let t672 = k.ixy2 * (t127 - t193) - k.d13 * t195 + (t671 + 0.4318 * t660);
-    let t673 = s2
-        * (k.ixy2 * t641 - (k.hy2 * t638 + k.d13 * t639 + k.d10 * t639) + k.d11 * t195
-            + k.iyz2 * t193 + (c3 * t670 - s3 * t669 - -0.0934 * t660))
+            * (c5 * (c4 * t366 + s4 * t367)
+                + s5 * (t356 - (-0.0203 * t361 + -0.4331 * t358))) + k.d2 * t375
+            + k.d1 * t489);
+    let t494 = c5 * t491 - s5 * t383;
+    let t495 = c5 * t383 + s5 * t491;
+    let t496 = k.d4 * t368 + k.d3 * (t111 * t173 + t106 * t171)
+        + (c5 * t492 - s5 * t385);
+    let t497 = k.d4 * t369 - k.d3 * t369 + t493;
+    let t498 = k.d4 * (t105 * t173 - t106 * t172) + k.d3 * t354
+        + (c5 * t385 + s5 * t492);
+    let t499 = s4 * t384 + c4 * t494;
+    let t500 = s4 * t494 - c4 * t384;
+    let t501 = t499 - (k.d5 * t360 + k.d8 * t361);
+    let t502 = t495 - (k.d5 * t361 + k.d8 * t358);
+    let t503 = k.d9 * t353 - k.d8 * t352 + k.d7 * t363 - k.d6 * t364 + k.iyz3 * t360
+        + (c4 * t496 - s4 * t497 + -0.4331 * t500);
+    let t504 = k.d5 * t352 - k.d9 * t362 + k.d7 * t362 - k.d6 * t365 + k.iyz3 * t361
+        + (t498 - -0.0203 * t500);
+    let t505 = k.d5 * t356 - k.d8 * t355 + k.d9 * t361 - k.d6 * (t358 - t360)
+        + k.iyz3 * (t354 - t362)
+        + (s4 * t496 + c4 * t497 + (-0.0203 * t495 - -0.4331 * t499));
+    let t506 = c3 * t501 - s3 * t502;
+    let t507 = s3 * t501 + c3 * t502;
+    let t508 = k.ixy2 * (t345 - t347) - k.d13 * t348 + (t505 + 0.4318 * t507);
+    let t509 = s2
+        * (k.ixy2 * t349 - (k.hy2 * t341 + k.d13 * t342 + k.d10 * t342) + k.d11 * t348
+            + k.iyz2 * t347 + (c3 * t503 - s3 * t504 - -0.0934 * t507))
         + c2
-            * (k.d12 * t638 - k.d13 * t640 + k.d10 * t640 - k.ixy2 * (t639 + t639)
-                - k.d11 * t127 - k.iyz2 * t195
-                + (s3 * t670 + c3 * t669
-                    + (-0.0934 * t659 - 0.4318 * (k.d8 * t644 - k.d5 * t652 + t658))))
+            * (k.d12 * t341 - k.d13 * t343 + k.d10 * t343 - k.ixy2 * (t342 + t342)
+                - k.d11 * t345 - k.iyz2 * t348
+                + (s3 * t503 + c3 * t504
+                    + (-0.0934 * t506 - 0.4318 * (k.d8 * t365 - k.d5 * t364 + t500))))
         + 0.2435
-            * (c2 * (k.hy2 * t195 - k.d12 * t193 + t659)
-                - s2 * (k.d12 * t195 - k.hy2 * t127 + t660));
-    let t674 = qd[1] + qd[1];
-    let t675 = 0.4318 * t674;
-    let t676 = c3 * t675;
-    let t677 = t676 + t363;
-    let t678 = s3 * t675;
-    let t679 = c4 * t153 + qd[3] * c4;
-    let t680 = t147 + c5 * t679 - qd[4] * t398;
-    let t681 = k.hz6 * (t680 - t400);
-    let t682 = k.d2 * t680;
-    let t683 = k.izz6 * (qd[4] * t394 - (t148 - s5 * t679));
-    let t684 = k.d4 * t679 + k.d3 * (c4 * t155);
-    let t685 = t683 - t407;
-    let t686 = t407 - t683 + (k.d2 * t397 - k.d1 * t397);
-    let t687 = s5 * t686;
-    let t688 = c5 * t686;
-    let t689 = t115 * t685;
-    let t690 = t100 * t685;
-    let t691 = t107 * t685;
-    let t692 = t111 * t685;
-    let t693 = t114 * t685;
-    let t694 = t116 * t685;
-    let t695 = s4 * t153 + qd[3] * s4;
-    let t696 = k.hz6 * (t399 - t695);
-    let t697 = c5 * t696 - s5 * t396;
-    let t698 = c5 * t396 + s5 * t696;
-    let t699 = t698 - k.d8 * t362;
-    let t700 = s4 * t681 + c4 * t697;
-    let t701 = t700 - k.d5 * t362;
-    let t702 = -0.0203 * t698 - -0.4331 * t700;
-    let t703 = s4 * t697 - c4 * t681;
-    let t704 = -0.4331 * t703;
-    let t705 = -0.0203 * t703;
-    let t706 = c3 * t701 - s3 * t699;
-    let t707 = s3 * t701 + c3 * t699;
-    let t708 = -0.0934 * t707;
-    let t709 = 0.4318 * t707;
-    let t710 = -0.0934 * t706 - 0.4318 * (k.d8 * t186 - k.d5 * t149 + t703);
-    let t711 = k.d0 * (c6 * t680 - s6 * t695 + qd[5] * t406)
-        + k.izz6 * (t249 * t406 + t310 * t398);
-    let t712 = k.d1 * t695;
-    let t713 = c6 * t711 - s6 * t405;
-    let t714 = t713 + (t682 - k.hz6 * (s4 * t677 + c4 * t188) - t401);
-    let t715 = t713 + (t682 - k.hz6 * (s4 * t363 + c4 * t187) - t401);
-    let t716 = s6 * t711 + c6 * t405;
-    let t717 = t716
-        + (k.hz6 * (c5 * (s4 * t188 - c4 * t677) + s5 * (t678 - t364)) + t402 - t712);
-    let t718 = t716 + (t402 + k.hz6 * (c5 * (s4 * t187 - c4 * t363) - s5 * t364) - t712);
-    let t719 = t157 + t718;
-    let t720 = t717 + t157;
-    let t721 = t684 + (c5 * t715 - t687);
-    let t722 = t361 + (t688 + s5 * t715);
-    let t723 = t151 - t146 - t189 + (t722 - t705);
-    let t724 = t190 + t191 - t150 - t365 + (c4 * t721 - s4 * t719 + t704);
-    let t725 = s4 * t721 + c4 * t719 + t702;
-    let t726 = t709 + t725;
-    let t727 = s2 * (c3 * t724 - s3 * t723 - t708)
-        + c2 * (t710 + (s3 * t724 + c3 * t723)) + 0.2435 * (c2 * t706 - s2 * t707);
-    let t728 = c5 * t714 - t687 + t684;
-    let t729 = s5 * t714 + t688 + t361;
-    let t730 = k.d5 * t129 - t146 + t151 - t189 + (t729 - t705);
-    let t731 = t190 - k.d8 * t129 + t191 - t150 - t365 + (c4 * t728 - s4 * t720 + t704);
-    let t732 = k.d5 * t678 + k.d8 * t676 + (s4 * t728 + c4 * t720 + t702);
-    let t733 = t732 + t709;
-    let t734 = s2
-        * (k.ixy2 * t128 - (k.d13 * t130 + k.d10 * t130) - k.iyz2 * t674
-            + (c3 * t731 - s3 * t730 - t708))
+            * (c2 * (k.hy2 * t348 - k.d12 * t347 + t506)
+                - s2 * (k.d12 * t348 - k.hy2 * t345 + t507));
+    let t510 = k.hz6 * (t406 - t401);
+    let t511 = c5 * t510 - s5 * t417;
+    let t512 = c5 * t417 + s5 * t510;
+    let t513 = s4 * t418 + c4 * t511;
+    let t514 = s4 * t511 - c4 * t418;
+    let t515 = -0.4331 * t514;
+    let t516 = -0.0203 * t514;
+    let t517 = -0.0203 * t512 - -0.4331 * t513;
+    let t518 = t513 - k.d5 * t392;
+    let t519 = t512 - k.d8 * t392;
+    let t520 = t434 - k.d8 * t389 + t435 - t436 - t437 + (c4 * t431 - s4 * t432 + t515);
+    let t521 = k.d5 * t389 - t265 + t438 - t439 + (t433 - t516);
+    let t522 = k.d5 * t391 + k.d8 * t390 + (s4 * t431 + c4 * t432 + t517);
+    let t523 = c3 * t518 - s3 * t519;
+    let t524 = s3 * t518 + c3 * t519;
+    let t525 = -0.0934 * t524;
+    let t526 = -0.0934 * t523 - 0.4318 * (k.d8 * t394 - k.d5 * t393 + t514);
+    let t527 = 0.4318 * t524;
+    let t528 = t522 + t527;
+    let t529 = s2
+        * (k.ixy2 * t387 - (k.d13 * t68 + k.d10 * t68) - k.iyz2 * t386
+            + (c3 * t520 - s3 * t521 - t525))
         + c2
-            * (k.d10 * t119 - k.d13 * t119 - k.ixy2 * (t130 + t130) + k.d11 * t674
-                + (s3 * t731 + c3 * t730 + t710))
-        + 0.2435 * (c2 * (t706 - k.d12 * t674) - s2 * (t707 - k.hy2 * t674));
-    let t735 = t349 - qd[4] * c5;
-    let t736 = k.hz6 * (t735 - t340);
-    let t737 = s4 * t736 + c4 * t258;
-    let t738 = s4 * t258 - c4 * t736;
-    let t739 = c3 * t737 - s3 * t259;
-    let t740 = s3 * t737 + c3 * t259;
-    let t741 = k.izz6 * (t249 * t411 + c5 * t310)
-        + k.d0 * (qd[5] * t411 + (t229 + c6 * t735));
-    let t742 = k.d2 * t735 - k.d1 * t340 + (c6 * t741 - s6 * t410);
-    let t743 = c6 * t410 + s6 * t741 + (k.d2 * t256 + k.d1 * t228);
-    let t744 = k.d4 * t227 - k.d3 * t227 + t743;
-    let t745 = k.izz6 * (t356 - qd[4] * s5);
-    let t746 = t745 - t412;
-    let t747 = t412 - t745 + (k.d1 * t339 - k.d2 * t339);
-    let t748 = k.d4 * t263 + k.d3 * t263 + (c5 * t742 - s5 * t747);
-    let t749 = c5 * t747 + s5 * t742;
-    let t750 = t749 - -0.0203 * t738;
-    let t751 = c4 * t748 - s4 * t744 + -0.4331 * t738;
-    let t752 = s4 * t748 + c4 * t744 + (-0.0203 * t259 - -0.4331 * t737);
-    let t753 = t752 + 0.4318 * t740;
-    let t754 = s2 * (c3 * t751 - s3 * t750 - -0.0934 * t740)
-        + c2 * (s3 * t751 + c3 * t750 + (-0.0934 * t739 - 0.4318 * t738))
-        + 0.2435 * (c2 * t739 - s2 * t740);
-    let t755 = k.d0 * (qd[5] * c6 - t254) + k.izz6 * (c6 * t249);
-    let t756 = c6 * t755 - s6 * t251 - (k.d2 * t241 + k.d1 * t241);
-    let t757 = s6 * t755 + c6 * t251;
-    let t758 = c5 * t756 - s5 * t328;
-    let t759 = s5 * t756 + c5 * t328;
-    let t760 = t759 - -0.0203 * t345;
-    let t761 = c4 * t758 - s4 * t757 + -0.4331 * t345;
-    let t762 = s4 * t758 + c4 * t757 + (-0.0203 * t343 + -0.4331 * t344);
-    let t763 = t762 + 0.4318 * t347;
-    let t764 = 0.2435 * (c2 * t346 + s2 * t347)
-        - (s2 * (c3 * t761 - s3 * t760 - -0.0934 * t347)
-            + c2 * (s3 * t761 + c3 * t760 - (-0.0934 * t346 + 0.4318 * t345)));
+            * (k.d10 * t67 - k.d13 * t67 - k.ixy2 * (t68 + t68) + k.d11 * t386
+                + (s3 * t520 + c3 * t521 + t526))
+        + 0.2435 * (c2 * (t523 - k.d12 * t386) - s2 * (t524 - k.hy2 * t386));
+    let t530 = s4 * t442 + c4 * t443 + t517;
+    let t531 = t434 + t435 - t436 - t437 + (c4 * t442 - s4 * t443 + t515);
+    let t532 = t438 - t265 - t439 + (t444 - t516);
+    let t533 = t527 + t530;
+    let t534 = s2 * (c3 * t531 - s3 * t532 - t525)
+        + c2 * (t526 + (s3 * t531 + c3 * t532)) + 0.2435 * (c2 * t523 - s2 * t524);
+    let t535 = k.izz6 * (t127 * t179 + c5 * t125)
+        + k.d0 * (qd[5] * t179 + (t326 + c6 * t445));
+    let t536 = k.hz6 * (t318 + t447);
+    let t537 = k.d2 * t445 - k.d1 * t449 + (c6 * t535 - s6 * t451);
+    let t538 = c6 * t451 + s6 * t535 + (k.d2 * t447 + k.d1 * t318);
+    let t539 = s5 * t455 + c5 * t536;
+    let t540 = s5 * t536 - c5 * t455;
+    let t541 = c5 * t457 + s5 * t537;
+    let t542 = k.d4 * t106 + k.d3 * t106 + (c5 * t537 - s5 * t457);
+    let t543 = k.d4 * t105 - k.d3 * t105 + t538;
+    let t544 = s4 * t456 + c4 * t539;
+    let t545 = s4 * t539 - c4 * t456;
+    let t546 = c4 * t542 - s4 * t543 + -0.4331 * t545;
+    let t547 = t541 - -0.0203 * t545;
+    let t548 = s4 * t542 + c4 * t543 + (-0.0203 * t540 - -0.4331 * t544);
+    let t549 = c3 * t544 - s3 * t540;
+    let t550 = s3 * t544 + c3 * t540;
+    let t551 = t548 + 0.4318 * t550;
+    let t552 = s2 * (c3 * t546 - s3 * t547 - -0.0934 * t550)
+        + c2 * (s3 * t546 + c3 * t547 + (-0.0934 * t549 - 0.4318 * t545))
+        + 0.2435 * (c2 * t549 - s2 * t550);
+    let t553 = c4 * t471 - s4 * t464 + -0.4331 * t475;
+    let t554 = t472 - -0.0203 * t475;
+    let t555 = 0.2435 * (c2 * t476 + s2 * t477)
+        - (s2 * (c3 * t553 - s3 * t554 - -0.0934 * t477)
+            + c2 * (s3 * t553 + c3 * t554 - (-0.0934 * t476 + 0.4318 * t475)));
+    let t556 = 0.2435 * t261;
+    let t557 = c2 * t261;
+    let t558 = t69 + s2 * t261;
+    let t559 = t70 - t557;
+    let t560 = c2 * t556;
+    let t561 = t181 + s2 * t556;
+    let t562 = t74 + t262;
+    let t563 = t558 - t69;
+    let t564 = t70 + t559;
+    let t565 = t69 + t558;
+    let t566 = -0.0934 * t563;
+    let t567 = t180 - t560 + (-0.0934 * (t559 - t70) - t77);
+    let t568 = t561 + (0.4318 * t562 + t566);
+    let t569 = t66 + (t78 + 0.4318 * t564);
+    let t570 = c3 * t558;
+    let t571 = s3 * t559;
+    let t572 = s3 * t558;
+    let t573 = t84 + (t571 - t570);
+    let t574 = t85 + (t572 + c3 * t559);
+    let t575 = t262 + t263;
+    let t576 = c3 * t567 + s3 * t568;
+    let t577 = c3 * t568 - s3 * t567;
+    let t578 = t92 + t575;
+    let t579 = t575 - t92;
+    let t580 = t93 + t574;
+    let t581 = t94 + t573;
+    let t582 = t576 - (t99 + -0.4331 * t578);
+    let t583 = t577 + (-0.0203 * t579 - t100);
+    let t584 = -0.4331 * t581 - -0.0203 * t580 - t569;
+    let t585 = c4 * t575 - s4 * t573;
+    let t586 = t107 + (c4 * t573 + s4 * t575);
+    let t587 = c4 * t582 + s4 * t584;
+    let t588 = c4 * t584 - s4 * t582;
+    let t589 = t574 - t264;
+    let t590 = c5 * t589 - s5 * t586;
+    let t591 = c5 * t586 + s5 * t589 - t116;
+    let t592 = t590 - t117;
+    let t593 = t208 * t257 + t209 * t264 - t210 * t263 - t211 * t262 + t212 * t261
+        + (t585 - t108);
+    let t594 = t130 + k.d0 * (t126 + (c6 * t591 + s6 * t593));
+    let t595 = c6 * t594;
+    let t596 = s6 * t594;
+    let t597 = k.hz6 * (t121 + t593);
+    let t598 = k.hz6 * (t591 - t123);
+    let t599 = t595 - t136 + (k.d2 * t591 - k.hz6 * t588 - t141);
+    let t600 = t143
+        + (t134
+            - k.izz6
+                * (t204 * k.d16 - t205 * t264 - t206 * t263 - t206 * t262 + t207 * t261
+                    + (t117 - t590)));
+    let t601 = c5 * t597;
+    let t602 = s5 * t597;
+    let t603 = t601 - t146;
+    let t604 = c5 * t599;
+    let t605 = s5 * t600;
+    let t606 = s5 * t599;
+    let t607 = c5 * t600;
+    let t608 = t604 - t605 + (t148 + k.d4 * t586);
+    let t609 = t149
+        + (t137 + t596 + (t144 + k.hz6 * (c5 * t587 + s5 * t583) + k.d1 * t593));
+    let t610 = c4 * t603;
+    let t611 = s4 * t598;
+    let t612 = s4 * t603;
+    let t613 = c4 * t598;
+    let t614 = t612 - t613;
+    let t615 = c4 * t608;
+    let t616 = s4 * t609;
+    let t617 = k.d6 * t580;
+    let t618 = t610 + t611 - (t151 + k.d8 * t578);
+    let t619 = t147 + t602 + (k.d5 * t579 - t152);
+    let t620 = t615 - t616 + -0.4331 * t614
+        + (t154 + (t153 + (k.d9 * t573 - k.d8 * t569) - t617));
+    let t621 = t606 + t607 - (k.d3 * (t264 - t574) - t150) - -0.0203 * t614
+        + (t156 + (k.d5 * t569 - t155) - k.d6 * t581 + k.iyz3 * t578);
+    let t622 = c3 * t618;
+    let t623 = s3 * t619;
+    let t624 = s3 * t618;
+    let t625 = c3 * t619;
+    let t626 = t622 - t623;
+    let t627 = t624 + t625;
+    let t628 = c3 * t620;
+    let t629 = s3 * t621;
+    let t630 = s3 * t620;
+    let t631 = c3 * t621;
+    let t632 = k.ixy2 * t565;
+    let t633 = t557 - t70;
+    let t634 = t560 - t180;
+    let t635 = t70 + t633;
+    let t636 = 0.4318 * t565;
+    let t637 = t561 + (0.4318 * t266 + t566);
+    let t638 = t634 + (0.4318 * t267 + -0.0934 * t635);
+    let t639 = t85 + (t572 - c3 * t633);
+    let t640 = t268 + (t570 + s3 * t633);
+    let t641 = c3 * t637 + s3 * t638;
+    let t642 = c3 * t638 - s3 * t637;
+    let t643 = t273 + t640;
+    let t644 = t93 + t639;
+    let t645 = t641 - t274;
+    let t646 = -0.4331 * t644 - -0.0203 * t643 - t636;
+    let t647 = t278 + c4 * t639;
+    let t648 = t279 - s4 * t639;
+    let t649 = t285 + (c5 * t647 + s5 * t640);
+    let t650 = t296 + k.d0 * (t294 + (c6 * t649 + s6 * t648));
+    let t651 = k.izz6 * (t286 - (c5 * t640 - s5 * t647));
+    let t652 = t651 - t298;
+    let t653 = k.hz6 * (t289 + t648);
+    let t654 = k.hz6 * (t649 - t291);
+    let t655 = c6 * t650 - t299 + (k.d2 * t649 - k.hz6 * (c4 * t646 - s4 * t645) - t302);
+    let t656 = t303 + (t298 - t651);
+    let t657 = t300 + s6 * t650
+        + (t304 + k.hz6 * (c5 * (c4 * t645 + s4 * t646) + s5 * (t642 - t275))
+            + k.d1 * t648);
+    let t658 = c5 * t653 - t305;
+    let t659 = t306 + s5 * t653;
+    let t660 = c5 * t655 - s5 * t656 + (t307 + k.d4 * t647);
+    let t661 = t308 + t657;
+    let t662 = s5 * t655 + c5 * t656 + (t309 + k.d3 * t640);
+    let t663 = c4 * t658 + s4 * t654;
+    let t664 = s4 * t658 - c4 * t654;
+    let t665 = t663 - t310;
+    let t666 = t659 - t311;
+    let t667 = c4 * t660 - s4 * t661 + -0.4331 * t664
+        + (t312 + (t156 + (k.d9 * t639 - k.d8 * t636) - k.d6 * t643));
+    let t668 = t662 - -0.0203 * t664
+        + (t315 + (t314 + (k.d5 * t636 - t313) - k.d6 * t644));
+    let t669 = s4 * t660 + c4 * t661 + (-0.0203 * t659 - -0.4331 * t663)
+        + (t316 + (k.d5 * t642 - k.d8 * t641) - t317 + k.iyz3 * (t640 - t273));
+    let t670 = c3 * t665 - s3 * t666;
+    let t671 = s3 * t665 + c3 * t666;
+    let t672 = t669 + 0.4318 * t671
+        + (k.ixy2 * (t266 + t266) + (k.d12 * t634 - k.hy2 * t561 - k.d13 * t267)
+            - k.d11 * t635 + k.iyz2 * t563);
+    let t673 = c2
+        * (t628 - t629 - -0.0934 * t627
+            + (t163 + (k.ixy2 * t564 - (t162 + (t160 + k.d13 * t558)) + k.d11 * t562)))
+        + s2
+            * (c3 * t667 - s3 * t668 - -0.0934 * t671
+                + (k.d11 * t267 + (t632 - (k.d13 * t633 - t164)) - k.iyz2 * t266))
+        + (c2
+            * (s3 * t667 + c3 * t668
+                + (-0.0934 * t670 - 0.4318 * (t664 + (k.d8 * t644 - k.d5 * t643)))
+                + (k.iyz2 * t159 + (t162 - t161 - k.ixy2 * (t633 - t70) - k.d11 * t266)))
+            - s2
+                * (t630 + t631
+                    + (-0.0934 * t626 - 0.4318 * (t614 + (k.d8 * t581 - k.d5 * t580)))
+                    + (t166 + (t165 - t632) + k.iyz2 * (t262 - t74))))
+        + 0.2435
+            * (c2 * (k.d12 * t266 + k.hy2 * t267 + t670)
+                - s2 * (t626 + (k.hy2 * (t74 - t262) - t157))
+                - (c2 * (t627 + (k.d12 * t562 - t158))
+                    + s2 * (k.d12 * t267 - k.hy2 * t266 + t671)));
+    let t674 = t268 + (t570 - t571);
+    let t675 = t273 + t674;
+    let t676 = -0.4331 * t580 - -0.0203 * t675;
+    let t677 = t577 - t274;
+    let t678 = t278 + c4 * t574;
+    let t679 = t279 - s4 * t574;
+    let t680 = t285 + (c5 * t678 + s5 * t674);
+    let t681 = t296 + k.d0 * (t294 + (c6 * t680 + s6 * t679));
+    let t682 = k.izz6 * (t286 - (c5 * t674 - s5 * t678));
+    let t683 = t682 - t298;
+    let t684 = k.hz6 * (t289 + t679);
+    let t685 = k.hz6 * (t680 - t291);
+    let t686 = c6 * t681 - t299 + (k.d2 * t680 - k.hz6 * (c4 * t676 - s4 * t677) - t302);
+    let t687 = t303 + (t298 - t682);
+    let t688 = t300 + s6 * t681
+        + (t304 + k.hz6 * (c5 * (c4 * t677 + s4 * t676) - s5 * (t275 + t576))
+            + k.d1 * t679);
+    let t689 = c5 * t684 - t305;
+    let t690 = t306 + s5 * t684;
+    let t691 = c5 * t686 - s5 * t687 + (t307 + k.d4 * t678);
+    let t692 = t308 + t688;
+    let t693 = s5 * t686 + c5 * t687 + (t309 + k.d3 * t674);
+    let t694 = c4 * t689 + s4 * t685;
+    let t695 = s4 * t689 - c4 * t685;
+    let t696 = t694 - t310;
+    let t697 = t690 - t311;
+    let t698 = c4 * t691 - s4 * t692 + -0.4331 * t695
+        + (t312 + (t156 + k.d9 * t574 - k.d6 * t675));
+    let t699 = t693 - -0.0203 * t695 + (t315 + (t314 - t313 - t617));
+    let t700 = s4 * t691 + c4 * t692 + (-0.0203 * t690 - -0.4331 * t694)
+        + (t316 - (k.d5 * t576 + k.d8 * t577) - t317 + k.iyz3 * (t674 - t273));
+    let t701 = c3 * t696 - t624 - (t625 + s3 * t697);
+    let t702 = t622 + s3 * t696 + (c3 * t697 - t623);
+    let t703 = t700 + 0.4318 * t702;
+    let t704 = s2 * (c3 * t698 - t630 - (t631 + s3 * t699) - -0.0934 * t702)
+        + c2
+            * (t628 + s3 * t698 + (c3 * t699 - t629)
+                + (-0.0934 * t701 - 0.4318 * (t695 + (k.d8 * t580 - k.d5 * t675))))
+        + 0.2435 * (c2 * t701 - s2 * t702);
+    let t705 = qd[3] * t318 + t585;
+    let t706 = c5 * t705 - qd[4] * t320;
+    let t707 = k.izz6 * (t127 * t328 + t125 * t320)
+        + k.d0 * (qd[5] * t328 + (c6 * t706 - s6 * t586));
+    let t708 = k.izz6 * (qd[4] * t319 + s5 * t705);
+    let t709 = t708 - t331;
+    let t710 = k.hz6 * (t323 - t586);
+    let t711 = k.hz6 * (t706 - t325);
+    let t712 = c6 * t707 - s6 * t330 + (k.hz6 * t587 + k.d2 * t706 - k.d1 * t325);
+    let t713 = k.d2 * t324 - k.d1 * t324 + (t331 - t708);
+    let t714 = c6 * t330 + s6 * t707 + (k.d2 * t323 + k.hz6 * (c5 * t588) - k.d1 * t586);
+    let t715 = c5 * t710 - s5 * t332;
+    let t716 = c5 * t332 + s5 * t710;
+    let t717 = c5 * t712 - s5 * t713 + (k.d3 * (t111 * t318) + k.d4 * t705);
+    let t718 = k.d4 * t113 - t148 + t714;
+    let t719 = k.d4 * (t106 * t106 + t105 * t318) + (s5 * t712 + c5 * t713);
+    let t720 = c4 * t715 - t612 + (t613 + s4 * t711);
+    let t721 = t610 + s4 * t715 - (c4 * t711 - t611);
+    let t722 = c4 * t717 - s4 * t608 - (c4 * t609 + s4 * t718) + -0.4331 * t721;
+    let t723 = t719 - -0.0203 * t721;
+    let t724 = t615 + s4 * t717 + (c4 * t718 - t616) + (-0.0203 * t716 - -0.4331 * t720);
+    let t725 = c3 * t720 - s3 * t716;
+    let t726 = s3 * t720 + c3 * t716;
+    let t727 = t724 + 0.4318 * t726;
+    let t728 = s2 * (c3 * t722 - s3 * t723 - -0.0934 * t726)
+        + c2 * (s3 * t722 + c3 * t723 + (-0.0934 * t725 - 0.4318 * t721))
+        + 0.2435 * (c2 * t725 - s2 * t726);
+    let t729 = k.izz6 * (t127 * t334 + t114 * t125) + k.d0 * (qd[5] * t334 + c6 * t592);
+    let t730 = k.izz6 * t591;
+    let t731 = t730 - t337;
+    let t732 = k.hz6 * (t592 - t122);
+    let t733 = c6 * t729 - s6 * t336 + (k.d2 * t592 - t142);
+    let t734 = t141 - k.d2 * t123 + (t337 - t730);
+    let t735 = c6 * t336 + s6 * t729 + (k.d2 * t140 + k.hz6 * (c5 * t583 - s5 * t587));
+    let t736 = c5 * t488 - t602 - (t147 - s5 * t338);
+    let t737 = s5 * t488 + t601 - (t146 + c5 * t338);
+    let t738 = c5 * t733 - t606 - (t607 + s5 * t734);
+    let t739 = t604 + s5 * t733 + (c5 * t734 - t605);
+    let t740 = c4 * t736 + s4 * t732;
+    let t741 = s4 * t736 - c4 * t732;
+    let t742 = c4 * t738 - s4 * t735 + -0.4331 * t741;
+    let t743 = t739 - -0.0203 * t741;
+    let t744 = s4 * t738 + c4 * t735 + (-0.0203 * t737 - -0.4331 * t740);
+    let t745 = c3 * t740 - s3 * t737;
+    let t746 = s3 * t740 + c3 * t737;
+    let t747 = t744 + 0.4318 * t746;
+    let t748 = s2 * (c3 * t742 - s3 * t743 - -0.0934 * t746)
+        + c2 * (s3 * t742 + c3 * t743 + (-0.0934 * t745 - 0.4318 * t741))
+        + 0.2435 * (c2 * t745 - s2 * t746);
+    let t749 = k.d0 * (c6 * t593 - s6 * t591 - qd[5] * t124) - t132;
+    let t750 = c6 * t749 - t596 - (t137 + s6 * t339);
+    let t751 = c6 * t339 - t136 + (t595 + s6 * t749);
+    let t752 = c5 * t750 - s5 * t340;
+    let t753 = c5 * t340 + s5 * t750;
+    let t754 = c4 * t752 - s4 * t751;
+    let t755 = s4 * t752 + c4 * t751;
+    let t756 = s2 * (c3 * t754 - s3 * t753) + c2 * (s3 * t754 + c3 * t753);
+    let t757 = t237 * t755;
+    let t758 = t249 * t414;
+    let t759 = t251 * t414;
+    let t760 = t237 * t486;
+    let t761 = t253 * t414;
+    let t762 = t254 * t414;
+    let t763 = t255 * t414;
+    let t764 = t256 * t414;
     ForwardDynamicsDerivatives {
         dqdd_dq: [
             [
                 0.0,
-                -(t102 * t635 - (t92 * t637 + t93 * t636) - t108 * t632 + t112 * t629
-                    + t115 * t615),
-                -(t102 * t608 - (t92 * t610 + t93 * t609) - t108 * t605 + t112 * t602
-                    + t115 * t588),
-                -(t102 * t578 - (t92 * t581 + t93 * t579) - t108 * t513 + t112 * t509
-                    + t115 * t498),
-                -(t102 * t571 - (t92 * t575 + t93 * t572) - t108 * t565 + t112 * t531
-                    + t115 * t561),
-                t115 * t313
-                    - (t102 * t556 - (t92 * t558 + t93 * t556) - t108 * t554
-                        + t112 * t552),
+                -(t236 * t669 - (t231 * t673 + t233 * t672) - t239 * t662 + t244 * t657
+                    + t249 * t652),
+                -(t236 * t700 - (t231 * t704 + t233 * t703) - t239 * t693 + t244 * t688
+                    + t249 * t683),
+                -(t236 * t724 - (t231 * t728 + t233 * t727) - t239 * t719 + t244 * t714
+                    + t249 * t709),
+                -(t236 * t744 - (t231 * t748 + t233 * t747) - t239 * t739 + t244 * t735
+                    + t249 * t731),
+                t249 * t340
+                    - (t236 * t755 - (t231 * t756 + t233 * t755) - t239 * t753
+                        + t244 * t751),
             ],
             [
                 0.0,
-                t100 * t615
-                    - (t93 * t637 + t95 * t636 + t96 * t635 - t98 * t632 + t99 * t629),
-                t100 * t588
-                    - (t93 * t610 + t95 * t609 + t96 * t608 - t98 * t605 + t99 * t602),
-                t100 * t498
-                    - (t93 * t581 + t95 * t579 + t96 * t578 - t98 * t513 + t99 * t509),
-                t100 * t561
-                    - (t93 * t575 + t95 * t572 + t96 * t571 - t98 * t565 + t99 * t531),
-                -(t93 * t558 + t95 * t556 + t557 - t98 * t554 + t99 * t552 + t100 * t313),
+                t251 * t652
+                    - (t233 * t673 + t235 * t672 + t237 * t669 - t240 * t662
+                        + t245 * t657),
+                t251 * t683
+                    - (t233 * t704 + t235 * t703 + t237 * t700 - t240 * t693
+                        + t245 * t688),
+                t251 * t709
+                    - (t233 * t728 + t235 * t727 + t237 * t724 - t240 * t719
+                        + t245 * t714),
+                t251 * t731
+                    - (t233 * t748 + t235 * t747 + t237 * t744 - t240 * t739
+                        + t245 * t735),
+                -(t233 * t756 + t235 * t755 + t757 - t240 * t753 + t245 * t751
+                    + t251 * t340),
             ],
             [
                 0.0,
-                -(t96 * t636 - t102 * t637 + t103 * t635 + t104 * t632 + t106 * t629
-                    + t107 * t615),
-                -(t96 * t609 - t102 * t610 + t103 * t608 + t104 * t605 + t106 * t602
-                    + t107 * t588),
-                -(t96 * t579 - t102 * t581 + t103 * t578 + t104 * t513 + t106 * t509
-                    + t107 * t498),
-                -(t96 * t572 - t102 * t575 + t103 * t571 + t104 * t565 + t106 * t531
-                    + t107 * t561),
-                t107 * t313
-                    - (t557 - t102 * t558 + t103 * t556 + t104 * t554 + t106 * t552),
+                -(t237 * t672 - t236 * t673 + t238 * t669 + t241 * t662 + t246 * t657
+                    + t253 * t652),
+                -(t237 * t703 - t236 * t704 + t238 * t700 + t241 * t693 + t246 * t688
+                    + t253 * t683),
+                -(t237 * t727 - t236 * t728 + t238 * t724 + t241 * t719 + t246 * t714
+                    + t253 * t709),
+                -(t237 * t747 - t236 * t748 + t238 * t744 + t241 * t739 + t246 * t735
+                    + t253 * t731),
+                t253 * t340
+                    - (t757 - t236 * t756 + t238 * t755 + t241 * t753 + t246 * t751),
             ],
             [
                 0.0,
-                -(t98 * t636 - t108 * t637 - t104 * t635 - t109 * t632 + t110 * t629
-                    + t111 * t615),
-                -(t98 * t609 - t108 * t610 - t104 * t608 - t109 * t605 + t110 * t602
-                    + t111 * t588),
-                -(t98 * t579 - t108 * t581 - t104 * t578 - t109 * t513 + t110 * t509
-                    + t111 * t498),
-                -(t98 * t572 - t108 * t575 - t104 * t571 - t109 * t565 + t110 * t531
-                    + t111 * t561),
-                t111 * t313
-                    - (t98 * t556 - t108 * t558 - t104 * t556 - t109 * t554
-                        + t110 * t552),
+                -(t240 * t672 - t239 * t673 - t241 * t669 - t243 * t662 + t247 * t657
+                    + t254 * t652),
+                -(t240 * t703 - t239 * t704 - t241 * t700 - t243 * t693 + t247 * t688
+                    + t254 * t683),
+                -(t240 * t727 - t239 * t728 - t241 * t724 - t243 * t719 + t247 * t714
+                    + t254 * t709),
+                -(t240 * t747 - t239 * t748 - t241 * t744 - t243 * t739 + t247 * t735
+                    + t254 * t731),
+                t254 * t340
+                    - (t240 * t755 - t239 * t756 - t241 * t755 - t243 * t753
+                        + t247 * t751),
             ],
             [
                 0.0,
-                -(t99 * t636 - t112 * t637 + t106 * t635 - t110 * t632 + t113 * t629
-                    + t114 * t615),
-                -(t99 * t609 - t112 * t610 + t106 * t608 - t110 * t605 + t113 * t602
-                    + t114 * t588),
-                -(t99 * t579 - t112 * t581 + t106 * t578 - t110 * t513 + t113 * t509
-                    + t114 * t498),
-                -(t99 * t572 - t112 * t575 + t106 * t571 - t110 * t565 + t113 * t531
-                    + t114 * t561),
-                t114 * t313
-                    - (t99 * t556 - t112 * t558 + t106 * t556 - t110 * t554
-                        + t113 * t552),
+                -(t245 * t672 - t244 * t673 + t246 * t669 - t247 * t662 + t248 * t657
+                    + t255 * t652),
+                -(t245 * t703 - t244 * t704 + t246 * t700 - t247 * t693 + t248 * t688
+                    + t255 * t683),
+                -(t245 * t727 - t244 * t728 + t246 * t724 - t247 * t719 + t248 * t714
+                    + t255 * t709),
+                -(t245 * t747 - t244 * t748 + t246 * t744 - t247 * t739 + t248 * t735
+                    + t255 * t731),
+                t255 * t340
+                    - (t245 * t755 - t244 * t756 + t246 * t755 - t247 * t753
+                        + t248 * t751),
             ],
             [
                 0.0,
-                -(t107 * t635 - (t115 * t637 + t100 * t636) - t111 * t632 + t114 * t629
-                    + t116 * t615),
-                -(t107 * t608 - (t115 * t610 + t100 * t609) - t111 * t605 + t114 * t602
-                    + t116 * t588),
-                -(t107 * t578 - (t115 * t581 + t100 * t579) - t111 * t513 + t114 * t509
-                    + t116 * t498),
-                -(t107 * t571 - (t115 * t575 + t100 * t572) - t111 * t565 + t114 * t531
-                    + t116 * t561),
-                t116 * t313
-                    - (t107 * t556 - (t115 * t558 + t100 * t556) - t111 * t554
-                        + t114 * t552),
+                -(t253 * t669 - (t249 * t673 + t251 * t672) - t254 * t662 + t255 * t657
+                    + t256 * t652),
+                -(t253 * t700 - (t249 * t704 + t251 * t703) - t254 * t693 + t255 * t688
+                    + t256 * t683),
+                -(t253 * t724 - (t249 * t728 + t251 * t727) - t254 * t719 + t255 * t714
+                    + t256 * t709),
+                -(t253 * t744 - (t249 * t748 + t251 * t747) - t254 * t739 + t255 * t735
+                    + t256 * t731),
+                t256 * t340
+                    - (t253 * t755 - (t249 * t756 + t251 * t755) - t254 * t753
+                        + t255 * t751),
             ],
         ],
         dqdd_dqd: [
             [
-                t115 * t665
-                    - (t102 * t671 - (t92 * t673 + t93 * t672) - t108 * t668
-                        + t112 * t663),
-                -(t102 * t732 - (t92 * t734 + t93 * t733) - t108 * t729 + t112 * t717
-                    + t689),
-                -(t689
-                    + (t102 * t725 - (t92 * t727 + t93 * t726) - t108 * t722
-                        + t112 * t718)),
-                -(t102 * t752 - (t92 * t754 + t93 * t753) - t108 * t749 + t112 * t743
-                    + t115 * t746),
-                -(t92 * t764 - t93 * t763 + t102 * t762 - t108 * t759 + t112 * t757
-                    + t115 * t327),
-                -(t102 * t335 - (t92 * t337 + t93 * t335) - t108 * t333 + t112 * t331),
+                t249 * t382
+                    - (t236 * t505 - (t231 * t509 + t233 * t508) - t239 * t498
+                        + t244 * t493),
+                -(t236 * t522 - (t231 * t529 + t233 * t528) - t239 * t433 + t244 * t425
+                    + t758),
+                -(t758
+                    + (t236 * t530 - (t231 * t534 + t233 * t533) - t239 * t444
+                        + t244 * t441)),
+                -(t236 * t548 - (t231 * t552 + t233 * t551) - t239 * t541 + t244 * t538
+                    + t249 * t454),
+                -(t231 * t555 - t233 * t478 + t236 * t474 - t239 * t472 + t244 * t464
+                    + t249 * t463),
+                -(t236 * t486 - (t231 * t487 + t233 * t486) - t239 * t484 + t244 * t482),
             ],
             [
-                -(t93 * t673 + t95 * t672 + t96 * t671 - t98 * t668 + t99 * t663
-                    + t100 * t665),
-                t690 - (t93 * t734 + t95 * t733 + t96 * t732 - t98 * t729 + t99 * t717),
-                t690 - (t93 * t727 + t95 * t726 + t96 * t725 - t98 * t722 + t99 * t718),
-                t100 * t746
-                    - (t93 * t754 + t95 * t753 + t96 * t752 - t98 * t749 + t99 * t743),
-                t100 * t327
-                    - (t95 * t763 - t93 * t764 + t96 * t762 - t98 * t759 + t99 * t757),
-                -(t93 * t337 + t95 * t335 + t336 - t98 * t333 + t99 * t331),
+                -(t233 * t509 + t235 * t508 + t237 * t505 - t240 * t498 + t245 * t493
+                    + t251 * t382),
+                t759
+                    - (t233 * t529 + t235 * t528 + t237 * t522 - t240 * t433
+                        + t245 * t425),
+                t759
+                    - (t233 * t534 + t235 * t533 + t237 * t530 - t240 * t444
+                        + t245 * t441),
+                t251 * t454
+                    - (t233 * t552 + t235 * t551 + t237 * t548 - t240 * t541
+                        + t245 * t538),
+                t251 * t463
+                    - (t235 * t478 - t233 * t555 + t237 * t474 - t240 * t472
+                        + t245 * t464),
+                -(t233 * t487 + t235 * t486 + t760 - t240 * t484 + t245 * t482),
             ],
             [
-                t107 * t665
-                    - (t96 * t672 - t102 * t673 + t103 * t671 + t104 * t668
-                        + t106 * t663),
-                -(t96 * t733 - t102 * t734 + t103 * t732 + t104 * t729 + t106 * t717
-                    + t691),
-                -(t691
-                    + (t96 * t726 - t102 * t727 + t103 * t725 + t104 * t722
-                        + t106 * t718)),
-                -(t96 * t753 - t102 * t754 + t103 * t752 + t104 * t749 + t106 * t743
-                    + t107 * t746),
-                -(t102 * t764 + t96 * t763 + t103 * t762 + t104 * t759 + t106 * t757
-                    + t107 * t327),
-                -(t336 - t102 * t337 + t103 * t335 + t104 * t333 + t106 * t331),
+                t253 * t382
+                    - (t237 * t508 - t236 * t509 + t238 * t505 + t241 * t498
+                        + t246 * t493),
+                -(t237 * t528 - t236 * t529 + t238 * t522 + t241 * t433 + t246 * t425
+                    + t761),
+                -(t761
+                    + (t237 * t533 - t236 * t534 + t238 * t530 + t241 * t444
+                        + t246 * t441)),
+                -(t237 * t551 - t236 * t552 + t238 * t548 + t241 * t541 + t246 * t538
+                    + t253 * t454),
+                -(t236 * t555 + t237 * t478 + t238 * t474 + t241 * t472 + t246 * t464
+                    + t253 * t463),
+                -(t760 - t236 * t487 + t238 * t486 + t241 * t484 + t246 * t482),
             ],
             [
-                t111 * t665
-                    - (t98 * t672 - t108 * t673 - t104 * t671 - t109 * t668
-                        + t110 * t663),
-                -(t98 * t733 - t108 * t734 - t104 * t732 - t109 * t729 + t110 * t717
-                    + t692),
-                -(t692
-                    + (t98 * t726 - t108 * t727 - t104 * t725 - t109 * t722
-                        + t110 * t718)),
-                -(t98 * t753 - t108 * t754 - t104 * t752 - t109 * t749 + t110 * t743
-                    + t111 * t746),
-                -(t108 * t764 + t98 * t763 - t104 * t762 - t109 * t759 + t110 * t757
-                    + t111 * t327),
-                -(t98 * t335 - t108 * t337 - t104 * t335 - t109 * t333 + t110 * t331),
+                t254 * t382
+                    - (t240 * t508 - t239 * t509 - t241 * t505 - t243 * t498
+                        + t247 * t493),
+                -(t240 * t528 - t239 * t529 - t241 * t522 - t243 * t433 + t247 * t425
+                    + t762),
+                -(t762
+                    + (t240 * t533 - t239 * t534 - t241 * t530 - t243 * t444
+                        + t247 * t441)),
+                -(t240 * t551 - t239 * t552 - t241 * t548 - t243 * t541 + t247 * t538
+                    + t254 * t454),
+                -(t239 * t555 + t240 * t478 - t241 * t474 - t243 * t472 + t247 * t464
+                    + t254 * t463),
+                -(t240 * t486 - t239 * t487 - t241 * t486 - t243 * t484 + t247 * t482),
             ],
             [
-                t114 * t665
-                    - (t99 * t672 - t112 * t673 + t106 * t671 - t110 * t668
-                        + t113 * t663),
-                -(t99 * t733 - t112 * t734 + t106 * t732 - t110 * t729 + t113 * t717
-                    + t693),
-                -(t693
-                    + (t99 * t726 - t112 * t727 + t106 * t725 - t110 * t722
-                        + t113 * t718)),
-                -(t99 * t753 - t112 * t754 + t106 * t752 - t110 * t749 + t113 * t743
-                    + t114 * t746),
-                -(t112 * t764 + t99 * t763 + t106 * t762 - t110 * t759 + t113 * t757
-                    + t114 * t327),
-                -(t99 * t335 - t112 * t337 + t106 * t335 - t110 * t333 + t113 * t331),
+                t255 * t382
+                    - (t245 * t508 - t244 * t509 + t246 * t505 - t247 * t498
+                        + t248 * t493),
+                -(t245 * t528 - t244 * t529 + t246 * t522 - t247 * t433 + t248 * t425
+                    + t763),
+                -(t763
+                    + (t245 * t533 - t244 * t534 + t246 * t530 - t247 * t444
+                        + t248 * t441)),
+                -(t245 * t551 - t244 * t552 + t246 * t548 - t247 * t541 + t248 * t538
+                    + t255 * t454),
+                -(t244 * t555 + t245 * t478 + t246 * t474 - t247 * t472 + t248 * t464
+                    + t255 * t463),
+                -(t245 * t486 - t244 * t487 + t246 * t486 - t247 * t484 + t248 * t482),
             ],
             [
-                t116 * t665
-                    - (t107 * t671 - (t115 * t673 + t100 * t672) - t111 * t668
-                        + t114 * t663),
-                -(t107 * t732 - (t115 * t734 + t100 * t733) - t111 * t729 + t114 * t717
-                    + t694),
-                -(t694
-                    + (t107 * t725 - (t115 * t727 + t100 * t726) - t111 * t722
-                        + t114 * t718)),
-                -(t107 * t752 - (t115 * t754 + t100 * t753) - t111 * t749 + t114 * t743
-                    + t116 * t746),
-                -(t115 * t764 - t100 * t763 + t107 * t762 - t111 * t759 + t114 * t757
-                    + t116 * t327),
-                -(t107 * t335 - (t115 * t337 + t100 * t335) - t111 * t333 + t114 * t331),
+                t256 * t382
+                    - (t253 * t505 - (t249 * t509 + t251 * t508) - t254 * t498
+                        + t255 * t493),
+                -(t253 * t522 - (t249 * t529 + t251 * t528) - t254 * t433 + t255 * t425
+                    + t764),
+                -(t764
+                    + (t253 * t530 - (t249 * t534 + t251 * t533) - t254 * t444
+                        + t255 * t441)),
+                -(t253 * t548 - (t249 * t552 + t251 * t551) - t254 * t541 + t255 * t538
+                    + t256 * t454),
+                -(t249 * t555 - t251 * t478 + t253 * t474 - t254 * t472 + t255 * t464
+                    + t256 * t463),
+                -(t253 * t486 - (t249 * t487 + t251 * t486) - t254 * t484 + t255 * t482),
             ],
         ],
         dqdd_dtau: [
-            [t92, t94, t102, t108, t112, t115],
-            [t94, t95, t96, t98, t99, t101],
-            [t102, t96, t103, t105, t106, t107],
-            [t108, t98, t105, t109, t110, t111],
-            [t112, t99, t106, t110, t113, t114],
-            [t115, t101, t107, t111, t114, t116],
+            [t231, t234, t236, t239, t244, t249],
+            [t234, t235, t237, t240, t245, t252],
+            [t236, t237, t238, t242, t246, t253],
+            [t239, t240, t242, t243, t247, t254],
+            [t244, t245, t246, t247, t248, t255],
+            [t249, t252, t253, t254, t255, t256],
         ],
     }
 }
@@ -4238,184 +4250,184 @@ pub fn regressor(
     ]);
     let t0 = 0.2435 * (qd[0] * qd[0]);
     let t1 = qd[0] * s2;
-    let t2 = qd[1] * t1;
-    let t3 = c2 * t2;
-    let t4 = t1 * t1;
-    let t5 = s3 * t1;
-    let t6 = qd[0] * c2;
-    let t7 = t1 * t6;
-    let t8 = t7 + qdd[1];
-    let t9 = 0.4318 * t8;
-    let t10 = qd[1] * t6;
-    let t11 = s2 * t10 - t3;
-    let t12 = t6 * t6;
-    let t13 = c3 * t1 + s3 * t6;
-    let t14 = c3 * t6;
-    let t15 = t5 - t14;
-    let t16 = qd[3] + (t14 - t5);
-    let t17 = t15 * t15;
-    let t18 = t13 * t15;
-    let t19 = t13 * t13;
-    let t20 = -0.0203 * (t17 - t19);
-    let t21 = qd[1] * qd[1];
-    let t22 = t12 + t21;
-    let t23 = s2 * t8 + c2 * (t21 - t4);
-    let t24 = qd[1] + qd[2];
-    let t25 = t13 * t24;
-    let t26 = t15 * t24;
-    let t27 = t24 * t24;
-    let t28 = t19 + t27;
-    let t29 = t17 + t27;
-    let t30 = s4 * t24 - c4 * t13;
-    let t31 = s4 * t13 + c4 * t24;
-    let t32 = t30 * t31;
-    let t33 = t31 * t16;
-    let t34 = qd[4] + t31;
-    let t35 = t30 * t16;
-    let t36 = c4 * t35;
-    let t37 = s4 * t33 - t36;
-    let t38 = c5 * t30 - s5 * t16;
-    let t39 = s5 * t30 + c5 * t16;
-    let t40 = t38 * t39;
-    let t41 = t39 * t34;
-    let t42 = qd[5] + t39;
-    let t43 = t38 * t34;
-    let t44 = c5 * t43;
-    let t45 = t38 * t38 + t34 * t34;
-    let t46 = c6 * t38 + s6 * t34;
-    let t47 = c6 * t34 - s6 * t38;
-    let t48 = t46 * t47;
-    let t49 = t47 * t42;
-    let t50 = t46 * t42;
-    let t51 = c6 * t50;
-    let t52 = s2 * c3 + c2 * s3;
-    let t53 = c4 * t52;
-    let t54 = c5 * t53;
-    let t55 = s4 * t52;
-    let t56 = t35 * t55;
-    let t57 = -0.4331 * t52;
-    let t58 = s2 * s3;
-    let t59 = c2 * c3;
-    let t60 = t58 - t59;
-    let t61 = t59 - t58;
-    let t62 = t25 * t61;
-    let t63 = s5 * t60;
-    let t64 = t63 - t54;
-    let t65 = t54 - t63;
-    let t66 = t50 * (c6 * t55 + s6 * t65);
-    let t67 = c6 * t64 + s6 * t55;
-    let t68 = s5 * t53 + c5 * t60;
-    let t69 = t43 * t68;
-    let t70 = t25 * t60 - t26 * t52;
-    let t71 = s4 * c5;
-    let t72 = s6 * t71;
-    let t73 = s4 * s5;
-    let t74 = t43 * t73;
-    let t75 = c6 * t71 + c4 * s6;
-    let t76 = c4 * c6;
-    let t77 = s5 * c6;
-    let t78 = t50 * (s5 * s6);
-    let t79 = 0.2435 * qdd[0];
-    let t80 = c2 * t79;
-    let t81 = t10 + s2 * qdd[0];
-    let t82 = t81 - t10;
-    let t83 = s2 * t81 + t3;
-    let t84 = qdd[0] - t83;
-    let t85 = t83 + t84;
-    let t86 = t2 - c2 * qdd[0];
-    let t87 = t86 - t2;
-    let t88 = t2 + t86;
-    let t89 = t0 + (-0.0934 * (t4 + t12) + 0.4318 * t88);
-    let t90 = qd[2] * t15 + (s3 * t86 - c3 * t81);
-    let t91 = t26 + t90;
-    let t92 = qd[2] * t13 + (s3 * t81 + c3 * t86);
-    let t93 = t92 - t25;
-    let t94 = t25 + t92;
-    let t95 = t52 * t90;
-    let t96 = t62 - t95;
-    let t97 = -0.4331 * (t96 + t70);
-    let t98 = qdd[3] - t92;
-    let t99 = t92 - qdd[3];
-    let t100 = -0.4331 * t91 - -0.0203 * t94 - t89;
-    let t101 = s2 * -9.81;
-    let t102 = t101 - t80 + (-0.0934 * t87 - 0.4318 * t22);
-    let t103 = s2 * t79 + c2 * -9.81;
-    let t104 = t103 + (t9 + -0.0934 * t82);
-    let t105 = c3 * t102 + s3 * t104;
-    let t106 = c3 * t104 - s3 * t102;
-    let t107 = qdd[1] + qdd[2];
-    let t108 = t18 + t107;
-    let t109 = -0.4331 * t108;
-    let t110 = t105 - (-0.0203 * t29 + t109);
-    let t111 = t109 + (t20 - t105);
-    let t112 = c4 * t100 - s4 * t110;
-    let t113 = t107 - t18;
-    let t114 = -0.0203 * t113;
-    let t115 = c5 * (c4 * t110 + s4 * t100) + s5 * (t106 + (t114 - -0.4331 * t28));
-    let t116 = c4 * t115 - t71 * t112;
-    let t117 = qd[3] * t31 + (c4 * t90 + s4 * t107);
-    let t118 = c5 * t117 + s5 * t99 - qd[4] * t39;
-    let t119 = t118 - t41;
-    let t120 = t71 * t118 + c4 * t40 - t74;
-    let t121 = qdd[5] + (qd[4] * t38 - (c5 * t99 - s5 * t117));
-    let t122 = t73 * t121 + t50 * (t72 - t76) + t49 * t75;
-    let t123 = s4 * t117 + t36;
-    let t124 = qdd[4] + (c4 * t107 - s4 * t90 - qd[3] * t30);
-    let t125 = t40 + t124;
-    let t126 = qd[5] * t47 + (c6 * t118 + s6 * t124);
-    let t127 = t75 * t126 - t48 * t73 + t50 * (t76 - t72);
-    let t128 = c4 * t124 + t74 - t41 * t71;
-    let t129 = s2 * 0.2435;
-    let t130 = c2 * -0.2435;
-    let t131 = t8 * t129 - c2 * t0 - t22 * t130;
-    let t132 = c2 * 0.4318;
-    let t133 = t132 + -0.0203 * t61;
-    let t134 = c2 * -0.0934;
-    let t135 = t129 + s2 * -0.0934;
-    let t136 = c3 * t135 + s3 * (t134 - t130);
-    let t137 = s3 * t135 + c3 * (t130 - t134);
-    let t138 = s4 * (t133 - t57) + c4 * t137;
-    let t139 = t52 * t89 + t91 * t132 - t108 * t137 - t28 * t136;
-    let t140 = t139 + -0.0203 * (t61 * t91 + t52 * t94) + t97;
-    let t141 = c3 * 0.4318;
-    let t142 = -0.0203 + t141;
-    let t143 = s3 * 0.4318;
-    let t144 = t105 + t108 * t143 + t28 * t141;
-    let t145 = t109 + (t20 - t144);
-    let t146 = 0.4331 + t143;
-    let t147 = c4 * t146;
-    let t148 = c4 * 0.4331;
+    let t2 = qd[0] * c2;
+    let t3 = qd[1] * t2;
+    let t4 = qd[1] * t1;
+    let t5 = t1 * t1;
+    let t6 = t2 * t2;
+    let t7 = qd[1] * qd[1];
+    let t8 = t1 * t2;
+    let t9 = t6 + t7;
+    let t10 = s3 * t1;
+    let t11 = c3 * t2;
+    let t12 = c3 * t1 + s3 * t2;
+    let t13 = t10 - t11;
+    let t14 = qd[1] + qd[2];
+    let t15 = t12 * t12;
+    let t16 = t13 * t13;
+    let t17 = t14 * t14;
+    let t18 = t12 * t13;
+    let t19 = t12 * t14;
+    let t20 = t13 * t14;
+    let t21 = t16 + t17;
+    let t22 = t15 + t17;
+    let t23 = s4 * t14 - c4 * t12;
+    let t24 = s4 * t12 + c4 * t14;
+    let t25 = qd[3] + (t11 - t10);
+    let t26 = t23 * t24;
+    let t27 = t23 * t25;
+    let t28 = t24 * t25;
+    let t29 = c5 * t23 - s5 * t25;
+    let t30 = s5 * t23 + c5 * t25;
+    let t31 = qd[4] + t24;
+    let t32 = t29 * t30;
+    let t33 = t29 * t31;
+    let t34 = t30 * t31;
+    let t35 = t29 * t29 + t31 * t31;
+    let t36 = c6 * t29 + s6 * t31;
+    let t37 = c6 * t31 - s6 * t29;
+    let t38 = qd[5] + t30;
+    let t39 = t36 * t37;
+    let t40 = t36 * t38;
+    let t41 = t37 * t38;
+    let t42 = s2 * s3;
+    let t43 = c2 * c3;
+    let t44 = s2 * c3 + c2 * s3;
+    let t45 = t42 - t43;
+    let t46 = t43 - t42;
+    let t47 = c4 * t44;
+    let t48 = s4 * t44;
+    let t49 = c5 * t47;
+    let t50 = s5 * t45;
+    let t51 = t50 - t49;
+    let t52 = s5 * t47 + c5 * t45;
+    let t53 = c6 * t51 + s6 * t48;
+    let t54 = s4 * c5;
+    let t55 = s4 * s5;
+    let t56 = s6 * t54;
+    let t57 = c4 * c6;
+    let t58 = c6 * t54 + c4 * s6;
+    let t59 = s5 * c6;
+    let t60 = t49 - t50;
+    let t61 = 0.2435 * qdd[0];
+    let t62 = t3 + s2 * qdd[0];
+    let t63 = t4 - c2 * qdd[0];
+    let t64 = c2 * t61;
+    let t65 = s2 * -9.81;
+    let t66 = s2 * t61 + c2 * -9.81;
+    let t67 = t63 - t4;
+    let t68 = t8 + qdd[1];
+    let t69 = t62 - t3;
+    let t70 = t4 + t63;
+    let t71 = 0.4318 * t68;
+    let t72 = t65 - t64 + (-0.0934 * t67 - 0.4318 * t9);
+    let t73 = t66 + (t71 + -0.0934 * t69);
+    let t74 = t0 + (-0.0934 * (t5 + t6) + 0.4318 * t70);
+    let t75 = qd[2] * t13 + (s3 * t63 - c3 * t62);
+    let t76 = qd[2] * t12 + (s3 * t62 + c3 * t63);
+    let t77 = qdd[1] + qdd[2];
+    let t78 = c3 * t72 + s3 * t73;
+    let t79 = c3 * t73 - s3 * t72;
+    let t80 = t18 + t77;
+    let t81 = t76 - t19;
+    let t82 = t77 - t18;
+    let t83 = t19 + t76;
+    let t84 = t20 + t75;
+    let t85 = -0.4331 * t80;
+    let t86 = -0.0203 * t82;
+    let t87 = t78 - (-0.0203 * t21 + t85);
+    let t88 = -0.4331 * t84 - -0.0203 * t83 - t74;
+    let t89 = qd[3] * t24 + (c4 * t75 + s4 * t77);
+    let t90 = qdd[3] - t76;
+    let t91 = c4 * t88 - s4 * t87;
+    let t92 = t76 - qdd[3];
+    let t93 = c5 * t89 + s5 * t92 - qd[4] * t30;
+    let t94 = qdd[4] + (c4 * t77 - s4 * t75 - qd[3] * t23);
+    let t95 = c5 * (c4 * t87 + s4 * t88) + s5 * (t79 + (t86 - -0.4331 * t22));
+    let t96 = t32 + t94;
+    let t97 = t93 - t34;
+    let t98 = qd[5] * t37 + (c6 * t93 + s6 * t94);
+    let t99 = qdd[5] + (qd[4] * t29 - (c5 * t92 - s5 * t89));
+    let t100 = s2 * 0.2435;
+    let t101 = c2 * -0.2435;
+    let t102 = c2 * 0.4318;
+    let t103 = c2 * -0.0934;
+    let t104 = t100 + s2 * -0.0934;
+    let t105 = c3 * t104 + s3 * (t103 - t101);
+    let t106 = s3 * t104 + c3 * (t101 - t103);
+    let t107 = t102 + -0.0203 * t46;
+    let t108 = -0.4331 * t44;
+    let t109 = s4 * (t107 - t108) + c4 * t106;
+    let t110 = c3 * 0.4318;
+    let t111 = s3 * 0.4318;
+    let t112 = 0.4331 + t111;
+    let t113 = -0.0203 + t110;
+    let t114 = c4 * t112;
+    let t115 = c4 * 0.4331;
+    let t116 = t44 * t75;
+    let t117 = s2 * t68 + c2 * (t7 - t5);
+    let t118 = c2 * t4;
+    let t119 = s2 * t62 + t118;
+    let t120 = s2 * t3 - t118;
+    let t121 = t68 * t100 - c2 * t0 - t9 * t101;
+    let t122 = t19 * t46;
+    let t123 = t122 - t116;
+    let t124 = t19 * t45 - t20 * t44;
+    let t125 = t44 * t74 + t84 * t102 - t80 * t106 - t22 * t105;
+    let t126 = t27 * t48;
+    let t127 = t33 * t52;
+    let t128 = t40 * (c6 * t48 + s6 * t60);
+    let t129 = qdd[0] - t119;
+    let t130 = t119 + t129;
+    let t131 = -0.4331 * (t123 + t124);
+    let t132 = t125 + -0.0203 * (t46 * t84 + t44 * t83) + t131;
+    let t133 = c4 * t95 - t54 * t91;
+    let t134 = t78 + t80 * t111 + t22 * t110;
+    let t135 = c4 * t27;
+    let t136 = s4 * t89 + t135;
+    let t137 = s4 * t28 - t135;
+    let t138 = t33 * t55;
+    let t139 = t54 * t93 + c4 * t32 - t138;
+    let t140 = c4 * t94 + t138 - t34 * t54;
+    let t141 = t58 * t98 - t39 * t55 + t40 * (t57 - t56);
+    let t142 = t55 * t99 + t40 * (t56 - t57) + t41 * t58;
+    let t143 = -0.0203 * (t16 - t15);
+    let t144 = t85 + (t143 - t134);
+    let t145 = t85 + (t143 - t78);
+    let t146 = c5 * t33;
+    let t147 = t40 * (s5 * s6);
+    let t148 = c6 * t40;
     [
         [
             qdd[0],
-            t11,
-            t83,
-            c2 * (t10 + t81) - s2 * t88,
-            -t23,
-            -(c2 * (qdd[1] - t7) + s2 * (t12 - t21)),
-            t131,
-            (t7 - qdd[1]) * t130 + s2 * t0 - (t4 + t21) * t129,
-            t70,
-            t96,
-            t60 * t108 - (t17 - t27) * t52,
-            t139,
+            t120,
+            t119,
+            c2 * (t3 + t62) - s2 * t70,
+            -t117,
+            -(c2 * (qdd[1] - t8) + s2 * (t6 - t7)),
+            t121,
+            (t8 - qdd[1]) * t101 + s2 * t0 - (t5 + t7) * t100,
+            t124,
+            t123,
+            t45 * t80 - (t16 - t17) * t44,
+            t125,
             0.0,
-            t61 * t98 - t56 - t33 * t53,
-            t32 * t60 - t53 * t117 + t56,
-            -(t97 + t140),
+            t46 * t90 - t126 - t28 * t47,
+            t26 * t45 - t47 * t89 + t126,
+            -(t131 + t132),
             0.0,
-            0.2435 * t79 + -0.0934 * (t79 + t79 + 0.4318 * t23 + -0.0934 * t85)
-                + 0.4318 * (t131 + 0.4318 * (t11 + t84)) + -0.4331 * t140
+            0.2435 * t61 + -0.0934 * (t61 + t61 + 0.4318 * t117 + -0.0934 * t130)
+                + 0.4318 * (t121 + 0.4318 * (t120 + t129)) + -0.4331 * t132
                 + -0.0203
-                    * (t60 * t89 - t94 * t132 + t113 * t136 - t29 * t137
-                        + -0.0203 * (t70 + (t85 + (t95 - t62)))),
-            t55 * t124 - t69 + t41 * t65,
-            t64 * t118 + t40 * t55 + t69,
+                    * (t45 * t74 - t83 * t102 + t82 * t105 - t21 * t106
+                        + -0.0203 * (t124 + (t130 + (t116 - t122)))),
+            t48 * t94 - t127 + t34 * t60,
+            t51 * t93 + t32 * t48 + t127,
             0.0,
-            t49 * t67 - (t68 * t121 + t66),
-            t67 * t126 + t48 * t68 + t66,
-            t55 * t115 + t65 * t112 + t119 * (c4 * (t57 - t133) + s4 * t137)
-                + t125 * (s5 * t136 + c5 * t138) + t45 * (c5 * t136 - s5 * t138),
+            t41 * t53 - (t52 * t99 + t128),
+            t53 * t98 + t39 * t52 + t128,
+            t48 * t95 + t60 * t91 + t97 * (c4 * (t108 - t107) + s4 * t106)
+                + t96 * (s5 * t105 + c5 * t109) + t35 * (c5 * t105 - s5 * t109),
             0.0,
             qd[0],
             ((qd[0] > 0.0) as u8 as f64 - (qd[0] < 0.0) as u8 as f64),
@@ -4433,30 +4445,30 @@ pub fn regressor(
         [
             0.0,
             qdd[1],
-            -t7,
-            t4 - t12,
-            t10 - t81,
-            t87,
-            t103,
-            t80 - t101,
-            t107,
+            -t8,
+            t5 - t6,
+            t3 - t62,
+            t67,
+            t66,
+            t64 - t65,
+            t77,
             t18,
-            t93,
-            -t144,
+            t81,
+            -t134,
             0.0,
-            t37,
-            t123,
-            -(t109 + t145),
+            t137,
+            t136,
+            -(t85 + t144),
             0.0,
-            -0.0934 * (0.4318 * t82) + 0.4318 * (t103 + t9) + -0.4331 * t145
-                + -0.0203 * (t114 + (t106 + t113 * t141 - t29 * t143)),
-            t128,
-            t120,
+            -0.0934 * (0.4318 * t69) + 0.4318 * (t66 + t71) + -0.4331 * t144
+                + -0.0203 * (t86 + (t79 + t82 * t110 - t21 * t111)),
+            t140,
+            t139,
             0.0,
-            t122,
-            t127,
-            t116 + t119 * (s4 * t146) + t125 * (s5 * t142 + c5 * t147)
-                + t45 * (c5 * t142 - s5 * t147),
+            t142,
+            t141,
+            t133 + t97 * (s4 * t112) + t96 * (s5 * t113 + c5 * t114)
+                + t35 * (c5 * t113 - s5 * t114),
             0.0,
             0.0,
             0.0,
@@ -4480,23 +4492,23 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            t107,
+            t77,
             t18,
-            t93,
-            -t105,
+            t81,
+            -t78,
             qdd[2],
-            t37,
-            t123,
-            -(t109 + t111),
+            t137,
+            t136,
+            -(t85 + t145),
             0.0,
-            -0.4331 * t111 + -0.0203 * (t106 + t114),
-            t128,
-            t120,
+            -0.4331 * t145 + -0.0203 * (t79 + t86),
+            t140,
+            t139,
             0.0,
-            t122,
-            t127,
-            t116 + t119 * (s4 * 0.4331) + t125 * (-0.0203 * s5 + c5 * t148)
-                + t45 * (-0.0203 * c5 - s5 * t148),
+            t142,
+            t141,
+            t133 + t97 * (s4 * 0.4331) + t96 * (-0.0203 * s5 + c5 * t115)
+                + t35 * (-0.0203 * c5 - s5 * t115),
             0.0,
             0.0,
             0.0,
@@ -4525,17 +4537,17 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            t98,
-            -t32,
+            t90,
+            -t26,
             0.0,
             qdd[3],
             0.0,
-            t44 + s5 * t41,
-            -(s5 * t118 + t44),
+            t146 + s5 * t34,
+            -(s5 * t93 + t146),
             0.0,
-            c5 * t121 - t78 - t49 * t77,
-            t78 - (t77 * t126 + c5 * t48),
-            s5 * t112,
+            c5 * t99 - t147 - t41 * t59,
+            t147 - (t59 * t98 + c5 * t39),
+            s5 * t91,
             0.0,
             0.0,
             0.0,
@@ -4569,12 +4581,12 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            t124,
-            t40,
+            t94,
+            t32,
             qdd[4],
-            s6 * t49 - t51,
-            s6 * t126 + t51,
-            t115,
+            s6 * t41 - t148,
+            s6 * t98 + t148,
+            t95,
             0.0,
             0.0,
             0.0,
@@ -4611,8 +4623,8 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            t121,
-            -t48,
+            t99,
+            -t39,
             0.0,
             qdd[5],
             0.0,
@@ -4646,33 +4658,33 @@ pub fn pose(q: &[f64; DOF]) -> Pose {
     ]);
     let t0 = c1 * c2;
     let t1 = c1 * s2;
-    let t2 = c3 * t0 - s3 * t1;
-    let t3 = s3 * t0 + c3 * t1;
-    let t4 = s1 * c2;
-    let t5 = s1 * s2;
-    let t6 = c3 * t4 - s3 * t5;
-    let t7 = s3 * t4 + c3 * t5;
+    let t2 = s1 * c2;
+    let t3 = s1 * s2;
+    let t4 = c3 * t0 - s3 * t1;
+    let t5 = s3 * t0 + c3 * t1;
+    let t6 = c3 * t2 - s3 * t3;
+    let t7 = s3 * t2 + c3 * t3;
     let t8 = s2 * c3 + c2 * s3;
-    let t9 = c4 * t8;
-    let t10 = s4 * t8;
-    let t11 = s2 * s3 - c2 * c3;
-    let t12 = s5 * t11 - c5 * t9;
-    let t13 = c4 * t2 - s1 * s4;
-    let t14 = c5 * t13 - s5 * t3;
-    let t15 = s4 * t2 + s1 * c4;
-    let t16 = c4 * t6 + c1 * s4;
-    let t17 = c5 * t16 - s5 * t7;
-    let t18 = c1 * c4 - s4 * t6;
+    let t9 = s2 * s3 - c2 * c3;
+    let t10 = c4 * t4 - s1 * s4;
+    let t11 = s4 * t4 + s1 * c4;
+    let t12 = c4 * t6 + c1 * s4;
+    let t13 = c1 * c4 - s4 * t6;
+    let t14 = c4 * t8;
+    let t15 = s4 * t8;
+    let t16 = c5 * t10 - s5 * t5;
+    let t17 = c5 * t12 - s5 * t7;
+    let t18 = s5 * t9 - c5 * t14;
     Pose {
         position: [
-            0.4318 * t0 - s1 * -0.0934 - s1 * 0.2435 + (-0.0203 * t2 - -0.4331 * t3),
-            c1 * 0.2435 + (0.4318 * t4 + c1 * -0.0934) + (-0.0203 * t6 - -0.4331 * t7),
-            -0.4331 * t11 - -0.0203 * t8 - s2 * 0.4318,
+            0.4318 * t0 - s1 * -0.0934 - s1 * 0.2435 + (-0.0203 * t4 - -0.4331 * t5),
+            c1 * 0.2435 + (0.4318 * t2 + c1 * -0.0934) + (-0.0203 * t6 - -0.4331 * t7),
+            -0.4331 * t9 - -0.0203 * t8 - s2 * 0.4318,
         ],
         rotation: [
-            [c6 * t14 - s6 * t15, -(s6 * t14 + c6 * t15), s5 * t13 + c5 * t3],
-            [c6 * t17 + s6 * t18, c6 * t18 - s6 * t17, s5 * t16 + c5 * t7],
-            [c6 * t12 + s6 * t10, c6 * t10 - s6 * t12, -(s5 * t9 + c5 * t11)],
+            [c6 * t16 - s6 * t11, -(s6 * t16 + c6 * t11), s5 * t10 + c5 * t5],
+            [c6 * t17 + s6 * t13, c6 * t13 - s6 * t17, s5 * t12 + c5 * t7],
+            [c6 * t18 + s6 * t15, c6 * t15 - s6 * t18, -(s5 * t14 + c5 * t9)],
         ],
     }
 }
@@ -4694,37 +4706,37 @@ pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
     let t2 = c1 * 0.2435;
     let t3 = c1 * c2;
     let t4 = c1 * s2;
-    let t5 = c3 * t3 - s3 * t4;
-    let t6 = s3 * t3 + c3 * t4;
-    let t7 = s1 * c2;
-    let t8 = s1 * s2;
-    let t9 = c3 * t7 - s3 * t8;
-    let t10 = s3 * t7 + c3 * t8;
-    let t11 = 0.4318 * t3 - s1 * -0.0934 - t1;
-    let t12 = t11 + (-0.0203 * t5 - -0.4331 * t6);
-    let t13 = t2 + (0.4318 * t7 + c1 * -0.0934);
-    let t14 = t13 + (-0.0203 * t9 - -0.4331 * t10);
-    let t15 = s2 * 0.4318;
+    let t5 = s1 * c2;
+    let t6 = s1 * s2;
+    let t7 = s2 * 0.4318;
+    let t8 = 0.4318 * t3 - s1 * -0.0934 - t1;
+    let t9 = t2 + (0.4318 * t5 + c1 * -0.0934);
+    let t10 = c3 * t3 - s3 * t4;
+    let t11 = s3 * t3 + c3 * t4;
+    let t12 = c3 * t5 - s3 * t6;
+    let t13 = s3 * t5 + c3 * t6;
+    let t14 = s2 * s3;
+    let t15 = c2 * c3;
     let t16 = s2 * c3 + c2 * s3;
-    let t17 = s2 * s3;
-    let t18 = c2 * c3;
-    let t19 = t17 - t18;
-    let t20 = -0.4331 * t19 - -0.0203 * t16 - t15;
-    let t21 = t15 + t20;
+    let t17 = t14 - t15;
+    let t18 = t8 + (-0.0203 * t10 - -0.4331 * t11);
+    let t19 = t9 + (-0.0203 * t12 - -0.4331 * t13);
+    let t20 = -0.4331 * t17 - -0.0203 * t16 - t7;
+    let t21 = t7 + t20;
     [
-        [-t14, c1 * t20, c1 * t21, 0.0, 0.0, 0.0],
-        [t12, s1 * t20, s1 * t21, 0.0, 0.0, 0.0],
+        [-t19, c1 * t20, c1 * t21, 0.0, 0.0, 0.0],
+        [t18, s1 * t20, s1 * t21, 0.0, 0.0, 0.0],
         [
             0.0,
-            -(s1 * (t14 - t2) + c1 * (t1 + t12)),
-            -(s1 * (t14 - t13) + c1 * (t12 - t11)),
+            -(s1 * (t19 - t2) + c1 * (t1 + t18)),
+            -(s1 * (t19 - t9) + c1 * (t18 - t8)),
             0.0,
             0.0,
             0.0,
         ],
-        [0.0, t0, t0, t6, -(s4 * t5 + s1 * c4), s5 * (c4 * t5 - s1 * s4) + c5 * t6],
-        [0.0, c1, c1, t10, c1 * c4 - s4 * t9, s5 * (c4 * t9 + c1 * s4) + c5 * t10],
-        [1.0, 0.0, 0.0, t18 - t17, s4 * t16, -(s5 * (c4 * t16) + c5 * t19)],
+        [0.0, t0, t0, t11, -(s4 * t10 + s1 * c4), s5 * (c4 * t10 - s1 * s4) + c5 * t11],
+        [0.0, c1, c1, t13, c1 * c4 - s4 * t12, s5 * (c4 * t12 + c1 * s4) + c5 * t13],
+        [1.0, 0.0, 0.0, t15 - t14, s4 * t16, -(s5 * (c4 * t16) + c5 * t17)],
     ]
 }
 /// `Jdot qd`: the end effector's classical (linear; angular) acceleration when `qdd = 0`.
@@ -4742,77 +4754,77 @@ pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
         q[5],
     ]);
     let t0 = qd[0] * s2;
-    let t1 = qd[1] * t0;
-    let t2 = s3 * t0;
-    let t3 = qd[0] * c2;
-    let t4 = 0.4318 * (t0 * t3);
-    let t5 = qd[1] * t3;
-    let t6 = t3 * t3;
-    let t7 = c3 * t0 + s3 * t3;
-    let t8 = c3 * t3;
-    let t9 = t2 - t8;
-    let t10 = qd[3] + (t8 - t2);
-    let t11 = s3 * t1 - c3 * t5 + qd[2] * t9;
-    let t12 = t7 * t9;
-    let t13 = s3 * t5 + c3 * t1 + qd[2] * t7;
-    let t14 = 0.4318 * (t6 + qd[1] * qd[1]);
-    let t15 = qd[1] + qd[2];
-    let t16 = -0.4331 * (t11 + t9 * t15) - -0.0203 * (t13 + t7 * t15)
-        - (0.2435 * (qd[0] * qd[0]) + (0.4318 * (t1 + t1) + -0.0934 * (t0 * t0 + t6)));
-    let t17 = t15 * t15;
-    let t18 = s3 * t14 + c3 * t4 - (-0.0203 * t12 + -0.4331 * (t7 * t7 + t17));
-    let t19 = s3 * t4 - c3 * t14 - (-0.0203 * (t9 * t9 + t17) + -0.4331 * t12);
-    let t20 = c4 * t19 + s4 * t16;
-    let t21 = c4 * t16 - s4 * t19;
-    let t22 = c5 * t20 + s5 * t18;
-    let t23 = s5 * t20 - c5 * t18;
-    let t24 = c6 * t22 + s6 * t21;
-    let t25 = c6 * t21 - s6 * t22;
-    let t26 = s4 * t15 - c4 * t7;
-    let t27 = s4 * t7 + c4 * t15;
-    let t28 = c4 * t11 + qd[3] * t27;
-    let t29 = qd[4] + t27;
-    let t30 = s4 * t11 + qd[3] * t26;
-    let t31 = c5 * t26 - s5 * t10;
-    let t32 = c5 * t28 + s5 * t13 - qd[4] * (s5 * t26 + c5 * t10);
-    let t33 = qd[4] * t31 - (c5 * t13 - s5 * t28);
-    let t34 = s6 * t32 + c6 * t30 + qd[5] * (c6 * t31 + s6 * t29);
-    let t35 = c6 * t32 - s6 * t30 + qd[5] * (c6 * t29 - s6 * t31);
+    let t1 = qd[0] * c2;
+    let t2 = qd[1] * t1;
+    let t3 = qd[1] * t0;
+    let t4 = t1 * t1;
+    let t5 = 0.4318 * (t4 + qd[1] * qd[1]);
+    let t6 = 0.4318 * (t0 * t1);
+    let t7 = s3 * t0;
+    let t8 = c3 * t1;
+    let t9 = c3 * t0 + s3 * t1;
+    let t10 = t7 - t8;
+    let t11 = s3 * t3 - c3 * t2 + qd[2] * t10;
+    let t12 = s3 * t2 + c3 * t3 + qd[2] * t9;
+    let t13 = qd[1] + qd[2];
+    let t14 = t13 * t13;
+    let t15 = t9 * t10;
+    let t16 = s3 * t6 - c3 * t5 - (-0.0203 * (t10 * t10 + t14) + -0.4331 * t15);
+    let t17 = s3 * t5 + c3 * t6 - (-0.0203 * t15 + -0.4331 * (t9 * t9 + t14));
+    let t18 = -0.4331 * (t11 + t10 * t13) - -0.0203 * (t12 + t9 * t13)
+        - (0.2435 * (qd[0] * qd[0]) + (0.4318 * (t3 + t3) + -0.0934 * (t0 * t0 + t4)));
+    let t19 = s4 * t13 - c4 * t9;
+    let t20 = s4 * t9 + c4 * t13;
+    let t21 = c4 * t11 + qd[3] * t20;
+    let t22 = s4 * t11 + qd[3] * t19;
+    let t23 = qd[3] + (t8 - t7);
+    let t24 = c4 * t16 + s4 * t18;
+    let t25 = c4 * t18 - s4 * t16;
+    let t26 = c5 * t19 - s5 * t23;
+    let t27 = c5 * t21 + s5 * t12 - qd[4] * (s5 * t19 + c5 * t23);
+    let t28 = qd[4] + t20;
+    let t29 = c5 * t24 + s5 * t17;
+    let t30 = qd[4] * t26 - (c5 * t12 - s5 * t21);
+    let t31 = s5 * t24 - c5 * t17;
+    let t32 = c6 * t27 - s6 * t22 + qd[5] * (c6 * t28 - s6 * t26);
+    let t33 = s6 * t27 + c6 * t22 + qd[5] * (c6 * t26 + s6 * t28);
+    let t34 = c6 * t29 + s6 * t25;
+    let t35 = c6 * t25 - s6 * t29;
     let t36 = c1 * c2;
     let t37 = c1 * s2;
-    let t38 = c3 * t36 - s3 * t37;
-    let t39 = s3 * t36 + c3 * t37;
-    let t40 = s1 * c2;
-    let t41 = s1 * s2;
-    let t42 = c3 * t40 - s3 * t41;
-    let t43 = s3 * t40 + c3 * t41;
+    let t38 = s1 * c2;
+    let t39 = s1 * s2;
+    let t40 = c3 * t36 - s3 * t37;
+    let t41 = s3 * t36 + c3 * t37;
+    let t42 = c3 * t38 - s3 * t39;
+    let t43 = s3 * t38 + c3 * t39;
     let t44 = s2 * c3 + c2 * s3;
-    let t45 = c4 * t44;
-    let t46 = s4 * t44;
-    let t47 = s2 * s3 - c2 * c3;
-    let t48 = s5 * t47 - c5 * t45;
-    let t49 = s5 * t45 + c5 * t47;
-    let t50 = c6 * t48 + s6 * t46;
-    let t51 = c6 * t46 - s6 * t48;
-    let t52 = c4 * t38 - s1 * s4;
-    let t53 = c5 * t52 - s5 * t39;
-    let t54 = s5 * t52 + c5 * t39;
-    let t55 = s4 * t38 + s1 * c4;
-    let t56 = c6 * t53 - s6 * t55;
-    let t57 = s6 * t53 + c6 * t55;
-    let t58 = c4 * t42 + c1 * s4;
-    let t59 = c5 * t58 - s5 * t43;
-    let t60 = s5 * t58 + c5 * t43;
-    let t61 = c1 * c4 - s4 * t42;
-    let t62 = c6 * t59 + s6 * t61;
-    let t63 = c6 * t61 - s6 * t59;
+    let t45 = s2 * s3 - c2 * c3;
+    let t46 = c4 * t40 - s1 * s4;
+    let t47 = s4 * t40 + s1 * c4;
+    let t48 = c4 * t42 + c1 * s4;
+    let t49 = c1 * c4 - s4 * t42;
+    let t50 = c4 * t44;
+    let t51 = s4 * t44;
+    let t52 = c5 * t46 - s5 * t41;
+    let t53 = s5 * t46 + c5 * t41;
+    let t54 = c5 * t48 - s5 * t43;
+    let t55 = s5 * t48 + c5 * t43;
+    let t56 = s5 * t45 - c5 * t50;
+    let t57 = s5 * t50 + c5 * t45;
+    let t58 = c6 * t52 - s6 * t47;
+    let t59 = s6 * t52 + c6 * t47;
+    let t60 = c6 * t54 + s6 * t49;
+    let t61 = c6 * t49 - s6 * t54;
+    let t62 = c6 * t56 + s6 * t51;
+    let t63 = c6 * t51 - s6 * t56;
     [
-        t24 * t56 - t25 * t57 + t23 * t54,
-        t24 * t62 + t25 * t63 + t23 * t60,
-        t24 * t50 + t25 * t51 - t23 * t49,
-        t35 * t56 + t34 * t57 + t33 * t54,
-        t35 * t62 - t34 * t63 + t33 * t60,
-        t35 * t50 - t34 * t51 - t33 * t49,
+        t34 * t58 - t35 * t59 + t31 * t53,
+        t34 * t60 + t35 * t61 + t31 * t55,
+        t34 * t62 + t35 * t63 - t31 * t57,
+        t32 * t58 + t33 * t59 + t30 * t53,
+        t32 * t60 - t33 * t61 + t30 * t55,
+        t32 * t62 - t33 * t63 - t30 * t57,
     ]
 }
 /// The end-effector pose (tool included), the 6 x DOF geometric Jacobian (linear rows, then angular, base axes) and Jdot qd.
@@ -4830,108 +4842,108 @@ pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
         q[5],
     ]);
     let t0 = qd[0] * s2;
-    let t1 = qd[1] * t0;
-    let t2 = s3 * t0;
-    let t3 = qd[0] * c2;
-    let t4 = 0.4318 * (t0 * t3);
-    let t5 = qd[1] * t3;
-    let t6 = t3 * t3;
-    let t7 = c3 * t0 + s3 * t3;
-    let t8 = c3 * t3;
-    let t9 = t2 - t8;
-    let t10 = qd[3] + (t8 - t2);
-    let t11 = s3 * t1 - c3 * t5 + qd[2] * t9;
-    let t12 = t7 * t9;
-    let t13 = s3 * t5 + c3 * t1 + qd[2] * t7;
-    let t14 = 0.4318 * (t6 + qd[1] * qd[1]);
-    let t15 = qd[1] + qd[2];
-    let t16 = -0.4331 * (t11 + t9 * t15) - -0.0203 * (t13 + t7 * t15)
-        - (0.2435 * (qd[0] * qd[0]) + (0.4318 * (t1 + t1) + -0.0934 * (t0 * t0 + t6)));
-    let t17 = t15 * t15;
-    let t18 = s3 * t14 + c3 * t4 - (-0.0203 * t12 + -0.4331 * (t7 * t7 + t17));
-    let t19 = s3 * t4 - c3 * t14 - (-0.0203 * (t9 * t9 + t17) + -0.4331 * t12);
-    let t20 = c4 * t19 + s4 * t16;
-    let t21 = c4 * t16 - s4 * t19;
-    let t22 = c5 * t20 + s5 * t18;
-    let t23 = s5 * t20 - c5 * t18;
-    let t24 = c6 * t22 + s6 * t21;
-    let t25 = c6 * t21 - s6 * t22;
-    let t26 = s4 * t15 - c4 * t7;
-    let t27 = s4 * t7 + c4 * t15;
-    let t28 = c4 * t11 + qd[3] * t27;
-    let t29 = qd[4] + t27;
-    let t30 = s4 * t11 + qd[3] * t26;
-    let t31 = c5 * t26 - s5 * t10;
-    let t32 = c5 * t28 + s5 * t13 - qd[4] * (s5 * t26 + c5 * t10);
-    let t33 = qd[4] * t31 - (c5 * t13 - s5 * t28);
-    let t34 = s6 * t32 + c6 * t30 + qd[5] * (c6 * t31 + s6 * t29);
-    let t35 = c6 * t32 - s6 * t30 + qd[5] * (c6 * t29 - s6 * t31);
+    let t1 = qd[0] * c2;
+    let t2 = qd[1] * t1;
+    let t3 = qd[1] * t0;
+    let t4 = t1 * t1;
+    let t5 = 0.4318 * (t4 + qd[1] * qd[1]);
+    let t6 = 0.4318 * (t0 * t1);
+    let t7 = s3 * t0;
+    let t8 = c3 * t1;
+    let t9 = c3 * t0 + s3 * t1;
+    let t10 = t7 - t8;
+    let t11 = s3 * t3 - c3 * t2 + qd[2] * t10;
+    let t12 = s3 * t2 + c3 * t3 + qd[2] * t9;
+    let t13 = qd[1] + qd[2];
+    let t14 = t13 * t13;
+    let t15 = t9 * t10;
+    let t16 = s3 * t6 - c3 * t5 - (-0.0203 * (t10 * t10 + t14) + -0.4331 * t15);
+    let t17 = s3 * t5 + c3 * t6 - (-0.0203 * t15 + -0.4331 * (t9 * t9 + t14));
+    let t18 = -0.4331 * (t11 + t10 * t13) - -0.0203 * (t12 + t9 * t13)
+        - (0.2435 * (qd[0] * qd[0]) + (0.4318 * (t3 + t3) + -0.0934 * (t0 * t0 + t4)));
+    let t19 = s4 * t13 - c4 * t9;
+    let t20 = s4 * t9 + c4 * t13;
+    let t21 = c4 * t11 + qd[3] * t20;
+    let t22 = s4 * t11 + qd[3] * t19;
+    let t23 = qd[3] + (t8 - t7);
+    let t24 = c4 * t16 + s4 * t18;
+    let t25 = c4 * t18 - s4 * t16;
+    let t26 = c5 * t19 - s5 * t23;
+    let t27 = c5 * t21 + s5 * t12 - qd[4] * (s5 * t19 + c5 * t23);
+    let t28 = qd[4] + t20;
+    let t29 = c5 * t24 + s5 * t17;
+    let t30 = qd[4] * t26 - (c5 * t12 - s5 * t21);
+    let t31 = s5 * t24 - c5 * t17;
+    let t32 = c6 * t27 - s6 * t22 + qd[5] * (c6 * t28 - s6 * t26);
+    let t33 = s6 * t27 + c6 * t22 + qd[5] * (c6 * t26 + s6 * t28);
+    let t34 = c6 * t29 + s6 * t25;
+    let t35 = c6 * t25 - s6 * t29;
     let t36 = -s1;
     let t37 = s1 * 0.2435;
     let t38 = c1 * 0.2435;
     let t39 = c1 * c2;
     let t40 = c1 * s2;
-    let t41 = c3 * t39 - s3 * t40;
-    let t42 = s3 * t39 + c3 * t40;
-    let t43 = s1 * c2;
-    let t44 = s1 * s2;
-    let t45 = c3 * t43 - s3 * t44;
-    let t46 = s3 * t43 + c3 * t44;
-    let t47 = 0.4318 * t39 - s1 * -0.0934 - t37;
-    let t48 = t47 + (-0.0203 * t41 - -0.4331 * t42);
-    let t49 = t38 + (0.4318 * t43 + c1 * -0.0934);
-    let t50 = t49 + (-0.0203 * t45 - -0.4331 * t46);
-    let t51 = s2 * 0.4318;
+    let t41 = s1 * c2;
+    let t42 = s1 * s2;
+    let t43 = s2 * 0.4318;
+    let t44 = 0.4318 * t39 - s1 * -0.0934 - t37;
+    let t45 = t38 + (0.4318 * t41 + c1 * -0.0934);
+    let t46 = c3 * t39 - s3 * t40;
+    let t47 = s3 * t39 + c3 * t40;
+    let t48 = c3 * t41 - s3 * t42;
+    let t49 = s3 * t41 + c3 * t42;
+    let t50 = s2 * s3;
+    let t51 = c2 * c3;
     let t52 = s2 * c3 + c2 * s3;
-    let t53 = c4 * t52;
-    let t54 = s4 * t52;
-    let t55 = s2 * s3;
-    let t56 = c2 * c3;
-    let t57 = t55 - t56;
-    let t58 = -0.4331 * t57 - -0.0203 * t52 - t51;
-    let t59 = t51 + t58;
-    let t60 = s5 * t57 - c5 * t53;
-    let t61 = s5 * t53 + c5 * t57;
-    let t62 = -t61;
-    let t63 = c6 * t60 + s6 * t54;
-    let t64 = c6 * t54 - s6 * t60;
-    let t65 = c4 * t41 - s1 * s4;
-    let t66 = c5 * t65 - s5 * t42;
-    let t67 = s5 * t65 + c5 * t42;
-    let t68 = s4 * t41 + s1 * c4;
-    let t69 = c6 * t66 - s6 * t68;
-    let t70 = s6 * t66 + c6 * t68;
-    let t71 = c4 * t45 + c1 * s4;
-    let t72 = c5 * t71 - s5 * t46;
-    let t73 = s5 * t71 + c5 * t46;
-    let t74 = c1 * c4 - s4 * t45;
-    let t75 = c6 * t72 + s6 * t74;
-    let t76 = c6 * t74 - s6 * t72;
+    let t53 = t50 - t51;
+    let t54 = t44 + (-0.0203 * t46 - -0.4331 * t47);
+    let t55 = t45 + (-0.0203 * t48 - -0.4331 * t49);
+    let t56 = -0.4331 * t53 - -0.0203 * t52 - t43;
+    let t57 = c4 * t46 - s1 * s4;
+    let t58 = s4 * t46 + s1 * c4;
+    let t59 = c4 * t48 + c1 * s4;
+    let t60 = c1 * c4 - s4 * t48;
+    let t61 = c4 * t52;
+    let t62 = s4 * t52;
+    let t63 = c5 * t57 - s5 * t47;
+    let t64 = s5 * t57 + c5 * t47;
+    let t65 = c5 * t59 - s5 * t49;
+    let t66 = s5 * t59 + c5 * t49;
+    let t67 = s5 * t53 - c5 * t61;
+    let t68 = s5 * t61 + c5 * t53;
+    let t69 = -t68;
+    let t70 = c6 * t63 - s6 * t58;
+    let t71 = s6 * t63 + c6 * t58;
+    let t72 = c6 * t65 + s6 * t60;
+    let t73 = c6 * t60 - s6 * t65;
+    let t74 = c6 * t67 + s6 * t62;
+    let t75 = c6 * t62 - s6 * t67;
+    let t76 = t43 + t56;
     Kinematics {
-        position: [t48, t50, t58],
-        rotation: [[t69, -t70, t67], [t75, t76, t73], [t63, t64, t62]],
+        position: [t54, t55, t56],
+        rotation: [[t70, -t71, t64], [t72, t73, t66], [t74, t75, t69]],
         jacobian: [
-            [-t50, c1 * t58, c1 * t59, 0.0, 0.0, 0.0],
-            [t48, s1 * t58, s1 * t59, 0.0, 0.0, 0.0],
+            [-t55, c1 * t56, c1 * t76, 0.0, 0.0, 0.0],
+            [t54, s1 * t56, s1 * t76, 0.0, 0.0, 0.0],
             [
                 0.0,
-                -(s1 * (t50 - t38) + c1 * (t37 + t48)),
-                -(s1 * (t50 - t49) + c1 * (t48 - t47)),
+                -(s1 * (t55 - t38) + c1 * (t37 + t54)),
+                -(s1 * (t55 - t45) + c1 * (t54 - t44)),
                 0.0,
                 0.0,
                 0.0,
             ],
-            [0.0, t36, t36, t42, -t68, t67],
-            [0.0, c1, c1, t46, t74, t73],
-            [1.0, 0.0, 0.0, t56 - t55, t54, t62],
+            [0.0, t36, t36, t47, -t58, t64],
+            [0.0, c1, c1, t49, t60, t66],
+            [1.0, 0.0, 0.0, t51 - t50, t62, t69],
         ],
         jdot_qdot: [
-            t24 * t69 - t25 * t70 + t23 * t67,
-            t24 * t75 + t25 * t76 + t23 * t73,
-            t24 * t63 + t25 * t64 - t23 * t61,
-            t35 * t69 + t34 * t70 + t33 * t67,
-            t35 * t75 - t34 * t76 + t33 * t73,
-            t35 * t63 - t34 * t64 - t33 * t61,
+            t34 * t70 - t35 * t71 + t31 * t64,
+            t34 * t72 + t35 * t73 + t31 * t66,
+            t34 * t74 + t35 * t75 - t31 * t68,
+            t32 * t70 + t33 * t71 + t30 * t64,
+            t32 * t72 - t33 * t73 + t30 * t66,
+            t32 * t74 - t33 * t75 - t30 * t68,
         ],
     }
 }
@@ -4953,293 +4965,293 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let t1 = c2 * 9.81;
     let t2 = c3 * t0 + s3 * t1;
     let t3 = k.d0 * (s6 * s6);
-    let t4 = k.d2 + (k.d0 - t3);
-    let t5 = k.d1 + t3;
-    let t6 = t4 - k.izz6;
-    let t7 = k.d0 * (c6 * s6);
-    let t8 = c5 * t7;
-    let t9 = s5 * t7;
-    let t10 = -t9;
-    let t11 = s4 * t9;
-    let t12 = k.izz6 * s5;
-    let t13 = c4 * t12;
-    let t14 = s4 * t12;
-    let t15 = k.izz6 * c5;
-    let t16 = -(s2 * (c3 * t13 + s3 * t15) + c2 * (s3 * t13 - c3 * t15));
-    let t17 = s5 * s5 * t6;
-    let t18 = k.d4 + (t4 - t17);
-    let t19 = k.d3 + (k.izz6 + t17);
-    let t20 = t18 - t5;
-    let t21 = c5 * s5 * t6;
-    let t22 = c4 * t21;
-    let t23 = s4 * t21 + c4 * t9;
-    let t24 = k.hz6 * s5;
-    let t25 = c4 * t24;
-    let t26 = s4 * t24;
-    let t27 = -0.4331 * t26;
-    let t28 = t27 - t23;
-    let t29 = k.iyz3 + (t23 - t27);
-    let t30 = c3 * t26;
-    let t31 = s3 * t26;
-    let t32 = t28 - 0.4318 * t31;
-    let t33 = t26 * -0.1868;
-    let t34 = -0.4331 * t25;
-    let t35 = t11 - t22 + t34;
-    let t36 = t19 + -0.0203 * t25;
-    let t37 = -(s2 * (c3 * t35 + s3 * t36 + -0.0934 * t31)
-        + c2 * (s3 * t35 - c3 * t36 - (-0.0934 * t30 + 0.4318 * t25))
-        + 0.2435 * (s2 * t31 - c2 * t30));
-    let t38 = t25 * -0.0406;
-    let t39 = t19 + t38;
-    let t40 = k.d5 + t25;
-    let t41 = k.hz6 * c5;
-    let t42 = c4 * t41;
-    let t43 = s4 * t8 + c4 * t5 + (-0.0203 * t24 - -0.4331 * t42);
-    let t44 = c3 * t42 - s3 * t24;
-    let t45 = s3 * t42 + c3 * t24;
-    let t46 = t43 + 0.4318 * t45;
-    let t47 = s4 * t41;
-    let t48 = c4 * t8 - s4 * t5 + -0.4331 * t47;
-    let t49 = t9 - -0.0203 * t47;
-    let t50 = -(s2 * (c3 * t48 - s3 * t49 - -0.0934 * t45)
-        + c2 * (s3 * t48 + c3 * t49 + (-0.0934 * t44 - 0.4318 * t47))
-        + 0.2435 * (c2 * t44 - s2 * t45));
-    let t51 = t41 * -0.8662;
-    let t52 = t22 - t11 - (t34 - -0.0203 * t41) - k.d6;
-    let t53 = k.d8 - t41;
-    let t54 = c3 * t40 - s3 * t53;
-    let t55 = s3 * t40 + c3 * t53;
-    let t56 = k.hy2 + t55;
-    let t57 = -0.0934 * t54;
-    let t58 = t54 * 0.8636;
-    let t59 = k.d12 + t54;
-    let t60 = s4 * s4;
-    let t61 = c4 * s4;
-    let t62 = t61 * t20 + t8 * (1.0 - (t60 + t60)) - -0.0203 * t26;
-    let t63 = t60 * t20 + t8 * (t61 + t61);
-    let t64 = k.d7 + (t5 + t63 + (t38 - t51));
-    let t65 = t64 + 0.4318 * t54;
-    let t66 = k.d9 + (t18 - t63 - t51);
-    let t67 = t66 - t39;
-    let t68 = c3 * t62 - s3 * t29;
-    let t69 = s3 * t62 + c3 * t29 - -0.0934 * t55;
-    let t70 = 0.2435 * (c2 * t55 + s2 * t54) - (s2 * (t68 - t57) + c2 * t69);
-    let t71 = 0.2435 * (s2 * t59 + c2 * t56)
-        - (s2 * (k.d11 + (t68 - (t57 + 0.4318 * t26))) + c2 * (k.iyz2 + t69));
-    let t72 = s3 * s3;
-    let t73 = c3 * s3;
-    let t74 = t72 * t67 + t52 * (t73 + t73);
-    let t75 = t39 + t74 + (t58 + t33);
-    let t76 = c2 * s2;
+    let t4 = k.d0 * (c6 * s6);
+    let t5 = k.izz6 * s5;
+    let t6 = k.izz6 * c5;
+    let t7 = c4 * t5;
+    let t8 = s4 * t5;
+    let t9 = -(s2 * (c3 * t7 + s3 * t6) + c2 * (s3 * t7 - c3 * t6));
+    let t10 = k.d2 + (k.d0 - t3);
+    let t11 = k.d1 + t3;
+    let t12 = t10 - k.izz6;
+    let t13 = s5 * s5 * t12;
+    let t14 = c5 * s5 * t12;
+    let t15 = c5 * t4;
+    let t16 = s5 * t4;
+    let t17 = k.hz6 * s5;
+    let t18 = k.hz6 * c5;
+    let t19 = -t16;
+    let t20 = c4 * t18;
+    let t21 = s4 * t18;
+    let t22 = c4 * t15 - s4 * t11 + -0.4331 * t21;
+    let t23 = t16 - -0.0203 * t21;
+    let t24 = s4 * t15 + c4 * t11 + (-0.0203 * t17 - -0.4331 * t20);
+    let t25 = c3 * t20 - s3 * t17;
+    let t26 = s3 * t20 + c3 * t17;
+    let t27 = t24 + 0.4318 * t26;
+    let t28 = -(s2 * (c3 * t22 - s3 * t23 - -0.0934 * t26)
+        + c2 * (s3 * t22 + c3 * t23 + (-0.0934 * t25 - 0.4318 * t21))
+        + 0.2435 * (c2 * t25 - s2 * t26));
+    let t29 = k.d4 + (t10 - t13);
+    let t30 = k.d3 + (k.izz6 + t13);
+    let t31 = s4 * s4;
+    let t32 = c4 * s4;
+    let t33 = t29 - t11;
+    let t34 = t31 * t33 + t15 * (t32 + t32);
+    let t35 = c4 * t14;
+    let t36 = s4 * t16;
+    let t37 = s4 * t14 + c4 * t16;
+    let t38 = c4 * t17;
+    let t39 = s4 * t17;
+    let t40 = -0.4331 * t38;
+    let t41 = -0.4331 * t39;
+    let t42 = t36 - t35 + t40;
+    let t43 = t30 + -0.0203 * t38;
+    let t44 = t41 - t37;
+    let t45 = c3 * t39;
+    let t46 = s3 * t39;
+    let t47 = t44 - 0.4318 * t46;
+    let t48 = -(s2 * (c3 * t42 + s3 * t43 + -0.0934 * t46)
+        + c2 * (s3 * t42 - c3 * t43 - (-0.0934 * t45 + 0.4318 * t38))
+        + 0.2435 * (s2 * t46 - c2 * t45));
+    let t49 = t38 * -0.0406;
+    let t50 = t18 * -0.8662;
+    let t51 = t30 + t49;
+    let t52 = t32 * t33 + t15 * (1.0 - (t31 + t31)) - -0.0203 * t39;
+    let t53 = k.d9 + (t29 - t34 - t50);
+    let t54 = k.d7 + (t11 + t34 + (t49 - t50));
+    let t55 = t35 - t36 - (t40 - -0.0203 * t18) - k.d6;
+    let t56 = k.iyz3 + (t37 - t41);
+    let t57 = k.d5 + t38;
+    let t58 = k.d8 - t18;
+    let t59 = s3 * s3;
+    let t60 = c3 * s3;
+    let t61 = t53 - t51;
+    let t62 = t59 * t61 + t55 * (t60 + t60);
+    let t63 = c3 * t52 - s3 * t56;
+    let t64 = c3 * t57 - s3 * t58;
+    let t65 = s3 * t57 + c3 * t58;
+    let t66 = -0.0934 * t64;
+    let t67 = s3 * t52 + c3 * t56 - -0.0934 * t65;
+    let t68 = t54 + 0.4318 * t64;
+    let t69 = 0.2435 * (c2 * t65 + s2 * t64) - (s2 * (t63 - t66) + c2 * t67);
+    let t70 = t64 * 0.8636;
+    let t71 = t39 * -0.1868;
+    let t72 = t51 + t62 + (t70 + t71);
+    let t73 = k.d12 + t64;
+    let t74 = k.hy2 + t65;
+    let t75 = c2 * s2;
+    let t76 = 0.2435 * (s2 * t73 + c2 * t74)
+        - (s2 * (k.d11 + (t63 - (t66 + 0.4318 * t39))) + c2 * (k.iyz2 + t67));
     let t77 = 0.2435 * (qd[0] * qd[0]);
     let t78 = qd[0] * s2;
-    let t79 = qd[1] * t78;
-    let t80 = t79 + t79;
-    let t81 = t78 * t78;
-    let t82 = s3 * t78;
-    let t83 = qd[0] * c2;
-    let t84 = t78 * t83;
-    let t85 = 0.4318 * t84;
-    let t86 = qd[1] * t83;
-    let t87 = t83 * t83;
-    let t88 = t77 + (0.4318 * t80 + -0.0934 * (t81 + t87));
-    let t89 = c3 * t78 + s3 * t83;
-    let t90 = c3 * t83;
-    let t91 = t82 - t90;
-    let t92 = qd[3] + (t90 - t82);
-    let t93 = s3 * t79 - c3 * t86 + qd[2] * t91;
-    let t94 = t91 * t91;
-    let t95 = t89 * t91;
-    let t96 = s3 * t86 + c3 * t79 + qd[2] * t89;
-    let t97 = t89 * t89;
-    let t98 = qd[1] * qd[1];
-    let t99 = t87 + t98;
-    let t100 = 0.4318 * t99;
-    let t101 = s3 * t85 - c3 * t100;
-    let t102 = s3 * t100 + c3 * t85;
-    let t103 = qd[1] + qd[2];
-    let t104 = t89 * t103;
-    let t105 = t91 * t103;
-    let t106 = t93 + t105;
-    let t107 = t96 + t104;
-    let t108 = -0.4331 * t106 - -0.0203 * t107 - t88;
-    let t109 = t103 * t103;
-    let t110 = t97 + t109;
-    let t111 = t102 - (-0.0203 * t95 + -0.4331 * t110);
-    let t112 = t94 + t109;
-    let t113 = t101 - (-0.0203 * t112 + -0.4331 * t95);
-    let t114 = c4 * t113 + s4 * t108;
-    let t115 = c4 * t108 - s4 * t113;
-    let t116 = c5 * t114 + s5 * t111;
-    let t117 = s5 * t114 - c5 * t111;
-    let t118 = c6 * t116 + s6 * t115;
-    let t119 = c6 * t115 - s6 * t116;
-    let t120 = s4 * t103 - c4 * t89;
-    let t121 = s4 * t89 + c4 * t103;
-    let t122 = c4 * t93 + qd[3] * t121;
-    let t123 = qd[4] + t121;
-    let t124 = t120 * t92;
-    let t125 = s4 * t93 + qd[3] * t120;
-    let t126 = c5 * t120 - s5 * t92;
-    let t127 = s5 * t120 + c5 * t92;
-    let t128 = c5 * t122 + s5 * t96 - qd[4] * t127;
-    let t129 = t126 * t127;
-    let t130 = k.hz6 * (t125 - t129);
-    let t131 = t127 * t123;
-    let t132 = k.hz6 * (t128 - t131);
-    let t133 = qd[5] + t127;
-    let t134 = t126 * t123;
-    let t135 = qd[4] * t126 - (c5 * t96 - s5 * t122);
-    let t136 = k.izz6 * t135;
-    let t137 = k.hz6 * (t126 * t126 + t123 * t123);
-    let t138 = c5 * t130 + s5 * t137;
-    let t139 = c5 * t137 - s5 * t130;
-    let t140 = t139 - (k.d5 * t95 + k.d8 * t110);
-    let t141 = s4 * t132 - c4 * t138;
-    let t142 = t141 - (k.d5 * t112 + k.d8 * t95);
-    let t143 = s4 * t138 + c4 * t132;
-    let t144 = c3 * t142 - s3 * t140;
-    let t145 = s3 * t142 + c3 * t140;
-    let t146 = c6 * t126 + s6 * t123;
-    let t147 = c6 * t123 - s6 * t126;
-    let t148 = c6 * t128 - s6 * t125 + qd[5] * t147;
-    let t149 = k.d0 * (t146 * t147);
-    let t150 = k.d0 * t148 + k.izz6 * (t147 * t133);
-    let t151 = t146 * t133;
-    let t152 = s6 * t128 + c6 * t125 + qd[5] * t146;
-    let t153 = k.d0 * t151 - k.izz6 * t151;
-    let t154 = c6 * t150 - s6 * t153 + (k.d2 * t128 - k.hz6 * t115 - k.d1 * t131);
-    let t155 = s6 * t150 + c6 * t153 + (k.hz6 * t116 + k.d2 * t129 - k.d1 * t125);
-    let t156 = t155 + (k.d4 * t124 - k.d3 * t124);
-    let t157 = t149 - t136 + (k.d2 * t134 - k.d1 * t134);
-    let t158 = c5 * t154 - s5 * t157 + (k.d4 * t122 + k.d3 * (t121 * t92));
-    let t159 = s5 * t154 + c5 * t157 + (k.d4 * (t120 * t121) + k.d3 * t96);
-    let t160 = t159 + -0.0203 * t143
-        + (k.d5 * t88 - k.d9 * t104 + k.d7 * t104 - k.d6 * t106 + k.iyz3 * t95);
-    let t161 = c4 * t158 - s4 * t156 - -0.4331 * t143
-        + (k.d9 * t93 - k.d8 * t88 + k.d7 * t105 - k.d6 * t107 + k.iyz3 * (t94 - t109));
-    let t162 = s4 * t158 + c4 * t156 + (-0.0203 * t139 - -0.4331 * t141)
-        + (k.d5 * t102 - k.d8 * t101 + k.d9 * t95 - k.d6 * (t97 - t94)
+    let t79 = qd[0] * c2;
+    let t80 = qd[1] * t79;
+    let t81 = qd[1] * t78;
+    let t82 = t78 * t78;
+    let t83 = t79 * t79;
+    let t84 = qd[1] * qd[1];
+    let t85 = t78 * t79;
+    let t86 = t83 + t84;
+    let t87 = t81 + t81;
+    let t88 = 0.4318 * t86;
+    let t89 = 0.4318 * t85;
+    let t90 = t77 + (0.4318 * t87 + -0.0934 * (t82 + t83));
+    let t91 = s3 * t78;
+    let t92 = c3 * t79;
+    let t93 = c3 * t78 + s3 * t79;
+    let t94 = t91 - t92;
+    let t95 = s3 * t81 - c3 * t80 + qd[2] * t94;
+    let t96 = s3 * t80 + c3 * t81 + qd[2] * t93;
+    let t97 = qd[1] + qd[2];
+    let t98 = s3 * t89 - c3 * t88;
+    let t99 = s3 * t88 + c3 * t89;
+    let t100 = t93 * t93;
+    let t101 = t94 * t94;
+    let t102 = t97 * t97;
+    let t103 = t93 * t94;
+    let t104 = t93 * t97;
+    let t105 = t94 * t97;
+    let t106 = t101 + t102;
+    let t107 = t100 + t102;
+    let t108 = t96 + t104;
+    let t109 = t95 + t105;
+    let t110 = t98 - (-0.0203 * t106 + -0.4331 * t103);
+    let t111 = t99 - (-0.0203 * t103 + -0.4331 * t107);
+    let t112 = -0.4331 * t109 - -0.0203 * t108 - t90;
+    let t113 = s4 * t97 - c4 * t93;
+    let t114 = s4 * t93 + c4 * t97;
+    let t115 = c4 * t95 + qd[3] * t114;
+    let t116 = s4 * t95 + qd[3] * t113;
+    let t117 = qd[3] + (t92 - t91);
+    let t118 = c4 * t110 + s4 * t112;
+    let t119 = c4 * t112 - s4 * t110;
+    let t120 = t113 * t117;
+    let t121 = c5 * t113 - s5 * t117;
+    let t122 = s5 * t113 + c5 * t117;
+    let t123 = c5 * t115 + s5 * t96 - qd[4] * t122;
+    let t124 = qd[4] + t114;
+    let t125 = c5 * t118 + s5 * t111;
+    let t126 = t121 * t122;
+    let t127 = t121 * t124;
+    let t128 = t122 * t124;
+    let t129 = qd[4] * t121 - (c5 * t96 - s5 * t115);
+    let t130 = s5 * t118 - c5 * t111;
+    let t131 = c6 * t121 + s6 * t124;
+    let t132 = c6 * t124 - s6 * t121;
+    let t133 = c6 * t123 - s6 * t116 + qd[5] * t132;
+    let t134 = s6 * t123 + c6 * t116 + qd[5] * t131;
+    let t135 = qd[5] + t122;
+    let t136 = c6 * t125 + s6 * t119;
+    let t137 = c6 * t119 - s6 * t125;
+    let t138 = t131 * t135;
+    let t139 = k.d0 * t133 + k.izz6 * (t132 * t135);
+    let t140 = k.d0 * t138 - k.izz6 * t138;
+    let t141 = k.d0 * (t131 * t132);
+    let t142 = k.izz6 * t129;
+    let t143 = k.hz6 * (t116 - t126);
+    let t144 = k.hz6 * (t121 * t121 + t124 * t124);
+    let t145 = k.hz6 * (t123 - t128);
+    let t146 = c6 * t139 - s6 * t140 + (k.d2 * t123 - k.hz6 * t119 - k.d1 * t128);
+    let t147 = t141 - t142 + (k.d2 * t127 - k.d1 * t127);
+    let t148 = s6 * t139 + c6 * t140 + (k.hz6 * t125 + k.d2 * t126 - k.d1 * t116);
+    let t149 = c5 * t143 + s5 * t144;
+    let t150 = c5 * t144 - s5 * t143;
+    let t151 = c5 * t146 - s5 * t147 + (k.d4 * t115 + k.d3 * (t114 * t117));
+    let t152 = t148 + (k.d4 * t120 - k.d3 * t120);
+    let t153 = s5 * t146 + c5 * t147 + (k.d4 * (t113 * t114) + k.d3 * t96);
+    let t154 = s4 * t145 - c4 * t149;
+    let t155 = s4 * t149 + c4 * t145;
+    let t156 = t154 - (k.d5 * t106 + k.d8 * t103);
+    let t157 = t150 - (k.d5 * t103 + k.d8 * t107);
+    let t158 = c4 * t151 - s4 * t152 - -0.4331 * t155
+        + (k.d9 * t95 - k.d8 * t90 + k.d7 * t105 - k.d6 * t108 + k.iyz3 * (t101 - t102));
+    let t159 = t153 + -0.0203 * t155
+        + (k.d5 * t90 - k.d9 * t104 + k.d7 * t104 - k.d6 * t109 + k.iyz3 * t103);
+    let t160 = s4 * t151 + c4 * t152 + (-0.0203 * t150 - -0.4331 * t154)
+        + (k.d5 * t99 - k.d8 * t98 + k.d9 * t103 - k.d6 * (t100 - t101)
             + k.iyz3 * (t96 - t104));
+    let t161 = c3 * t156 - s3 * t157;
+    let t162 = s3 * t156 + c3 * t157;
     let t163 = -s1;
     let t164 = s1 * 0.2435;
     let t165 = c1 * 0.2435;
     let t166 = c1 * c2;
     let t167 = c1 * s2;
-    let t168 = c3 * t166 - s3 * t167;
-    let t169 = s3 * t166 + c3 * t167;
-    let t170 = s1 * c2;
-    let t171 = s1 * s2;
-    let t172 = c3 * t170 - s3 * t171;
-    let t173 = s3 * t170 + c3 * t171;
-    let t174 = 0.4318 * t166 - s1 * -0.0934 - t164;
-    let t175 = t174 + (-0.0203 * t168 - -0.4331 * t169);
-    let t176 = t165 + (0.4318 * t170 + c1 * -0.0934);
-    let t177 = t176 + (-0.0203 * t172 - -0.4331 * t173);
-    let t178 = s2 * 0.4318;
+    let t168 = s1 * c2;
+    let t169 = s1 * s2;
+    let t170 = s2 * 0.4318;
+    let t171 = 0.4318 * t166 - s1 * -0.0934 - t164;
+    let t172 = t165 + (0.4318 * t168 + c1 * -0.0934);
+    let t173 = c3 * t166 - s3 * t167;
+    let t174 = s3 * t166 + c3 * t167;
+    let t175 = c3 * t168 - s3 * t169;
+    let t176 = s3 * t168 + c3 * t169;
+    let t177 = s2 * s3;
+    let t178 = c2 * c3;
     let t179 = s2 * c3 + c2 * s3;
-    let t180 = c4 * t179;
-    let t181 = s4 * t179;
-    let t182 = s2 * s3;
-    let t183 = c2 * c3;
-    let t184 = t182 - t183;
-    let t185 = -0.4331 * t184 - -0.0203 * t179 - t178;
-    let t186 = t178 + t185;
-    let t187 = s5 * t184 - c5 * t180;
-    let t188 = s5 * t180 + c5 * t184;
-    let t189 = -t188;
-    let t190 = c6 * t187 + s6 * t181;
-    let t191 = c6 * t181 - s6 * t187;
-    let t192 = c4 * t168 - s1 * s4;
-    let t193 = c5 * t192 - s5 * t169;
-    let t194 = s5 * t192 + c5 * t169;
-    let t195 = s4 * t168 + s1 * c4;
-    let t196 = c6 * t193 - s6 * t195;
-    let t197 = s6 * t193 + c6 * t195;
-    let t198 = c4 * t172 + c1 * s4;
-    let t199 = c5 * t198 - s5 * t173;
-    let t200 = s5 * t198 + c5 * t173;
-    let t201 = c1 * c4 - s4 * t172;
-    let t202 = c6 * t199 + s6 * t201;
-    let t203 = c6 * t201 - s6 * t199;
+    let t180 = t177 - t178;
+    let t181 = t171 + (-0.0203 * t173 - -0.4331 * t174);
+    let t182 = t172 + (-0.0203 * t175 - -0.4331 * t176);
+    let t183 = -0.4331 * t180 - -0.0203 * t179 - t170;
+    let t184 = c4 * t173 - s1 * s4;
+    let t185 = s4 * t173 + s1 * c4;
+    let t186 = c4 * t175 + c1 * s4;
+    let t187 = c1 * c4 - s4 * t175;
+    let t188 = c4 * t179;
+    let t189 = s4 * t179;
+    let t190 = c5 * t184 - s5 * t174;
+    let t191 = s5 * t184 + c5 * t174;
+    let t192 = c5 * t186 - s5 * t176;
+    let t193 = s5 * t186 + c5 * t176;
+    let t194 = s5 * t180 - c5 * t188;
+    let t195 = s5 * t188 + c5 * t180;
+    let t196 = -t195;
+    let t197 = c6 * t190 - s6 * t185;
+    let t198 = s6 * t190 + c6 * t185;
+    let t199 = c6 * t192 + s6 * t187;
+    let t200 = c6 * t187 - s6 * t192;
+    let t201 = c6 * t194 + s6 * t189;
+    let t202 = c6 * t189 - s6 * t194;
+    let t203 = t170 + t183;
     All {
         dynamics: Dynamics {
             mass_matrix: [
                 [
                     k.ia1
                         + (k.d14
-                            + (t75
-                                + (s2 * s2 * (k.d13 + (t66 - t74 + t33) - t75)
+                            + (t72
+                                + (s2 * s2 * (k.d13 + (t53 - t62 + t71) - t72)
                                     + (k.ixy2
-                                        + (t73 * t67 + t52 * (1.0 - (t72 + t72)) - 0.4318 * t55))
-                                        * (t76 + t76)) + t26 * 0.487)),
-                    t71,
-                    t70,
-                    t37,
-                    t50,
-                    t16,
+                                        + (t60 * t61 + t55 * (1.0 - (t59 + t59)) - 0.4318 * t65))
+                                        * (t75 + t75)) + t39 * 0.487)),
+                    t76,
+                    t69,
+                    t48,
+                    t28,
+                    t9,
                 ],
-                [t71, k.ia2 + (k.d10 + (t64 + t58)), t65, t32, t46, t14],
-                [t70, t65, k.ia3 + t64, t28, t43, t14],
-                [t37, t32, t28, k.ia4 + t19, t10, t15],
-                [t50, t46, t43, t10, k.ia5 + t5, 0.0],
-                [t16, t14, t14, t15, 0.0, k.d15],
+                [t76, k.ia2 + (k.d10 + (t54 + t70)), t68, t47, t27, t8],
+                [t69, t68, k.ia3 + t54, t44, t24, t8],
+                [t48, t47, t44, k.ia4 + t30, t19, t6],
+                [t28, t27, t24, t19, k.ia5 + t11, 0.0],
+                [t9, t8, t8, t6, 0.0, k.d15],
             ],
             bias: [
                 -(s2
-                    * (c3 * t161 - s3 * t160 - -0.0934 * t145
-                        + (k.ixy2 * t80 - (k.hy2 * t77 + k.d13 * t86 + k.d10 * t86)
-                            + k.d11 * t84 + k.iyz2 * (t87 - t98)))
+                    * (c3 * t158 - s3 * t159 - -0.0934 * t162
+                        + (k.ixy2 * t87 - (k.hy2 * t77 + k.d13 * t80 + k.d10 * t80)
+                            + k.d11 * t85 + k.iyz2 * (t83 - t84)))
                     + c2
-                        * (s3 * t161 + c3 * t160
-                            + (-0.0934 * t144
-                                - 0.4318 * (k.d8 * t106 - k.d5 * t107 - t143))
-                            + (k.d12 * t77 - k.d13 * t79 + k.d10 * t79
-                                - k.ixy2 * (t86 + t86) + k.d11 * (t98 - t81)
-                                - k.iyz2 * t84))
+                        * (s3 * t158 + c3 * t159
+                            + (-0.0934 * t161
+                                - 0.4318 * (k.d8 * t109 - k.d5 * t108 - t155))
+                            + (k.d12 * t77 - k.d13 * t81 + k.d10 * t81
+                                - k.ixy2 * (t80 + t80) + k.d11 * (t84 - t82)
+                                - k.iyz2 * t85))
                     + 0.2435
-                        * (c2 * (t144 + (k.hy2 * t84 - k.d12 * t99))
-                            - s2 * (t145 + (k.d12 * t84 - k.hy2 * (t81 + t98))))),
-                t162 + 0.4318 * t145 + (k.ixy2 * (t81 - t87) - k.d13 * t84),
-                t162,
-                -t159,
-                t155,
-                t136 - t149,
+                        * (c2 * (t161 + (k.hy2 * t85 - k.d12 * t86))
+                            - s2 * (t162 + (k.d12 * t85 - k.hy2 * (t82 + t84))))),
+                t160 + 0.4318 * t162 + (k.ixy2 * (t82 - t83) - k.d13 * t85),
+                t160,
+                -t153,
+                t148,
+                t142 - t141,
             ],
             gravity: [
                 0.0,
-                -(9.81 * (c2 * t59 - s2 * t56)),
-                t0 * t55 - t1 * t54,
-                t2 * t26,
-                -(c4 * t2 * t41 + (c3 * t1 - s3 * t0) * t24),
+                -(9.81 * (c2 * t73 - s2 * t74)),
+                t0 * t65 - t1 * t64,
+                t2 * t39,
+                -(c4 * t2 * t18 + (c3 * t1 - s3 * t0) * t17),
                 0.0,
             ],
         },
         kinematics: Kinematics {
-            position: [t175, t177, t185],
-            rotation: [[t196, -t197, t194], [t202, t203, t200], [t190, t191, t189]],
+            position: [t181, t182, t183],
+            rotation: [[t197, -t198, t191], [t199, t200, t193], [t201, t202, t196]],
             jacobian: [
-                [-t177, c1 * t185, c1 * t186, 0.0, 0.0, 0.0],
-                [t175, s1 * t185, s1 * t186, 0.0, 0.0, 0.0],
+                [-t182, c1 * t183, c1 * t203, 0.0, 0.0, 0.0],
+                [t181, s1 * t183, s1 * t203, 0.0, 0.0, 0.0],
                 [
                     0.0,
-                    -(s1 * (t177 - t165) + c1 * (t164 + t175)),
-                    -(s1 * (t177 - t176) + c1 * (t175 - t174)),
+                    -(s1 * (t182 - t165) + c1 * (t164 + t181)),
+                    -(s1 * (t182 - t172) + c1 * (t181 - t171)),
                     0.0,
                     0.0,
                     0.0,
                 ],
-                [0.0, t163, t163, t169, -t195, t194],
-                [0.0, c1, c1, t173, t201, t200],
-                [1.0, 0.0, 0.0, t183 - t182, t181, t189],
+                [0.0, t163, t163, t174, -t185, t191],
+                [0.0, c1, c1, t176, t187, t193],
+                [1.0, 0.0, 0.0, t178 - t177, t189, t196],
             ],
             jdot_qdot: [
-                t118 * t196 - t119 * t197 + t117 * t194,
-                t118 * t202 + t119 * t203 + t117 * t200,
-                t118 * t190 + t119 * t191 - t117 * t188,
-                t148 * t196 + t152 * t197 + t135 * t194,
-                t148 * t202 - t152 * t203 + t135 * t200,
-                t148 * t190 - t152 * t191 - t135 * t188,
+                t136 * t197 - t137 * t198 + t130 * t191,
+                t136 * t199 + t137 * t200 + t130 * t193,
+                t136 * t201 + t137 * t202 - t130 * t195,
+                t133 * t197 + t134 * t198 + t129 * t191,
+                t133 * t199 - t134 * t200 + t129 * t193,
+                t133 * t201 - t134 * t202 - t129 * t195,
             ],
         },
     }

@@ -721,17 +721,17 @@ pub fn gravity(k: &Constants, q: &[f64; DOF]) -> [f64; DOF] {
 pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     let ([s2], [c2]) = sincos([q[1]]);
     let t0 = 0.425 * (qd[0] * qd[0]);
-    let t1 = c2 * t0;
-    let t2 = s2 * t0;
-    let t3 = k.d1 * t2;
-    let t4 = 0.375 * t3 + (k.d0 * t2 - k.hy2 * t1);
-    let t5 = qd[0] + qd[1];
-    let t6 = t5 * t5;
+    let t1 = qd[0] + qd[1];
+    let t2 = c2 * t0;
+    let t3 = s2 * t0;
+    let t4 = t1 * t1;
+    let t5 = k.d1 * t3;
+    let t6 = 0.375 * t5 + (k.d0 * t3 - k.hy2 * t2);
     [
-        t4
+        t6
             + 0.425
-                * (c2 * (t3 + k.hy2 * t6) - s2 * (k.d1 * (t1 + 0.375 * t6) + k.d0 * t6)),
-        t4,
+                * (c2 * (t5 + k.hy2 * t4) - s2 * (k.d1 * (t2 + 0.375 * t4) + k.d0 * t4)),
+        t6,
         0.0,
         0.0,
     ]
@@ -744,17 +744,17 @@ pub fn bias(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
 pub fn nonlinear_effects(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; DOF] {
     let ([s2], [c2]) = sincos([q[1]]);
     let t0 = 0.425 * (qd[0] * qd[0]);
-    let t1 = c2 * t0;
-    let t2 = s2 * t0;
-    let t3 = k.d1 * t2;
-    let t4 = 0.375 * t3 + (k.d0 * t2 - k.hy2 * t1);
-    let t5 = qd[0] + qd[1];
-    let t6 = t5 * t5;
+    let t1 = qd[0] + qd[1];
+    let t2 = c2 * t0;
+    let t3 = s2 * t0;
+    let t4 = t1 * t1;
+    let t5 = k.d1 * t3;
+    let t6 = 0.375 * t5 + (k.d0 * t3 - k.hy2 * t2);
     [
-        t4
+        t6
             + 0.425
-                * (c2 * (t3 + k.hy2 * t6) - s2 * (k.d1 * (t1 + 0.375 * t6) + k.d0 * t6)),
-        t4,
+                * (c2 * (t5 + k.hy2 * t4) - s2 * (k.d1 * (t2 + 0.375 * t4) + k.d0 * t4)),
+        t6,
         k.d6,
         0.0,
     ]
@@ -769,12 +769,12 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
     let t0 = c2 * k.d9 + k.hy2 * s2;
     let t1 = k.d8 + 0.425 * t0;
     let t2 = 0.425 * (qd[0] * qd[0]);
-    let t3 = c2 * t2;
-    let t4 = s2 * t2;
-    let t5 = k.d1 * t4;
-    let t6 = 0.375 * t5 + (k.d0 * t4 - k.hy2 * t3);
-    let t7 = qd[0] + qd[1];
-    let t8 = t7 * t7;
+    let t3 = qd[0] + qd[1];
+    let t4 = c2 * t2;
+    let t5 = s2 * t2;
+    let t6 = t3 * t3;
+    let t7 = k.d1 * t5;
+    let t8 = 0.375 * t7 + (k.d0 * t5 - k.hy2 * t4);
     Dynamics {
         mass_matrix: [
             [k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))), t1, 0.0, k.d4],
@@ -783,11 +783,11 @@ pub fn dynamics(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> Dynamics {
             [k.d4, k.d4, 0.0, k.d3],
         ],
         bias: [
-            t6
+            t8
                 + 0.425
-                    * (c2 * (t5 + k.hy2 * t8)
-                        - s2 * (k.d1 * (t3 + 0.375 * t8) + k.d0 * t8)),
-            t6,
+                    * (c2 * (t7 + k.hy2 * t6)
+                        - s2 * (k.d1 * (t4 + 0.375 * t6) + k.d0 * t6)),
+            t8,
             0.0,
             0.0,
         ],
@@ -807,26 +807,26 @@ pub fn forward_dynamics(
 ) -> [f64; DOF] {
     let ([s2], [c2]) = sincos([q[1]]);
     let t0 = c2 * k.d9 + k.hy2 * s2;
-    let t1 = k.d8 + 0.425 * t0 - k.d14;
-    let t2 = k.d15 * t1;
-    let t3 = 0.425 * (qd[0] * qd[0]);
-    let t4 = c2 * t3;
-    let t5 = s2 * t3;
-    let t6 = k.d1 * t5;
-    let t7 = 0.375 * t6 + (k.d0 * t5 - k.hy2 * t4);
-    let t8 = qd[0] + qd[1];
-    let t9 = t8 * t8;
+    let t1 = 0.425 * (qd[0] * qd[0]);
+    let t2 = qd[0] + qd[1];
+    let t3 = c2 * t1;
+    let t4 = s2 * t1;
+    let t5 = t2 * t2;
+    let t6 = k.d1 * t4;
+    let t7 = 0.375 * t6 + (k.d0 * t4 - k.hy2 * t3);
+    let t8 = k.d8 + 0.425 * t0 - k.d14;
+    let t9 = k.d15 * t8;
     let t10 = tau[3] * k.d13;
     let t11 = tau[1] - t7 + t10;
     let t12 = 1.0
-        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t1 * t2)
+        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t8 * t9)
         * (tau[0]
             - (t7
                 + 0.425
-                    * (c2 * (t6 + k.hy2 * t9)
-                        - s2 * (k.d1 * (t4 + 0.375 * t9) + k.d0 * t9))) + t10
-            - t2 * t11);
-    let t13 = k.d15 * t11 - t2 * t12;
+                    * (c2 * (t6 + k.hy2 * t5)
+                        - s2 * (k.d1 * (t3 + 0.375 * t5) + k.d0 * t5))) + t10
+            - t9 * t11);
+    let t13 = k.d15 * t11 - t9 * t12;
     [t12, t13, (tau[2] - k.d6) * k.d11, tau[3] * k.d12 + k.d13 * t13 + k.d13 * t12]
 }
 /// The inverse inertia matrix A(q)^-1, by an LDL^T factorization of A and Takahashi's recurrence (no square roots, one reciprocal per pivot).
@@ -842,16 +842,16 @@ pub fn mass_matrix_inverse(k: &Constants, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
     let t3 = 1.0
         / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t1 * t2);
     let t4 = t2 * t3;
-    let t5 = k.d15 + t2 * t4;
-    let t6 = -t4;
+    let t5 = -t4;
+    let t6 = k.d15 + t2 * t4;
     let t7 = k.d13 * t4;
-    let t8 = k.d13 * t5 - t7;
-    let t9 = k.d13 * t3 - t7;
+    let t8 = k.d13 * t3 - t7;
+    let t9 = k.d13 * t6 - t7;
     [
-        [t3, t6, 0.0, t9],
-        [t6, t5, 0.0, t8],
+        [t3, t5, 0.0, t8],
+        [t5, t6, 0.0, t9],
         [0.0, 0.0, k.d11, 0.0],
-        [t9, t8, 0.0, k.d12 + k.d13 * t8 + k.d13 * t9],
+        [t8, t9, 0.0, k.d12 + k.d13 * t9 + k.d13 * t8],
     ]
 }
 /// The derivatives d tau / d q and d tau / d qd of the inverse dynamics tau = A(q) qdd + b(q, qd) + g(q), by differentiation on the expression graph: forward or reverse mode, of the CRBA torques or of one Newton-Euler recursion, whichever is shortest for the robot (d tau / d qdd is A).
@@ -866,36 +866,36 @@ pub fn rnea_derivatives(
     qdd: &[f64; DOF],
 ) -> RneaDerivatives {
     let ([s2], [c2]) = sincos([q[1]]);
-    let t0 = qd[0] * (0.425 * (s2 * k.d9 - k.hy2 * c2));
-    let t1 = 0.425 * (qd[0] * qd[0]);
-    let t2 = qd[0] + qd[1];
-    let t3 = t2 * t2;
-    let t4 = s2 * -0.425;
-    let t5 = k.d1 * t4;
-    let t6 = t5 - k.hy2;
-    let t7 = 0.425 * qdd[0];
-    let t8 = c2 * 0.425;
-    let t9 = k.d0 + k.d1 * (0.375 + t8);
-    let t10 = qd[0] * (0.425 * (s2 * t9 + c2 * t6));
-    let t11 = t2 * (0.375 * t5 + (k.d0 * t4 + k.hy2 * t8));
-    let t12 = t11 + t11;
-    let t13 = t7 + t7 + 0.425 * qdd[1];
+    let t0 = 0.425 * (qd[0] * qd[0]);
+    let t1 = qd[0] + qd[1];
+    let t2 = t1 * t1;
+    let t3 = s2 * -0.425;
+    let t4 = k.d1 * t3;
+    let t5 = 0.425 * qdd[0];
+    let t6 = c2 * 0.425;
+    let t7 = k.d0 + k.d1 * (0.375 + t6);
+    let t8 = qd[0] * (0.425 * (s2 * k.d9 - k.hy2 * c2));
+    let t9 = t4 - k.hy2;
+    let t10 = t1 * (0.375 * t4 + (k.d0 * t3 + k.hy2 * t6));
+    let t11 = t10 + t10;
+    let t12 = qd[0] * (0.425 * (s2 * t7 + c2 * t9));
+    let t13 = t5 + t5 + 0.425 * qdd[1];
     RneaDerivatives {
         dtau_dq: [
             [
                 0.0,
                 c2
-                    * (t1 * t9 + (k.d1 * (c2 * t1 + 0.375 * t3) + k.d0 * t3) * -0.425
+                    * (t0 * t7 + (k.d1 * (c2 * t0 + 0.375 * t2) + k.d0 * t2) * -0.425
                         + k.hy2 * t13)
                     - s2
-                        * (0.425 * (k.d1 * (s2 * t1) + k.hy2 * t3) + t1 * t6
+                        * (0.425 * (k.d1 * (s2 * t0) + k.hy2 * t2) + t0 * t9
                             + k.d9 * t13),
                 0.0,
                 0.0,
             ],
             [
                 0.0,
-                c2 * (k.hy2 * t7 + k.d9 * t1) - s2 * (k.d9 * t7 - k.hy2 * t1),
+                c2 * (k.hy2 * t5 + k.d9 * t0) - s2 * (k.d9 * t5 - k.hy2 * t0),
                 0.0,
                 0.0,
             ],
@@ -903,8 +903,8 @@ pub fn rnea_derivatives(
             [0.0, 0.0, 0.0, 0.0],
         ],
         dtau_dqd: [
-            [t10 + (t12 + t10), t12, 0.0, 0.0],
-            [t0 + t0, 0.0, 0.0, 0.0],
+            [t12 + (t11 + t12), t11, 0.0, 0.0],
+            [t8 + t8, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
         ],
@@ -923,62 +923,62 @@ pub fn forward_dynamics_derivatives(
 ) -> ForwardDynamicsDerivatives {
     let ([s2], [c2]) = sincos([q[1]]);
     let t0 = c2 * k.d9 + k.hy2 * s2;
-    let t1 = k.d8 + 0.425 * t0 - k.d14;
-    let t2 = k.d15 * t1;
-    let t3 = 1.0
-        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t1 * t2);
-    let t4 = t2 * t3;
-    let t5 = -t4;
-    let t6 = k.d15 + t2 * t4;
-    let t7 = k.d13 * t4;
-    let t8 = k.d13 * t6 - t7;
-    let t9 = k.d13 * t3 - t7;
-    let t10 = qd[0] * (0.425 * (s2 * k.d9 - k.hy2 * c2));
-    let t11 = t10 + t10;
-    let t12 = 0.425 * (qd[0] * qd[0]);
-    let t13 = c2 * t12;
-    let t14 = s2 * t12;
-    let t15 = k.d1 * t14;
-    let t16 = 0.375 * t15 + (k.d0 * t14 - k.hy2 * t13);
-    let t17 = qd[0] + qd[1];
-    let t18 = t17 * t17;
-    let t19 = k.d1 * (t13 + 0.375 * t18) + k.d0 * t18;
-    let t20 = t15 + k.hy2 * t18;
-    let t21 = s2 * -0.425;
-    let t22 = k.d1 * t21;
-    let t23 = t22 - k.hy2;
-    let t24 = tau[3] * k.d13;
-    let t25 = tau[1] - t16 + t24;
-    let t26 = t3 * (tau[0] - (t16 + 0.425 * (c2 * t20 - s2 * t19)) + t24 - t2 * t25);
-    let t27 = 0.425 * t26;
-    let t28 = c2 * (k.d9 * t12 + k.hy2 * t27) - s2 * (k.d9 * t27 - k.hy2 * t12);
-    let t29 = t27 + t27 + 0.425 * (k.d15 * t25 - t2 * t26);
-    let t30 = c2 * 0.425;
-    let t31 = k.d0 + k.d1 * (0.375 + t30);
-    let t32 = c2 * (t12 * t31 + t19 * -0.425 + k.hy2 * t29)
-        - s2 * (0.425 * t20 + t12 * t23 + k.d9 * t29);
-    let t33 = qd[0] * (0.425 * (s2 * t31 + c2 * t23));
-    let t34 = t17 * (0.375 * t22 + (k.d0 * t21 + k.hy2 * t30));
-    let t35 = t34 + t34;
-    let t36 = t33 + (t35 + t33);
+    let t1 = 0.425 * (qd[0] * qd[0]);
+    let t2 = qd[0] + qd[1];
+    let t3 = c2 * t1;
+    let t4 = s2 * t1;
+    let t5 = t2 * t2;
+    let t6 = k.d1 * t4;
+    let t7 = k.d1 * (t3 + 0.375 * t5) + k.d0 * t5;
+    let t8 = t6 + k.hy2 * t5;
+    let t9 = 0.375 * t6 + (k.d0 * t4 - k.hy2 * t3);
+    let t10 = s2 * -0.425;
+    let t11 = k.d1 * t10;
+    let t12 = k.d8 + 0.425 * t0 - k.d14;
+    let t13 = k.d15 * t12;
+    let t14 = 1.0
+        / (k.ia1 + (k.d2 + (k.d8 + 0.425 * (t0 + (k.d7 + t0)))) - k.d14 - t12 * t13);
+    let t15 = tau[3] * k.d13;
+    let t16 = tau[1] - t9 + t15;
+    let t17 = t14 * (tau[0] - (t9 + 0.425 * (c2 * t8 - s2 * t7)) + t15 - t13 * t16);
+    let t18 = t13 * t14;
+    let t19 = -t18;
+    let t20 = k.d15 + t13 * t18;
+    let t21 = k.d13 * t18;
+    let t22 = k.d13 * t14 - t21;
+    let t23 = k.d13 * t20 - t21;
+    let t24 = c2 * 0.425;
+    let t25 = k.d0 + k.d1 * (0.375 + t24);
+    let t26 = qd[0] * (0.425 * (s2 * k.d9 - k.hy2 * c2));
+    let t27 = t26 + t26;
+    let t28 = t11 - k.hy2;
+    let t29 = t2 * (0.375 * t11 + (k.d0 * t10 + k.hy2 * t24));
+    let t30 = t29 + t29;
+    let t31 = qd[0] * (0.425 * (s2 * t25 + c2 * t28));
+    let t32 = t31 + (t30 + t31);
+    let t33 = 0.425 * t17;
+    let t34 = c2 * (k.d9 * t1 + k.hy2 * t33) - s2 * (k.d9 * t33 - k.hy2 * t1);
+    let t35 = t33 + t33 + 0.425 * (k.d15 * t16 - t13 * t17);
+    let t36 = c2 * (t1 * t25 + t7 * -0.425 + k.hy2 * t35)
+        - s2 * (0.425 * t8 + t1 * t28 + k.d9 * t35);
     ForwardDynamicsDerivatives {
         dqdd_dq: [
-            [0.0, t4 * t28 - t3 * t32, 0.0, 0.0],
-            [0.0, t4 * t32 - t6 * t28, 0.0, 0.0],
+            [0.0, t18 * t34 - t14 * t36, 0.0, 0.0],
+            [0.0, t18 * t36 - t20 * t34, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
-            [0.0, -(t9 * t32 + t8 * t28), 0.0, 0.0],
+            [0.0, -(t22 * t36 + t23 * t34), 0.0, 0.0],
         ],
         dqdd_dqd: [
-            [t4 * t11 - t3 * t36, -(t3 * t35), 0.0, 0.0],
-            [t4 * t36 - t6 * t11, t4 * t35, 0.0, 0.0],
+            [t18 * t27 - t14 * t32, -(t14 * t30), 0.0, 0.0],
+            [t18 * t32 - t20 * t27, t18 * t30, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
-            [-(t9 * t36 + t8 * t11), -(t9 * t35), 0.0, 0.0],
+            [-(t22 * t32 + t23 * t27), -(t22 * t30), 0.0, 0.0],
         ],
         dqdd_dtau: [
-            [t3, t5, 0.0, t9],
-            [t5, t6, 0.0, t8],
+            [t14, t19, 0.0, t22],
+            [t19, t20, 0.0, t23],
             [0.0, 0.0, k.d11, 0.0],
-            [t9, t8, 0.0, k.d12 + k.d13 * t8 + k.d13 * t9],
+            [t22, t23, 0.0, k.d12 + k.d13 * t23 + k.d13 * t22],
         ],
     }
 }
@@ -997,23 +997,23 @@ pub fn regressor(
     let t1 = qd[0] + qd[1];
     let t2 = t1 * t1;
     let t3 = 0.425 * qdd[0];
-    let t4 = s2 * t3 - c2 * t0;
-    let t5 = s2 * t0 + c2 * t3;
-    let t6 = qdd[0] + qdd[1];
-    let t7 = 0.375 * t6;
-    let t8 = t5 + t7;
-    let t9 = t6 - qdd[3];
+    let t4 = qdd[0] + qdd[1];
+    let t5 = s2 * t3 - c2 * t0;
+    let t6 = s2 * t0 + c2 * t3;
+    let t7 = 0.375 * t4;
+    let t8 = t6 + t7;
+    let t9 = t4 - qdd[3];
     let t10 = c2 * 0.425;
     let t11 = s2 * 0.425;
     [
         [
             qdd[0],
-            t6,
-            t7 + (t7 + (t5 + t6 * t10 - t2 * t11)),
-            t4 + t6 * t11 + t2 * t10,
+            t4,
+            t7 + (t7 + (t6 + t4 * t10 - t2 * t11)),
+            t5 + t4 * t11 + t2 * t10,
             0.0,
             0.0,
-            t8 * (0.375 + t10) + (t4 - 0.375 * t2) * t11,
+            t8 * (0.375 + t10) + (t5 - 0.375 * t2) * t11,
             t9,
             0.0,
             qd[0],
@@ -1027,9 +1027,9 @@ pub fn regressor(
         ],
         [
             0.0,
-            t6,
-            t7 + t8,
             t4,
+            t7 + t8,
+            t5,
             qdd[1],
             0.0,
             0.375 * t8,
@@ -1071,7 +1071,7 @@ pub fn regressor(
             0.0,
             0.0,
             0.0,
-            qdd[3] - t6,
+            qdd[3] - t4,
             qdd[3],
             0.0,
             0.0,
@@ -1094,19 +1094,19 @@ pub fn pose(q: &[f64; DOF]) -> Pose {
     let t0 = c1 * c2;
     let t1 = s1 * s2;
     let t2 = t0 - t1;
-    let t3 = t1 - t0;
-    let t4 = c1 * s2 + s1 * c2;
-    let t5 = s4 * t4;
-    let t6 = c4 * t4;
+    let t3 = c1 * s2 + s1 * c2;
+    let t4 = t1 - t0;
+    let t5 = s4 * t3;
+    let t6 = c4 * t3;
     Pose {
         position: [
             c1 * 0.425 + 0.375 * t2,
-            s1 * 0.425 + 0.375 * t4,
+            s1 * 0.425 + 0.375 * t3,
             0.35 - q[2] + -0.05 + -0.08,
         ],
         rotation: [
             [c4 * t2 + t5, t6 - s4 * t2, 0.0],
-            [t6 + s4 * t3, c4 * t3 - t5, 0.0],
+            [t6 + s4 * t4, c4 * t4 - t5, 0.0],
             [0.0, 0.0, -1.0],
         ],
     }
@@ -1139,21 +1139,21 @@ pub fn jacobian(q: &[f64; DOF]) -> [[f64; DOF]; 6] {
 pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
     let ([s1, s2, s4], [c1, c2, c4]) = sincos([q[0], q[1], q[3]]);
     let t0 = 0.425 * (qd[0] * qd[0]);
-    let t1 = s2 * t0;
-    let t2 = qd[0] + qd[1];
-    let t3 = c2 * t0 + 0.375 * (t2 * t2);
-    let t4 = c4 * t3 + s4 * t1;
-    let t5 = s4 * t3 - c4 * t1;
+    let t1 = qd[0] + qd[1];
+    let t2 = s2 * t0;
+    let t3 = c2 * t0 + 0.375 * (t1 * t1);
+    let t4 = c4 * t3 + s4 * t2;
+    let t5 = s4 * t3 - c4 * t2;
     let t6 = c1 * c2;
     let t7 = s1 * s2;
     let t8 = t6 - t7;
-    let t9 = t7 - t6;
-    let t10 = c1 * s2 + s1 * c2;
-    let t11 = s4 * t10;
-    let t12 = c4 * t10;
+    let t9 = c1 * s2 + s1 * c2;
+    let t10 = t7 - t6;
+    let t11 = s4 * t9;
+    let t12 = c4 * t9;
     [
         t5 * (t12 - s4 * t8) - t4 * (c4 * t8 + t11),
-        t5 * (c4 * t9 - t11) - t4 * (t12 + s4 * t9),
+        t5 * (c4 * t10 - t11) - t4 * (t12 + s4 * t10),
         0.0,
         0.0,
         0.0,
@@ -1168,38 +1168,38 @@ pub fn jdot_qdot(q: &[f64; DOF], qd: &[f64; DOF]) -> [f64; 6] {
 pub fn kinematics(q: &[f64; DOF], qd: &[f64; DOF]) -> Kinematics {
     let ([s1, s2, s4], [c1, c2, c4]) = sincos([q[0], q[1], q[3]]);
     let t0 = 0.425 * (qd[0] * qd[0]);
-    let t1 = s2 * t0;
-    let t2 = qd[0] + qd[1];
-    let t3 = c2 * t0 + 0.375 * (t2 * t2);
-    let t4 = c4 * t3 + s4 * t1;
-    let t5 = s4 * t3 - c4 * t1;
+    let t1 = qd[0] + qd[1];
+    let t2 = s2 * t0;
+    let t3 = c2 * t0 + 0.375 * (t1 * t1);
+    let t4 = c4 * t3 + s4 * t2;
+    let t5 = s4 * t3 - c4 * t2;
     let t6 = c1 * 0.425;
     let t7 = s1 * 0.425;
     let t8 = c1 * c2;
     let t9 = s1 * s2;
     let t10 = t8 - t9;
-    let t11 = t9 - t8;
+    let t11 = c1 * s2 + s1 * c2;
     let t12 = t6 + 0.375 * t10;
-    let t13 = c1 * s2 + s1 * c2;
-    let t14 = t7 + 0.375 * t13;
-    let t15 = s4 * t13;
-    let t16 = c4 * t10 + t15;
-    let t17 = c4 * t11 - t15;
-    let t18 = c4 * t13;
-    let t19 = t18 - s4 * t10;
-    let t20 = t18 + s4 * t11;
+    let t13 = t7 + 0.375 * t11;
+    let t14 = t9 - t8;
+    let t15 = s4 * t11;
+    let t16 = c4 * t11;
+    let t17 = c4 * t10 + t15;
+    let t18 = t16 - s4 * t10;
+    let t19 = t16 + s4 * t14;
+    let t20 = c4 * t14 - t15;
     Kinematics {
-        position: [t12, t14, 0.35 - q[2] + -0.05 + -0.08],
-        rotation: [[t16, t19, 0.0], [t20, t17, 0.0], [0.0, 0.0, -1.0]],
+        position: [t12, t13, 0.35 - q[2] + -0.05 + -0.08],
+        rotation: [[t17, t18, 0.0], [t19, t20, 0.0], [0.0, 0.0, -1.0]],
         jacobian: [
-            [-t14, t7 - t14, 0.0, 0.0],
+            [-t13, t7 - t13, 0.0, 0.0],
             [t12, t12 - t6, 0.0, 0.0],
             [0.0, 0.0, -1.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
             [0.0, 0.0, 0.0, 0.0],
             [1.0, 1.0, 0.0, -1.0],
         ],
-        jdot_qdot: [t5 * t19 - t4 * t16, t5 * t17 - t4 * t20, 0.0, 0.0, 0.0, 0.0],
+        jdot_qdot: [t5 * t18 - t4 * t17, t5 * t20 - t4 * t19, 0.0, 0.0, 0.0, 0.0],
     }
 }
 /// A, b, g, the pose, J and Jdot qd in one call, every trigonometric term and shared subexpression computed once: the per-cycle call of an operational-space controller.
@@ -1212,30 +1212,30 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
     let t0 = c2 * k.d9 + k.hy2 * s2;
     let t1 = k.d8 + 0.425 * t0;
     let t2 = 0.425 * (qd[0] * qd[0]);
-    let t3 = c2 * t2;
-    let t4 = s2 * t2;
-    let t5 = k.d1 * t4;
-    let t6 = 0.375 * t5 + (k.d0 * t4 - k.hy2 * t3);
-    let t7 = qd[0] + qd[1];
-    let t8 = t7 * t7;
-    let t9 = t3 + 0.375 * t8;
-    let t10 = c4 * t9 + s4 * t4;
-    let t11 = s4 * t9 - c4 * t4;
+    let t3 = qd[0] + qd[1];
+    let t4 = c2 * t2;
+    let t5 = s2 * t2;
+    let t6 = t3 * t3;
+    let t7 = t4 + 0.375 * t6;
+    let t8 = c4 * t7 + s4 * t5;
+    let t9 = s4 * t7 - c4 * t5;
+    let t10 = k.d1 * t5;
+    let t11 = 0.375 * t10 + (k.d0 * t5 - k.hy2 * t4);
     let t12 = c1 * 0.425;
     let t13 = s1 * 0.425;
     let t14 = c1 * c2;
     let t15 = s1 * s2;
     let t16 = t14 - t15;
-    let t17 = t15 - t14;
+    let t17 = c1 * s2 + s1 * c2;
     let t18 = t12 + 0.375 * t16;
-    let t19 = c1 * s2 + s1 * c2;
-    let t20 = t13 + 0.375 * t19;
-    let t21 = s4 * t19;
-    let t22 = c4 * t16 + t21;
-    let t23 = c4 * t17 - t21;
-    let t24 = c4 * t19;
-    let t25 = t24 - s4 * t16;
-    let t26 = t24 + s4 * t17;
+    let t19 = t13 + 0.375 * t17;
+    let t20 = t15 - t14;
+    let t21 = s4 * t17;
+    let t22 = c4 * t17;
+    let t23 = c4 * t16 + t21;
+    let t24 = t22 - s4 * t16;
+    let t25 = t22 + s4 * t20;
+    let t26 = c4 * t20 - t21;
     All {
         dynamics: Dynamics {
             mass_matrix: [
@@ -1245,25 +1245,25 @@ pub fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
                 [k.d4, k.d4, 0.0, k.d3],
             ],
             bias: [
-                t6 + 0.425 * (c2 * (t5 + k.hy2 * t8) - s2 * (k.d1 * t9 + k.d0 * t8)),
-                t6,
+                t11 + 0.425 * (c2 * (t10 + k.hy2 * t6) - s2 * (k.d1 * t7 + k.d0 * t6)),
+                t11,
                 0.0,
                 0.0,
             ],
             gravity: [0.0, 0.0, k.d6, 0.0],
         },
         kinematics: Kinematics {
-            position: [t18, t20, 0.35 - q[2] + -0.05 + -0.08],
-            rotation: [[t22, t25, 0.0], [t26, t23, 0.0], [0.0, 0.0, -1.0]],
+            position: [t18, t19, 0.35 - q[2] + -0.05 + -0.08],
+            rotation: [[t23, t24, 0.0], [t25, t26, 0.0], [0.0, 0.0, -1.0]],
             jacobian: [
-                [-t20, t13 - t20, 0.0, 0.0],
+                [-t19, t13 - t19, 0.0, 0.0],
                 [t18, t18 - t12, 0.0, 0.0],
                 [0.0, 0.0, -1.0, 0.0],
                 [0.0, 0.0, 0.0, 0.0],
                 [0.0, 0.0, 0.0, 0.0],
                 [1.0, 1.0, 0.0, -1.0],
             ],
-            jdot_qdot: [t11 * t25 - t10 * t22, t11 * t23 - t10 * t26, 0.0, 0.0, 0.0, 0.0],
+            jdot_qdot: [t9 * t24 - t8 * t23, t9 * t26 - t8 * t25, 0.0, 0.0, 0.0, 0.0],
         },
     }
 }
