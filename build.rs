@@ -12,7 +12,8 @@ fn main() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml" || x == "urdf"))
         .collect();
     tables.sort();
-    let builder = tables.iter().fold(codegen::Builder::new(), |b, t| b.table(t));
+    // The long functions run their AVX-512 build where the CPU has it, as `js10-dynamics`'s do.
+    let builder = tables.iter().fold(codegen::Builder::new().cpu_dispatch(true), |b, t| b.table(t));
     let outputs = match builder.generate() {
         Ok(o) => o,
         Err(e) => {

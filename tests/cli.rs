@@ -208,6 +208,13 @@ fn generate_writes_code_and_report_to_files_not_stdout() {
     assert!(!String::from_utf8_lossy(&o.stdout).contains("pub fn"), "generated code leaked to stdout");
     let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert!(r["constants"].as_array().unwrap().len() > 10 && r["derivation_seconds"].as_f64().unwrap() > 0.0);
+    assert!(!text.contains("unsafe"), "without --cpu-dispatch the module has no unsafe code");
+    // --cpu-dispatch: the long functions dispatch, the short ones (A: 184 operations) do not.
+    let o = js10(&["generate", "robots/puma560-akb.toml", "-o", code.to_str().unwrap(), "--cpu-dispatch"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&code).unwrap();
+    assert!(text.contains("pub mod portable") && text.contains("unsafe { avx512::rnea_derivatives(k, q, qd, qdd) }"));
+    assert!(!text.contains("avx512::mass_matrix("), "the short A is not dispatched");
     std::fs::remove_dir_all(&dir).ok();
 }
 

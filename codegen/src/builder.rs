@@ -108,6 +108,30 @@ impl Builder {
         self
     }
 
+    /// Run-time CPU dispatch (default off): every function of at least
+    /// [`CPU_DISPATCH_MIN_OPERATIONS`](crate::generate::CPU_DISPATCH_MIN_OPERATIONS) operations
+    /// is compiled twice, for the build's target and for x86-64 with AVX-512 (F, VL, DQ, BW),
+    /// and each call runs the AVX-512 build where the CPU has it: its 32 vector registers spare
+    /// the long functions their spills, so that a portable build (no `-C target-cpu`) runs them
+    /// about as fast as a build for the CPU. The values are the same bit for bit; the module's
+    /// `portable` submodule keeps the target's build callable, `runs_avx512()` says which one
+    /// runs. The cost: the long functions compile twice, and the module holds `unsafe` blocks
+    /// (the detection, and each call of an AVX-512 build after it; see [`crate::emit::dispatch`]),
+    /// so that a crate including it needs `#![deny(unsafe_code)]` rather than `forbid`. Off, the
+    /// module has no `unsafe`.
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/planar-2r.toml");
+    /// let dir = std::env::temp_dir().join(format!("builder-dispatch-doc-{}", std::process::id()));
+    /// let out = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).cpu_dispatch(true).generate().unwrap();
+    /// let code = std::fs::read_to_string(&out[0].code).unwrap();
+    /// assert!(code.contains("pub mod portable") && code.contains("pub fn runs_avx512()"));
+    /// ```
+    pub fn cpu_dispatch(mut self, on: bool) -> Self {
+        self.generation.cpu_dispatch = on.then_some(crate::generate::CPU_DISPATCH_MIN_OPERATIONS);
+        self
+    }
+
     /// Validates every table (and that the generator takes its joint count,
     /// [`MAX_JOINTS_GENERATED`](crate::model::MAX_JOINTS_GENERATED)), derives and emits `<module>.rs` and `<module>.report.json`.
     pub fn generate(self) -> Result<Vec<Output>, Error> {

@@ -30,6 +30,24 @@ fn generated_code_is_allocation_and_panic_free_text() {
     assert!(code.contains("pub fn dynamics(") && code.contains("pub fn mass_matrix("));
 }
 
+/// With run-time CPU dispatch, the only `unsafe` code is the dispatch itself: one call of the
+/// AVX-512 build per function, and the detection's XGETBV.
+#[test]
+fn cpu_dispatch_confines_unsafe_to_the_dispatch() {
+    let robot = Robot::from_path(root("js10-dynamics/js10.toml")).unwrap().robot;
+    let options = codegen::generate::Options { cpu_dispatch: Some(0), ..Default::default() };
+    let code = codegen::generate::generate_with(&robot, "js10.toml", &options).unwrap().code;
+    let functions = codegen::generate::catalogue::FUNCTIONS.len();
+    assert_eq!(code.matches("unsafe {").count(), functions + 1, "unsafe blocks");
+    assert_eq!(code.matches("unsafe { avx512::").count(), functions);
+    assert_eq!(code.matches("unsafe { _xgetbv(0) }").count(), 1);
+    assert_eq!(code.matches("unsafe").count(), code.matches("unsafe {").count() + code.matches("unsafe_code").count(), "no other unsafe");
+    for banned in ["Vec", "Box", "alloc", "panic!", "unwrap", "expect(", "std::", "String"] {
+        assert!(!code.contains(banned), "generated code contains `{banned}`");
+    }
+    assert!(code.contains("pub mod portable") && code.contains("pub fn runs_avx512()"));
+}
+
 /// Editing the table changes the generated code and the values it computes.
 #[test]
 fn a_table_edit_changes_code_and_values() {

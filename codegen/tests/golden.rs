@@ -2,7 +2,7 @@
 //! to the generator that changes them shows up in review. `UPDATE_GOLDEN=1 cargo test
 //! --workspace --release --test golden` rewrites them.
 //!
-//! - the planar 2R: the smallest complete module;
+//! - the planar 2R: the smallest complete module, and the same with run-time CPU dispatch;
 //! - the SCARA: a prismatic joint (its variable enters as `q[2]`, not as a sine and cosine);
 //! - the PUMA 560: angle sums (`s23`, `c23`) for its parallel shoulder and elbow axes;
 //! - the PUMA 560's report (operation counts, constants with formulas, the basis), without the
@@ -10,7 +10,7 @@
 
 mod common;
 
-use codegen::generate::{Generated, generate};
+use codegen::generate::{Generated, Options, generate, generate_with};
 use std::path::PathBuf;
 
 fn generated(table: &str) -> Generated {
@@ -44,6 +44,13 @@ fn assert_golden(file: &str, text: &str) {
 #[test]
 fn planar_2r() {
     assert_golden("planar_2r_expected.rs", &generated("robots/planar-2r.toml").code);
+}
+
+#[test]
+fn planar_2r_with_cpu_dispatch() {
+    let robot = common::load(&common::root("robots/planar-2r.toml"));
+    let code = generate_with(&robot, "planar-2r.toml", &Options { cpu_dispatch: Some(0), ..Options::default() }).unwrap().code;
+    assert_golden("planar_2r_dispatch_expected.rs", &code);
 }
 
 #[test]

@@ -168,7 +168,7 @@ fn puma560_operation_counts_fall_with_the_tolerance() {
 #[test]
 fn a_pruned_module_reports_its_bounds_and_says_so_in_its_docs() {
     let robot = common::table("puma560-akb.toml");
-    let g = generate_with(&robot, "puma560-akb.toml", &Options { prune: Some(0.01) }).unwrap();
+    let g = generate_with(&robot, "puma560-akb.toml", &Options { prune: Some(0.01), ..Options::default() }).unwrap();
     let p = g.report.pruning.as_ref().expect("a pruning report");
     assert_eq!(p.tolerance, 0.01);
     assert_eq!(p.functions.len(), 4);
@@ -200,7 +200,7 @@ fn a_pruned_module_reports_its_bounds_and_says_so_in_its_docs() {
 fn invalid_tolerances_and_unbounded_prismatic_joints_are_clear_errors() {
     let robot = common::table("planar-2r.toml");
     for t in [f64::NAN, -0.5, 1.0, 2.0] {
-        let e = generate_with(&robot, "planar-2r.toml", &Options { prune: Some(t) }).unwrap_err();
+        let e = generate_with(&robot, "planar-2r.toml", &Options { prune: Some(t), ..Options::default() }).unwrap_err();
         assert!(matches!(e, GenerateError::Prune(PruneError::Tolerance(_))), "{e}");
         assert!(e.to_string().contains(&format!("prune tolerance {t}")) && e.to_string().contains("[0, 1)"), "{e}");
     }
@@ -209,7 +209,7 @@ fn invalid_tolerances_and_unbounded_prismatic_joints_are_clear_errors() {
         text.replace("limits = { position = [0.0, 0.3], velocity = 1.1, torque = 200 }", "limits = { velocity = 1.1, torque = 200 }");
     assert_ne!(text, unlimited, "the SCARA's prismatic joint has these limits");
     let scara = codegen::model::Robot::from_toml_str(&unlimited).unwrap().robot;
-    let e = generate_with(&scara, "scara.toml", &Options { prune: Some(0.01) }).unwrap_err();
+    let e = generate_with(&scara, "scara.toml", &Options { prune: Some(0.01), ..Options::default() }).unwrap_err();
     assert!(e.to_string().contains("joint 3 is prismatic and has no `limits.position`"), "{e}");
     // Without pruning the same table generates.
     assert!(generate_with(&scara, "scara.toml", &Options::default()).is_ok());

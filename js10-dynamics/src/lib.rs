@@ -5,7 +5,10 @@
 //! matrix C(q), the gravity torques g(q) in the Armstrong-Khatib-Burdick form with combined inertia
 //! constants, and the fused per-cycle `dynamics` (A, b and g together, by a customized recursive
 //! formulation). Matrices are fixed-size arrays, row-major: `a[i][j]` is row i, column j.
-//! No allocation, no panics, no `unsafe`; only `libm` for sin and cos.
+//! No allocation, no panics; only `libm` for sin and cos. The long functions (`dynamics`,
+//! `forward_dynamics`, `all`, the derivatives, ...) are built twice, for the target and for
+//! AVX-512, and run the AVX-512 build where the CPU has it ([`runs_avx512`]; [`portable`] holds
+//! the target's build, with the same values bit for bit): the only `unsafe` code is that dispatch.
 //!
 //! ```
 //! use js10_dynamics::{Constants, DOF, dynamics};
@@ -15,7 +18,7 @@
 //! assert!(d.mass_matrix[0][0] > 0.0 && d.gravity.len() == DOF);
 //! ```
 #![no_std]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 
 include!(concat!(env!("OUT_DIR"), "/js10.rs"));
 

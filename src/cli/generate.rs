@@ -1,4 +1,4 @@
-//! `js10 generate TABLE -o FILE.rs [--report FILE.json]`.
+//! `js10 generate TABLE -o FILE.rs [--report FILE.json] [--strict] [--prune TOL] [--cpu-dispatch]`.
 
 use clap::Args;
 use codegen::generate::{Options, generate_with};
@@ -22,6 +22,11 @@ pub struct GenerateArgs {
     /// 1 %), with certified error bounds in the report (docs/pruning.md).
     #[arg(long, value_name = "TOLERANCE")]
     prune: Option<f64>,
+    /// Build the long functions (500 operations or more) for AVX-512 too and choose at run time
+    /// (`Builder::cpu_dispatch`): a portable build then runs their AVX-512 code where the CPU
+    /// has it. Adds `unsafe` blocks (the dispatch).
+    #[arg(long)]
+    cpu_dispatch: bool,
 }
 
 pub fn run(args: &GenerateArgs) -> Result<(), String> {
@@ -31,7 +36,12 @@ pub fn run(args: &GenerateArgs) -> Result<(), String> {
         eprintln!("warning: {w}");
     }
     let source = args.table.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let generated = generate_with(&loaded.robot, &source, &Options { prune: args.prune }).map_err(|e| e.to_string())?;
+    let generated = generate_with(
+        &loaded.robot,
+        &source,
+        &Options { prune: args.prune, cpu_dispatch: args.cpu_dispatch.then_some(codegen::generate::CPU_DISPATCH_MIN_OPERATIONS) },
+    )
+    .map_err(|e| e.to_string())?;
     std::fs::write(&args.output, &generated.code).map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&generated.report).map_err(|e| e.to_string())?;

@@ -5,7 +5,7 @@ use super::items::{type_tokens, value_tokens};
 use super::{doc, quiet_code};
 use crate::generate::catalogue::{Arg, Function, Sizes};
 use crate::graph::{Graph, Id, OpCount};
-use proc_macro2::TokenStream;
+use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashSet;
 
@@ -28,42 +28,90 @@ impl FunctionCode<'_> {
         let given: HashSet<Id> = self.naming.precomputed.keys().copied().collect();
         self.graph.count_given(&self.outputs, &given)
     }
+
+    /// The function's name.
+    pub fn name(&self) -> Ident {
+        format_ident!("{}", self.spec.name)
+    }
+
+    /// The parameters, `k: &Constants, q: &[f64; DOF], ...`.
+    pub fn parameters(&self) -> Vec<TokenStream> {
+        self.spec
+            .args
+            .iter()
+            .map(|a| {
+                let (name, ty) = (arg_name(a), arg_type(a));
+                quote!(#name: #ty)
+            })
+            .collect()
+    }
+
+    /// The arguments of a call passing the parameters on, `k, q, ...`.
+    pub fn arguments(&self) -> Vec<Ident> {
+        self.spec.args.iter().map(arg_name).collect()
+    }
+
+    /// The return type.
+    pub fn return_type(&self) -> TokenStream {
+        type_tokens(&self.spec.value)
+    }
+
+    /// The function's documentation: the catalogue's text, its operation counts, the note.
+    pub fn docs(&self) -> String {
+        let counts = self.counts();
+        // Divisions are named only where there are any (forward dynamics, the inverse).
+        let divisions = match counts.divisions {
+            0 => String::new(),
+            1 => " 1 division,".to_string(),
+            d => format!(" {d} divisions,"),
+        };
+        let text = format!(
+            "{}\n\nGenerated: {} multiplications, {} additions,{divisions} {} trigonometric evaluations.",
+            self.spec.doc, counts.multiplications, counts.additions, counts.trig
+        );
+        match &self.note {
+            Some(note) => format!("{text}\n\n{note}"),
+            None => text,
+        }
+    }
+
+    /// The statements and the value: what the function computes.
+    pub fn body(&self) -> TokenStream {
+        let (stmts, outs) = body(self.graph, &self.outputs, &self.naming);
+        let value = value_tokens(&self.spec.value, self.sizes, &mut outs.into_iter());
+        quote!(#stmts #value)
+    }
+}
+
+fn arg_name(a: &Arg) -> Ident {
+    format_ident!(
+        "{}",
+        match a {
+            Arg::Constants => "k",
+            Arg::Q => "q",
+            Arg::Qd => "qd",
+            Arg::Tau => "tau",
+            Arg::Qdd => "qdd",
+        }
+    )
+}
+
+fn arg_type(a: &Arg) -> TokenStream {
+    match a {
+        Arg::Constants => quote!(&Constants),
+        _ => quote!(&[f64; DOF]),
+    }
 }
 
 /// The function item.
 pub fn function_item(f: &FunctionCode<'_>) -> TokenStream {
-    let (stmts, outs) = body(f.graph, &f.outputs, &f.naming);
-    let value = value_tokens(&f.spec.value, f.sizes, &mut outs.into_iter());
-    let counts = f.counts();
-    // Divisions are named only where there are any (forward dynamics, the inverse).
-    let divisions = match counts.divisions {
-        0 => String::new(),
-        1 => " 1 division,".to_string(),
-        d => format!(" {d} divisions,"),
-    };
-    let text = format!(
-        "{}\n\nGenerated: {} multiplications, {} additions,{divisions} {} trigonometric evaluations.",
-        f.spec.doc, counts.multiplications, counts.additions, counts.trig
-    );
-    let text = match &f.note {
-        Some(note) => format!("{text}\n\n{note}"),
-        None => text,
-    };
-    let (docs, q, name, ret) = (doc(&text), quiet_code(), format_ident!("{}", f.spec.name), type_tokens(&f.spec.value));
-    let args = f.spec.args.iter().map(|a| match a {
-        Arg::Constants => quote!(k: &Constants),
-        Arg::Q => quote!(q: &[f64; DOF]),
-        Arg::Qd => quote!(qd: &[f64; DOF]),
-        Arg::Tau => quote!(tau: &[f64; DOF]),
-        Arg::Qdd => quote!(qdd: &[f64; DOF]),
-    });
+    let (docs, q, name, params, ret, body) = (doc(&f.docs()), quiet_code(), f.name(), f.parameters(), f.return_type(), f.body());
     quote! {
         #docs
         #q
         #[inline]
-        pub fn #name(#(#args),*) -> #ret {
-            #stmts
-            #value
+        pub fn #name(#(#params),*) -> #ret {
+            #body
         }
     }
 }

@@ -8,12 +8,14 @@
 //! the module is included in a crate that uses only part of it.
 
 mod constants;
+pub mod dispatch;
 pub mod expr;
 mod function;
 pub mod ident;
 mod items;
 
 pub use constants::{Derived, constants_items};
+pub use dispatch::dispatched_items;
 pub use expr::{Naming, Parameters, body, f64_tokens, formula_text, index};
 pub use function::{FunctionCode, function_item};
 pub use items::{header_items, struct_item};

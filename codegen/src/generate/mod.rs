@@ -13,6 +13,7 @@ pub mod fused;
 pub mod prune;
 pub mod report;
 
+pub use crate::emit::dispatch::CPU_DISPATCH_MIN_OPERATIONS;
 pub use crate::error::GenerateError;
 pub use fused::ForwardDynamicsMethods;
 pub use report::{AKB_TOTAL, ConstantReport, FunctionReport, Report, TermCounts};
@@ -50,6 +51,11 @@ pub struct Options {
     /// Significance pruning of A, B, C and g at this tolerance, a fraction in `[0, 1)` (see
     /// [`prune`]); `None`: exact.
     pub prune: Option<f64>,
+    /// Run-time CPU dispatch of the functions of at least this many operations: built for the
+    /// target and for AVX-512 as well, the build chosen at run time (see [`crate::emit::dispatch`];
+    /// [`CPU_DISPATCH_MIN_OPERATIONS`] is where it starts to pay). `None`: one build of each
+    /// function, no `unsafe` in the module.
+    pub cpu_dispatch: Option<usize>,
 }
 
 /// [`generate`] with options: with `prune`, the AKB forms of A, B, C and g drop the terms
@@ -87,7 +93,11 @@ pub fn generate_with(robot: &Robot, source: &str, options: &Options) -> Result<G
         })
         .collect();
     let derived = Derived { graph: &fused.graph, nodes: &plan.derived };
-    let code = module_code(robot, source, sizes, &table, &derived, &functions, &fused.base)?;
+    let items = match options.cpu_dispatch {
+        Some(min_operations) => emit::dispatched_items(&functions, min_operations),
+        None => functions.iter().map(emit::function_item).collect(),
+    };
+    let code = module_code(robot, source, sizes, &table, &derived, items, &fused.base)?;
     let mut report = report::build(robot, &akb, &table, &functions, &fused);
     report.pruning = pruning;
     report.akb = akb_stopped.map_or_else(|| "derived".to_string(), |over| format!("not used: {over}"));
@@ -213,15 +223,14 @@ fn module_code(
     sizes: Sizes,
     table: &ConstantTable,
     derived: &Derived,
-    functions: &[FunctionCode],
+    functions: proc_macro2::TokenStream,
     base: &BaseParameters,
 ) -> Result<String, GenerateError> {
     let header = emit::header_items(&robot.name, source, sizes);
     let structs = STRUCTS.iter().map(|s| emit::struct_item(s));
     let constants = emit::constants_items(robot, table, derived, base);
-    let items = functions.iter().map(emit::function_item);
     let trig = emit::trig_items();
-    Ok(emit::format(quote!(#header #(#structs)* #constants #(#items)* #trig))?)
+    Ok(emit::format(quote!(#header #(#structs)* #constants #functions #trig))?)
 }
 
 #[cfg(test)]

@@ -1,0 +1,217 @@
+//! Run-time CPU dispatch ([`crate::Builder::cpu_dispatch`]): the long functions compiled twice,
+//! for the build's target and for x86-64 with AVX-512, and the second chosen where the CPU has it.
+//!
+//! AVX-512's 32 vector registers (16 without it) are what the long generated functions lack:
+//! without them they spill hundreds of values to the stack. A portable build (no `-C
+//! target-cpu`) still runs the AVX-512 code where the CPU and the operating system support it.
+//! The values are the same bit for bit: Rust neither fuses nor reorders floating-point
+//! operations, whatever the instruction set. The short functions stay as they are: the AVX-512
+//! build cannot be inlined into its portable caller, and behind a call they were slower (see
+//! [`CPU_DISPATCH_MIN_OPERATIONS`]).
+//!
+//! The module gets, beside its public functions (the long ones now small dispatchers):
+//! - `kernel`: the bodies, `#[inline(always)]`, so that each build below holds a whole copy;
+//! - `portable`: the build for the target alone, public, never dispatched;
+//! - `avx512`: the build with AVX-512 enabled, behind `#[target_feature]`;
+//! - `cpu`: the detection (CPUID and XGETBV, `no_std`), once, cached in an atomic;
+//! - `runs_avx512()`: what the dispatchers chose.
+//!
+//! The unsafe code is two kinds of block, each after the check that makes it sound: a call of an
+//! `avx512` function once `cpu::avx512()` has found the features, and XGETBV once CPUID has
+//! said that the operating system enabled it.
+
+use super::function::{FunctionCode, function_item};
+use super::{doc, quiet_code};
+use proc_macro2::TokenStream;
+use quote::quote;
+
+/// The target features of the `avx512` build (x86-64-v4 without CD).
+pub const AVX512_FEATURES: &str = "avx512f,avx512vl,avx512dq,avx512bw";
+
+/// The shortest function (multiplications and additions) that [`crate::Builder::cpu_dispatch`]
+/// dispatches. Measured on a 2-core AMD EPYC (paired rounds, dispatched against inlined
+/// portable code): at 20-260 operations (A, g) the call made the AVX-512 build 10-25 % slower,
+/// at 330-450 (b, b + g) it was even, from 580 on (`dynamics`, `forward_dynamics`, `all`, the
+/// derivatives) 3-50 % faster.
+pub const CPU_DISPATCH_MIN_OPERATIONS: usize = 500;
+
+/// The condition under which the module dispatches: an x86-64 build without those features
+/// (with them, the portable build already is the AVX-512 one).
+fn dispatching() -> TokenStream {
+    quote!(all(
+        target_arch = "x86_64",
+        not(all(target_feature = "avx512f", target_feature = "avx512vl", target_feature = "avx512dq", target_feature = "avx512bw"))
+    ))
+}
+
+/// The functions, those of at least `min_operations` dispatching, and the modules behind them.
+pub fn dispatched_items(functions: &[FunctionCode<'_>], min_operations: usize) -> TokenStream {
+    let dispatched = |f: &FunctionCode<'_>| f.counts().arithmetic() >= min_operations;
+    let public = functions.iter().map(|f| if dispatched(f) { dispatcher(f) } else { function_item(f) });
+    let long: Vec<&FunctionCode> = functions.iter().filter(|f| dispatched(f)).collect();
+    let kernels = long.iter().map(|f| kernel(f));
+    let portables = long.iter().map(|f| portable(f));
+    let wrappers = long.iter().map(|f| avx512_wrapper(f));
+    let short: Vec<_> = functions.iter().filter(|f| !dispatched(f)).map(FunctionCode::name).collect();
+    let same = (!short.is_empty()).then(|| quote!(pub use super::{#(#short),*};));
+    let (when, q) = (dispatching(), quiet_code());
+    let detection = detection();
+    quote! {
+        #(#public)*
+        /// The module's functions built for the compilation target alone, never dispatched to
+        /// AVX-512: the same values, bit for bit, as the functions of the module itself (the
+        /// short ones, which are not dispatched, are those functions).
+        #q
+        pub mod portable {
+            #[allow(unused_imports)]
+            use super::*;
+            #(#portables)*
+            #same
+        }
+        /// The functions' bodies, inlined into each build.
+        #q
+        mod kernel {
+            #[allow(unused_imports)]
+            use super::*;
+            #(#kernels)*
+        }
+        /// The functions built with AVX-512, called only where [`cpu::avx512`] has found it.
+        #q
+        #[cfg(#when)]
+        mod avx512 {
+            #[allow(unused_imports)]
+            use super::*;
+            #(#wrappers)*
+        }
+        #detection
+    }
+}
+
+/// The public function: the AVX-512 build where the CPU has it, the portable one elsewhere.
+fn dispatcher(f: &FunctionCode<'_>) -> TokenStream {
+    let (name, params, args, ret) = (f.name(), f.parameters(), f.arguments(), f.return_type());
+    let text = format!(
+        "{}\n\nRuns the AVX-512 build of this function where the CPU has AVX-512 (see [`runs_avx512`]), \
+         [`portable::{name}`] elsewhere: the same values, bit for bit.",
+        f.docs()
+    );
+    let (docs, q, when) = (doc(&text), quiet_code(), dispatching());
+    quote! {
+        #docs
+        #q
+        #[allow(unsafe_code)]
+        #[inline]
+        pub fn #name(#(#params),*) -> #ret {
+            #[cfg(#when)]
+            if cpu::avx512() {
+                // SAFETY: `cpu::avx512` has found every feature the `avx512` build is compiled
+                // for, in the CPU and enabled by the operating system.
+                return unsafe { avx512::#name(#(#args),*) };
+            }
+            portable::#name(#(#args),*)
+        }
+    }
+}
+
+fn kernel(f: &FunctionCode<'_>) -> TokenStream {
+    let (name, params, ret, body, q) = (f.name(), f.parameters(), f.return_type(), f.body(), quiet_code());
+    quote! {
+        #q
+        #[inline(always)]
+        pub(super) fn #name(#(#params),*) -> #ret {
+            #body
+        }
+    }
+}
+
+fn portable(f: &FunctionCode<'_>) -> TokenStream {
+    let (name, params, args, ret, q) = (f.name(), f.parameters(), f.arguments(), f.return_type(), quiet_code());
+    let docs = doc(&format!("[`{name}`](super::{name}) built for the compilation target alone."));
+    quote! {
+        #docs
+        #q
+        #[inline]
+        pub fn #name(#(#params),*) -> #ret {
+            kernel::#name(#(#args),*)
+        }
+    }
+}
+
+fn avx512_wrapper(f: &FunctionCode<'_>) -> TokenStream {
+    let (name, params, args, ret, q) = (f.name(), f.parameters(), f.arguments(), f.return_type(), quiet_code());
+    quote! {
+        #q
+        #[target_feature(enable = #AVX512_FEATURES)]
+        pub(super) fn #name(#(#params),*) -> #ret {
+            kernel::#name(#(#args),*)
+        }
+    }
+}
+
+/// `runs_avx512()` and the `cpu` module.
+fn detection() -> TokenStream {
+    let (when, q) = (dispatching(), quiet_code());
+    quote! {
+        /// Whether this module's functions run their AVX-512 build on this CPU: detected at the
+        /// first call (CPUID, and XGETBV for the operating system's support), then cached.
+        /// Always true in a build for a target with AVX-512 (`-C target-cpu=native` on such a
+        /// CPU), always false off x86-64.
+        #q
+        #[inline]
+        pub fn runs_avx512() -> bool {
+            #[cfg(#when)]
+            let on = cpu::avx512();
+            #[cfg(not(#when))]
+            let on = cfg!(target_arch = "x86_64");
+            on
+        }
+        /// AVX-512 detection without `std` (whose `is_x86_feature_detected!` does the same).
+        #q
+        #[cfg(#when)]
+        #[allow(unsafe_code)]
+        mod cpu {
+            use core::arch::x86_64::{__cpuid, __cpuid_count, _xgetbv};
+            use core::sync::atomic::{AtomicU8, Ordering};
+
+            const UNKNOWN: u8 = 0;
+            const ABSENT: u8 = 1;
+            const PRESENT: u8 = 2;
+            static AVX512: AtomicU8 = AtomicU8::new(UNKNOWN);
+
+            /// Whether the CPU has AVX-512 F, VL, DQ and BW and the operating system saves their
+            /// registers.
+            #[inline]
+            pub fn avx512() -> bool {
+                match AVX512.load(Ordering::Relaxed) {
+                    UNKNOWN => detect(),
+                    state => state == PRESENT,
+                }
+            }
+
+            /// Racing threads find the same answer: the order of their stores does not matter.
+            #[cold]
+            #[inline(never)]
+            fn detect() -> bool {
+                let present = supported();
+                AVX512.store(if present { PRESENT } else { ABSENT }, Ordering::Relaxed);
+                present
+            }
+
+            fn supported() -> bool {
+                // CPUID leaf 1, ECX: the operating system has enabled XGETBV.
+                const OSXSAVE: u32 = 1 << 27;
+                // CPUID leaf 7, EBX: AVX-512 F (16), DQ (17), BW (30) and VL (31).
+                const FEATURES: u32 = (1 << 16) | (1 << 17) | (1 << 30) | (1 << 31);
+                // XCR0: the SSE (1) and AVX (2) registers, AVX-512's opmasks (5), the upper
+                // halves of zmm0-15 (6) and zmm16-31 (7), all saved by the operating system.
+                const STATES: u64 = (1 << 1) | (1 << 2) | (1 << 5) | (1 << 6) | (1 << 7);
+                if __cpuid(0).eax < 7 || __cpuid(1).ecx & OSXSAVE == 0 {
+                    return false;
+                }
+                // SAFETY: XGETBV exists and is enabled: CPUID said OSXSAVE.
+                let xcr0 = unsafe { _xgetbv(0) };
+                xcr0 & STATES == STATES && __cpuid_count(7, 0).ebx & FEATURES == FEATURES
+            }
+        }
+    }
+}

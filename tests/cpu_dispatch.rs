@@ -1,0 +1,77 @@
+//! The run-time CPU dispatch of the generated modules (`Builder::cpu_dispatch`, on for the JS-10
+//! and the fleet): every public function gives, bit for bit, the values of its `portable` build,
+//! on every robot and at many random states, and the modules detect AVX-512 as `std` does.
+//! On a CPU with AVX-512 this compares the two builds; on one without, the dispatchers must
+//! choose the portable build (checked by `detection_agrees_with_std`).
+
+mod common;
+
+use codegen::generate::catalogue::FUNCTIONS;
+use js10::fleet::ROBOTS;
+use js10::with_generated_robot;
+use rand::rngs::SmallRng;
+use rand::{Rng, SeedableRng};
+
+const STATES: usize = 2_000;
+
+/// `Debug` prints each f64 as the shortest text that reads back to it: equal texts are equal
+/// bits (a NaN aside, which the generated code does not produce for finite inputs).
+fn same_bits<T: std::fmt::Debug>(robot: &str, function: &str, dispatched: T, portable: T) {
+    let (d, p) = (format!("{dispatched:?}"), format!("{portable:?}"));
+    assert!(d == p, "{robot}: {function}: the dispatched build differs from the portable one:\n{d}\n{p}");
+}
+
+/// Calls each listed function through the dispatcher and through `portable`, and returns the
+/// names checked.
+macro_rules! compare {
+    ($robot:expr, $m:ident, $($f:ident($($arg:expr),*)),* $(,)?) => {{
+        $( same_bits($robot, stringify!($f), $m::$f($($arg),*), $m::portable::$f($($arg),*)); )*
+        [$(stringify!($f)),*]
+    }};
+}
+
+#[test]
+fn dispatched_functions_give_the_portable_values_bit_for_bit() {
+    for &name in ROBOTS {
+        let mut rng = SmallRng::seed_from_u64(0x6176_7835);
+        with_generated_robot!(name, m => {
+            const N: usize = m::DOF;
+            let k = m::Constants::TABLE;
+            for _ in 0..STATES {
+                let mut vector = |scale: f64| -> [f64; N] { std::array::from_fn(|_| rng.gen_range(-scale..scale)) };
+                let (q, qd, qdd, tau) = (vector(std::f64::consts::PI), vector(2.0), vector(5.0), vector(20.0));
+                let (k, q, qd, qdd, tau) = (&k, &q, &qd, &qdd, &tau);
+                let checked = compare!(name, m,
+                    mass_matrix(k, q), coriolis_matrix(k, q), centrifugal_matrix(k, q), gravity(k, q),
+                    bias(k, q, qd), nonlinear_effects(k, q, qd), dynamics(k, q, qd),
+                    forward_dynamics(k, q, qd, tau), mass_matrix_inverse(k, q),
+                    rnea_derivatives(k, q, qd, qdd), forward_dynamics_derivatives(k, q, qd, tau),
+                    regressor(q, qd, qdd), pose(q), jacobian(q), jdot_qdot(q, qd), kinematics(q, qd), all(k, q, qd),
+                );
+                let mut listed: Vec<&str> = checked.to_vec();
+                let mut catalogue: Vec<&str> = FUNCTIONS.iter().map(|f| f.name).collect();
+                listed.sort();
+                catalogue.sort();
+                assert_eq!(listed, catalogue, "every generated function is compared");
+            }
+        }, _ => panic!("{name}: no generated module"));
+    }
+}
+
+#[test]
+fn detection_agrees_with_std() {
+    #[cfg(target_arch = "x86_64")]
+    let expected = std::is_x86_feature_detected!("avx512f")
+        && std::is_x86_feature_detected!("avx512vl")
+        && std::is_x86_feature_detected!("avx512dq")
+        && std::is_x86_feature_detected!("avx512bw");
+    #[cfg(not(target_arch = "x86_64"))]
+    let expected = false;
+    eprintln!("this CPU runs the AVX-512 builds: {expected}");
+    for &name in ROBOTS {
+        // Twice: the first call detects, the second reads the cache.
+        with_generated_robot!(name, m => {
+            assert_eq!((m::runs_avx512(), m::runs_avx512()), (expected, expected), "{name}");
+        }, _ => panic!("{name}: no generated module"));
+    }
+}
