@@ -22,7 +22,7 @@ pub struct GenerateArgs {
     /// 1 %), with certified error bounds in the report (docs/pruning.md).
     #[arg(long, value_name = "TOLERANCE")]
     prune: Option<f64>,
-    /// Build the long functions (500 operations or more) for AVX-512 too and choose at run time
+    /// Build the long functions (400 operations or more) for AVX-512 too and choose at run time
     /// (`Builder::cpu_dispatch`): a portable build then runs their AVX-512 code where the CPU
     /// has it. Adds `unsafe` blocks (the dispatch).
     #[arg(long)]

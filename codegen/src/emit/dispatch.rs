@@ -29,11 +29,13 @@ use quote::quote;
 pub const AVX512_FEATURES: &str = "avx512f,avx512vl,avx512dq,avx512bw";
 
 /// The shortest function (multiplications and additions) that [`crate::Builder::cpu_dispatch`]
-/// dispatches. Measured on a 2-core AMD EPYC (paired rounds, dispatched against inlined
-/// portable code): at 20-260 operations (A, g) the call made the AVX-512 build 10-25 % slower,
-/// at 330-450 (b, b + g) it was even, from 580 on (`dynamics`, `forward_dynamics`, `all`, the
-/// derivatives) 3-50 % faster.
-pub const CPU_DISPATCH_MIN_OPERATIONS: usize = 500;
+/// dispatches. Measured on a 2-core AMD EPYC (paired runs against the portable build inlined into
+/// its caller): behind its call, which a portable caller cannot inline, the AVX-512 build made A
+/// (184-259 operations) 13-14 % slower and the PUMA 560's g 26 %; from 277 to 333 operations
+/// (the PUMA's b and b + g, the kinematics) the results were mixed, from 12 % faster to 10 %
+/// slower; from 419 on (A^-1, the JS-10's b and b + g, `dynamics`, `forward_dynamics`, `all`,
+/// the derivatives) it was as fast or faster, by up to 50 %.
+pub const CPU_DISPATCH_MIN_OPERATIONS: usize = 400;
 
 /// The condition under which the module dispatches: an x86-64 build without those features
 /// (with them, the portable build already is the AVX-512 one).
