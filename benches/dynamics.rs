@@ -97,6 +97,36 @@ macro_rules! generated_benches {
 generated_benches!(js10_generated, js10_dynamics);
 generated_benches!(puma560_generated, puma);
 
+/// The JS-10's dispatched functions in their portable build (`js10_dynamics::portable`, never
+/// AVX-512), to set beside `js10_generated`: what the run-time CPU dispatch gains on this machine
+/// (nothing where the CPU lacks AVX-512 or the build already targets it).
+#[divan::bench_group]
+mod js10_portable {
+    use super::*;
+    use js10_dynamics::portable as m;
+    const K: js10_dynamics::Constants = js10_dynamics::Constants::TABLE;
+    #[divan::bench]
+    fn dynamics(b: Bencher) {
+        rotating(b, &states(), |s| m::dynamics(&K, &s.q, &s.qd));
+    }
+    #[divan::bench]
+    fn forward_dynamics(b: Bencher) {
+        rotating(b, &states(), |s| m::forward_dynamics(&K, &s.q, &s.qd, &s.tau));
+    }
+    #[divan::bench]
+    fn rnea_derivatives(b: Bencher) {
+        rotating(b, &states(), |s| m::rnea_derivatives(&K, &s.q, &s.qd, &s.qdd));
+    }
+    #[divan::bench]
+    fn forward_dynamics_derivatives(b: Bencher) {
+        rotating(b, &states(), |s| m::forward_dynamics_derivatives(&K, &s.q, &s.qd, &s.tau));
+    }
+    #[divan::bench]
+    fn all(b: Bencher) {
+        rotating(b, &states(), |s| m::all(&K, &s.q, &s.qd));
+    }
+}
+
 macro_rules! numeric_benches {
     ($group:ident, $path:expr) => {
         #[divan::bench_group]
