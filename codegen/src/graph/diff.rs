@@ -62,13 +62,13 @@ fn tangent_of(g: &mut Graph, id: Id, wrt: Wrt, tangent: &std::collections::HashM
 }
 
 /// Reverse mode for functions linear in the standard parameters (the joint torques): `[o][k]` =
-/// d outputs[o] / d `Input::Parameter(parameters[k])`; see [`gradients`].
+/// `d outputs[o] / d Input::Parameter(parameters[k])`; see [`gradients`].
 pub fn parameter_gradients(g: &mut Graph, outputs: &[Id], parameters: &[usize]) -> Vec<Vec<Id>> {
     let wrt: Vec<Wrt> = parameters.iter().map(|&p| Wrt::Parameter(p)).collect();
     gradients(g, outputs, &wrt)
 }
 
-/// Reverse mode: `[o][k]` = d outputs[o] / d wrt[k]. One backward sweep per output carries its
+/// Reverse mode: `[o][k]` = `d outputs[o] / d wrt[k]`. One backward sweep per output carries its
 /// adjoint only through the nodes that depend on what is differentiated by, so that the sweeps
 /// share everything else (for the torques' parameter gradient: a joint's axis carried out to
 /// each link, once for all the link's parameters, where forward mode repeats the backward

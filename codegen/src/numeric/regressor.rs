@@ -19,7 +19,7 @@ use crate::model::Robot;
 use crate::parameters::{LinkParameter, PER_LINK, value as parameter_value};
 use nalgebra::{Matrix3, Vector3};
 
-/// Standard parameters per link, [`PER_LINK`](crate::parameters::PER_LINK).
+/// Standard parameters per link, [`PER_LINK`].
 pub const LINK_PARAMETERS: usize = PER_LINK;
 
 /// The parameters the body regressor covers: all but the armature, which acts on its own joint.

@@ -1,4 +1,4 @@
-//! The recursive dynamics and kinematics algorithms executed symbolically on the [`Graph`](crate::graph::Graph).
+//! The recursive dynamics and kinematics algorithms executed symbolically on the [`Graph`].
 //!
 //! This is Khalil's *customized Newton-Euler* idea: run the recursive algorithm of
 //! [`crate::numeric`] on graph nodes instead of numbers. The graph's constructors fold constants,
