@@ -19,6 +19,9 @@
 
 // No unwrap/expect on paths user input reaches: failures are typed errors (tests may unwrap).
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
+// The one unsafe call: `step`'s AVX-512 build, after the CPU check.
+#![deny(unsafe_code)]
+mod cpu;
 pub mod friction;
 mod linalg;
 pub mod model;

@@ -137,6 +137,11 @@ pub struct Config<const N: usize> {
     /// Add the friction estimate at the measured velocity to the command (before saturation):
     /// on by default, acting only when `friction` is not zero ([`crate::friction`]).
     pub friction_compensation: bool,
+    /// Run [`UnifiedController::step`]'s AVX-512 build where the CPU has AVX-512 F, VL, DQ and
+    /// BW (on by default; x86-64, detected when the controller is made): the same torques bit
+    /// for bit, and a portable build about as fast as one for the CPU. Off: the build for the
+    /// compilation target only.
+    pub cpu_dispatch: bool,
 }
 
 impl<const N: usize> Config<N> {
@@ -156,6 +161,7 @@ impl<const N: usize> Config<N> {
             sensor_timeout: 20,
             friction: Friction::default(),
             friction_compensation: true,
+            cpu_dispatch: true,
         }
     }
 
@@ -374,6 +380,8 @@ pub struct UnifiedController<R, const N: usize> {
     /// The last fresh finite force sample, and cycles since it.
     last_wrench: Vector6<f64>,
     sensor_missed: u32,
+    /// `step` runs its AVX-512 build: the configuration asks for it and the CPU has it.
+    avx512: bool,
 }
 
 impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
@@ -389,6 +397,7 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
             saturated_last: false,
             last_wrench: Vector6::zeros(),
             sensor_missed: 0,
+            avx512: config.cpu_dispatch && crate::cpu::has_avx512(),
         })
     }
 
@@ -416,8 +425,35 @@ impl<R: RobotDynamics<N>, const N: usize> UnifiedController<R, N> {
         &self.integral
     }
 
+    /// Whether [`step`](Self::step) runs its AVX-512 build ([`Config::cpu_dispatch`] and a CPU
+    /// with AVX-512 F, VL, DQ and BW).
+    pub fn runs_avx512(&self) -> bool {
+        self.avx512
+    }
+
     /// One control cycle: the joint torques for `setpoint` at `measurement`.
+    #[allow(unsafe_code)]
     pub fn step(&mut self, setpoint: &Setpoint, measurement: &Measurement<N>) -> Command<N> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx512 {
+            // SAFETY: `avx512` is true only where `cpu::has_avx512` found every feature that
+            // `step_avx512` is compiled for.
+            return unsafe { self.step_avx512(setpoint, measurement) };
+        }
+        self.cycle(setpoint, measurement)
+    }
+
+    /// [`Self::cycle`] built with AVX-512: the model's generated code (inlined into it) and the
+    /// task-space algebra get 32 vector registers instead of 16.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
+    fn step_avx512(&mut self, setpoint: &Setpoint, measurement: &Measurement<N>) -> Command<N> {
+        self.cycle(setpoint, measurement)
+    }
+
+    /// The cycle itself, inlined into both builds of [`Self::step`].
+    #[inline(always)]
+    fn cycle(&mut self, setpoint: &Setpoint, measurement: &Measurement<N>) -> Command<N> {
         let (q, qd) = (&measurement.q, &measurement.qd);
         if !(finite(q.as_slice()) & finite(qd.as_slice())) {
             return self.fallback_command(None, Fault::NonFiniteJointState);
@@ -946,5 +982,45 @@ mod tests {
         let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &Regularization::DEFAULT).unwrap();
         let jbar_t: SMatrix<f64, 6, 7> = task.jbar_t();
         assert!((jbar_t * (b.torque - a.torque)).norm() < 1e-9, "{}", jbar_t * (b.torque - a.torque));
+    }
+
+    /// `step`'s AVX-512 build (where this CPU has it) gives the portable build's commands bit for
+    /// bit, cycle after cycle, in motion and in force control, with saturation and faults.
+    #[test]
+    fn dispatched_step_gives_the_portable_commands_bit_for_bit() {
+        let mut config = Config::new(1e-3).with_torque_limits(&[120.0, 150.0, 90.0, 40.0, 40.0, 30.0]).unwrap();
+        config.force = ForceGains::uniform(0.02, 0.5, 30.0, 100.0);
+        let portable_config = Config { cpu_dispatch: false, ..config };
+        let (mut dispatched, mut portable) =
+            (UnifiedController::new(Js10::default(), config).unwrap(), UnifiedController::new(Js10::default(), portable_config).unwrap());
+        assert_eq!(dispatched.runs_avx512(), crate::cpu::has_avx512());
+        assert!(!portable.runs_avx512());
+        let mut x = 0.3f64;
+        let mut next = move || {
+            // A logistic map: deterministic, irregular, in (0, 1).
+            x = 3.99 * x * (1.0 - x);
+            x
+        };
+        let home = home();
+        let hold = Js10::default().cycle(&home, &SVector::zeros());
+        for cycle in 0..2000 {
+            if cycle == 700 {
+                let force_z = Selection::force_along(&Vector3::new(0.0, 0.0, 1.0)).unwrap();
+                dispatched.set_selection(force_z);
+                portable.set_selection(force_z);
+            }
+            let q = home + SVector::from_fn(|_, _| 0.6 * (next() - 0.5));
+            let qd = SVector::from_fn(|_, _| 2.0 * (next() - 0.5));
+            let wrench = Vector6::from_fn(|_, _| 20.0 * (next() - 0.5));
+            let mut m = Measurement::new(q, qd, wrench);
+            if cycle % 97 == 0 {
+                m.wrench[2] = f64::NAN;
+            }
+            let mut setpoint = Setpoint::hold(hold.position + Vector3::new(0.05 * next(), -0.05 * next(), 0.02), hold.rotation);
+            setpoint.wrench[2] = -10.0 * next();
+            let (a, b) = (dispatched.step(&setpoint, &m), portable.step(&setpoint, &m));
+            // Debug prints each f64 as the shortest text that reads back to it.
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "cycle {cycle}");
+        }
     }
 }
