@@ -20,11 +20,14 @@ fn table(path: &str) -> Robot {
 
 macro_rules! generated_benches {
     ($group:ident, $m:path) => {
+        generated_benches!($group, $m, m::Constants);
+    };
+    ($group:ident, $m:path, $constants:ty) => {
         #[divan::bench_group]
         mod $group {
             use super::*;
             use $m as m;
-            const K: m::Constants = m::Constants::TABLE;
+            const K: $constants = <$constants>::TABLE;
             #[divan::bench]
             fn mass_matrix(b: Bencher) {
                 rotating(b, &states(), |s| m::mass_matrix(&K, &s.q));
@@ -97,35 +100,10 @@ macro_rules! generated_benches {
 generated_benches!(js10_generated, js10_dynamics);
 generated_benches!(puma560_generated, puma);
 
-/// The JS-10's dispatched functions in their portable build (`js10_dynamics::portable`, never
-/// AVX-512), to set beside `js10_generated`: what the run-time CPU dispatch gains on this machine
-/// (nothing where the CPU lacks AVX-512 or the build already targets it).
-#[divan::bench_group]
-mod js10_portable {
-    use super::*;
-    use js10_dynamics::portable as m;
-    const K: js10_dynamics::Constants = js10_dynamics::Constants::TABLE;
-    #[divan::bench]
-    fn dynamics(b: Bencher) {
-        rotating(b, &states(), |s| m::dynamics(&K, &s.q, &s.qd));
-    }
-    #[divan::bench]
-    fn forward_dynamics(b: Bencher) {
-        rotating(b, &states(), |s| m::forward_dynamics(&K, &s.q, &s.qd, &s.tau));
-    }
-    #[divan::bench]
-    fn rnea_derivatives(b: Bencher) {
-        rotating(b, &states(), |s| m::rnea_derivatives(&K, &s.q, &s.qd, &s.qdd));
-    }
-    #[divan::bench]
-    fn forward_dynamics_derivatives(b: Bencher) {
-        rotating(b, &states(), |s| m::forward_dynamics_derivatives(&K, &s.q, &s.qd, &s.tau));
-    }
-    #[divan::bench]
-    fn all(b: Bencher) {
-        rotating(b, &states(), |s| m::all(&K, &s.q, &s.qd));
-    }
-}
+// The JS-10's functions in their portable build (`js10_dynamics::portable`, never AVX-512), to
+// set beside `js10_generated`: what the run-time CPU dispatch gains on this machine (nothing
+// where the CPU lacks AVX-512 or the build already targets it).
+generated_benches!(js10_portable, js10_dynamics::portable, js10_dynamics::Constants);
 
 macro_rules! numeric_benches {
     ($group:ident, $path:expr) => {
