@@ -34,6 +34,7 @@ macro_rules! compare {
 fn dispatched_functions_give_the_portable_values_bit_for_bit() {
     for &name in ROBOTS {
         let mut rng = SmallRng::seed_from_u64(0x6176_7835);
+        let mut listed: Vec<&str> = Vec::new();
         with_generated_robot!(name, m => {
             const N: usize = m::DOF;
             let k = m::Constants::TABLE;
@@ -48,13 +49,13 @@ fn dispatched_functions_give_the_portable_values_bit_for_bit() {
                     rnea_derivatives(k, q, qd, qdd), forward_dynamics_derivatives(k, q, qd, tau),
                     regressor(q, qd, qdd), pose(q), jacobian(q), jdot_qdot(q, qd), kinematics(q, qd), all(k, q, qd),
                 );
-                let mut listed: Vec<&str> = checked.to_vec();
-                let mut catalogue: Vec<&str> = FUNCTIONS.iter().map(|f| f.name).collect();
-                listed.sort();
-                catalogue.sort();
-                assert_eq!(listed, catalogue, "every generated function is compared");
+                listed = checked.to_vec();
             }
         }, _ => panic!("{name}: no generated module"));
+        let mut catalogue: Vec<&str> = FUNCTIONS.iter().map(|f| f.name).collect();
+        listed.sort();
+        catalogue.sort();
+        assert_eq!(listed, catalogue, "{name}: every generated function is compared");
     }
 }
 

@@ -48,13 +48,15 @@ fn dispatching() -> TokenStream {
 
 /// The functions, those of at least `min_operations` dispatching, and the modules behind them.
 pub fn dispatched_items(functions: &[FunctionCode<'_>], min_operations: usize) -> TokenStream {
-    let dispatched = |f: &FunctionCode<'_>| f.counts().arithmetic() >= min_operations;
-    let public = functions.iter().map(|f| if dispatched(f) { dispatcher(f) } else { function_item(f) });
-    let long: Vec<&FunctionCode> = functions.iter().filter(|f| dispatched(f)).collect();
+    // Counting a function's operations walks its graph: once per function.
+    let dispatched: Vec<bool> = functions.iter().map(|f| f.counts().arithmetic() >= min_operations).collect();
+    let with_flags = || functions.iter().zip(dispatched.iter().copied());
+    let public = with_flags().map(|(f, d)| if d { dispatcher(f) } else { function_item(f) });
+    let long: Vec<&FunctionCode> = with_flags().filter(|(_, d)| *d).map(|(f, _)| f).collect();
     let kernels = long.iter().map(|f| kernel(f));
     let portables = long.iter().map(|f| portable(f));
     let wrappers = long.iter().map(|f| avx512_wrapper(f));
-    let short: Vec<_> = functions.iter().filter(|f| !dispatched(f)).map(FunctionCode::name).collect();
+    let short: Vec<_> = with_flags().filter(|(_, d)| !*d).map(|(f, _)| f.name()).collect();
     let same = (!short.is_empty()).then(|| quote!(pub use super::{#(#short),*};));
     let (when, q) = (dispatching(), quiet_code());
     let detection = detection();
@@ -127,24 +129,23 @@ fn kernel(f: &FunctionCode<'_>) -> TokenStream {
 }
 
 fn portable(f: &FunctionCode<'_>) -> TokenStream {
-    let (name, params, args, ret, q) = (f.name(), f.parameters(), f.arguments(), f.return_type(), quiet_code());
+    let name = f.name();
     let docs = doc(&format!("[`{name}`](super::{name}) built for the compilation target alone."));
-    quote! {
-        #docs
-        #q
-        #[inline]
-        pub fn #name(#(#params),*) -> #ret {
-            kernel::#name(#(#args),*)
-        }
-    }
+    calling_kernel(f, docs, quote!(#[inline] pub))
 }
 
 fn avx512_wrapper(f: &FunctionCode<'_>) -> TokenStream {
+    calling_kernel(f, TokenStream::new(), quote!(#[target_feature(enable = #AVX512_FEATURES)] pub(super)))
+}
+
+/// A function that passes its arguments on to its kernel; `head` holds its attributes and
+/// visibility.
+fn calling_kernel(f: &FunctionCode<'_>, docs: TokenStream, head: TokenStream) -> TokenStream {
     let (name, params, args, ret, q) = (f.name(), f.parameters(), f.arguments(), f.return_type(), quiet_code());
     quote! {
+        #docs
         #q
-        #[target_feature(enable = #AVX512_FEATURES)]
-        pub(super) fn #name(#(#params),*) -> #ret {
+        #head fn #name(#(#params),*) -> #ret {
             kernel::#name(#(#args),*)
         }
     }
