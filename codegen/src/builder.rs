@@ -81,6 +81,7 @@ impl Builder {
     /// let dir = std::env::temp_dir().join(format!("builder-strict-doc-{}", std::process::id()));
     /// let e = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).strict(true).generate().unwrap_err();
     /// assert!(e.to_string().contains("strict"), "{e}");
+    /// # std::fs::remove_dir_all(&dir).ok();
     /// ```
     pub fn strict(mut self, on: bool) -> Self {
         self.options.strict = on;
@@ -102,6 +103,7 @@ impl Builder {
     /// assert!(pruning.dropped_terms > 0 && pruning.functions.iter().all(|f| f.max_error_bound.is_finite()));
     /// let e = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).prune(1.5).generate().unwrap_err();
     /// assert!(e.to_string().contains("prune tolerance 1.5"), "{e}");
+    /// # std::fs::remove_dir_all(&dir).ok();
     /// ```
     pub fn prune(mut self, tolerance: f64) -> Self {
         self.generation.prune = Some(tolerance);
@@ -126,6 +128,7 @@ impl Builder {
     /// let out = codegen::Builder::new().table(path).out_dir(&dir).cargo_metadata(false).cpu_dispatch(true).generate().unwrap();
     /// let code = std::fs::read_to_string(&out[0].code).unwrap();
     /// assert!(code.contains("pub mod portable") && code.contains("pub fn runs_avx512()"));
+    /// # std::fs::remove_dir_all(&dir).ok();
     /// ```
     pub fn cpu_dispatch(mut self, on: bool) -> Self {
         self.generation.cpu_dispatch = on.then_some(crate::generate::CPU_DISPATCH_MIN_OPERATIONS);
