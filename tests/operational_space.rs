@@ -2,6 +2,8 @@
 //! JS-10 and of fleet robots, against a direct dense computation with explicit inverses, and at
 //! the JS-10's wrist singularity `q = 0`.
 
+#[path = "../benches/common/mod.rs"]
+mod bench_states;
 mod common;
 
 use codegen::model::{JointKind, Robot};
@@ -119,6 +121,18 @@ fn fleet_robots_match_dense_formulas_at_well_conditioned_states() {
     assert!(checked >= 500, "lbr7: only {checked} well-conditioned states");
     let checked = check_random_states::<6>("puma560-akb", &Puma560::default(), "robots/puma560-akb.toml");
     assert!(checked >= 200, "puma560-akb: only {checked} well-conditioned states");
+}
+
+/// The benchmarks' states keep the JS-10 away from its singularities, as other libraries'
+/// harnesses do: every one of them runs the step's regular path, none the damped one.
+#[test]
+fn benchmark_states_are_regular() {
+    let robot = Js10::default();
+    for (i, s) in bench_states::states().iter().enumerate() {
+        let state = robot.cycle(&s.q.into(), &s.qd.into());
+        let task = TaskDynamics::from_cycle(&state, &TaskRows::FULL, &REG).unwrap();
+        assert!(task.conditioning.is_regular(), "benchmark state {i} (q = {:?}): {}", s.q, task.conditioning);
+    }
 }
 
 const QD: [f64; 6] = [0.3, -0.2, 0.5, -0.1, 0.4, -0.6];

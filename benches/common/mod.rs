@@ -18,28 +18,38 @@ pub struct State {
     pub tau: [f64; 6],
 }
 
-/// A joint angle in [-pi, pi] at least 0.2 away from sin q = 0: the elbow (q3) and the wrist
-/// (q5) stay out of their singularities.
-fn away_from_singularity(rng: &mut SmallRng) -> f64 {
-    loop {
-        let q = rng.gen_range(-PI..PI);
-        if q.sin().abs() > 0.2 {
-            return q;
-        }
-    }
+/// Whether a JS-10 configuration is away from all three of its singularities, each by a margin:
+/// the wrist (`sin q5 = 0`), the elbow stretched (`cos q3 = 0`: the forearm along the upper arm)
+/// and the shoulder (the wrist centre on the base axis: its distance from that axis,
+/// `a1 + a2 cos q2 + d4 sin(q2 + q3)`, is zero). Within these margins the 1-norm condition number
+/// of `J A^-1 J^T` stays below 2e4, so that the operational-space step runs its regular path as
+/// a controller does away from singularities; without the shoulder's margin about 3 % of the
+/// states are damped, and the elbow's is what keeps the other 8 % out.
+fn away_from_singularities(q: &[f64; 6]) -> bool {
+    let (a1, a2, d4) = (0.1, 0.649, 0.6);
+    let wrist_centre_radius = (a1 + a2 * q[1].cos() + d4 * (q[1] + q[2]).sin()).abs();
+    q[4].sin().abs() > 0.2 && q[2].cos().abs() > 0.2 && wrist_centre_radius > 0.1
 }
 
-/// q uniform in [-pi, pi] (q3, q5 as above), qd in [-2, 2] rad/s, qdd in [-5, 5] rad/s^2, tau
-/// within half the JS-10's torque limits.
+/// q uniform in [-pi, pi] away from the singularities (above), qd in [-2, 2] rad/s, qdd in
+/// [-5, 5] rad/s^2, tau within half the JS-10's torque limits.
 pub fn states() -> Vec<State> {
     let mut rng = SmallRng::seed_from_u64(7);
     let half_limits = [50.0, 75.0, 50.0, 5.0, 2.5, 2.5];
     (0..STATES)
-        .map(|_| State {
-            q: std::array::from_fn(|i| if i == 2 || i == 4 { away_from_singularity(&mut rng) } else { rng.gen_range(-PI..PI) }),
-            qd: std::array::from_fn(|_| rng.gen_range(-2.0..2.0)),
-            qdd: std::array::from_fn(|_| rng.gen_range(-5.0..5.0)),
-            tau: std::array::from_fn(|i| rng.gen_range(-half_limits[i]..half_limits[i])),
+        .map(|_| {
+            let q = loop {
+                let q = std::array::from_fn(|_| rng.gen_range(-PI..PI));
+                if away_from_singularities(&q) {
+                    break q;
+                }
+            };
+            State {
+                q,
+                qd: std::array::from_fn(|_| rng.gen_range(-2.0..2.0)),
+                qdd: std::array::from_fn(|_| rng.gen_range(-5.0..5.0)),
+                tau: std::array::from_fn(|i| rng.gen_range(-half_limits[i]..half_limits[i])),
+            }
         })
         .collect()
 }
