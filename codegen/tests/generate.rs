@@ -105,6 +105,21 @@ fn operation_counts_meet_the_targets() {
     assert!(fused <= 1500, "JS-10: dynamics() takes {fused} operations (target 1500)");
 }
 
+/// Each function's depth, the longest chain of its operations: positive, within its operation
+/// count, and ordered as the algorithms nest (the forward dynamics factors A; its derivatives
+/// run through it). A dependency the count missed would show as a depth out of that order.
+#[test]
+fn depths_follow_the_algorithms() {
+    let js10 = generate_table("js10-dynamics/js10.toml").report;
+    for f in &js10.functions {
+        assert!(f.depth >= 1 && f.depth <= f.operations, "{}: depth {} of {} operations", f.name, f.depth, f.operations);
+    }
+    let depth = |name: &str| js10.function(name).unwrap().depth;
+    assert!(depth("mass_matrix") < depth("forward_dynamics"), "qdd needs A");
+    assert!(depth("forward_dynamics") < depth("forward_dynamics_derivatives"), "dqdd needs qdd");
+    assert_eq!(depth("dynamics"), depth("mass_matrix").max(depth("nonlinear_effects")), "A beside b + g");
+}
+
 /// An arm written as URDF (general joint frames) generates code as compact as the same arm in
 /// D-H: the JS-10 and the PUMA 560 exported to URDF and imported back, and the UR5, whose URDF
 /// writes its right angles with nine decimals. A lost exact permutation would cost 2x and more;

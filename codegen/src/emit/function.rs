@@ -29,6 +29,13 @@ impl FunctionCode<'_> {
         self.graph.count_given(&self.outputs, &given)
     }
 
+    /// The longest chain of dependent operations in the function's body (the constants'
+    /// precomputed parts and the sines and cosines at depth zero).
+    pub fn depth(&self) -> usize {
+        let given: HashSet<Id> = self.naming.precomputed.keys().copied().collect();
+        self.graph.depth_given(&self.outputs, &given)
+    }
+
     /// The function's name.
     pub fn name(&self) -> Ident {
         format_ident!("{}", self.spec.name)

@@ -44,6 +44,11 @@ pub struct FunctionReport {
     /// `None` for a count over several functions (see [`AKB_TOTAL`]).
     pub backend: Option<Backend>,
     pub operations: usize,
+    /// The longest chain of dependent operations (the sines and cosines, and the constants'
+    /// precomputed parts, at depth zero): where it is long beside `operations`, the function's
+    /// time is bounded by the chain's latency rather than by how many operations the processor
+    /// runs at once.
+    pub depth: usize,
     #[serde(flatten)]
     pub counts: OpCount,
 }
@@ -94,12 +99,20 @@ pub(super) fn build(
         .iter()
         .map(|f| {
             let counts = f.counts();
-            FunctionReport { name: f.spec.name.to_string(), backend: Some(f.backend), operations: counts.arithmetic(), counts }
+            FunctionReport {
+                name: f.spec.name.to_string(),
+                backend: Some(f.backend),
+                operations: counts.arithmetic(),
+                depth: f.depth(),
+                counts,
+            }
         })
         .collect();
     if akb.is_available() {
-        let total = akb.graph.count(&akb.outputs());
-        reports.push(FunctionReport { name: AKB_TOTAL.to_string(), backend: None, operations: total.arithmetic(), counts: total });
+        let (outputs, none) = (akb.outputs(), std::collections::HashSet::new());
+        let total = akb.graph.count(&outputs);
+        let depth = akb.graph.depth_given(&outputs, &none);
+        reports.push(FunctionReport { name: AKB_TOTAL.to_string(), backend: None, operations: total.arithmetic(), depth, counts: total });
     }
     let combined = table.slots.iter().filter(|s| matches!(s.formula, super::constant_table::Formula::Linear(_)));
     Report {

@@ -351,6 +351,25 @@ impl Graph {
         c
     }
 
+    /// The longest chain of dependent operations from the inputs to `outputs`, the `precomputed`
+    /// nodes given (they, the inputs and the literals are at depth zero): what bounds the
+    /// outputs' latency however many operations a processor runs side by side.
+    pub fn depth_given(&self, outputs: &[Id], precomputed: &HashSet<Id>) -> usize {
+        let mut depth = vec![0usize; self.nodes.len()];
+        let mut deepest = 0;
+        // Ids are in evaluation order: a node's operands were interned before it.
+        for id in self.reachable_given(outputs, precomputed) {
+            let node = self.node(id);
+            if precomputed.contains(&id) || !node.is_operation() {
+                continue;
+            }
+            let d = 1 + node.operands().map(|x| depth[x.0 as usize]).max().unwrap_or(0);
+            depth[id.0 as usize] = d;
+            deepest = deepest.max(d);
+        }
+        deepest
+    }
+
     /// Whether each node depends on nothing but literals, constants and parameters (not on the
     /// joint state), by node index.
     pub fn parameter_only(&self) -> Vec<bool> {
@@ -499,6 +518,27 @@ mod tests {
         let given: HashSet<Id> = [k, constant_out].into_iter().collect();
         assert_eq!(g.count_given(&[out, constant_out], &given).arithmetic(), 1);
         assert_eq!(g.count(&[out, constant_out]).arithmetic(), 4);
+    }
+
+    #[test]
+    fn depth_is_the_longest_chain_of_operations() {
+        let mut g = Graph::new();
+        let (x, y, m) = (g.input(Input::Q(0)), g.input(Input::Sin(1)), g.input(Input::Parameter(0)));
+        // A chain of three beside a single product: the depth is the chain's.
+        let xy = g.mul(x, y);
+        let chain = g.add(xy, x);
+        let chain = g.mul(chain, chain);
+        let single = g.mul(y, m);
+        let none = HashSet::new();
+        assert_eq!(g.depth_given(&[chain, single], &none), 3);
+        assert_eq!(g.depth_given(&[single], &none), 1);
+        assert_eq!(g.depth_given(&[x, y], &none), 0, "inputs alone take no operation");
+        // A precomputed node starts a chain afresh.
+        let two = g.lit(2.0);
+        let m2 = g.mul(m, two);
+        let scaled = g.mul(m2, x);
+        assert_eq!(g.depth_given(&[scaled], &none), 2);
+        assert_eq!(g.depth_given(&[scaled], &[m2].into_iter().collect()), 1);
     }
 
     #[test]
