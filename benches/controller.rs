@@ -14,21 +14,26 @@ use divan::counter::ItemsCount;
 use js10_sim::scenario::RunOptions;
 use js10_sim::scenario::force::{self, ForceScenario};
 use js10_sim::scenario::motion::{self, MotionScenario};
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Rotation3, Unit, Vector3, Vector6};
 
 fn main() {
     divan::main();
 }
 
-/// Per state: a setpoint 2 mm off the current pose, moving, and a measured wrench.
+/// Per state: a setpoint off the current pose by 2 mm and 2 mrad (about an axis that changes from
+/// state to state), as when tracking, moving, and a measured wrench.
 fn inputs() -> Vec<(Setpoint, Measurement<6>)> {
     let robot = Js10::default();
     states()
         .iter()
-        .map(|s| {
+        .enumerate()
+        .map(|(i, s)| {
             let (q, qd) = (s.q.into(), s.qd.into());
             let state = robot.cycle(&q, &qd);
-            let mut setpoint = Setpoint::hold(state.position + Vector3::new(0.002, -0.001, 0.0), state.rotation);
+            let k = i as f64;
+            let axis = Unit::new_normalize(Vector3::new(k.sin(), (1.3 * k).cos(), 0.5));
+            let orientation = Rotation3::from_axis_angle(&axis, 2e-3).into_inner() * state.rotation;
+            let mut setpoint = Setpoint::hold(state.position + Vector3::new(0.002, -0.001, 0.0), orientation);
             setpoint.velocity = Vector3::new(0.1, 0.2, 0.0);
             (setpoint, Measurement::new(q, qd, Vector6::new(1.0, -0.5, 4.0, 0.0, 0.0, 0.0)))
         })
