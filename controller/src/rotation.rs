@@ -18,15 +18,15 @@ pub fn rotation_error(desired: &Matrix3<f64>, actual: &Matrix3<f64>) -> Vector3<
     let skew = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
     let cos = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
     let sin_norm = 0.5 * skew.norm();
-    let theta = sin_norm.atan2(cos);
     if cos > -0.9 {
         // theta < ~154 degrees: the skew part determines the axis well.
         if sin_norm < 1e-12 {
             // Within rounding of no rotation: theta / sin(theta) = 1.
             return 0.5 * skew;
         }
-        return (theta / sin_norm * 0.5) * skew;
+        return (theta_over_sin(sin_norm, cos) * 0.5) * skew;
     }
+    let theta = sin_norm.atan2(cos);
     // Near pi: axis from the largest diagonal element of the symmetric part, signed by the skew
     // part (which still gives the direction for theta < pi).
     let s = (r + r.transpose()) * 0.5 - Matrix3::identity() * cos;
@@ -41,6 +41,19 @@ pub fn rotation_error(desired: &Matrix3<f64>, actual: &Matrix3<f64>) -> Vector3<
         axis = -axis;
     }
     theta * axis
+}
+
+/// `theta / sin(theta)` from `s = sin theta >= 0` and `c = cos theta`. For the small errors of
+/// tracking, `s < 0.01` with `c > 0`, it is `asin(s) / s` by its series (Horner in `s^2`), within
+/// 3e-22 relative of the exact value (the first term left out, `63 s^10 / 2816`), which spares
+/// the cycle an `atan2`; beyond, `atan2(s, c) / s`.
+#[inline]
+fn theta_over_sin(s: f64, c: f64) -> f64 {
+    if s < 1e-2 && c > 0.0 {
+        let z = s * s;
+        return 1.0 + z * (1.0 / 6.0 + z * (3.0 / 40.0 + z * (5.0 / 112.0 + z * (35.0 / 1152.0))));
+    }
+    s.atan2(c) / s
 }
 
 #[cfg(test)]
@@ -63,6 +76,22 @@ mod tests {
                 assert!((e - expected).norm() <= 1e-7 * angle.max(1e-6), "angle {angle}, axis {axis:?}: {e} vs {expected}");
             }
         }
+    }
+
+    /// The series agrees with `atan2` to within an ulp or two on both sides of where it takes
+    /// over, so that the error has no jump there.
+    #[test]
+    fn small_angle_series_is_atan2_to_rounding() {
+        let mut angle: f64 = 1e-11;
+        while angle < 0.05 {
+            let (s, c) = angle.sin_cos();
+            let (series, exact) = (theta_over_sin(s, c), s.atan2(c) / s);
+            assert!((series - exact).abs() <= 2.0 * f64::EPSILON * exact, "angle {angle:e}: {series} vs {exact}");
+            angle *= 1.07;
+        }
+        // Beyond the series' range, and with c <= 0, the exact formula.
+        assert_eq!(theta_over_sin(0.5, 0.8), 0.5f64.atan2(0.8) / 0.5);
+        assert_eq!(theta_over_sin(0.005, -1.0), 0.005f64.atan2(-1.0) / 0.005);
     }
 
     #[test]
