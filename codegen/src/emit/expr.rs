@@ -21,6 +21,13 @@ pub struct Naming<'a> {
     pub parameters: Parameters,
 }
 
+impl Naming<'_> {
+    /// The nodes computed once per parameter set, which a function's body reads.
+    pub fn precomputed_nodes(&self) -> HashSet<Id> {
+        self.precomputed.keys().copied().collect()
+    }
+}
+
 /// Where standard parameters come from in generated code.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Parameters {
@@ -93,7 +100,7 @@ type Expr = (TokenStream, Prec);
 
 /// The statements computing `outputs` and the expression of each output.
 pub fn body(g: &Graph, outputs: &[Id], naming: &Naming<'_>) -> (TokenStream, Vec<TokenStream>) {
-    let given: HashSet<Id> = naming.precomputed.keys().copied().collect();
+    let given = naming.precomputed_nodes();
     let order = g.reachable_given(outputs, &given);
     let uses = use_counts(g, &order, outputs, &given);
     let mut stmts = trig_preamble(g, &order, naming);

@@ -7,7 +7,6 @@ use crate::generate::catalogue::{Arg, Function, Sizes};
 use crate::graph::{Graph, Id, OpCount};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashSet;
 
 /// A catalogue function with the graph and outputs a backend built for it.
 pub struct FunctionCode<'a> {
@@ -25,15 +24,13 @@ pub struct FunctionCode<'a> {
 impl FunctionCode<'_> {
     /// What one call costs: the nodes computed once per parameter set are not counted.
     pub fn counts(&self) -> OpCount {
-        let given: HashSet<Id> = self.naming.precomputed.keys().copied().collect();
-        self.graph.count_given(&self.outputs, &given)
+        self.graph.count_given(&self.outputs, &self.naming.precomputed_nodes())
     }
 
     /// The longest chain of dependent operations in the function's body (the constants'
     /// precomputed parts and the sines and cosines at depth zero).
     pub fn depth(&self) -> usize {
-        let given: HashSet<Id> = self.naming.precomputed.keys().copied().collect();
-        self.graph.depth_given(&self.outputs, &given)
+        self.graph.depth_given(&self.outputs, &self.naming.precomputed_nodes())
     }
 
     /// The function's name.

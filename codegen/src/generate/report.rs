@@ -109,9 +109,9 @@ pub(super) fn build(
         })
         .collect();
     if akb.is_available() {
-        let (outputs, none) = (akb.outputs(), std::collections::HashSet::new());
+        let outputs = akb.outputs();
         let total = akb.graph.count(&outputs);
-        let depth = akb.graph.depth_given(&outputs, &none);
+        let depth = akb.graph.depth(&outputs);
         reports.push(FunctionReport { name: AKB_TOTAL.to_string(), backend: None, operations: total.arithmetic(), depth, counts: total });
     }
     let combined = table.slots.iter().filter(|s| matches!(s.formula, super::constant_table::Formula::Linear(_)));

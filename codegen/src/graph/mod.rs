@@ -351,6 +351,11 @@ impl Graph {
         c
     }
 
+    /// The longest chain of dependent operations from the inputs to `outputs`.
+    pub fn depth(&self, outputs: &[Id]) -> usize {
+        self.depth_given(outputs, &HashSet::new())
+    }
+
     /// The longest chain of dependent operations from the inputs to `outputs`, the `precomputed`
     /// nodes given (they, the inputs and the literals are at depth zero): what bounds the
     /// outputs' latency however many operations a processor runs side by side.
@@ -529,15 +534,14 @@ mod tests {
         let chain = g.add(xy, x);
         let chain = g.mul(chain, chain);
         let single = g.mul(y, m);
-        let none = HashSet::new();
-        assert_eq!(g.depth_given(&[chain, single], &none), 3);
-        assert_eq!(g.depth_given(&[single], &none), 1);
-        assert_eq!(g.depth_given(&[x, y], &none), 0, "inputs alone take no operation");
+        assert_eq!(g.depth(&[chain, single]), 3);
+        assert_eq!(g.depth(&[single]), 1);
+        assert_eq!(g.depth(&[x, y]), 0, "inputs alone take no operation");
         // A precomputed node starts a chain afresh.
         let two = g.lit(2.0);
         let m2 = g.mul(m, two);
         let scaled = g.mul(m2, x);
-        assert_eq!(g.depth_given(&[scaled], &none), 2);
+        assert_eq!(g.depth(&[scaled]), 2);
         assert_eq!(g.depth_given(&[scaled], &[m2].into_iter().collect()), 1);
     }
 
