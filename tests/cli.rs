@@ -213,7 +213,8 @@ fn generate_writes_code_and_report_to_files_not_stdout() {
     let o = js10(&["generate", "robots/puma560-akb.toml", "-o", code.to_str().unwrap(), "--cpu-dispatch"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = std::fs::read_to_string(&code).unwrap();
-    assert!(text.contains("pub mod portable") && text.contains("unsafe { avx512::rnea_derivatives(k, q, qd, qdd) }"));
+    assert!(text.contains("pub mod portable") && text.contains("unsafe { avx512::mass_matrix_inverse(k, q) }"));
+    assert!(text.contains("unsafe { lanes::rnea_derivatives(k, q, qd, qdd) }"), "the derivatives are computed by lanes");
     assert!(!text.contains("avx512::mass_matrix("), "the short A is not dispatched");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -115,7 +115,9 @@ impl Builder {
     /// is compiled twice, for the build's target and for x86-64 with AVX-512 (F, VL, DQ, BW),
     /// and each call runs the AVX-512 build where the CPU has it: its 32 vector registers spare
     /// the long functions their spills, so that a portable build (no `-C target-cpu`) runs them
-    /// about as fast as a build for the CPU. The values are the same bit for bit; the module's
+    /// about as fast as a build for the CPU. The values are the same bit for bit (but for the
+    /// derivatives, whose AVX-512 build is computed by lanes where that is shorter, eight
+    /// directions per instruction, and agrees within rounding; see [`crate::graph::lanes`]); the module's
     /// `portable` submodule keeps the target's build callable, `runs_avx512()` says which one
     /// runs. The cost: the long functions compile twice, and the module holds `unsafe` blocks
     /// (the detection, and each call of an AVX-512 build after it; see [`crate::emit::dispatch`]),

@@ -31,15 +31,21 @@ fn generated_code_is_allocation_and_panic_free_text() {
 }
 
 /// With run-time CPU dispatch, the only `unsafe` code is the dispatch itself: one call of the
-/// AVX-512 build per function, and the detection's XGETBV.
+/// AVX-512 build per function (two of the lanes build for a function computed by lanes: on a
+/// target with AVX-512, and after the detection), and the detection's XGETBV.
 #[test]
 fn cpu_dispatch_confines_unsafe_to_the_dispatch() {
     let robot = Robot::from_path(root("js10-dynamics/js10.toml")).unwrap().robot;
     let options = codegen::generate::Options { cpu_dispatch: Some(0), ..Default::default() };
-    let code = codegen::generate::generate_with(&robot, "js10.toml", &options).unwrap().code;
+    let generated = codegen::generate::generate_with(&robot, "js10.toml", &options).unwrap();
+    let code = generated.code;
     let functions = codegen::generate::catalogue::FUNCTIONS.len();
-    assert_eq!(code.matches("unsafe {").count(), functions + 1, "unsafe blocks");
-    assert_eq!(code.matches("unsafe { avx512::").count(), functions);
+    let by_lanes: Vec<&str> = generated.report.functions.iter().filter(|f| f.lanes.is_some()).map(|f| f.name.as_str()).collect();
+    assert_eq!(by_lanes, ["rnea_derivatives", "forward_dynamics_derivatives"], "the JS-10's functions computed by lanes");
+    let lanes = by_lanes.len();
+    assert_eq!(code.matches("unsafe {").count(), functions + lanes + 1, "unsafe blocks");
+    assert_eq!(code.matches("unsafe { avx512::").count(), functions - lanes);
+    assert_eq!(code.matches("unsafe { lanes::").count(), 2 * lanes);
     assert_eq!(code.matches("unsafe { _xgetbv(0) }").count(), 1);
     assert_eq!(code.matches("unsafe").count(), code.matches("unsafe {").count() + code.matches("unsafe_code").count(), "no other unsafe");
     for banned in ["Vec", "Box", "alloc", "panic!", "unwrap", "expect(", "std::", "String"] {

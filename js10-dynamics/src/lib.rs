@@ -8,7 +8,10 @@
 //! No allocation, no panics; only `libm` for sin and cos. The long functions (`dynamics`,
 //! `forward_dynamics`, `all`, the derivatives, ...) are built twice, for the target and for
 //! AVX-512, and run the AVX-512 build where the CPU has it ([`runs_avx512`]; [`portable`] holds
-//! the target's build, with the same values bit for bit): the only `unsafe` code is that dispatch.
+//! the target's build, with the same values bit for bit). The AVX-512 build of the two
+//! derivatives computes them by lanes, eight directions per vector instruction, about twice as
+//! fast; their values agree with the portable build's within rounding. The only `unsafe` code is
+//! that dispatch.
 //!
 //! ```
 //! use js10_dynamics::{Constants, DOF, dynamics};

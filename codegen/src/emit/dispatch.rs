@@ -5,7 +5,10 @@
 //! without them they spill hundreds of values to the stack. A portable build (no `-C
 //! target-cpu`) still runs the AVX-512 code where the CPU and the operating system support it.
 //! The values are the same bit for bit: Rust neither fuses nor reorders floating-point
-//! operations, whatever the instruction set. The short functions stay as they are: the AVX-512
+//! operations, whatever the instruction set. The exception is a function with a lanes build
+//! ([`crate::graph::lanes`]: the derivatives, where forward mode by eight directions per
+//! instruction takes fewer instructions than scalar code): its AVX-512 build is that, and agrees
+//! with the portable one within rounding. The short functions stay as they are: the AVX-512
 //! build cannot be inlined into its portable caller, and behind a call they were slower (see
 //! [`CPU_DISPATCH_MIN_OPERATIONS`]).
 //!
@@ -13,12 +16,13 @@
 //! - `kernel`: the bodies, `#[inline(always)]`, so that each build below holds a whole copy;
 //! - `portable`: the build for the target alone, public, never dispatched;
 //! - `avx512`: the build with AVX-512 enabled, behind `#[target_feature]`;
+//! - `lanes`: the lanes builds, also behind `#[target_feature]`, and the `Lanes` vector they use;
 //! - `cpu`: the detection (CPUID and XGETBV, `no_std`), once, cached in an atomic;
 //! - `runs_avx512()`: what the dispatchers chose.
 //!
 //! The unsafe code is two kinds of block, each after the check that makes it sound: a call of an
-//! `avx512` function once `cpu::avx512()` has found the features, and XGETBV once CPUID has
-//! said that the operating system enabled it.
+//! `avx512` or `lanes` function once `cpu::avx512()` has found the features (or on a target that
+//! has them), and XGETBV once CPUID has said that the operating system enabled it.
 
 use super::function::{FunctionCode, function_item};
 use super::{doc, quiet_code};
@@ -46,16 +50,46 @@ fn dispatching() -> TokenStream {
     ))
 }
 
+/// An x86-64 target with the `avx512` build's features.
+fn avx512_target() -> TokenStream {
+    quote!(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl",
+        target_feature = "avx512dq",
+        target_feature = "avx512bw"
+    ))
+}
+
 /// The functions, those of at least `min_operations` dispatching, and the modules behind them.
 pub fn dispatched_items(functions: &[FunctionCode<'_>], min_operations: usize) -> TokenStream {
     // Counting a function's operations walks its graph: once per function.
     let dispatched: Vec<bool> = functions.iter().map(|f| f.counts().arithmetic() >= min_operations).collect();
     let with_flags = || functions.iter().zip(dispatched.iter().copied());
-    let public = with_flags().map(|(f, d)| if d { dispatcher(f) } else { function_item(f) });
+    let public = with_flags().map(|(f, d)| match (d, f.lanes.is_some()) {
+        (true, true) => lanes_dispatcher(f),
+        (true, false) => dispatcher(f),
+        (false, _) => function_item(f),
+    });
     let long: Vec<&FunctionCode> = with_flags().filter(|(_, d)| *d).map(|(f, _)| f).collect();
     let kernels = long.iter().map(|f| kernel(f));
     let portables = long.iter().map(|f| portable(f));
-    let wrappers = long.iter().map(|f| avx512_wrapper(f));
+    let wrappers = long.iter().filter(|f| f.lanes.is_none()).map(|f| avx512_wrapper(f));
+    let by_lanes: Vec<TokenStream> = long.iter().filter(|f| f.lanes.is_some()).map(|f| lanes_build(f)).collect();
+    let lanes_module = (!by_lanes.is_empty()).then(|| {
+        let q = quiet_code();
+        quote! {
+            /// The functions computed by lanes (eight derivatives per AVX-512 instruction), called
+            /// only where the CPU has AVX-512.
+            #q
+            #[cfg(target_arch = "x86_64")]
+            mod lanes {
+                #[allow(unused_imports)]
+                use super::*;
+                #(#by_lanes)*
+            }
+        }
+    });
     let short: Vec<_> = with_flags().filter(|(_, d)| !*d).map(|(f, _)| f.name()).collect();
     let same = (!short.is_empty()).then(|| quote!(pub use super::{#(#short),*};));
     let (when, q) = (dispatching(), quiet_code());
@@ -87,6 +121,7 @@ pub fn dispatched_items(functions: &[FunctionCode<'_>], min_operations: usize) -
             use super::*;
             #(#wrappers)*
         }
+        #lanes_module
         #detection
     }
 }
@@ -113,6 +148,53 @@ fn dispatcher(f: &FunctionCode<'_>) -> TokenStream {
                 return unsafe { avx512::#name(#(#args),*) };
             }
             portable::#name(#(#args),*)
+        }
+    }
+}
+
+/// The public function of one computed by lanes: the lanes build where the CPU has AVX-512 (on
+/// an AVX-512 target, always), the portable one elsewhere.
+fn lanes_dispatcher(f: &FunctionCode<'_>) -> TokenStream {
+    let (name, params, args, ret) = (f.name(), f.parameters(), f.arguments(), f.return_type());
+    let text = format!(
+        "{}\n\nRuns the build computed by lanes where the CPU has AVX-512 (see [`runs_avx512`]), \
+         [`portable::{name}`] elsewhere: the same derivatives within rounding (the two take their \
+         operations in different orders).",
+        f.docs()
+    );
+    let (docs, q, when, target) = (doc(&text), quiet_code(), dispatching(), avx512_target());
+    quote! {
+        #docs
+        #q
+        #[allow(unsafe_code)]
+        #[inline]
+        pub fn #name(#(#params),*) -> #ret {
+            // SAFETY: the target has every feature the `lanes` build is compiled for.
+            #[cfg(#target)]
+            let value = unsafe { lanes::#name(#(#args),*) };
+            #[cfg(not(#target))]
+            let value = {
+                #[cfg(#when)]
+                if cpu::avx512() {
+                    // SAFETY: `cpu::avx512` has found every feature the `lanes` build is compiled
+                    // for, in the CPU and enabled by the operating system.
+                    return unsafe { lanes::#name(#(#args),*) };
+                }
+                portable::#name(#(#args),*)
+            };
+            value
+        }
+    }
+}
+
+/// The build computed by lanes, for AVX-512.
+fn lanes_build(f: &FunctionCode<'_>) -> TokenStream {
+    let (name, params, ret, body, q) = (f.name(), f.parameters(), f.return_type(), f.lanes_body(), quiet_code());
+    quote! {
+        #q
+        #[target_feature(enable = #AVX512_FEATURES)]
+        pub(super) fn #name(#(#params),*) -> #ret {
+            #body
         }
     }
 }

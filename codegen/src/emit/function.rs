@@ -19,6 +19,9 @@ pub struct FunctionCode<'a> {
     pub sizes: Sizes,
     /// A paragraph appended to the function's docs (a pruned module's bound).
     pub note: Option<String>,
+    /// Where the function is computed by lanes: its programs and outputs (`outputs` are then
+    /// the scalars they read).
+    pub lanes: Option<&'a crate::graph::lanes::LaneFunction>,
 }
 
 impl FunctionCode<'_> {
@@ -73,6 +76,13 @@ impl FunctionCode<'_> {
             "{}\n\nGenerated: {} multiplications, {} additions,{divisions} {} trigonometric evaluations.",
             self.spec.doc, counts.multiplications, counts.additions, counts.trig
         );
+        let text = match self.lane_counts() {
+            Some((scalar, vector)) => format!(
+                "{text} Where the CPU has AVX-512, by forward mode in lanes: {} scalar operations and {vector} eight-lane vector instructions.",
+                scalar.arithmetic()
+            ),
+            None => text,
+        };
         match &self.note {
             Some(note) => format!("{text}\n\n{note}"),
             None => text,
@@ -84,6 +94,21 @@ impl FunctionCode<'_> {
         let (stmts, outs) = body(self.graph, &self.outputs, &self.naming);
         let value = value_tokens(&self.spec.value, self.sizes, &mut outs.into_iter());
         quote!(#stmts #value)
+    }
+
+    /// The same computed by lanes, for a function that has them (empty otherwise).
+    pub fn lanes_body(&self) -> TokenStream {
+        let Some(f) = self.lanes else { return TokenStream::new() };
+        let (stmts, outs) = super::lanes::lane_body(self.graph, f, &self.naming);
+        let value = value_tokens(&self.spec.value, self.sizes, &mut outs.into_iter());
+        quote!(#stmts #value)
+    }
+
+    /// What one call computed by lanes costs: the scalar operations (the constants' precomputed
+    /// parts not counted) and the vector operations.
+    pub fn lane_counts(&self) -> Option<(OpCount, usize)> {
+        let f = self.lanes?;
+        Some((self.graph.count_given(&f.scalars(), &self.naming.precomputed_nodes()), f.vector_operations()))
     }
 }
 

@@ -16,6 +16,21 @@ pub fn temporary(n: usize) -> Ident {
     format_ident!("t{}", n)
 }
 
+/// The `k`-th scalar a function computed by lanes binds for its vector operations: `x0`, `x1`, ...
+pub fn lane_scalar(k: usize) -> Ident {
+    format_ident!("x{}", k)
+}
+
+/// Vector `j` of lane program `p`: `v0_0`, `v0_1`, ...
+pub fn vector(p: usize, j: usize) -> Ident {
+    format_ident!("v{}_{}", p, j)
+}
+
+/// The lanes of vector `j` of lane program `p` as an array: `a0_3`.
+pub fn vector_lanes(p: usize, j: usize) -> Ident {
+    format_ident!("a{}_{}", p, j)
+}
+
 /// A field of the generated `Constants` struct (a combined constant `k3`, a variant `k3_1`, a
 /// standard parameter `ixx2`).
 pub fn field(name: &str) -> Ident {

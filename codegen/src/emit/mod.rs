@@ -13,6 +13,7 @@ pub mod expr;
 mod function;
 pub mod ident;
 mod items;
+pub mod lanes;
 
 pub use constants::{Derived, constants_items};
 pub use dispatch::dispatched_items;
@@ -30,6 +31,13 @@ pub fn trig_items() -> TokenStream {
 }
 
 const SINCOS: &str = include_str!("sincos.rs");
+
+/// The `Lanes` vector of the functions computed by lanes (see `lanes_type.rs`), verbatim.
+pub fn lanes_items() -> TokenStream {
+    LANES_TYPE.parse().unwrap_or_default()
+}
+
+const LANES_TYPE: &str = include_str!("lanes_type.rs");
 
 /// Parses the tokens as a file (proving they are valid Rust) and formats them.
 pub fn format(tokens: TokenStream) -> Result<String, syn::Error> {
@@ -132,6 +140,54 @@ mod sincos_tests {
             let (s1, c1) = sincos([x[i]]);
             assert_eq!((s7[i].to_bits(), c7[i].to_bits()), (s1[0].to_bits(), c1[0].to_bits()));
             assert_eq!((s7[i].to_bits(), c7[i].to_bits()), (s_call[i].to_bits(), c_call[i].to_bits()));
+        }
+    }
+}
+
+/// The emitted `Lanes` vector against lane-by-lane scalar arithmetic, where the CPU has AVX-512.
+#[cfg(all(test, target_arch = "x86_64"))]
+#[allow(unsafe_code)]
+mod lanes_tests {
+    include!("lanes_type.rs");
+
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn all_operations(x: f64, y: f64) -> [[f64; 8]; 7] {
+        let (a, b) = (Lanes::seed::<2>(x).add(Lanes::seed::<5>(y)), Lanes::seed::<2>(y).sub(Lanes::seed::<7>(x)));
+        [
+            a.to_array(),
+            a.add(b).to_array(),
+            a.sub(b).to_array(),
+            b.neg().to_array(),
+            a.scale(y).to_array(),
+            a.scale_sum(x, b, y).to_array(),
+            a.add_scaled(b, x).to_array(),
+        ]
+    }
+
+    #[test]
+    fn lanes_compute_lane_by_lane() {
+        if !(std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("avx512dq")) {
+            eprintln!("no AVX-512 here: the lanes are not run");
+            return;
+        }
+        let (x, y) = (0.3, -1.7);
+        // SAFETY: the CPU has AVX-512 F and DQ (checked above).
+        let got = unsafe { all_operations(x, y) };
+        let a = [0.0, 0.0, x, 0.0, 0.0, y, 0.0, 0.0];
+        let b = [0.0, 0.0, y, 0.0, 0.0, 0.0, 0.0, -x];
+        let lanes = |f: &dyn Fn(usize) -> f64| -> [f64; 8] { std::array::from_fn(f) };
+        let want = [
+            a,
+            lanes(&|k| a[k] + b[k]),
+            lanes(&|k| a[k] - b[k]),
+            lanes(&|k| -b[k]),
+            lanes(&|k| a[k] * y),
+            lanes(&|k| b[k].mul_add(y, a[k] * x)),
+            lanes(&|k| b[k].mul_add(x, a[k])),
+        ];
+        for (g, w) in got.iter().zip(&want) {
+            let (g, w): (Vec<u64>, Vec<u64>) = (g.iter().map(|v| v.to_bits()).collect(), w.iter().map(|v| v.to_bits()).collect());
+            assert_eq!(g, w);
         }
     }
 }

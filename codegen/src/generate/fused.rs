@@ -3,6 +3,7 @@
 //! inputs and the table's exact zeros as literals (see [`crate::graph::symexec`]).
 
 use super::base::BaseParameters;
+use crate::graph::lanes::LaneFunction;
 use crate::graph::symexec::{self, Dynamics, Kinematics};
 use crate::graph::{Graph, Id};
 use crate::model::Robot;
@@ -32,6 +33,9 @@ pub struct Fused {
     /// `dqdd/dq` and `dqdd/dqd` of the forward dynamics (`dqdd/dtau` is A^-1).
     pub dqdd_dq: Vec<Vec<Id>>,
     pub dqdd_dqd: Vec<Vec<Id>>,
+    /// The same derivatives by forward mode in lanes (`graph::lanes`), the shortest way.
+    pub rnea_lanes: LaneFunction,
+    pub forward_dynamics_lanes: LaneFunction,
     /// The standard parameters that are run-time inputs ([`symexec::is_live`]; the others are
     /// literal zeros).
     pub live: Vec<usize>,
@@ -79,6 +83,14 @@ impl Fused {
         let candidates =
             [symexec::forward_mode(&mut graph, &forward_dynamics), symexec::reverse_mode(&mut graph, &forward_dynamics), through_inverse];
         let (dqdd_dq, dqdd_dqd) = shortest(&graph, candidates);
+        let candidates = [symexec::lanes_inverse(&mut graph, &recursive_tau), symexec::lanes_inverse(&mut graph, &crba_tau)];
+        let rnea_lanes = cheapest(&graph, candidates);
+        let candidates = [
+            symexec::lanes_forward_from_inverse(&mut graph, &recursive_tau, &forward_dynamics, &mass_matrix_inverse),
+            symexec::lanes_forward_from_inverse(&mut graph, &crba_tau, &forward_dynamics, &mass_matrix_inverse),
+            symexec::lanes_forward(&mut graph, &forward_dynamics, &mass_matrix_inverse),
+        ];
+        let forward_dynamics_lanes = cheapest(&graph, candidates);
         let live = (0..robot.dof() * parameters::PER_LINK)
             .filter(|&k| {
                 let (link, p) = parameters::split(k);
@@ -100,8 +112,19 @@ impl Fused {
             dtau_dqd,
             dqdd_dq,
             dqdd_dqd,
+            rnea_lanes,
+            forward_dynamics_lanes,
             live,
             base,
+        }
+    }
+
+    /// The lane function computing a catalogue function, where lanes compute it.
+    pub fn lanes(&self, function: &str) -> Option<&LaneFunction> {
+        match function {
+            "rnea_derivatives" => Some(&self.rnea_lanes),
+            "forward_dynamics_derivatives" => Some(&self.forward_dynamics_lanes),
+            _ => None,
         }
     }
 
@@ -150,6 +173,12 @@ fn nonlinear_effects_candidates(g: &mut Graph, dynamics: &Dynamics, tau: &[Id]) 
     [summed, at_rest]
 }
 
+/// The lane function of the fewest run-time operations, scalar and vector alike (ties: the first).
+fn cheapest<const K: usize>(g: &Graph, candidates: [LaneFunction; K]) -> LaneFunction {
+    let cost = |f: &LaneFunction| symexec::runtime_operations(g, &f.scalars()) + f.vector_operations();
+    candidates.into_iter().min_by_key(cost).unwrap_or_default()
+}
+
 type Jacobians = (Vec<Vec<Id>>, Vec<Vec<Id>>);
 
 /// The pair of Jacobians whose run-time code takes the fewest operations (ties: the first).
@@ -159,4 +188,43 @@ fn shortest<const K: usize>(g: &Graph, candidates: [Jacobians; K]) -> Jacobians 
         symexec::runtime_operations(g, &outputs)
     };
     candidates.into_iter().min_by_key(cost).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::graph::Input;
+    use crate::graph::lanes::eval_function;
+
+    /// The lanes builds give the scalar derivatives on every fleet robot and on a twisted
+    /// 12-joint chain (two programs of eight lanes per Jacobian).
+    #[test]
+    fn lanes_give_the_scalar_derivatives() {
+        let mut robots = crate::fleet::tables();
+        let chain = crate::model::synthetic::chain_table(12, true);
+        robots.push(("chain-12".to_string(), Robot::from_toml_str(&chain).unwrap().robot));
+        for (name, robot) in robots {
+            let n = robot.dof();
+            let fused = Fused::build(&robot);
+            let at = |i: usize, a: f64, b: f64| a + b * (i as f64 * 0.7).sin();
+            let values = |a: f64, b: f64| -> Vec<f64> { (0..n).map(|i| at(i, a, b)).collect() };
+            let (q, qd, qdd, tau) = (values(0.2, 1.3), values(-0.3, 1.7), values(0.5, 2.0), values(1.0, 9.0));
+            let base = symexec::input_values_with_torques(&robot, &q, &qd, &tau);
+            let input = |i: Input| match i {
+                Input::Qdd(j) => qdd[j],
+                other => base(other),
+            };
+            let flat = |m: &[Vec<Id>]| m.iter().flatten().copied().collect::<Vec<Id>>();
+            let rnea = [flat(&fused.dtau_dq), flat(&fused.dtau_dqd)].concat();
+            let forward = [flat(&fused.dqdd_dq), flat(&fused.dqdd_dqd), flat(&fused.mass_matrix_inverse)].concat();
+            for (what, scalar, lanes) in [("rnea", rnea, &fused.rnea_lanes), ("forward", forward, &fused.forward_dynamics_lanes)] {
+                let (want, got) = (fused.graph.eval(&scalar, &input), eval_function(&fused.graph, lanes, &input));
+                assert_eq!(want.len(), got.len(), "{name}: {what}");
+                let scale = want.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                for (k, (w, g)) in want.iter().zip(&got).enumerate() {
+                    assert!((w - g).abs() <= 1e-12 * scale, "{name}: {what} output {k}: lanes {g} against {w}");
+                }
+            }
+        }
+    }
 }

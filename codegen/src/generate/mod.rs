@@ -19,6 +19,7 @@ pub use fused::ForwardDynamicsMethods;
 pub use report::{AKB_TOTAL, ConstantReport, FunctionReport, Report, TermCounts};
 
 use crate::emit::{self, Derived, FunctionCode, Naming, Parameters};
+use crate::graph::lanes::LaneFunction;
 use crate::graph::{Graph, Id};
 use crate::model::Robot;
 use akb::Akb;
@@ -70,7 +71,7 @@ pub fn generate_with(robot: &Robot, source: &str, options: &Options) -> Result<G
         Err(over) => (Akb::unavailable(), Some(over)),
     };
     let fused = Fused::build(robot);
-    let plan = Plan::new(robot, &akb, &fused);
+    let plan = Plan::new(&akb, &fused, options.cpu_dispatch);
     let table = constant_table(robot, &akb, &fused, &plan);
     let names: Vec<String> = table.slots.iter().map(|s| s.name.clone()).collect();
     let joint_angles = crate::symbolic::joint_angles(robot);
@@ -82,14 +83,15 @@ pub fn generate_with(robot: &Robot, source: &str, options: &Options) -> Result<G
     let functions: Vec<FunctionCode> = FUNCTIONS
         .iter()
         .zip(&plan.choices)
-        .map(|(spec, (backend, outputs))| {
+        .zip(&plan.lanes)
+        .map(|((spec, (backend, outputs)), &lanes)| {
             let (graph, angles, precomputed) = match backend {
                 Backend::Akb => (&akb.graph, &akb.angles, &none),
                 Backend::Fused => (&fused.graph, &joint_angles, &plan.precomputed),
             };
             let naming = Naming { angles, constants: &names, precomputed, parameters: Parameters::Fields };
             let note = pruning.as_ref().map(|p| pruning_note(p, spec.name, *backend));
-            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, sizes, note }
+            FunctionCode { spec, graph, outputs: outputs.clone(), naming, backend: *backend, sizes, note, lanes }
         })
         .collect();
     let derived = Derived { graph: &fused.graph, nodes: &plan.derived };
@@ -97,7 +99,9 @@ pub fn generate_with(robot: &Robot, source: &str, options: &Options) -> Result<G
         Some(min_operations) => emit::dispatched_items(&functions, min_operations),
         None => functions.iter().map(emit::function_item).collect(),
     };
-    let code = module_code(robot, source, sizes, &table, &derived, items, &fused.base)?;
+    // The `Lanes` vector, where a function is computed by lanes.
+    let lanes = functions.iter().any(|f| f.lanes.is_some()).then(emit::lanes_items);
+    let code = module_code(robot, source, sizes, &table, &derived, quote!(#items #lanes), &fused.base)?;
     let mut report = report::build(robot, &akb, &table, &functions, &fused);
     report.pruning = pruning;
     report.akb = akb_stopped.map_or_else(|| "derived".to_string(), |over| format!("not used: {over}"));
@@ -123,23 +127,43 @@ fn pruning_note(p: &prune::PruningReport, name: &str, backend: Backend) -> Strin
 }
 
 /// Which backend builds each function, and what the fused functions precompute.
-struct Plan {
+struct Plan<'a> {
     /// Per catalogue function: its backend and its outputs there.
     choices: Vec<(Backend, Vec<Id>)>,
+    /// Per catalogue function: its lanes build, where it has one.
+    lanes: Vec<Option<&'a LaneFunction>>,
     /// The fused graph's parameter-only nodes that run-time code reads, in evaluation order.
     derived: Vec<Id>,
     /// The same, by their `Constants` field.
     precomputed: HashMap<Id, String>,
 }
 
-impl Plan {
-    fn new(robot: &Robot, akb: &Akb, fused: &Fused) -> Plan {
+impl<'a> Plan<'a> {
+    /// With CPU dispatch (`Options::cpu_dispatch`), the dispatched functions that lanes compute
+    /// in fewer operations than scalar code get a lanes build.
+    fn new(akb: &Akb, fused: &'a Fused, cpu_dispatch: Option<usize>) -> Plan<'a> {
         let choices: Vec<(Backend, Vec<Id>)> = FUNCTIONS.iter().map(|f| choose(f, akb, fused)).collect();
-        let fused_outputs: Vec<Id> = choices.iter().filter(|(b, _)| *b == Backend::Fused).flat_map(|(_, o)| o.clone()).collect();
-        let derived = fused.graph.parameter_frontier(&fused_outputs);
-        let precomputed = derived.iter().enumerate().map(|(k, &id)| (id, format!("d{k}"))).collect();
-        let _ = robot;
-        Plan { choices, derived, precomputed }
+        let lanes = FUNCTIONS
+            .iter()
+            .zip(&choices)
+            .map(|(f, (backend, outputs))| {
+                let min = cpu_dispatch?;
+                let by_lanes = fused.lanes(f.name).filter(|_| *backend == Backend::Fused)?;
+                let scalar = runtime_operations(&fused.graph, outputs);
+                let vector = runtime_operations(&fused.graph, &by_lanes.scalars()) + by_lanes.vector_operations();
+                (scalar >= min && vector < scalar).then_some(by_lanes)
+            })
+            .collect();
+        let mut plan = Plan { choices, lanes, derived: Vec::new(), precomputed: HashMap::new() };
+        plan.derived = fused.graph.parameter_frontier(&plan.fused_outputs());
+        plan.precomputed = plan.derived.iter().enumerate().map(|(k, &id)| (id, format!("d{k}"))).collect();
+        plan
+    }
+
+    /// Every node the fused functions' code reads: their outputs, and the scalars of their lanes.
+    fn fused_outputs(&self) -> Vec<Id> {
+        let outputs = self.choices.iter().filter(|(b, _)| *b == Backend::Fused).flat_map(|(_, o)| o.iter().copied());
+        outputs.chain(self.lanes.iter().flatten().flat_map(|f| f.scalars())).collect()
     }
 }
 
@@ -201,7 +225,7 @@ fn constant_table(robot: &Robot, akb: &Akb, fused: &Fused, plan: &Plan) -> Const
 
 /// The standard parameters that fused run-time code reads directly (not through a precomputed node).
 fn parameters_read(fused: &Fused, plan: &Plan) -> Vec<usize> {
-    let outputs: Vec<Id> = plan.choices.iter().filter(|(b, _)| *b == Backend::Fused).flat_map(|(_, o)| o.clone()).collect();
+    let outputs = plan.fused_outputs();
     let given: HashSet<Id> = plan.precomputed.keys().copied().collect();
     let mut read: Vec<usize> = fused
         .graph

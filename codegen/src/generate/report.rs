@@ -51,6 +51,19 @@ pub struct FunctionReport {
     pub depth: usize,
     #[serde(flatten)]
     pub counts: OpCount,
+    /// The build computed by lanes, where the function has one (CPU dispatch on, and fewer
+    /// operations than the scalar code's): it runs where the CPU has AVX-512.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lanes: Option<LanesReport>,
+}
+
+/// What one call of a function's lanes build costs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct LanesReport {
+    /// Scalar operations: the primal values and the factors the vector operations read.
+    pub scalar_operations: usize,
+    /// Eight-lane vector instructions (a fused multiply-add counted once).
+    pub vector_operations: usize,
 }
 
 #[derive(Clone, Debug, Default, Serialize)]
@@ -105,6 +118,9 @@ pub(super) fn build(
                 operations: counts.arithmetic(),
                 depth: f.depth(),
                 counts,
+                lanes: f
+                    .lane_counts()
+                    .map(|(scalar, vector)| LanesReport { scalar_operations: scalar.arithmetic(), vector_operations: vector }),
             }
         })
         .collect();
@@ -112,7 +128,14 @@ pub(super) fn build(
         let outputs = akb.outputs();
         let total = akb.graph.count(&outputs);
         let depth = akb.graph.depth(&outputs);
-        reports.push(FunctionReport { name: AKB_TOTAL.to_string(), backend: None, operations: total.arithmetic(), depth, counts: total });
+        reports.push(FunctionReport {
+            name: AKB_TOTAL.to_string(),
+            backend: None,
+            operations: total.arithmetic(),
+            depth,
+            counts: total,
+            lanes: None,
+        });
     }
     let combined = table.slots.iter().filter(|s| matches!(s.formula, super::constant_table::Formula::Linear(_)));
     Report {

@@ -8,6 +8,7 @@
 //! so the node list is already in evaluation order.
 
 pub mod diff;
+pub mod lanes;
 pub mod symexec;
 
 use std::collections::{HashMap, HashSet};

@@ -745,9 +745,9 @@ pub fn rnea_derivatives(
 }
 /// The derivatives d qdd / d q, d qdd / d qd and d qdd / d tau (= A^-1) of the forward dynamics, by differentiation on the expression graph: of the LDL^T solve (forward or reverse mode), or as -A^-1 times the inverse dynamics' partials at qdd, whichever is shortest for the robot.
 ///
-/// Generated: 53 multiplications, 35 additions, 1 division, 4 trigonometric evaluations.
+/// Generated: 53 multiplications, 35 additions, 1 division, 4 trigonometric evaluations. Where the CPU has AVX-512, by forward mode in lanes: 44 scalar operations and 41 eight-lane vector instructions.
 ///
-/// Runs the AVX-512 build of this function where the CPU has AVX-512 (see [`runs_avx512`]), [`portable::forward_dynamics_derivatives`] elsewhere: the same values, bit for bit.
+/// Runs the build computed by lanes where the CPU has AVX-512 (see [`runs_avx512`]), [`portable::forward_dynamics_derivatives`] elsewhere: the same derivatives within rounding (the two take their operations in different orders).
 #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
 #[allow(unsafe_code)]
 #[inline]
@@ -760,20 +760,44 @@ pub fn forward_dynamics_derivatives(
     #[cfg(
         all(
             target_arch = "x86_64",
-            not(
-                all(
-                    target_feature = "avx512f",
-                    target_feature = "avx512vl",
-                    target_feature = "avx512dq",
-                    target_feature = "avx512bw"
-                )
+            target_feature = "avx512f",
+            target_feature = "avx512vl",
+            target_feature = "avx512dq",
+            target_feature = "avx512bw"
+        )
+    )]
+    let value = unsafe { lanes::forward_dynamics_derivatives(k, q, qd, tau) };
+    #[cfg(
+        not(
+            all(
+                target_arch = "x86_64",
+                target_feature = "avx512f",
+                target_feature = "avx512vl",
+                target_feature = "avx512dq",
+                target_feature = "avx512bw"
             )
         )
     )]
-    if cpu::avx512() {
-        return unsafe { avx512::forward_dynamics_derivatives(k, q, qd, tau) };
-    }
-    portable::forward_dynamics_derivatives(k, q, qd, tau)
+    let value = {
+        #[cfg(
+            all(
+                target_arch = "x86_64",
+                not(
+                    all(
+                        target_feature = "avx512f",
+                        target_feature = "avx512vl",
+                        target_feature = "avx512dq",
+                        target_feature = "avx512bw"
+                    )
+                )
+            )
+        )]
+        if cpu::avx512() {
+            return unsafe { lanes::forward_dynamics_derivatives(k, q, qd, tau) };
+        }
+        portable::forward_dynamics_derivatives(k, q, qd, tau)
+    };
+    value
 }
 /// The regressor of the base parameters: `tau = Y(q, qd, qdd) beta` with `beta` = [`Constants::base`], friction included (the last `2 DOF` columns: `qd_j`, `sign(qd_j)`). [`BASE_NAMES`] and [`BASE_FORMULAS`] say what each column's parameter is. By reverse-mode differentiation of one Newton-Euler recursion with respect to the standard parameters on the expression graph.
 ///
@@ -1488,16 +1512,6 @@ mod avx512 {
     }
     #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
     #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
-    pub(super) fn forward_dynamics_derivatives(
-        k: &Constants,
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> ForwardDynamicsDerivatives {
-        kernel::forward_dynamics_derivatives(k, q, qd, tau)
-    }
-    #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
-    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
     pub(super) fn regressor(
         q: &[f64; DOF],
         qd: &[f64; DOF],
@@ -1529,6 +1543,104 @@ mod avx512 {
     #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
     pub(super) fn all(k: &Constants, q: &[f64; DOF], qd: &[f64; DOF]) -> All {
         kernel::all(k, q, qd)
+    }
+}
+/// The functions computed by lanes (eight derivatives per AVX-512 instruction), called
+/// only where the CPU has AVX-512.
+#[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+#[cfg(target_arch = "x86_64")]
+mod lanes {
+    #[allow(unused_imports)]
+    use super::*;
+    #[allow(dead_code, unused_variables, clippy::all, clippy::pedantic)]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw")]
+    pub(super) fn forward_dynamics_derivatives(
+        k: &Constants,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> ForwardDynamicsDerivatives {
+        let ([s1, s2], [c1, c2]) = sincos([q[0], q[1]]);
+        let t0 = c2 * k.d0;
+        let t1 = k.d1 + t0;
+        let t2 = qd[0] + qd[1];
+        let t3 = k.d0 * (t2 * t2);
+        let t4 = c1 * 9.81;
+        let t5 = s1 * 9.81 - qd[0] * qd[0];
+        let t6 = k.d0 * (c2 * t4 - s2 * t5);
+        let t7 = t1 * k.d5;
+        let t8 = 1.0 / (k.ia1 + (k.d2 + (k.d1 + t0 * 2.0)) - t1 * t7);
+        let t9 = t7 * t8;
+        let t10 = k.d5 + t7 * t9;
+        let t11 = tau[1] - t6;
+        let t12 = t8 * (tau[0] - (k.d3 * t4 + (t6 - s2 * t3)) - t7 * t11);
+        let x0 = qd[0];
+        let x1 = c1;
+        let x2 = 1.0;
+        let x3 = c2;
+        let x4 = s2;
+        let x5 = k.d0;
+        let x6 = k.d3;
+        let x7 = t2;
+        let x8 = t3;
+        let x9 = -s1;
+        let x10 = -s2;
+        let x11 = 9.81;
+        let x12 = t5;
+        let x13 = t8;
+        let x14 = t9;
+        let x15 = -t9;
+        let x16 = t10;
+        let x17 = -t8;
+        let x18 = -t10;
+        let x19 = t4 + t12;
+        let x20 = k.d0 * (t12 + (k.d5 * t11 - t7 * t12));
+        let v0_0 = Lanes::seed::<0>(x9);
+        let v0_1 = Lanes::seed::<0>(x1);
+        let v0_2 = Lanes::seed::<1>(x10);
+        let v0_3 = Lanes::seed::<1>(x3);
+        let v0_4 = Lanes::scale(v0_3, x8);
+        let v0_5 = Lanes::scale(v0_1, x11);
+        let v0_6 = Lanes::scale(v0_0, x11);
+        let v0_7 = Lanes::scale_sum(v0_3, x12, v0_5, x4);
+        let v0_8 = Lanes::scale_sum(v0_2, x19, v0_6, x3);
+        let v0_9 = Lanes::sub(v0_8, v0_7);
+        let v0_10 = Lanes::scale(v0_9, x5);
+        let v0_11 = Lanes::scale(v0_2, x20);
+        let v0_12 = Lanes::sub(v0_11, v0_4);
+        let v0_13 = Lanes::add(v0_10, v0_12);
+        let v0_14 = Lanes::scale(v0_6, x6);
+        let v0_15 = Lanes::add(v0_13, v0_14);
+        let v0_16 = Lanes::scale(v0_15, x17);
+        let v0_17 = Lanes::add_scaled(v0_16, v0_10, x14);
+        let v0_18 = Lanes::scale(v0_15, x14);
+        let v0_19 = Lanes::add_scaled(v0_18, v0_10, x18);
+        let v1_0 = Lanes::seed::<0>(x2);
+        let v1_1 = Lanes::seed::<1>(x2);
+        let v1_2 = Lanes::scale_sum(v1_0, x0, v1_0, x0);
+        let v1_3 = Lanes::add(v1_0, v1_1);
+        let v1_4 = Lanes::scale_sum(v1_3, x7, v1_3, x7);
+        let v1_5 = Lanes::scale(v1_4, x5);
+        let v1_6 = Lanes::scale(v1_5, x4);
+        let v1_7 = Lanes::neg(v1_2);
+        let v1_8 = Lanes::scale(v1_7, x4);
+        let v1_9 = Lanes::neg(v1_8);
+        let v1_10 = Lanes::scale(v1_9, x5);
+        let v1_11 = Lanes::neg(v1_6);
+        let v1_12 = Lanes::add(v1_10, v1_11);
+        let v1_13 = Lanes::scale(v1_12, x17);
+        let v1_14 = Lanes::add_scaled(v1_13, v1_10, x14);
+        let v1_15 = Lanes::scale(v1_12, x14);
+        let v1_16 = Lanes::add_scaled(v1_15, v1_10, x18);
+        let a0_17 = Lanes::to_array(v0_17);
+        let a0_19 = Lanes::to_array(v0_19);
+        let a1_14 = Lanes::to_array(v1_14);
+        let a1_16 = Lanes::to_array(v1_16);
+        ForwardDynamicsDerivatives {
+            dqdd_dq: [[a0_17[0], a0_17[1]], [a0_19[0], a0_19[1]]],
+            dqdd_dqd: [[a1_14[0], a1_14[1]], [a1_16[0], a1_16[1]]],
+            dqdd_dtau: [[x13, x15], [x15, x16]],
+        }
     }
 }
 /// Whether this module's functions run their AVX-512 build on this CPU: detected at the
@@ -1619,6 +1731,82 @@ mod cpu {
         }
         let xcr0 = unsafe { _xgetbv(0) };
         xcr0 & STATES == STATES && __cpuid_count(7, 0).ebx & FEATURES == FEATURES
+    }
+}
+/// Eight derivatives side by side, one per lane, in an AVX-512 register: each method is one
+/// vector instruction (two for `scale_sum`), a sum of a product taken as one fused multiply-add.
+/// The methods need AVX-512 F and DQ, which the functions computed by lanes are compiled for.
+#[cfg(target_arch = "x86_64")]
+#[allow(dead_code)]
+#[derive(Clone, Copy, Debug)]
+struct Lanes(core::arch::x86_64::__m512d);
+#[cfg(target_arch = "x86_64")]
+#[allow(dead_code)]
+impl Lanes {
+    /// `x` in lane `LANE`, zero in the others.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn seed<const LANE: usize>(x: f64) -> Lanes {
+        use core::arch::x86_64::{_mm512_maskz_mov_pd, _mm512_set1_pd};
+        Lanes(_mm512_maskz_mov_pd(1 << LANE, _mm512_set1_pd(x)))
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn add(self, w: Lanes) -> Lanes {
+        Lanes(core::arch::x86_64::_mm512_add_pd(self.0, w.0))
+    }
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn sub(self, w: Lanes) -> Lanes {
+        Lanes(core::arch::x86_64::_mm512_sub_pd(self.0, w.0))
+    }
+    /// The sign bits flipped, as `-x` does.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn neg(self) -> Lanes {
+        use core::arch::x86_64::{_mm512_set1_pd, _mm512_xor_pd};
+        Lanes(_mm512_xor_pd(self.0, _mm512_set1_pd(-0.0)))
+    }
+    /// Every lane times `x`.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn scale(self, x: f64) -> Lanes {
+        use core::arch::x86_64::{_mm512_mul_pd, _mm512_set1_pd};
+        Lanes(_mm512_mul_pd(self.0, _mm512_set1_pd(x)))
+    }
+    /// `self x + w y`, the second product fused with the sum.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn scale_sum(self, x: f64, w: Lanes, y: f64) -> Lanes {
+        self.scale(x).add_scaled(w, y)
+    }
+    /// `self + w x`, fused (one rounding).
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn add_scaled(self, w: Lanes, x: f64) -> Lanes {
+        use core::arch::x86_64::{_mm512_fmadd_pd, _mm512_set1_pd};
+        Lanes(_mm512_fmadd_pd(w.0, _mm512_set1_pd(x), self.0))
+    }
+    /// The eight lanes.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn to_array(self) -> [f64; 8] {
+        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_unpackhi_pd, _mm512_extractf64x2_pd};
+        let v = self.0;
+        let pairs = [
+            _mm512_extractf64x2_pd::<0>(v),
+            _mm512_extractf64x2_pd::<1>(v),
+            _mm512_extractf64x2_pd::<2>(v),
+            _mm512_extractf64x2_pd::<3>(v),
+        ];
+        core::array::from_fn(|k| {
+            let pair = pairs[k / 2];
+            if k % 2 == 0 {
+                _mm_cvtsd_f64(pair)
+            } else {
+                _mm_cvtsd_f64(_mm_unpackhi_pd(pair, pair))
+            }
+        })
     }
 }
 /// `(sin x, cos x)` of every angle: `x = k pi/2 + r` by a Cody-Waite reduction in two parts,

@@ -5,6 +5,7 @@
 
 use super::Dynamics;
 use crate::graph::diff::{Wrt, derivative};
+use crate::graph::lanes::{LANES, LaneFunction, LaneOp, LaneOutput, LaneProgram, Vector, lane_jacobian};
 use crate::graph::{Graph, Id, Input};
 
 /// `tau(q, qd, qdd)` with `qdd` as inputs.
@@ -77,4 +78,60 @@ pub fn forward_dynamics_derivatives_from_inverse(
             .collect()
     };
     (times(g, &dq), times(g, &dqd))
+}
+
+/// `(dtau/dq, dtau/dqd)` of torques `tau` by forward mode in lanes ([`crate::graph::lanes`]):
+/// the outputs `dtau_dq` then `dtau_dqd`, row-major.
+pub fn lanes_inverse(g: &mut Graph, tau: &[Id]) -> LaneFunction {
+    let n = tau.len();
+    let mut f = LaneFunction::default();
+    let dq = lane_jacobian(g, &mut f, tau, &(0..n).map(Wrt::Q).collect::<Vec<_>>());
+    let dqd = lane_jacobian(g, &mut f, tau, &(0..n).map(Wrt::Qd).collect::<Vec<_>>());
+    f.outputs = dq.into_iter().chain(dqd).collect();
+    f
+}
+
+/// `(dqdd/dq, dqdd/dqd, dqdd/dtau)` of accelerations `qdd` by forward mode in lanes, `inverse`
+/// (A^-1) the last.
+pub fn lanes_forward(g: &mut Graph, qdd: &[Id], inverse: &[Vec<Id>]) -> LaneFunction {
+    let mut f = lanes_inverse(g, qdd);
+    f.outputs.extend(inverse.iter().flatten().map(|&id| LaneOutput::Scalar(id)));
+    f
+}
+
+/// The same as `-A^-1` times the inverse dynamics' partials (the lanes of [`lanes_inverse`] of
+/// `tau`, with `Input::Qdd`) at `qdd` = the forward dynamics' nodes: each row of the result one
+/// vector sum of six lanes' vectors.
+pub fn lanes_forward_from_inverse(g: &mut Graph, tau: &[Id], qdd: &[Id], inverse: &[Vec<Id>]) -> LaneFunction {
+    let n = qdd.len();
+    let mut f = lanes_inverse(g, tau);
+    let scalars: Vec<Id> = f.programs.iter().flat_map(LaneProgram::scalars).collect();
+    let replaced = g.substitute(&scalars, &|i| match i {
+        Input::Qdd(j) => qdd.get(j).copied(),
+        _ => None,
+    });
+    let at: std::collections::HashMap<Id, Id> = scalars.into_iter().zip(replaced).collect();
+    let minus: Vec<Vec<Id>> = inverse.iter().map(|row| row.iter().map(|&x| g.neg(x)).collect()).collect();
+    let mut outputs = vec![LaneOutput::Scalar(g.zero()); 2 * n * n];
+    for (p, program) in f.programs.iter_mut().enumerate() {
+        program.map_scalars(&|id| at.get(&id).copied().unwrap_or(id));
+        let tangents = program.outputs.clone();
+        let (block, first) = (p / n.div_ceil(LANES), (p % n.div_ceil(LANES)) * LANES);
+        for i in 0..n {
+            let mut sum: Option<Vector> = None;
+            for (k, t) in tangents.iter().enumerate() {
+                let Some(t) = *t else { continue };
+                sum = Some(program.push(match sum {
+                    None => LaneOp::Scale(t, minus[i][k]),
+                    Some(s) => LaneOp::AddScaled(s, t, minus[i][k]),
+                }));
+            }
+            for lane in 0..LANES.min(n - first) {
+                outputs[block * n * n + i * n + first + lane] = LaneOutput::Lane { program: p, vector: sum, lane };
+            }
+        }
+    }
+    outputs.extend(inverse.iter().flatten().map(|&id| LaneOutput::Scalar(id)));
+    f.outputs = outputs;
+    f
 }

@@ -50,7 +50,10 @@ mod rnea;
 mod vector;
 
 pub use christoffel::coriolis_and_centrifugal;
-pub use derivatives::{forward_dynamics_derivatives_from_inverse, forward_mode, inverse_dynamics, reverse_mode};
+pub use derivatives::{
+    forward_dynamics_derivatives_from_inverse, forward_mode, inverse_dynamics, lanes_forward, lanes_forward_from_inverse, lanes_inverse,
+    reverse_mode,
+};
 pub use kinematics::kinematics;
 pub use ldlt::{Ldlt, forward_dynamics};
 
