@@ -160,7 +160,11 @@ pub fn lane_jacobian(g: &mut Graph, function: &mut LaneFunction, f: &[Id], wrt: 
     outputs
 }
 
-/// Forward mode of `outputs` by the inputs `wrt` (at most [`LANES`]), one lane each.
+/// Forward mode of `outputs` by the inputs `wrt`, one lane each ([`lane_jacobian`] takes any
+/// number, in programs of [`LANES`]).
+///
+/// # Panics
+/// With more than [`LANES`] inputs.
 pub fn forward_lanes(g: &mut Graph, outputs: &[Id], wrt: &[Wrt]) -> LaneProgram {
     assert!(wrt.len() <= LANES, "at most {LANES} directions in one lane program");
     let order = g.reachable(outputs);
