@@ -19,8 +19,8 @@ pub struct FunctionCode<'a> {
     pub sizes: Sizes,
     /// A paragraph appended to the function's docs (a pruned module's bound).
     pub note: Option<String>,
-    /// Where the function is computed by lanes: its programs and outputs (`outputs` are then
-    /// the scalars they read).
+    /// The function's lanes build, where it has one (see [`crate::graph::lanes`]): its programs
+    /// and outputs, emitted beside the scalar code of `outputs` by the dispatch.
     pub lanes: Option<&'a crate::graph::lanes::LaneFunction>,
 }
 
