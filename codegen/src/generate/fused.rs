@@ -173,10 +173,15 @@ fn nonlinear_effects_candidates(g: &mut Graph, dynamics: &Dynamics, tau: &[Id]) 
     [summed, at_rest]
 }
 
-/// The lane function of the fewest run-time operations, scalar and vector alike (ties: the first).
+/// What one call of a lanes build costs: its run-time scalar operations and its vector
+/// instructions, counted alike.
+pub fn lanes_operations(g: &Graph, f: &LaneFunction) -> usize {
+    symexec::runtime_operations(g, &f.scalars()) + f.vector_operations()
+}
+
+/// The lane function of the fewest [`lanes_operations`] (ties: the first).
 fn cheapest<const K: usize>(g: &Graph, candidates: [LaneFunction; K]) -> LaneFunction {
-    let cost = |f: &LaneFunction| symexec::runtime_operations(g, &f.scalars()) + f.vector_operations();
-    candidates.into_iter().min_by_key(cost).unwrap_or_default()
+    candidates.into_iter().min_by_key(|f| lanes_operations(g, f)).unwrap_or_default()
 }
 
 type Jacobians = (Vec<Vec<Id>>, Vec<Vec<Id>>);

@@ -150,7 +150,7 @@ impl<'a> Plan<'a> {
                 let min = cpu_dispatch?;
                 let by_lanes = fused.lanes(f.name).filter(|_| *backend == Backend::Fused)?;
                 let scalar = runtime_operations(&fused.graph, outputs);
-                let vector = runtime_operations(&fused.graph, &by_lanes.scalars()) + by_lanes.vector_operations();
+                let vector = fused::lanes_operations(&fused.graph, by_lanes);
                 (scalar >= min && vector < scalar).then_some(by_lanes)
             })
             .collect();

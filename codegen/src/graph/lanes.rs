@@ -186,13 +186,9 @@ fn rule(g: &mut Graph, id: Id, tangent: &[Option<Vector>], p: &mut LaneProgram) 
     let t = |x: Id| tangent.get(x.0 as usize).copied().flatten();
     if let Node::Input(input) = g.node(id) {
         let (lane, value) = seed(g, input, &p.wrt)?;
-        p.ops.push(LaneOp::Seed { lane, value });
-        return Some(p.ops.len() - 1);
+        return Some(p.push(LaneOp::Seed { lane, value }));
     }
-    let mut push = |op: LaneOp| {
-        p.ops.push(op);
-        Some(p.ops.len() - 1)
-    };
+    let mut push = |op: LaneOp| Some(p.push(op));
     match g.node(id) {
         Node::Lit(_) | Node::Sign(_) | Node::Input(_) => None,
         Node::Add(a, b) => match (t(a), t(b)) {

@@ -57,11 +57,7 @@ pub fn forward_dynamics_derivatives_from_inverse(
     let n = qdd.len();
     let at_qdd = |m: Vec<Vec<Id>>, g: &mut Graph| -> Vec<Vec<Id>> {
         let flat: Vec<Id> = m.into_iter().flatten().collect();
-        let replaced = g.substitute(&flat, &|i| match i {
-            Input::Qdd(j) => qdd.get(j).copied(),
-            _ => None,
-        });
-        replaced.chunks(n.max(1)).map(<[Id]>::to_vec).collect()
+        at_accelerations(g, &flat, qdd).chunks(n.max(1)).map(<[Id]>::to_vec).collect()
     };
     let (dq, dqd) = (at_qdd(dq, g), at_qdd(dqd, g));
     let times = |g: &mut Graph, d: &[Vec<Id>]| -> Vec<Vec<Id>> {
@@ -106,10 +102,7 @@ pub fn lanes_forward_from_inverse(g: &mut Graph, tau: &[Id], qdd: &[Id], inverse
     let n = qdd.len();
     let mut f = lanes_inverse(g, tau);
     let scalars: Vec<Id> = f.programs.iter().flat_map(LaneProgram::scalars).collect();
-    let replaced = g.substitute(&scalars, &|i| match i {
-        Input::Qdd(j) => qdd.get(j).copied(),
-        _ => None,
-    });
+    let replaced = at_accelerations(g, &scalars, qdd);
     let at: std::collections::HashMap<Id, Id> = scalars.into_iter().zip(replaced).collect();
     let minus: Vec<Vec<Id>> = inverse.iter().map(|row| row.iter().map(|&x| g.neg(x)).collect()).collect();
     let mut outputs = vec![LaneOutput::Scalar(g.zero()); 2 * n * n];
@@ -134,4 +127,12 @@ pub fn lanes_forward_from_inverse(g: &mut Graph, tau: &[Id], qdd: &[Id], inverse
     outputs.extend(inverse.iter().flatten().map(|&id| LaneOutput::Scalar(id)));
     f.outputs = outputs;
     f
+}
+
+/// `nodes` with the accelerations' inputs (`Input::Qdd`) replaced by the nodes `qdd`.
+fn at_accelerations(g: &mut Graph, nodes: &[Id], qdd: &[Id]) -> Vec<Id> {
+    g.substitute(nodes, &|i| match i {
+        Input::Qdd(j) => qdd.get(j).copied(),
+        _ => None,
+    })
 }
